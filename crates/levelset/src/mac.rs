@@ -1,0 +1,109 @@
+//! The staggered (MAC) velocity field of Harlow and Welch (1965).
+
+use crate::grid::face_offset;
+use crate::sample::{self, Boundary};
+use crate::{Array, Grid};
+
+/// A velocity field stored on cell faces: component `a` lives on the faces normal
+/// to axis `a`, in an array with one more entry along `a` than the grid has cells.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MacVelocity<const D: usize> {
+    grid: Grid<D>,
+    faces: [Array<f32, D>; D],
+}
+
+impl<const D: usize> MacVelocity<D> {
+    /// The zero velocity field on `grid`.
+    pub fn zeros(grid: &Grid<D>) -> Self {
+        Self {
+            grid: grid.clone(),
+            faces: std::array::from_fn(|a| Array::new(grid.face_shape(a), 0.0)),
+        }
+    }
+
+    /// The grid the field lives on.
+    pub fn grid(&self) -> &Grid<D> {
+        &self.grid
+    }
+
+    /// Component `axis`, on the faces normal to `axis`.
+    pub fn component(&self, axis: usize) -> &Array<f32, D> {
+        &self.faces[axis]
+    }
+
+    /// Component `axis`, mutable.
+    pub fn component_mut(&mut self, axis: usize) -> &mut Array<f32, D> {
+        &mut self.faces[axis]
+    }
+
+    /// All components.
+    pub fn components(&self) -> &[Array<f32, D>; D] {
+        &self.faces
+    }
+
+    /// All components, mutable.
+    pub fn components_mut(&mut self) -> &mut [Array<f32, D>; D] {
+        &mut self.faces
+    }
+
+    /// Velocity at world position `point`, each component interpolated
+    /// multilinearly from its own faces (values held constant beyond the domain).
+    #[inline]
+    pub fn sample(&self, point: [f64; D]) -> [f64; D] {
+        std::array::from_fn(|a| {
+            let x = self.grid.index_coordinate(point, face_offset(a));
+            f64::from(sample::linear(&self.faces[a], x, [Boundary::Clamp; D]))
+        })
+    }
+
+    /// Discrete divergence in cell `cell`: `sum_a (u_a(c + e_a) - u_a(c)) / dx`.
+    #[inline]
+    pub fn divergence(&self, cell: [usize; D]) -> f64 {
+        let mut flux = 0.0;
+        for a in 0..D {
+            let mut upper = cell;
+            upper[a] += 1;
+            flux += f64::from(self.faces[a][upper]) - f64::from(self.faces[a][cell]);
+        }
+        flux / self.grid.dx()
+    }
+
+    /// An upper bound on the speed anywhere: the Euclidean norm of the per-axis
+    /// largest face components.
+    pub fn max_speed(&self) -> f64 {
+        self.faces
+            .iter()
+            .map(|f| f64::from(f.max_abs()).powi(2))
+            .sum::<f64>()
+            .sqrt()
+    }
+
+    /// Whether every component is finite.
+    pub fn all_finite(&self) -> bool {
+        self.faces.iter().all(Array::all_finite)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn samples_a_linear_field_exactly_and_measures_its_divergence() {
+        let grid = Grid::new([0.0; 3], [1.0, 1.0, 0.5], [8, 8, 4]).unwrap();
+        let mut u = MacVelocity::zeros(&grid);
+        // u = (2x, -y, 0.5 z): divergence 2 - 1 + 0.5 = 1.5 everywhere.
+        let scale = [2.0, -1.0, 0.5];
+        for a in 0..3 {
+            let g = grid.clone();
+            u.component_mut(a)
+                .par_update(|f, v| *v = (scale[a] * g.face_center(a, f)[a]) as f32);
+        }
+        let v = u.sample([0.3, 0.6, 0.2]);
+        assert!(
+            (v[0] - 0.6).abs() < 1e-6 && (v[1] + 0.6).abs() < 1e-6 && (v[2] - 0.1).abs() < 1e-6
+        );
+        assert!((u.divergence([3, 4, 1]) - 1.5).abs() < 1e-5);
+        assert!((u.max_speed() - (4.0f64 + 1.0 + 0.0625).sqrt()).abs() < 1e-6);
+    }
+}
