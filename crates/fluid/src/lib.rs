@@ -1,1 +1,18 @@
-//! placeholder
+//! Incompressible flow on the MAC grid: smoke (and, later, fire and liquid).
+//!
+//! The solvers here follow the splitting of Stam (1999) and Fedkiw, Stam and
+//! Jensen (2001): advect, add body forces, project. Advection is semi-Lagrangian
+//! with an optional limited MacCormack correction (Selle, Fedkiw, Kim, Liu and
+//! Rossignac 2008); projection goes through `meltburn-pressure`.
+
+pub mod advection;
+mod error;
+pub mod forces;
+pub mod obstacles;
+mod parameters;
+mod smoke;
+
+pub use advection::AdvectionScheme;
+pub use error::FluidError;
+pub use parameters::{GasParameters, SmokeSource};
+pub use smoke::{Smoke, SmokeState, StepReport};

@@ -1,5 +1,6 @@
 //! The staggered (MAC) velocity field of Harlow and Welch (1965).
 
+use crate::array::ShapeError;
 use crate::grid::face_offset;
 use crate::sample::{self, Boundary};
 use crate::{Array, Grid};
@@ -19,6 +20,29 @@ impl<const D: usize> MacVelocity<D> {
             grid: grid.clone(),
             faces: std::array::from_fn(|a| Array::new(grid.face_shape(a), 0.0)),
         }
+    }
+
+    /// The field with the given face arrays, which must have the face shapes of `grid`.
+    pub fn from_components(grid: &Grid<D>, faces: [Array<f32, D>; D]) -> Result<Self, ShapeError> {
+        for (a, face) in faces.iter().enumerate() {
+            let shape = grid.face_shape(a);
+            if face.shape() != shape {
+                return Err(ShapeError {
+                    shape: shape.to_vec(),
+                    expected: shape.iter().product(),
+                    actual: face.len(),
+                });
+            }
+        }
+        Ok(Self {
+            grid: grid.clone(),
+            faces,
+        })
+    }
+
+    /// The face arrays, by value.
+    pub fn into_components(self) -> [Array<f32, D>; D] {
+        self.faces
     }
 
     /// The grid the field lives on.

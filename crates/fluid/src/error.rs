@@ -1,0 +1,58 @@
+//! Errors of the fluid solvers.
+
+use meltburn_levelset::array::ShapeError;
+use meltburn_pressure::PressureError;
+use thiserror::Error;
+
+/// Why a fluid solver could not be built or stepped.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum FluidError {
+    /// A physical parameter is out of range.
+    #[error("{name} = {value} is invalid: {requirement}")]
+    Parameter {
+        /// The parameter.
+        name: &'static str,
+        /// The value given.
+        value: f64,
+        /// What it must satisfy.
+        requirement: &'static str,
+    },
+    /// A state array does not match the grid.
+    #[error("{field}: {source}")]
+    Shape {
+        /// Which field.
+        field: &'static str,
+        /// The mismatch.
+        source: ShapeError,
+    },
+    /// A state array holds NaN or infinity.
+    #[error("{0} holds values that are not finite numbers")]
+    NonFinite(&'static str),
+    /// The simulation blew up.
+    #[error(
+        "the velocity became {0} during the step; the time step is too large for the forces \
+         (lower the CFL number or the source velocities)"
+    )]
+    Unstable(&'static str),
+    /// The pressure solve failed.
+    #[error(transparent)]
+    Pressure(#[from] PressureError),
+}
+
+/// Fails unless `value` is finite and satisfies `ok`.
+pub(crate) fn check(
+    name: &'static str,
+    value: f64,
+    ok: impl Fn(f64) -> bool,
+    requirement: &'static str,
+) -> Result<(), FluidError> {
+    if value.is_finite() && ok(value) {
+        Ok(())
+    } else {
+        Err(FluidError::Parameter {
+            name,
+            value,
+            requirement,
+        })
+    }
+}
