@@ -1,1 +1,18 @@
-//! placeholder
+//! The meltburn world: a scene description turned into solvers, and the time
+//! step across them.
+//!
+//! A scene arrives as a [`SceneSpec`] (the JSON the Python API writes, also
+//! stored beside every run as `scene.json`) plus the triangle meshes it refers
+//! to. [`World`] validates it, builds the solvers and advances them. Today the
+//! world holds a gas (smoke) around static obstacles; solids, phase change and
+//! coupling join the same step (DESIGN.md, "One time step").
+
+mod error;
+mod shapes;
+mod spec;
+mod world;
+
+pub use error::SceneError;
+pub use shapes::{TriangleMesh, build_shape};
+pub use spec::{GasSpec, SceneSpec, ShapeSpec, SmokeSourceSpec, WallSpec};
+pub use world::{World, WorldState, WorldStep};

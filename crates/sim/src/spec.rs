@@ -1,0 +1,185 @@
+//! The scene description, as written by the Python API.
+
+use serde::{Deserialize, Serialize};
+
+/// A whole scene: the domain, the gas and what is in it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SceneSpec {
+    /// Lower corner of the domain, m.
+    pub lower: Vec<f64>,
+    /// Upper corner of the domain, m.
+    pub upper: Vec<f64>,
+    /// Cells along each axis.
+    pub resolution: Vec<i64>,
+    /// Gravity, m/s^2.
+    pub gravity: Vec<f64>,
+    /// The sides of the domain, per axis: `[lower, upper]`.
+    pub walls: Vec<[WallSpec; 2]>,
+    /// The gas.
+    pub gas: GasSpec,
+    /// CFL number of the time step: how many cells the fastest flow may cross.
+    pub cfl: f64,
+    /// Longest step allowed, s.
+    pub max_time_step: f64,
+    /// Static obstacles.
+    #[serde(default)]
+    pub obstacles: Vec<ShapeSpec>,
+    /// Sources of smoke and heat.
+    #[serde(default)]
+    pub smoke_sources: Vec<SmokeSourceSpec>,
+}
+
+/// A side of the domain.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum WallSpec {
+    /// No flow through it.
+    Closed,
+    /// Open to the outside at ambient pressure.
+    Open,
+}
+
+/// The gas's physics and numerics.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GasSpec {
+    /// Temperature of the surrounding air, K.
+    pub ambient_temperature: f64,
+    /// Thermal expansion coefficient, 1/K (`None`: ideal gas, `1/ambient`).
+    pub thermal_expansion: Option<f64>,
+    /// Weight of smoke per unit density (dimensionless).
+    pub smoke_weight: f64,
+    /// Vorticity confinement strength.
+    pub vorticity: f64,
+    /// Gas density, kg/m^3.
+    pub density: f64,
+    /// `"maccormack"` or `"semi-lagrangian"`.
+    pub advection: String,
+    /// `"pcg"` or `"cholesky"`.
+    pub solver: String,
+    /// Relative residual at which the pressure solve stops.
+    pub tolerance: f64,
+    /// Iterations after which the pressure solve fails.
+    pub max_iterations: i64,
+}
+
+/// A shape, as a tagged tree.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "type", rename_all = "lowercase", deny_unknown_fields)]
+pub enum ShapeSpec {
+    /// A ball (disk in 2D).
+    Sphere {
+        /// Centre, m.
+        center: Vec<f64>,
+        /// Radius, m.
+        radius: f64,
+    },
+    /// An axis-aligned box (rectangle in 2D).
+    Box {
+        /// Lower corner, m.
+        lower: Vec<f64>,
+        /// Upper corner, m.
+        upper: Vec<f64>,
+    },
+    /// A capped cylinder along a coordinate axis (3D).
+    Cylinder {
+        /// Centre, m.
+        center: Vec<f64>,
+        /// Radius, m.
+        radius: f64,
+        /// Total height, m.
+        height: f64,
+        /// Axis: 0, 1 or 2.
+        axis: i64,
+    },
+    /// A torus whose ring lies in the plane normal to a coordinate axis (3D).
+    Torus {
+        /// Centre, m.
+        center: Vec<f64>,
+        /// Ring radius, m.
+        major_radius: f64,
+        /// Tube radius, m.
+        minor_radius: f64,
+        /// Axis: 0, 1 or 2.
+        axis: i64,
+    },
+    /// A segment swept by a ball.
+    Capsule {
+        /// One end, m.
+        a: Vec<f64>,
+        /// The other end, m.
+        b: Vec<f64>,
+        /// Radius, m.
+        radius: f64,
+    },
+    /// A closed triangle mesh (3D), by index into the meshes passed with the scene.
+    Mesh {
+        /// Which mesh.
+        mesh: i64,
+        /// Where it came from, for messages.
+        #[serde(default)]
+        name: Option<String>,
+    },
+    /// Points in any of the shapes.
+    Union {
+        /// The parts.
+        shapes: Vec<ShapeSpec>,
+    },
+    /// Points in all of the shapes.
+    Intersection {
+        /// The parts.
+        shapes: Vec<ShapeSpec>,
+    },
+    /// Points in `shape` but not in `minus`.
+    Difference {
+        /// What is kept.
+        shape: Box<ShapeSpec>,
+        /// What is carved away.
+        minus: Box<ShapeSpec>,
+    },
+}
+
+impl ShapeSpec {
+    /// The shape's kind, for messages.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Self::Sphere { .. } => "sphere",
+            Self::Box { .. } => "box",
+            Self::Cylinder { .. } => "cylinder",
+            Self::Torus { .. } => "torus",
+            Self::Capsule { .. } => "capsule",
+            Self::Mesh { .. } => "mesh",
+            Self::Union { .. } => "union",
+            Self::Intersection { .. } => "intersection",
+            Self::Difference { .. } => "difference",
+        }
+    }
+}
+
+/// A region that emits smoke and heat.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SmokeSourceSpec {
+    /// Where.
+    pub shape: ShapeSpec,
+    /// Smoke density held inside.
+    pub density: f64,
+    /// Temperature set inside, K.
+    pub temperature: f64,
+    /// Velocity set inside, m/s.
+    #[serde(default)]
+    pub velocity: Option<Vec<f64>>,
+}
+
+impl SceneSpec {
+    /// Parses the JSON form.
+    pub fn from_json(text: &str) -> Result<Self, crate::SceneError> {
+        serde_json::from_str(text).map_err(|e| crate::SceneError::Format(e.to_string()))
+    }
+
+    /// The JSON form.
+    pub fn to_json(&self) -> String {
+        serde_json::to_string_pretty(self).unwrap_or_default()
+    }
+}
