@@ -104,8 +104,25 @@ pub fn semi_lagrangian<const D: usize>(
     });
 }
 
-/// Advects `q` over `dt` with `scheme`, writing into `out`; `scratch` has `q`'s
-/// shape and is overwritten.
+/// Work arrays of [`advect`] for fields of one shape, allocated once.
+#[derive(Debug)]
+pub struct AdvectionScratch<const D: usize> {
+    forward: Array<f32, D>,
+    /// The forward value and the range of the samples it blends.
+    packed: Array<[f32; 3], D>,
+}
+
+impl<const D: usize> AdvectionScratch<D> {
+    /// Scratch for fields of `shape`.
+    pub fn new(shape: [usize; D]) -> Self {
+        Self {
+            forward: Array::new(shape, 0.0),
+            packed: Array::new(shape, [0.0; 3]),
+        }
+    }
+}
+
+/// Advects `q` over `dt` with `scheme`, writing into `out` (of `q`'s shape).
 pub fn advect<const D: usize>(
     scheme: AdvectionScheme,
     q: &Array<f32, D>,
@@ -113,22 +130,30 @@ pub fn advect<const D: usize>(
     velocity: &MacVelocity<D>,
     dt: f64,
     out: &mut Array<f32, D>,
-    scratch: &mut Array<f32, D>,
+    scratch: &mut AdvectionScratch<D>,
 ) {
     match scheme {
         AdvectionScheme::SemiLagrangian => semi_lagrangian(q, layout, velocity, dt, out),
         AdvectionScheme::MacCormack => {
-            let forward = scratch;
-            semi_lagrangian(q, layout, velocity, dt, forward);
-            semi_lagrangian(forward, layout, velocity, -dt, out);
             let grid = velocity.grid();
-            let forward = &*forward;
-            out.par_update(|index, value| {
+            let AdvectionScratch { forward, packed } = scratch;
+            // q_hat = A q, with the range of the samples each value blends.
+            packed.par_update(|index, entry| {
                 let departure = trace(velocity, position(grid, index, layout.offset), dt);
                 let x = grid.index_coordinate(departure, layout.offset);
-                let (_, min, max) = sample::linear_with_range(q, x, layout.boundary);
-                let corrected = forward[index] + 0.5 * (q[index] - *value);
-                *value = corrected.clamp(min, max);
+                let (value, min, max) = sample::linear_with_range(q, x, layout.boundary);
+                *entry = [value, min, max];
+            });
+            {
+                let packed = &*packed;
+                forward.par_update(|index, value| *value = packed[index][0]);
+            }
+            // q_check = A^R q_hat, then the correction, clamped to the range.
+            semi_lagrangian(forward, layout, velocity, -dt, out);
+            let packed = &*packed;
+            out.par_update(|index, value| {
+                let [forward, min, max] = packed[index];
+                *value = (forward + 0.5 * (q[index] - *value)).clamp(min, max);
             });
         }
     }
@@ -175,7 +200,7 @@ mod tests {
         let dt = 2.0 / steps as f64;
         let mut q = start.clone();
         let mut out = q.clone();
-        let mut scratch = q.clone();
+        let mut scratch = AdvectionScratch::new(q.shape());
         for _ in 0..steps {
             advect(
                 scheme,
@@ -242,7 +267,7 @@ mod tests {
                 0.0
             }
         });
-        let (mut out, mut scratch) = (q.clone(), q.clone());
+        let (mut out, mut scratch) = (q.clone(), AdvectionScratch::new(q.shape()));
         advect(
             AdvectionScheme::MacCormack,
             &q,

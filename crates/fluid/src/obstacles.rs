@@ -31,6 +31,26 @@ pub fn solid_cells<const D: usize>(
     (mask, covered)
 }
 
+/// The signed distance to the nearest obstacle at every cell centre, m (negative
+/// inside; the domain's diagonal where there are no obstacles). For renderers and
+/// for output: the solver itself uses [`solid_cells`].
+pub fn signed_distance<const D: usize>(
+    grid: &Grid<D>,
+    shapes: &[&dyn SignedDistance<D>],
+) -> Array<f32, D> {
+    let diagonal = {
+        let (lo, hi) = (grid.lower(), grid.upper());
+        (0..D).map(|a| (hi[a] - lo[a]).powi(2)).sum::<f64>().sqrt()
+    };
+    Array::from_fn_par(grid.cells(), |index| {
+        let p = grid.cell_center(index);
+        shapes
+            .iter()
+            .map(|s| s.signed_distance(p))
+            .fold(diagonal, f64::min) as f32
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -52,5 +72,12 @@ mod tests {
         // The slab holds 0.1 / dx = 4.8 layers of cell centres: 5 of them.
         assert_eq!(covered[1], 5 * 48 * 48);
         assert!(mask[[24, 24, 24]] && !mask[[24, 40, 24]]);
+        let distance = signed_distance(&grid, &[&ball, &slab]);
+        let centre = grid.cell_center([24, 24, 24]);
+        let expected = ((centre[0] - 0.5).powi(2) * 3.0).sqrt() - 0.3;
+        assert!((f64::from(distance[[24, 24, 24]]) - expected).abs() < 1e-6);
+        for (inside, d) in mask.as_slice().iter().zip(distance.as_slice()) {
+            assert_eq!(*inside, *d <= 0.0);
+        }
     }
 }

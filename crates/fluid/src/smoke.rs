@@ -1,12 +1,13 @@
 //! Buoyant smoke around static obstacles.
 
-use crate::advection::{Layout, advect};
+use crate::advection::{AdvectionScratch, Layout, advect};
 use crate::forces::VorticityConfinement;
 use crate::obstacles::solid_cells;
 use crate::{FluidError, GasParameters, SmokeSource};
 use meltburn_levelset::shapes::SignedDistance;
 use meltburn_levelset::{Array, Grid, MacVelocity};
 use meltburn_pressure::{CellKind, Projection, ProjectionReport};
+use std::time::Instant;
 
 /// What one step did.
 #[derive(Clone, Debug, PartialEq)]
@@ -17,6 +18,11 @@ pub struct StepReport {
     pub projection: ProjectionReport,
     /// Largest speed after the step (upper bound from face values), m/s.
     pub max_speed: f64,
+    /// Wall-clock time of the whole step, s.
+    pub seconds: f64,
+    /// Wall-clock time of the projection (assembly of the right-hand side, solve,
+    /// velocity update), s.
+    pub projection_seconds: f64,
 }
 
 /// Everything a smoke simulation evolves: enough to continue it exactly.
@@ -68,8 +74,8 @@ struct PreparedSource<const D: usize> {
 #[derive(Debug)]
 struct Scratch<const D: usize> {
     velocity: MacVelocity<D>,
-    face: [Array<f32, D>; D],
-    cell: Array<f32, D>,
+    face: [AdvectionScratch<D>; D],
+    cell: AdvectionScratch<D>,
     cell_out: Array<f32, D>,
 }
 
@@ -120,8 +126,8 @@ impl<const D: usize> Smoke<D> {
             confinement: VorticityConfinement::new(grid.cells()),
             scratch: Scratch {
                 velocity: MacVelocity::zeros(grid),
-                face: std::array::from_fn(|a| Array::new(grid.face_shape(a), 0.0)),
-                cell: Array::new(grid.cells(), 0.0),
+                face: std::array::from_fn(|a| AdvectionScratch::new(grid.face_shape(a))),
+                cell: AdvectionScratch::new(grid.cells()),
                 cell_out: Array::new(grid.cells(), 0.0),
             },
             solid,
@@ -280,6 +286,7 @@ impl<const D: usize> Smoke<D> {
     /// Advances the gas by `dt` seconds.
     pub fn step(&mut self, dt: f64) -> Result<StepReport, FluidError> {
         crate::error::check("dt", dt, |v| v > 0.0, "the time step must be positive")?;
+        let started = Instant::now();
         self.apply_sources();
         let scheme = self.parameters.advection;
         for a in 0..D {
@@ -318,7 +325,9 @@ impl<const D: usize> Smoke<D> {
         self.apply_source_velocity();
         self.projection
             .apply_solid_velocity(&mut self.velocity, |_, _| 0.0);
+        let projection_started = Instant::now();
         let projection = self.projection.project(&mut self.velocity, dt, None)?;
+        let projection_seconds = projection_started.elapsed().as_secs_f64();
         if !self.velocity.all_finite() {
             return Err(FluidError::Unstable("infinite or NaN"));
         }
@@ -327,6 +336,8 @@ impl<const D: usize> Smoke<D> {
             dt,
             projection,
             max_speed: self.velocity.max_speed(),
+            seconds: started.elapsed().as_secs_f64(),
+            projection_seconds,
         })
     }
 

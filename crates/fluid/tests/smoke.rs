@@ -1,5 +1,7 @@
 //! The smoke solver against what physics says it must do.
 
+#![allow(clippy::unwrap_used)] // a failed unwrap is a failed test
+
 use meltburn_fluid::{GasParameters, Smoke, SmokeSource};
 use meltburn_levelset::shapes::{Cuboid, Sphere};
 use meltburn_levelset::{Array, Grid};

@@ -17,7 +17,7 @@ pub enum Boundary {
 
 /// The two samples bracketing coordinate `x` along an axis of `n` samples, and
 /// the weight of the second.
-#[inline]
+#[inline(always)]
 fn bracket(x: f64, n: usize, boundary: Boundary) -> (usize, usize, f64) {
     if n == 1 {
         return (0, 0, 0.0);
@@ -25,26 +25,29 @@ fn bracket(x: f64, n: usize, boundary: Boundary) -> (usize, usize, f64) {
     match boundary {
         Boundary::Clamp => {
             let xc = x.clamp(0.0, (n - 1) as f64);
-            let lower = (xc.floor() as usize).min(n - 2);
+            // xc >= 0, so truncation is the floor (and needs no libm call).
+            let lower = (xc as usize).min(n - 2);
             (lower, lower + 1, xc - lower as f64)
         }
         Boundary::Periodic => {
             let period = n as f64;
             let xw = x.rem_euclid(period);
-            let lower = (xw.floor() as usize).min(n - 1);
+            let lower = (xw as usize).min(n - 1);
             (lower, (lower + 1) % n, xw - lower as f64)
         }
     }
 }
 
-/// Visits the `2^D` samples around `x` with their multilinear weights.
-#[inline]
-fn for_each_corner<const D: usize>(
+/// The `2^D` samples around `x`, corner `c` holding the sample whose index is
+/// the upper one along axis `a` when bit `a` of `c` is set, and the weights of
+/// the upper samples along each axis.
+#[inline(always)]
+fn corners<const D: usize>(
     array: &Array<f32, D>,
     x: [f64; D],
     boundary: [Boundary; D],
-    mut visit: impl FnMut(f32, f64),
-) {
+) -> ([f32; 8], [f64; D]) {
+    debug_assert!(D <= 3, "interpolation is for two and three dimensions");
     let shape = array.shape();
     let strides = array.strides();
     let mut lower = [0usize; D];
@@ -57,28 +60,43 @@ fn for_each_corner<const D: usize>(
         t[a] = w;
     }
     let data = array.as_slice();
-    for corner in 0..(1usize << D) {
+    let mut values = [0f32; 8];
+    for (corner, value) in values.iter_mut().enumerate().take(1 << D) {
         let mut offset = 0;
-        let mut weight = 1.0;
         for a in 0..D {
-            if corner >> a & 1 == 1 {
-                offset += upper[a];
-                weight *= t[a];
+            offset += if corner >> a & 1 == 1 {
+                upper[a]
             } else {
-                offset += lower[a];
-                weight *= 1.0 - t[a];
-            }
+                lower[a]
+            };
         }
-        visit(data[offset], weight);
+        *value = data[offset];
     }
+    (values, t)
+}
+
+/// Blends the corners of [`corners`] axis by axis.
+#[inline(always)]
+fn blend<const D: usize>(values: &[f32; 8], t: &[f64; D]) -> f64 {
+    let mut v = [0f64; 8];
+    for (blended, value) in v.iter_mut().zip(values) {
+        *blended = f64::from(*value);
+    }
+    let mut count = 1 << D;
+    for ta in t {
+        count /= 2;
+        for c in 0..count {
+            v[c] = v[2 * c] + ta * (v[2 * c + 1] - v[2 * c]);
+        }
+    }
+    v[0]
 }
 
 /// Multilinear interpolation of `array` at index-space position `x`.
 #[inline]
 pub fn linear<const D: usize>(array: &Array<f32, D>, x: [f64; D], boundary: [Boundary; D]) -> f32 {
-    let mut value = 0.0f64;
-    for_each_corner(array, x, boundary, |v, w| value += w * f64::from(v));
-    value as f32
+    let (values, t) = corners(array, x, boundary);
+    blend(&values, &t) as f32
 }
 
 /// Multilinear interpolation at `x` together with the smallest and largest of the
@@ -90,15 +108,11 @@ pub fn linear_with_range<const D: usize>(
     x: [f64; D],
     boundary: [Boundary; D],
 ) -> (f32, f32, f32) {
-    let mut value = 0.0f64;
-    let mut min = f32::INFINITY;
-    let mut max = f32::NEG_INFINITY;
-    for_each_corner(array, x, boundary, |v, w| {
-        value += w * f64::from(v);
-        min = min.min(v);
-        max = max.max(v);
-    });
-    (value as f32, min, max)
+    let (values, t) = corners(array, x, boundary);
+    let used = &values[..1 << D];
+    let min = used.iter().copied().fold(f32::INFINITY, f32::min);
+    let max = used.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+    (blend(&values, &t) as f32, min, max)
 }
 
 #[cfg(test)]

@@ -255,14 +255,14 @@ impl<const D: usize> Projection<D> {
                 index: 0,
             });
         }
-        if let Some(s) = source {
-            if s.shape() != self.grid.cells() {
-                return Err(PressureError::Shape {
-                    what: "the divergence source",
-                    expected: self.grid.cell_count(),
-                    actual: s.len(),
-                });
-            }
+        if let Some(s) = source
+            && s.shape() != self.grid.cells()
+        {
+            return Err(PressureError::Shape {
+                what: "the divergence source",
+                expected: self.grid.cell_count(),
+                actual: s.len(),
+            });
         }
         let scale = self.grid.dx() * self.grid.dx() / dt;
         let system = &self.system;

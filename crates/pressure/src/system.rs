@@ -277,17 +277,17 @@ impl<const D: usize> PoissonSystem<D> {
         if self.floating.is_empty() {
             return 0.0;
         }
-        if let [only] = self.floating.as_slice() {
-            if only.size == self.unknown_count {
-                // The common case of a closed domain: one component, every unknown.
-                let sum = crate::vector::masked_sum(v, &self.unknown);
-                let mean = sum / only.size as f64;
-                v.par_iter_mut()
-                    .zip(self.unknown.par_iter())
-                    .filter(|(_, u)| **u)
-                    .for_each(|(x, _)| *x -= mean);
-                return mean.abs();
-            }
+        if let [only] = self.floating.as_slice()
+            && only.size == self.unknown_count
+        {
+            // The common case of a closed domain: one component, every unknown.
+            let sum = crate::vector::masked_sum(v, &self.unknown);
+            let mean = sum / only.size as f64;
+            v.par_iter_mut()
+                .zip(self.unknown.par_iter())
+                .filter(|(_, u)| **u)
+                .for_each(|(x, _)| *x -= mean);
+            return mean.abs();
         }
         let mut sums = vec![0.0f64; self.floating.len()];
         let slot: std::collections::HashMap<u32, usize> = self

@@ -1,5 +1,7 @@
 //! Every solver against the exact one, on irregular domains.
 
+#![allow(clippy::unwrap_used)] // a failed unwrap is a failed test
+
 use meltburn_levelset::{Array, Grid, MacVelocity};
 use meltburn_pressure::{CellKind, Projection, SolverKind, Tolerance, Wall};
 

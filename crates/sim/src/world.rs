@@ -4,8 +4,8 @@ use crate::shapes::shared;
 use crate::spec::WallSpec;
 use crate::{SceneError, SceneSpec, TriangleMesh, build_shape};
 use meltburn_fluid::{AdvectionScheme, GasParameters, Smoke, SmokeSource, SmokeState, StepReport};
-use meltburn_levelset::Grid;
 use meltburn_levelset::shapes::{Aabb, SignedDistance};
+use meltburn_levelset::{Array, Grid};
 use meltburn_pressure::{SolverKind, Tolerance, Wall};
 
 /// What one step of the world did.
@@ -35,6 +35,7 @@ pub struct World<const D: usize> {
     grid: Grid<D>,
     gas: Smoke<D>,
     obstacles: Vec<Box<dyn SignedDistance<D>>>,
+    obstacle_distance: Array<f32, D>,
     time: f64,
     steps: u64,
 }
@@ -248,11 +249,13 @@ impl<const D: usize> World<D> {
                 "fill the whole domain: no cell is left for the gas",
             ));
         }
+        let obstacle_distance = meltburn_fluid::obstacles::signed_distance(&grid, &obstacle_refs);
         Ok(Self {
             spec,
             grid,
             gas,
             obstacles,
+            obstacle_distance,
             time: 0.0,
             steps: 0,
         })
@@ -276,6 +279,11 @@ impl<const D: usize> World<D> {
     /// The static obstacles.
     pub fn obstacles(&self) -> &[Box<dyn SignedDistance<D>>] {
         &self.obstacles
+    }
+
+    /// Signed distance to the nearest obstacle at each cell centre, m.
+    pub fn obstacle_distance(&self) -> &Array<f32, D> {
+        &self.obstacle_distance
     }
 
     /// Simulated time, s.
@@ -317,7 +325,7 @@ impl<const D: usize> World<D> {
     /// sliver of a step is left), and the last step lands on `target` exactly.
     pub fn step_toward(&mut self, target: f64) -> Result<WorldStep, SceneError> {
         let remaining = target - self.time;
-        if !(remaining > 0.0) {
+        if remaining.is_nan() || remaining <= 0.0 {
             return Err(SceneError::invalid(
                 "target time",
                 format!("{target} s is not after the current time {} s", self.time),

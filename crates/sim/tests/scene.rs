@@ -1,5 +1,7 @@
 //! Scenes from their JSON descriptions: what is accepted, and what is refused.
 
+#![allow(clippy::unwrap_used)] // a failed unwrap is a failed test
+
 use meltburn_sim::{SceneError, SceneSpec, TriangleMesh, World};
 
 fn spec(obstacles: &str) -> SceneSpec {

@@ -1,0 +1,59 @@
+# meltburn: `make demo` and `make test` work on a fresh clone with nothing else.
+#
+# One virtual environment (.venv) holds the Python side; the extension is built in
+# release mode by maturin, and the Rust tests run in the same profile so every
+# dependency compiles once.
+
+PYTHON ?= python3
+VENV   := .venv
+PY     := $(VENV)/bin/python
+STAMP  := $(VENV)/.meltburn-installed
+RUST_SOURCES := $(shell find crates -name '*.rs' -o -name Cargo.toml) Cargo.toml Cargo.lock
+PY_SOURCES   := $(shell find python -name '*.py' -o -name '*.pyi') pyproject.toml
+
+.PHONY: all install demo test test-rust test-python validate bench lint fmt clean
+
+all: test
+
+$(PY):
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+
+# Builds the extension (release) and installs meltburn with its dependencies.
+$(STAMP): $(PY) $(RUST_SOURCES) $(PY_SOURCES)
+	$(PY) -m pip install --quiet maturin
+	$(PY) -m pip install --quiet -e '.[dev]'
+	touch $(STAMP)
+
+install: $(STAMP)
+
+demo: $(STAMP)
+	$(VENV)/bin/meltburn demo --out out/demo
+
+test: test-rust test-python
+
+test-rust: $(STAMP)
+	cargo test --release --workspace --exclude meltburn-py
+
+test-python: $(STAMP)
+	$(PY) -m pytest -q
+
+# The slow validation suite, at published resolutions.
+validate: $(STAMP)
+	$(PY) -m pytest -q -m validate
+
+bench: $(STAMP)
+	$(PY) benches/plume.py
+
+lint: $(STAMP)
+	cargo fmt --all -- --check
+	cargo clippy --release --workspace --all-targets -- -D warnings
+	$(VENV)/bin/ruff check python tests benches examples
+	$(VENV)/bin/ruff format --check python tests benches examples
+
+fmt: $(STAMP)
+	cargo fmt --all
+	$(VENV)/bin/ruff format python tests benches examples
+
+clean:
+	rm -rf $(VENV) target out

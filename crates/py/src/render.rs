@@ -1,0 +1,85 @@
+//! Preview rendering, for Python.
+
+use crate::conv::from_numpy;
+use meltburn_levelset::Grid;
+use meltburn_render::{Camera, Lighting, Volume, render};
+use numpy::{PyArray1, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+
+fn triple(name: &str, v: Vec<f64>) -> PyResult<[f64; 3]> {
+    <[f64; 3]>::try_from(v.as_slice()).map_err(|_| {
+        PyValueError::new_err(format!("{name} must have three entries, got {}", v.len()))
+    })
+}
+
+/// Renders smoke `density` (and obstacles given by their signed distance
+/// `obstacle_distance`) on the grid with lower corner `lower` and cell size `dx`,
+/// seen from `eye` looking at `target`, as an sRGB image of shape
+/// (height, width, 3), uint8.
+#[pyfunction]
+#[pyo3(signature = (density, lower, dx, eye, target, width, height, obstacle_distance = None, vertical_fov = 35.0, extinction = 15.0, to_light = vec![-0.5, 1.0, 0.6]))]
+#[allow(clippy::too_many_arguments)]
+pub fn render_volume<'py>(
+    py: Python<'py>,
+    density: &Bound<'py, PyAny>,
+    lower: Vec<f64>,
+    dx: f64,
+    eye: Vec<f64>,
+    target: Vec<f64>,
+    width: usize,
+    height: usize,
+    obstacle_distance: Option<&Bound<'py, PyAny>>,
+    vertical_fov: f64,
+    extinction: f64,
+    to_light: Vec<f64>,
+) -> PyResult<Bound<'py, numpy::PyArrayDyn<u8>>> {
+    let view: PyReadonlyArrayDyn<'_, f32> = density
+        .extract()
+        .map_err(|_| PyValueError::new_err("density must be a 3D float32 numpy array"))?;
+    let shape: [usize; 3] = view.shape().try_into().map_err(|_| {
+        PyValueError::new_err(format!("density must be 3D, got shape {:?}", view.shape()))
+    })?;
+    let grid = Grid::with_spacing(triple("lower", lower)?, dx, shape)
+        .map_err(|e| PyValueError::new_err(e.to_string()))?;
+    let density = from_numpy::<f32, 3>(density, "density", shape)?;
+    let solid = obstacle_distance
+        .map(|d| from_numpy::<f32, 3>(d, "obstacle_distance", shape))
+        .transpose()?;
+    if width == 0 || height == 0 {
+        return Err(PyValueError::new_err(format!(
+            "the image must have pixels, got {width} x {height}"
+        )));
+    }
+    if !(extinction.is_finite() && extinction >= 0.0) {
+        return Err(PyValueError::new_err(format!(
+            "extinction must be zero or positive, got {extinction}"
+        )));
+    }
+    let camera = Camera {
+        eye: triple("eye", eye)?,
+        target: triple("target", target)?,
+        up: [0.0, 1.0, 0.0],
+        vertical_fov,
+        width,
+        height,
+    };
+    let lighting = Lighting {
+        to_light: triple("to_light", to_light)?,
+        extinction,
+        ..Lighting::default()
+    };
+    let bytes = py.detach(|| {
+        render(
+            Volume {
+                grid: &grid,
+                density: &density,
+                solid: solid.as_ref(),
+            },
+            &camera,
+            &lighting,
+        )
+        .to_srgb8()
+    });
+    PyArray1::from_vec(py, bytes).reshape(vec![height, width, 3])
+}

@@ -1,0 +1,369 @@
+//! The simulated world, for Python.
+
+use crate::conv::{from_numpy, to_numpy};
+use crate::errors::to_py;
+use meltburn_fluid::SmokeState;
+use meltburn_levelset::MacVelocity;
+use meltburn_sim::{SceneSpec, TriangleMesh, World as CoreWorld, WorldState, WorldStep};
+use numpy::{PyReadonlyArray2, PyUntypedArrayMethods};
+use pyo3::exceptions::{PyKeyError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+/// A world of either dimension.
+enum AnyWorld {
+    Two(Box<CoreWorld<2>>),
+    Three(Box<CoreWorld<3>>),
+}
+
+/// Runs `$body` with `$w` bound to the world of whichever dimension it is.
+macro_rules! dispatch {
+    ($world:expr, $w:ident => $body:expr) => {
+        match $world {
+            AnyWorld::Two($w) => $body,
+            AnyWorld::Three($w) => $body,
+        }
+    };
+}
+
+/// Names of the velocity components.
+const AXES: [&str; 3] = ["x", "y", "z"];
+
+/// A scene being simulated: the compiled core behind `meltburn.Simulation`.
+#[pyclass(module = "meltburn._core", name = "World")]
+pub struct World {
+    inner: AnyWorld,
+}
+
+/// What one step did.
+#[pyclass(module = "meltburn._core", frozen, get_all)]
+#[derive(Clone)]
+pub struct StepReport {
+    /// The step taken, s.
+    dt: f64,
+    /// Time after the step, s.
+    time: f64,
+    /// Pressure solver used.
+    solver: &'static str,
+    /// Pressure solver iterations.
+    iterations: usize,
+    /// Max-norm residual of the pressure solve.
+    residual: f64,
+    /// Residual relative to the right-hand side.
+    relative_residual: f64,
+    /// Largest |div u| before the projection, 1/s.
+    divergence_before: f64,
+    /// Largest |div u| after the projection, 1/s.
+    divergence_after: f64,
+    /// Largest speed after the step, m/s.
+    max_speed: f64,
+    /// Wall-clock seconds of the step.
+    seconds: f64,
+    /// Wall-clock seconds of its pressure projection.
+    projection_seconds: f64,
+}
+
+impl From<WorldStep> for StepReport {
+    fn from(step: WorldStep) -> Self {
+        let p = &step.gas.projection;
+        Self {
+            dt: step.gas.dt,
+            time: step.time,
+            solver: p.solve.solver,
+            iterations: p.solve.iterations,
+            residual: p.solve.residual,
+            relative_residual: p.solve.relative_residual,
+            divergence_before: p.divergence_before,
+            divergence_after: p.divergence_after,
+            max_speed: step.gas.max_speed,
+            seconds: step.gas.seconds,
+            projection_seconds: step.gas.projection_seconds,
+        }
+    }
+}
+
+#[pymethods]
+impl StepReport {
+    fn __repr__(&self) -> String {
+        format!(
+            "StepReport(dt={:.4}, time={:.4}, solver={:?}, iterations={}, relative_residual={:.2e}, \
+             divergence_after={:.2e}, max_speed={:.3})",
+            self.dt,
+            self.time,
+            self.solver,
+            self.iterations,
+            self.relative_residual,
+            self.divergence_after,
+            self.max_speed
+        )
+    }
+}
+
+fn mesh_from_numpy(
+    index: usize,
+    vertices: &PyReadonlyArray2<'_, f64>,
+    triangles: &PyReadonlyArray2<'_, i64>,
+) -> PyResult<TriangleMesh> {
+    if vertices.shape()[1] != 3 || triangles.shape()[1] != 3 {
+        return Err(PyValueError::new_err(format!(
+            "mesh {index}: vertices must have shape (n, 3) and triangles (m, 3), got {:?} and {:?}",
+            vertices.shape(),
+            triangles.shape()
+        )));
+    }
+    let v = vertices.as_array();
+    let t = triangles.as_array();
+    let vertices = v.outer_iter().map(|r| [r[0], r[1], r[2]]).collect();
+    let mut tris = Vec::with_capacity(t.nrows());
+    for (k, r) in t.outer_iter().enumerate() {
+        let mut tri = [0usize; 3];
+        for (slot, &value) in tri.iter_mut().zip(r.iter()) {
+            *slot = usize::try_from(value).map_err(|_| {
+                PyValueError::new_err(format!(
+                    "mesh {index}: triangle {k} has the negative vertex index {value}"
+                ))
+            })?;
+        }
+        tris.push(tri);
+    }
+    Ok(TriangleMesh {
+        vertices,
+        triangles: tris,
+    })
+}
+
+fn fields_of<'py, const D: usize>(
+    py: Python<'py>,
+    world: &CoreWorld<D>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let gas = world.gas();
+    let grid = world.grid();
+    let out = PyDict::new(py);
+    for (a, name) in AXES.iter().take(D).enumerate() {
+        let u = gas.velocity().component(a);
+        out.set_item(
+            format!("velocity_{name}"),
+            to_numpy(py, u.as_slice().to_vec(), u.shape())?,
+        )?;
+    }
+    out.set_item(
+        "density",
+        to_numpy(py, gas.density().as_slice().to_vec(), grid.cells())?,
+    )?;
+    out.set_item(
+        "temperature",
+        to_numpy(py, gas.temperature().as_slice().to_vec(), grid.cells())?,
+    )?;
+    out.set_item(
+        "pressure",
+        to_numpy(py, gas.pressure().to_vec(), grid.cells())?,
+    )?;
+    out.set_item(
+        "solid",
+        to_numpy(py, gas.solid().as_slice().to_vec(), grid.cells())?,
+    )?;
+    out.set_item(
+        "obstacle_distance",
+        to_numpy(
+            py,
+            world.obstacle_distance().as_slice().to_vec(),
+            grid.cells(),
+        )?,
+    )?;
+    Ok(out)
+}
+
+fn state_of<'py, const D: usize>(
+    py: Python<'py>,
+    world: &CoreWorld<D>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let state = world.state();
+    let grid = world.grid();
+    let out = PyDict::new(py);
+    out.set_item("time", state.time)?;
+    out.set_item("steps", state.steps)?;
+    for (a, face) in state.gas.velocity.into_components().into_iter().enumerate() {
+        let shape = face.shape();
+        out.set_item(
+            format!("velocity_{}", AXES[a]),
+            to_numpy(py, face.into_vec(), shape)?,
+        )?;
+    }
+    out.set_item(
+        "density",
+        to_numpy(py, state.gas.density.into_vec(), grid.cells())?,
+    )?;
+    out.set_item(
+        "temperature",
+        to_numpy(py, state.gas.temperature.into_vec(), grid.cells())?,
+    )?;
+    out.set_item("pressure", to_numpy(py, state.gas.pressure, grid.cells())?)?;
+    Ok(out)
+}
+
+fn item<'py>(state: &Bound<'py, PyDict>, key: &str) -> PyResult<Bound<'py, PyAny>> {
+    state
+        .get_item(key)?
+        .ok_or_else(|| PyKeyError::new_err(format!("the state has no entry {key:?}")))
+}
+
+fn set_state_of<const D: usize>(
+    world: &mut CoreWorld<D>,
+    state: &Bound<'_, PyDict>,
+) -> PyResult<()> {
+    let grid = world.grid().clone();
+    let time: f64 = item(state, "time")?.extract()?;
+    let steps: u64 = item(state, "steps")?.extract()?;
+    let mut faces = Vec::with_capacity(D);
+    for (a, name) in AXES.iter().take(D).enumerate() {
+        let key = format!("velocity_{name}");
+        faces.push(from_numpy::<f32, D>(
+            &item(state, &key)?,
+            &key,
+            grid.face_shape(a),
+        )?);
+    }
+    let faces: [_; D] = faces
+        .try_into()
+        .map_err(|_| PyValueError::new_err("wrong number of velocity components"))?;
+    let velocity = MacVelocity::from_components(&grid, faces)
+        .map_err(|e| PyValueError::new_err(e.to_string()))?;
+    let density = from_numpy::<f32, D>(&item(state, "density")?, "density", grid.cells())?;
+    let temperature =
+        from_numpy::<f32, D>(&item(state, "temperature")?, "temperature", grid.cells())?;
+    let pressure =
+        from_numpy::<f64, D>(&item(state, "pressure")?, "pressure", grid.cells())?.into_vec();
+    world
+        .set_state(WorldState {
+            time,
+            steps,
+            gas: SmokeState {
+                velocity,
+                density,
+                temperature,
+                pressure,
+            },
+        })
+        .map_err(to_py)
+}
+
+#[pymethods]
+impl World {
+    /// Builds the world of the scene described by `spec` (JSON), with `meshes` the
+    /// `(vertices (n, 3) float64, triangles (m, 3) int64)` pairs mesh shapes refer to.
+    #[new]
+    #[pyo3(signature = (spec, meshes = Vec::new()))]
+    fn new(
+        py: Python<'_>,
+        spec: &str,
+        meshes: Vec<(PyReadonlyArray2<'_, f64>, PyReadonlyArray2<'_, i64>)>,
+    ) -> PyResult<Self> {
+        let spec = SceneSpec::from_json(spec).map_err(to_py)?;
+        let meshes = meshes
+            .iter()
+            .enumerate()
+            .map(|(i, (v, t))| mesh_from_numpy(i, v, t))
+            .collect::<PyResult<Vec<_>>>()?;
+        let inner = py.detach(|| match spec.lower.len() {
+            2 => CoreWorld::<2>::new(spec, &meshes).map(|w| AnyWorld::Two(Box::new(w))),
+            3 => CoreWorld::<3>::new(spec, &meshes).map(|w| AnyWorld::Three(Box::new(w))),
+            n => Err(meltburn_sim::SceneError::invalid(
+                "lower",
+                format!("scenes are 2D or 3D, this one has {n} coordinates"),
+            )),
+        });
+        Ok(Self {
+            inner: inner.map_err(to_py)?,
+        })
+    }
+
+    /// 2 or 3.
+    #[getter]
+    fn dimension(&self) -> usize {
+        match self.inner {
+            AnyWorld::Two(_) => 2,
+            AnyWorld::Three(_) => 3,
+        }
+    }
+
+    /// Simulated time, s.
+    #[getter]
+    fn time(&self) -> f64 {
+        dispatch!(&self.inner, w => w.time())
+    }
+
+    /// Steps taken.
+    #[getter]
+    fn steps(&self) -> u64 {
+        dispatch!(&self.inner, w => w.steps())
+    }
+
+    /// Cell size, m.
+    #[getter]
+    fn dx(&self) -> f64 {
+        dispatch!(&self.inner, w => w.grid().dx())
+    }
+
+    /// Cells along each axis.
+    #[getter]
+    fn resolution(&self) -> Vec<usize> {
+        dispatch!(&self.inner, w => w.grid().cells().to_vec())
+    }
+
+    /// The step the CFL condition and the scene's longest step allow now, s.
+    fn stable_dt(&self) -> f64 {
+        dispatch!(&self.inner, w => w.stable_dt())
+    }
+
+    /// Advances by `dt` seconds, or by the stable step when `dt` is None.
+    #[pyo3(signature = (dt = None))]
+    fn step(&mut self, py: Python<'_>, dt: Option<f64>) -> PyResult<StepReport> {
+        let inner = &mut self.inner;
+        let report = py.detach(|| {
+            dispatch!(inner, w => {
+                let dt = dt.unwrap_or_else(|| w.stable_dt());
+                w.step(dt)
+            })
+        });
+        report.map(StepReport::from).map_err(to_py)
+    }
+
+    /// One stable step toward time `target` (s) that never passes it and lands on
+    /// it exactly when it reaches it.
+    fn step_toward(&mut self, py: Python<'_>, target: f64) -> PyResult<StepReport> {
+        let inner = &mut self.inner;
+        let report = py.detach(|| dispatch!(inner, w => w.step_toward(target)));
+        report.map(StepReport::from).map_err(to_py)
+    }
+
+    /// Copies of the fields: `velocity_x`, `velocity_y` (, `velocity_z`) on faces,
+    /// `density`, `temperature`, `pressure` per cell, the `solid` mask and the
+    /// `obstacle_distance` (signed, m).
+    fn fields<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        dispatch!(&self.inner, w => fields_of(py, w))
+    }
+
+    /// The evolving state: `time`, `steps` and the arrays that continue the run.
+    fn state<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        dispatch!(&self.inner, w => state_of(py, w))
+    }
+
+    /// Continues from a state returned by `state()` for the same scene.
+    fn set_state(&mut self, state: &Bound<'_, PyDict>) -> PyResult<()> {
+        dispatch!(&mut self.inner, w => set_state_of(w, state))
+    }
+
+    /// The scene description this world was built from, as JSON.
+    fn spec_json(&self) -> String {
+        dispatch!(&self.inner, w => w.spec().to_json())
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "World({}D, resolution={:?}, time={:.4} s)",
+            self.dimension(),
+            self.resolution(),
+            self.time()
+        )
+    }
+}

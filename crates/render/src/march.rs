@@ -1,0 +1,342 @@
+//! Ray marching of smoke and obstacles.
+
+use crate::camera::{Camera, dot, normalize};
+use crate::shadow::light_transmittance;
+use meltburn_levelset::sample::{self, Boundary};
+use meltburn_levelset::{Array, Grid};
+use rayon::prelude::*;
+
+/// What is rendered: smoke density per cell and, optionally, the signed distance
+/// to the obstacles per cell (negative inside, m).
+#[derive(Clone, Copy, Debug)]
+pub struct Volume<'a> {
+    /// The grid of both arrays.
+    pub grid: &'a Grid<3>,
+    /// Smoke density.
+    pub density: &'a Array<f32, 3>,
+    /// Signed distance to the obstacles.
+    pub solid: Option<&'a Array<f32, 3>>,
+}
+
+/// Light and materials.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Lighting {
+    /// Unit direction toward the (directional) light.
+    pub to_light: [f64; 3],
+    /// Radiance of the light, linear RGB.
+    pub light: [f64; 3],
+    /// Ambient (sky) radiance, linear RGB.
+    pub ambient: [f64; 3],
+    /// Extinction per unit smoke density, 1/m.
+    pub extinction: f64,
+    /// Single-scattering albedo of smoke, linear RGB.
+    pub albedo: [f64; 3],
+    /// Diffuse reflectance of obstacles, linear RGB.
+    pub solid_color: [f64; 3],
+    /// Background at the top and bottom of the image, linear RGB.
+    pub background: [[f64; 3]; 2],
+    /// Diffuse reflectance of the floor (the domain's bottom face), the two
+    /// colours of its checks, linear RGB.
+    pub floor: [[f64; 3]; 2],
+}
+
+impl Default for Lighting {
+    fn default() -> Self {
+        Self {
+            to_light: normalize([-0.5, 1.0, 0.6]),
+            light: [2.6, 2.45, 2.2],
+            ambient: [0.22, 0.25, 0.32],
+            extinction: 60.0,
+            albedo: [0.85, 0.85, 0.85],
+            solid_color: [0.55, 0.32, 0.2],
+            background: [[0.03, 0.035, 0.05], [0.12, 0.12, 0.14]],
+            floor: [[0.16, 0.16, 0.17], [0.11, 0.11, 0.12]],
+        }
+    }
+}
+
+/// A rendered image: linear RGB, rows from the top.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Image {
+    /// Pixels across.
+    pub width: usize,
+    /// Pixels down.
+    pub height: usize,
+    /// Linear RGB per pixel.
+    pub pixels: Vec<[f32; 3]>,
+}
+
+impl Image {
+    /// 8-bit sRGB, three bytes a pixel, after a Reinhard tone map.
+    pub fn to_srgb8(&self) -> Vec<u8> {
+        let encode = |linear: f32| -> u8 {
+            let v = linear / (1.0 + linear);
+            let s = if v <= 0.003_130_8 {
+                12.92 * v
+            } else {
+                1.055 * v.powf(1.0 / 2.4) - 0.055
+            };
+            (s.clamp(0.0, 1.0) * 255.0).round() as u8
+        };
+        self.pixels.iter().flat_map(|p| p.map(encode)).collect()
+    }
+}
+
+/// Where the ray `origin + t dir` is inside the box, if anywhere ahead.
+fn clip(origin: [f64; 3], dir: [f64; 3], lower: [f64; 3], upper: [f64; 3]) -> Option<(f64, f64)> {
+    let (mut near, mut far) = (0.0f64, f64::INFINITY);
+    for a in 0..3 {
+        if dir[a].abs() < 1e-300 {
+            if origin[a] < lower[a] || origin[a] > upper[a] {
+                return None;
+            }
+            continue;
+        }
+        let t0 = (lower[a] - origin[a]) / dir[a];
+        let t1 = (upper[a] - origin[a]) / dir[a];
+        near = near.max(t0.min(t1));
+        far = far.min(t0.max(t1));
+    }
+    (near < far).then_some((near, far))
+}
+
+struct Sampler<'a> {
+    volume: Volume<'a>,
+    shadow: Array<f32, 3>,
+}
+
+impl Sampler<'_> {
+    fn at(&self, array: &Array<f32, 3>, p: [f64; 3]) -> f64 {
+        let x = self.volume.grid.index_coordinate(p, [0.5; 3]);
+        f64::from(sample::linear(array, x, [Boundary::Clamp; 3]))
+    }
+
+    fn solid_distance(&self, p: [f64; 3]) -> f64 {
+        self.volume.solid.map_or(f64::INFINITY, |s| self.at(s, p))
+    }
+
+    fn solid_normal(&self, p: [f64; 3]) -> [f64; 3] {
+        let h = 0.5 * self.volume.grid.dx();
+        let mut g = [0.0; 3];
+        for (a, ga) in g.iter_mut().enumerate() {
+            let mut hi = p;
+            let mut lo = p;
+            hi[a] += h;
+            lo[a] -= h;
+            *ga = self.solid_distance(hi) - self.solid_distance(lo);
+        }
+        normalize(g)
+    }
+}
+
+/// The radiance of the floor where the ray meets the domain's bottom face, if it
+/// does: checks a tenth of the domain's width across, lit through the shadows.
+fn floor(
+    sampler: &Sampler<'_>,
+    eye: [f64; 3],
+    dir: [f64; 3],
+    lighting: &Lighting,
+    to_light: [f64; 3],
+) -> Option<[f64; 3]> {
+    let grid = sampler.volume.grid;
+    let (lower, upper) = (grid.lower(), grid.upper());
+    if dir[1] >= 0.0 {
+        return None;
+    }
+    let t = (lower[1] - eye[1]) / dir[1];
+    let hit = [eye[0] + t * dir[0], lower[1], eye[2] + t * dir[2]];
+    if t <= 0.0 || hit[0] < lower[0] || hit[0] > upper[0] || hit[2] < lower[2] || hit[2] > upper[2]
+    {
+        return None;
+    }
+    let size = 0.1 * (upper[0] - lower[0]).max(upper[2] - lower[2]);
+    let check = ((((hit[0] - lower[0]) / size).floor() + ((hit[2] - lower[2]) / size).floor())
+        as i64)
+        .rem_euclid(2);
+    let albedo = lighting.floor[check as usize];
+    let lit = to_light[1].max(0.0)
+        * sampler.at(
+            &sampler.shadow,
+            [hit[0], lower[1] + 0.5 * grid.dx(), hit[2]],
+        );
+    Some(std::array::from_fn(|c| {
+        albedo[c] * (lighting.ambient[c] + lighting.light[c] * lit)
+    }))
+}
+
+/// Renders `volume` seen through `camera` under `lighting`.
+pub fn render(volume: Volume<'_>, camera: &Camera, lighting: &Lighting) -> Image {
+    let grid = volume.grid;
+    let to_light = normalize(lighting.to_light);
+    let sampler = Sampler {
+        volume,
+        shadow: light_transmittance(
+            grid,
+            volume.density,
+            volume.solid,
+            lighting.extinction,
+            to_light,
+        ),
+    };
+    let lower = grid.lower();
+    let upper = grid.upper();
+    let ds = 0.5 * grid.dx();
+    let pixels = (0..camera.width * camera.height)
+        .into_par_iter()
+        .map(|p| {
+            let (x, y) = (p % camera.width, p / camera.width);
+            let dir = camera.ray(x, y);
+            let mut color = [0.0f64; 3];
+            let mut transmittance = 1.0f64;
+            if let Some((near, far)) = clip(camera.eye, dir, lower, upper) {
+                let mut t = near + 0.5 * ds;
+                let mut previous = f64::INFINITY;
+                while t < far && transmittance > 1e-3 {
+                    let at = |t: f64| {
+                        [
+                            camera.eye[0] + t * dir[0],
+                            camera.eye[1] + t * dir[1],
+                            camera.eye[2] + t * dir[2],
+                        ]
+                    };
+                    let point = at(t);
+                    let distance = sampler.solid_distance(point);
+                    if distance <= 0.0 {
+                        // Linear estimate of where the distance crossed zero.
+                        let back = if previous.is_finite() {
+                            distance / (distance - previous)
+                        } else {
+                            0.0
+                        };
+                        let hit = at(t - back.clamp(0.0, 1.0) * ds);
+                        let n = sampler.solid_normal(hit);
+                        // Shadow bias: read the light one cell off the surface.
+                        let h = grid.dx();
+                        let outside = [hit[0] + h * n[0], hit[1] + h * n[1], hit[2] + h * n[2]];
+                        let lit = dot(n, to_light).max(0.0) * sampler.at(&sampler.shadow, outside);
+                        for c in 0..3 {
+                            let radiance = lighting.solid_color[c]
+                                * (lighting.ambient[c] + lighting.light[c] * lit);
+                            color[c] += transmittance * radiance;
+                        }
+                        transmittance = 0.0;
+                        break;
+                    }
+                    previous = distance;
+                    let density = sampler.at(volume.density, point);
+                    if density > 0.0 {
+                        let alpha = 1.0 - (-lighting.extinction * density * ds).exp();
+                        let lit = sampler.at(&sampler.shadow, point);
+                        for c in 0..3 {
+                            let source = lighting.albedo[c]
+                                * (lighting.light[c] * lit + lighting.ambient[c]);
+                            color[c] += transmittance * alpha * source;
+                        }
+                        transmittance *= 1.0 - alpha;
+                    }
+                    t += ds;
+                }
+            }
+            let behind =
+                floor(&sampler, camera.eye, dir, lighting, to_light).unwrap_or_else(|| {
+                    let h = y as f64 / (camera.height.max(2) - 1) as f64;
+                    std::array::from_fn(|c| {
+                        (1.0 - h) * lighting.background[0][c] + h * lighting.background[1][c]
+                    })
+                });
+            for c in 0..3 {
+                color[c] += transmittance * behind[c];
+            }
+            color.map(|v| v as f32)
+        })
+        .collect();
+    Image {
+        width: camera.width,
+        height: camera.height,
+        pixels,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn camera(width: usize, height: usize) -> Camera {
+        Camera {
+            eye: [0.5, 0.5, 3.0],
+            target: [0.5, 0.5, 0.5],
+            up: [0.0, 1.0, 0.0],
+            vertical_fov: 30.0,
+            width,
+            height,
+        }
+    }
+
+    #[test]
+    fn empty_volume_shows_the_background_and_thick_smoke_hides_it() {
+        let grid = Grid::new([0.0; 3], [1.0; 3], [16; 3]).unwrap();
+        let mut lighting = Lighting {
+            ambient: [0.0; 3],
+            ..Lighting::default()
+        };
+        let empty = Array::new(grid.cells(), 0.0f32);
+        let image = render(
+            Volume {
+                grid: &grid,
+                density: &empty,
+                solid: None,
+            },
+            &camera(8, 8),
+            &lighting,
+        );
+        let centre = image.pixels[4 * 8 + 4];
+        let h = 4.0 / 7.0;
+        let expected = (1.0 - h) * lighting.background[0][0] + h * lighting.background[1][0];
+        assert!((f64::from(centre[0]) - expected).abs() < 1e-6);
+        // A slab of known optical depth: the background shows through by exp(-tau).
+        let thick = Array::new(grid.cells(), 1.0f32);
+        lighting.albedo = [0.0; 3];
+        lighting.extinction = 2.0;
+        let image = render(
+            Volume {
+                grid: &grid,
+                density: &thick,
+                solid: None,
+            },
+            &camera(8, 8),
+            &lighting,
+        );
+        let attenuated = f64::from(image.pixels[4 * 8 + 4][0]);
+        // The central ray crosses the unit cube almost straight: tau ~ 2.
+        let ratio = attenuated / expected;
+        assert!((ratio - (-2.0f64).exp()).abs() < 0.03, "ratio {ratio}");
+    }
+
+    #[test]
+    fn a_lit_obstacle_is_brighter_facing_the_light() {
+        let grid = Grid::new([0.0; 3], [1.0; 3], [24; 3]).unwrap();
+        let g = grid.clone();
+        let solid = Array::from_fn_par(grid.cells(), move |i| {
+            let p = g.cell_center(i);
+            let r2 = (p[0] - 0.5).powi(2) + (p[1] - 0.5).powi(2) + (p[2] - 0.5).powi(2);
+            (r2.sqrt() - 0.3) as f32
+        });
+        let density = Array::new(grid.cells(), 0.0f32);
+        let lighting = Lighting {
+            to_light: [0.0, 1.0, 0.0],
+            ..Lighting::default()
+        };
+        let image = render(
+            Volume {
+                grid: &grid,
+                density: &density,
+                solid: Some(&solid),
+            },
+            &camera(40, 40),
+            &lighting,
+        );
+        let top = image.pixels[14 * 40 + 20][0];
+        let bottom = image.pixels[26 * 40 + 20][0];
+        assert!(top > 2.0 * bottom, "top {top}, bottom {bottom}");
+    }
+}

@@ -1,0 +1,7 @@
+"""``python -m meltburn``: the command line."""
+
+import sys
+
+from .cli import main
+
+sys.exit(main())

@@ -1,0 +1,145 @@
+"""Writing what a run produces: volumes, meshes, the index files.
+
+Every file is written under a temporary name in its folder and renamed into
+place, so a reader never sees half a file and an interrupted run leaves none.
+Volumes are VTK image data (``.vti``), written and read by VTK itself, with a
+``.pvd`` collection so ParaView plays the sequence; meshes are binary PLY
+through trimesh.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+import tempfile
+import xml.etree.ElementTree as ET
+from collections.abc import Iterator, Mapping
+from pathlib import Path
+
+import numpy as np
+import trimesh
+
+
+@contextlib.contextmanager
+def atomic_path(path: Path, suffix: str = ".tmp") -> Iterator[Path]:
+    """A temporary path beside ``path`` (ending in ``suffix``, for writers that go
+    by extension) that is renamed to ``path`` if the body succeeds and removed if
+    it fails."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    handle, name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=suffix, dir=path.parent)
+    os.close(handle)
+    temporary = Path(name)
+    try:
+        yield temporary
+        os.replace(temporary, path)
+    finally:
+        temporary.unlink(missing_ok=True)
+
+
+def write_text(path: Path, text: str) -> None:
+    """Writes ``text`` to ``path`` atomically."""
+    with atomic_path(path) as temporary:
+        temporary.write_text(text, encoding="utf-8")
+
+
+def write_json(path: Path, data: object) -> None:
+    """Writes ``data`` as indented JSON to ``path`` atomically."""
+    write_text(path, json.dumps(data, indent=2, sort_keys=True, allow_nan=False) + "\n")
+
+
+def _vtk_image(
+    cells: Mapping[str, np.ndarray], origin: tuple[float, ...], spacing: float
+) -> object:
+    from vtkmodules.util.numpy_support import numpy_to_vtk
+    from vtkmodules.vtkCommonDataModel import vtkImageData
+
+    shape = next(iter(cells.values())).shape[:3]
+    image = vtkImageData()
+    dims = [n + 1 for n in shape] + [1] * (3 - len(shape))
+    image.SetDimensions(*dims)
+    image.SetOrigin(*(list(origin) + [0.0] * (3 - len(origin))))
+    image.SetSpacing(spacing, spacing, spacing)
+    for name, values in cells.items():
+        # VTK orders cells with x fastest: Fortran order of an [i, j, k] array.
+        if values.ndim == len(shape):
+            flat = np.ascontiguousarray(values.ravel(order="F"))
+        else:
+            components = range(values.shape[-1])
+            flat = np.stack([values[..., c].ravel(order="F") for c in components], axis=1)
+        array = numpy_to_vtk(flat, deep=True)
+        array.SetName(name)
+        image.GetCellData().AddArray(array)
+    return image
+
+
+def write_vti(
+    path: Path, cells: Mapping[str, np.ndarray], origin: tuple[float, ...], spacing: float
+) -> None:
+    """Writes cell-centred arrays (``[i, j, k]`` or ``[i, j, k, component]``) as VTK
+    image data, zlib-compressed, atomically."""
+    from vtkmodules.vtkIOXML import vtkXMLImageDataWriter
+
+    image = _vtk_image(cells, origin, spacing)
+    with atomic_path(path) as temporary:
+        writer = vtkXMLImageDataWriter()
+        writer.SetFileName(str(temporary))
+        writer.SetInputData(image)
+        writer.SetDataModeToAppended()
+        writer.EncodeAppendedDataOff()
+        writer.SetCompressorTypeToZLib()
+        if writer.Write() != 1:
+            raise OSError(f"VTK could not write {path}")
+
+
+def read_vti(path: Path) -> tuple[dict[str, np.ndarray], tuple[float, ...], float]:
+    """The cell arrays of a ``.vti`` file as ``[i, j, k]`` arrays, with its origin
+    and spacing."""
+    from vtkmodules.util.numpy_support import vtk_to_numpy
+    from vtkmodules.vtkIOXML import vtkXMLImageDataReader
+
+    if not path.is_file():
+        raise FileNotFoundError(f"no volume file {path}")
+    reader = vtkXMLImageDataReader()
+    reader.SetFileName(str(path))
+    reader.Update()
+    image = reader.GetOutput()
+    dims = [d - 1 for d in image.GetDimensions()]
+    shape = tuple(d for d in dims if d > 0) if dims[2] == 0 else tuple(dims)
+    data = image.GetCellData()
+    arrays = {}
+    for index in range(data.GetNumberOfArrays()):
+        array = data.GetArray(index)
+        values = vtk_to_numpy(array)
+        components = array.GetNumberOfComponents()
+        if components == 1:
+            arrays[array.GetName()] = values.reshape(shape, order="F")
+        else:
+            arrays[array.GetName()] = np.stack(
+                [values[:, c].reshape(shape, order="F") for c in range(components)], axis=-1
+            )
+    origin = tuple(image.GetOrigin())[: len(shape)]
+    return arrays, origin, image.GetSpacing()[0]
+
+
+def write_pvd(path: Path, entries: list[tuple[float, str]]) -> None:
+    """Writes a ParaView collection listing ``(time, file)`` pairs, atomically."""
+    root = ET.Element("VTKFile", type="Collection", version="0.1", byte_order="LittleEndian")
+    collection = ET.SubElement(root, "Collection")
+    for time, file in entries:
+        ET.SubElement(collection, "DataSet", timestep=repr(time), group="", part="0", file=file)
+    ET.indent(root)
+    write_text(path, ET.tostring(root, encoding="unicode", xml_declaration=True) + "\n")
+
+
+def read_pvd(path: Path) -> list[tuple[float, str]]:
+    """The ``(time, file)`` pairs of a ParaView collection."""
+    root = ET.parse(path).getroot()
+    return [(float(d.get("timestep", "0")), d.get("file", "")) for d in root.iter("DataSet")]
+
+
+def write_mesh(path: Path, mesh: trimesh.Trimesh) -> None:
+    """Writes a triangle mesh as binary PLY (or OBJ, by extension), atomically."""
+    kind = path.suffix.lstrip(".").lower()
+    with atomic_path(path) as temporary:
+        mesh.export(str(temporary), file_type=kind)

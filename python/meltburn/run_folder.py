@@ -1,0 +1,67 @@
+"""The output folder of a run: what is in it, and what may be written there."""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import shutil
+import tempfile
+from pathlib import Path
+
+from .errors import SceneError
+
+FRAME_FILE = re.compile(r"^frame_(\d{4,})(_[a-z]+)?\.(vti|vdb|ply|obj|png)$")
+MADE_HERE = ("scene.json", "smoke.pvd", "preview.mp4")
+
+
+def frame_files(root: Path) -> list[Path]:
+    """The frame files a run wrote in ``root``."""
+    if not root.is_dir():
+        return []
+    return sorted(p for p in root.iterdir() if FRAME_FILE.match(p.name))
+
+
+def holds_a_run(root: Path) -> bool:
+    """Whether ``root`` holds output of an earlier run."""
+    return (
+        bool(frame_files(root))
+        or any((root / name).exists() for name in MADE_HERE)
+        or (root / "checkpoint").is_dir()
+    )
+
+
+def prepare(root: Path, resume: bool, overwrite: bool) -> None:
+    """Makes ``root`` ready for a run, refusing to mix with another run's output."""
+    if resume and overwrite:
+        raise ValueError("choose resume or overwrite, not both")
+    if root.exists() and not root.is_dir():
+        raise SceneError(f"output path {root} exists and is not a folder")
+    try:
+        root.mkdir(parents=True, exist_ok=True)
+        handle, probe = tempfile.mkstemp(prefix=".meltburn-write-test-", dir=root)
+        os.close(handle)
+        os.unlink(probe)
+    except OSError as error:
+        raise SceneError(
+            f"cannot write to output folder {root}: {error.strerror or error}"
+        ) from None
+    if holds_a_run(root) and not (resume or overwrite):
+        raise SceneError(
+            f"output folder {root} already holds frames of another run; pass --resume "
+            f"(resume=True) to continue it or --overwrite (overwrite=True) to replace it"
+        )
+    if overwrite:
+        for path in frame_files(root):
+            path.unlink()
+        for name in MADE_HERE:
+            (root / name).unlink(missing_ok=True)
+        shutil.rmtree(root / "checkpoint", ignore_errors=True)
+
+
+def recorded_fingerprint(root: Path) -> str | None:
+    """The scene fingerprint recorded by the run in ``root``, if any."""
+    try:
+        return json.loads((root / "scene.json").read_text(encoding="utf-8")).get("fingerprint")
+    except (OSError, ValueError, AttributeError):
+        return None

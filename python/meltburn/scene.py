@@ -1,0 +1,251 @@
+"""The scene: a domain of gas and what is in it."""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from ._validate import finite, non_negative, positive, vector
+from .shapes import MeshData, Shape
+
+ADVECTION_SCHEMES = ("maccormack", "semi-lagrangian")
+PRESSURE_SOLVERS = ("pcg", "cholesky")
+_SIDES = ("x-", "x+", "y-", "y+", "z-", "z+")
+
+
+@dataclass(frozen=True)
+class Gas:
+    """The gas that fills the domain (air by default) and how it is solved.
+
+    Buoyancy per unit mass is ``g * (smoke_weight * density - thermal_expansion *
+    (T - ambient_temperature))`` (Boussinesq; ``thermal_expansion`` defaults to the
+    ideal gas's ``1 / ambient_temperature``). ``vorticity`` is the strength of
+    vorticity confinement (Fedkiw, Stam and Jensen 2001), which restores the small
+    swirls that numerical dissipation removes.
+    """
+
+    ambient_temperature: float = 293.15
+    thermal_expansion: float | None = None
+    smoke_weight: float = 0.0
+    vorticity: float = 0.1
+    density: float = 1.2
+    advection: str = "maccormack"
+    solver: str = "pcg"
+    tolerance: float = 1e-6
+    max_iterations: int = 5000
+
+    def __post_init__(self) -> None:
+        positive("Gas ambient_temperature", self.ambient_temperature, " (kelvin)")
+        if self.thermal_expansion is not None:
+            non_negative("Gas thermal_expansion", self.thermal_expansion)
+        non_negative("Gas smoke_weight", self.smoke_weight)
+        non_negative("Gas vorticity", self.vorticity)
+        positive("Gas density", self.density, " (kg/m^3)")
+        if self.advection not in ADVECTION_SCHEMES:
+            raise ValueError(
+                f"Gas advection must be one of {ADVECTION_SCHEMES}, got {self.advection!r}"
+            )
+        if self.solver not in PRESSURE_SOLVERS:
+            raise ValueError(f"Gas solver must be one of {PRESSURE_SOLVERS}, got {self.solver!r}")
+        tolerance = finite("Gas tolerance", self.tolerance)
+        if not 0 < tolerance < 1:
+            raise ValueError(f"Gas tolerance must lie between 0 and 1, got {self.tolerance!r}")
+        if int(self.max_iterations) < 1:
+            raise ValueError(f"Gas max_iterations must be at least 1, got {self.max_iterations!r}")
+
+
+@dataclass(frozen=True)
+class SmokeSource:
+    """A region that holds smoke at ``density`` and heat at ``temperature`` (K),
+    and optionally blows at ``velocity`` (m/s)."""
+
+    shape: Shape
+    density: float
+    temperature: float
+    velocity: tuple[float, ...] | None = None
+
+
+def _walls(walls: str | Mapping[str, str], dimension: int) -> list[list[str]]:
+    """Per axis ``[lower, upper]`` wall kinds from ``"closed"``, ``"open"`` or a
+    mapping of sides (``"y+": "open"``) over closed walls."""
+    if isinstance(walls, str):
+        if walls not in ("closed", "open"):
+            raise ValueError(f"walls must be 'closed', 'open' or a mapping of sides, got {walls!r}")
+        return [[walls, walls] for _ in range(dimension)]
+    sides = {side: "closed" for side in _SIDES[: 2 * dimension]}
+    for side, kind in dict(walls).items():
+        if side not in sides:
+            raise ValueError(f"walls: unknown side {side!r}; the sides are {list(sides)}")
+        if kind not in ("closed", "open"):
+            raise ValueError(f"walls[{side!r}] must be 'closed' or 'open', got {kind!r}")
+        sides[side] = kind
+    return [[sides[f"{axis}-"], sides[f"{axis}+"]] for axis in "xyz"[:dimension]]
+
+
+def _resolution(
+    resolution: int | Sequence[int], lower: tuple[float, ...], upper: tuple[float, ...]
+) -> tuple[int, ...]:
+    extents = [b - a for a, b in zip(lower, upper, strict=True)]
+    if isinstance(resolution, int | np.integer):
+        if resolution <= 0:
+            raise ValueError(f"resolution must be positive, got {resolution}")
+        dx = max(extents) / int(resolution)
+        cells = tuple(max(1, round(e / dx)) for e in extents)
+        for axis, (n, e) in enumerate(zip(cells, extents, strict=True)):
+            if abs(n * dx - e) > 1e-6 * e:
+                raise ValueError(
+                    f"resolution {resolution} along the longest side gives cells of {dx:.6g} m, "
+                    f"which do not tile axis {axis} (extent {e:.6g} m); choose a domain whose "
+                    f"sides are whole multiples of the cell size, or give the resolution per axis"
+                )
+        return cells
+    cells = tuple(resolution)
+    if len(cells) != len(lower):
+        raise ValueError(f"resolution has {len(cells)} entries, the domain has {len(lower)} axes")
+    for axis, n in enumerate(cells):
+        if not isinstance(n, int | np.integer) or n <= 0:
+            raise ValueError(f"resolution[{axis}] must be a positive integer, got {n!r}")
+    spacings = [e / n for e, n in zip(extents, cells, strict=True)]
+    if max(spacings) - min(spacings) > 1e-6 * max(spacings):
+        raise ValueError(
+            f"cells must be cubes: resolution {cells} over extents {extents} gives spacings "
+            f"{[round(s, 9) for s in spacings]}; make resolution proportional to the extents"
+        )
+    return tuple(int(n) for n in cells)
+
+
+class Scene:
+    """A rectangular domain of gas, with obstacles and sources in it.
+
+    >>> scene = Scene(lower=(0, 0, 0), upper=(1, 2, 1), resolution=(32, 64, 32))
+    >>> scene.add_obstacle(shapes.sphere((0.5, 1.0, 0.5), 0.15))
+    >>> scene.add_smoke_source(shapes.box((0.4, 0, 0.4), (0.6, 0.1, 0.6)), temperature=600)
+
+    Units are SI: metres, seconds, kelvin; y is up. ``resolution`` is the number of
+    cubic cells along each axis, or along the longest side when one number is
+    given. ``walls`` is ``"closed"``, ``"open"``, or a mapping from sides
+    (``"x-"``, ``"x+"``, ``"y-"``, ...) to ``"open"``/``"closed"``; unnamed sides
+    are closed. By default the top (``"y+"``) is open so hot gas can leave.
+    """
+
+    def __init__(
+        self,
+        lower: Sequence[float],
+        upper: Sequence[float],
+        resolution: int | Sequence[int],
+        walls: str | Mapping[str, str] | None = None,
+        gas: Gas | None = None,
+        gravity: Sequence[float] | None = None,
+        cfl: float = 1.0,
+        max_time_step: float = 0.05,
+    ) -> None:
+        self.lower = vector("lower", lower)
+        self.dimension = len(self.lower)
+        self.upper = vector("upper", upper, self.dimension)
+        for axis, (a, b) in enumerate(zip(self.lower, self.upper, strict=True)):
+            if b <= a:
+                raise ValueError(f"upper[{axis}] = {b} must exceed lower[{axis}] = {a}")
+        self.resolution = _resolution(resolution, self.lower, self.upper)
+        self.walls = _walls({"y+": "open"} if walls is None else walls, self.dimension)
+        self.gas = gas if gas is not None else Gas()
+        default_gravity = (0.0, -9.81, 0.0)[: self.dimension]
+        self.gravity = vector("gravity", gravity or default_gravity, self.dimension)
+        self.cfl = positive("cfl", cfl)
+        self.max_time_step = positive("max_time_step", max_time_step, " (seconds)")
+        self.obstacles: list[Shape] = []
+        self.smoke_sources: list[SmokeSource] = []
+
+    @property
+    def dx(self) -> float:
+        """Side of a cell, m."""
+        return (self.upper[0] - self.lower[0]) / self.resolution[0]
+
+    def _check_shape(self, what: str, shape: Shape) -> Shape:
+        if not isinstance(shape, Shape):
+            raise TypeError(
+                f"{what} must be a meltburn shape (mb.shapes.*), got {type(shape).__name__}"
+            )
+        if shape.dimension != self.dimension:
+            raise ValueError(f"{what} is {shape.dimension}D but the scene is {self.dimension}D")
+        return shape
+
+    def add_obstacle(self, shape: Shape) -> Shape:
+        """Adds a static solid the gas flows around; returns it."""
+        self.obstacles.append(self._check_shape("obstacle", shape))
+        return shape
+
+    def add_smoke_source(
+        self,
+        shape: Shape,
+        density: float = 1.0,
+        temperature: float = 600.0,
+        velocity: Sequence[float] | None = None,
+    ) -> SmokeSource:
+        """Adds a region that emits smoke of ``density`` at ``temperature`` (K),
+        optionally blowing at ``velocity`` (m/s); returns it."""
+        source = SmokeSource(
+            self._check_shape("smoke source", shape),
+            non_negative("smoke source density", density),
+            positive("smoke source temperature", temperature, " (kelvin)"),
+            None if velocity is None else vector("smoke source velocity", velocity, self.dimension),
+        )
+        self.smoke_sources.append(source)
+        return source
+
+    def spec(self) -> tuple[dict, list[MeshData]]:
+        """The description the core reads, and the meshes it refers to."""
+        meshes: list[MeshData] = []
+        gas = asdict(self.gas)
+        gas["max_iterations"] = int(gas["max_iterations"])
+        spec = {
+            "lower": list(self.lower),
+            "upper": list(self.upper),
+            "resolution": list(self.resolution),
+            "gravity": list(self.gravity),
+            "walls": self.walls,
+            "gas": gas,
+            "cfl": self.cfl,
+            "max_time_step": self.max_time_step,
+            "obstacles": [o.spec(meshes) for o in self.obstacles],
+            "smoke_sources": [
+                {
+                    "shape": s.shape.spec(meshes),
+                    "density": s.density,
+                    "temperature": s.temperature,
+                    "velocity": None if s.velocity is None else list(s.velocity),
+                }
+                for s in self.smoke_sources
+            ],
+        }
+        return spec, meshes
+
+    def spec_json(self) -> tuple[str, list[MeshData]]:
+        """The description as JSON, and the meshes."""
+        spec, meshes = self.spec()
+        return json.dumps(spec, allow_nan=False, sort_keys=True), meshes
+
+    def __repr__(self) -> str:
+        return (
+            f"Scene(lower={self.lower}, upper={self.upper}, resolution={self.resolution}, "
+            f"{len(self.obstacles)} obstacles, {len(self.smoke_sources)} smoke sources)"
+        )
+
+
+def frame_time(frame: int, fps: float) -> float:
+    """Time of ``frame`` (1 is the first written), s."""
+    return frame / fps
+
+
+def check_fps(fps: float) -> float:
+    """Frames per second, validated."""
+    value = positive("fps", fps)
+    if not math.isfinite(value):
+        raise ValueError(f"fps must be finite, got {fps}")
+    return value
+
+
+__all__ = ["Gas", "Scene", "SmokeSource"]

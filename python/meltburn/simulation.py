@@ -1,0 +1,226 @@
+"""Running a scene: stepping, fields, and runs that write frames and checkpoints."""
+
+from __future__ import annotations
+
+import hashlib
+import logging
+import math
+import time as wallclock
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import trimesh
+from tqdm import tqdm
+
+from . import _core, checkpoint, run_folder
+from .errors import SceneError
+from .output import write_json, write_mesh, write_pvd, write_vti
+from .scene import Scene, check_fps, frame_time
+from .shapes import MeshData
+
+log = logging.getLogger("meltburn")
+
+
+def fingerprint(spec_json: str, meshes: list[MeshData]) -> str:
+    """A hash of everything that determines a run: the scene and its meshes."""
+    digest = hashlib.sha256(spec_json.encode())
+    for m in meshes:
+        digest.update(np.ascontiguousarray(m.vertices, dtype=np.float64).tobytes())
+        digest.update(np.ascontiguousarray(m.triangles, dtype=np.int64).tobytes())
+    return digest.hexdigest()
+
+
+@dataclass(frozen=True)
+class RunSummary:
+    """What ``Simulation.run`` did."""
+
+    out: Path | None
+    first_frame: int
+    last_frame: int
+    steps: int
+    seconds: float
+
+
+class Simulation:
+    """A scene being simulated.
+
+    >>> sim = Simulation(scene)
+    >>> sim.step()              # one CFL-limited step; returns the dt taken
+    >>> sim.run(frames=48, fps=24, out="out/plume")
+    """
+
+    def __init__(self, scene: Scene) -> None:
+        if not isinstance(scene, Scene):
+            raise TypeError(f"Simulation needs a meltburn.Scene, got {type(scene).__name__}")
+        self.scene = scene
+        spec_json, meshes = scene.spec_json()
+        self._spec = spec_json
+        self._fingerprint = fingerprint(spec_json, meshes)
+        self._world = _core.World(spec_json, [(m.vertices, m.triangles) for m in meshes])
+        self.last_step: _core.StepReport | None = None
+
+    @property
+    def time(self) -> float:
+        """Simulated time, s."""
+        return self._world.time
+
+    @property
+    def steps(self) -> int:
+        """Steps taken."""
+        return self._world.steps
+
+    def step(self, dt: float | None = None) -> float:
+        """Advances by ``dt`` seconds, or by one CFL-limited step; returns the dt taken."""
+        if dt is not None and not (math.isfinite(dt) and dt > 0):
+            raise ValueError(f"dt must be a positive number of seconds, got {dt!r}")
+        self.last_step = self._world.step(dt)
+        return self.last_step.dt
+
+    def fields(self) -> dict[str, np.ndarray]:
+        """Copies of the fields, as numpy arrays indexed ``[i, j, k]``:
+        ``velocity_x``/``_y``/``_z`` on the faces normal to each axis (one more
+        entry along it), and per cell ``density``, ``temperature`` (K),
+        ``pressure`` (Pa) and the obstacles' ``solid`` mask."""
+        return dict(self._world.fields())
+
+    def state(self) -> dict:
+        """Everything needed to continue this simulation exactly."""
+        return dict(self._world.state())
+
+    def set_state(self, state: dict) -> None:
+        """Continues from a state returned by ``state()`` for the same scene."""
+        self._world.set_state(state)
+
+    def obstacle_mesh(self) -> trimesh.Trimesh | None:
+        """One triangle mesh of all obstacles (3D scenes), or None."""
+        if self.scene.dimension != 3 or not self.scene.obstacles:
+            return None
+        return trimesh.util.concatenate([o.to_mesh() for o in self.scene.obstacles])
+
+    def run(
+        self,
+        frames: int,
+        fps: float = 24,
+        out: str | Path | None = None,
+        resume: bool = False,
+        overwrite: bool = False,
+        progress: bool = True,
+    ) -> RunSummary:
+        """Simulates up to frame ``frames`` at ``fps`` frames per second.
+
+        With ``out``, writes per frame ``frame_NNNN.vti`` (smoke density,
+        temperature, velocity, pressure, obstacles), ``frame_NNNN_obstacles.ply``,
+        the ParaView index ``smoke.pvd``, ``scene.json`` and a checkpoint in
+        ``checkpoint/``. A folder holding another run is refused unless ``resume``
+        (continue from its last checkpoint, giving the same frames as an
+        uninterrupted run) or ``overwrite``. Ctrl-C stops between steps; what was
+        written stays consistent and the run can be resumed.
+        """
+        if isinstance(frames, bool) or not isinstance(frames, int) or frames < 1:
+            raise ValueError(f"frames must be a positive integer, got {frames!r}")
+        fps = check_fps(fps)
+        root = None if out is None else Path(out)
+        first = 1
+        if root is not None:
+            run_folder.prepare(root, resume=resume, overwrite=overwrite)
+            if resume:
+                first = self._resume(root, fps)
+            write_json(
+                root / "scene.json",
+                {
+                    "meltburn_version": _core.__version__,
+                    "fingerprint": self._fingerprint,
+                    "fps": fps,
+                    "frames": frames,
+                    "scene": self.scene.spec()[0],
+                },
+            )
+        obstacles = self.obstacle_mesh() if root is not None else None
+        started = wallclock.perf_counter()
+        steps_before = self.steps
+        bar = tqdm(
+            total=frames,
+            initial=first - 1,
+            unit="frame",
+            disable=not progress,
+            dynamic_ncols=True,
+            desc=root.name if root is not None else "meltburn",
+        )
+        frame = first - 1
+        try:
+            for frame in range(first, frames + 1):
+                target = frame_time(frame, fps)
+                while self.time < target:
+                    self.last_step = self._world.step_toward(target)
+                    report = self.last_step
+                    bar.set_postfix(
+                        t=f"{report.time:.3f}s",
+                        dt=f"{report.dt:.2e}",
+                        cg=report.iterations,
+                        refresh=False,
+                    )
+                if root is not None:
+                    self._write_frame(root, frame, fps, obstacles)
+                    checkpoint.save(root, frame, self.state(), self._fingerprint, fps)
+                bar.update(1)
+        except KeyboardInterrupt:
+            bar.close()
+            done = frame - 1
+            where = f" in {root}" if root is not None else ""
+            log.warning("interrupted after frame %d%s; continue with --resume", done, where)
+            raise
+        bar.close()
+        return RunSummary(
+            out=root,
+            first_frame=first,
+            last_frame=frames,
+            steps=self.steps - steps_before,
+            seconds=wallclock.perf_counter() - started,
+        )
+
+    def _resume(self, root: Path, fps: float) -> int:
+        recorded = run_folder.recorded_fingerprint(root)
+        if recorded is not None and recorded != self._fingerprint:
+            raise SceneError(
+                f"cannot resume in {root}: its frames were written by a different scene "
+                f"(the scene or its meshes changed); use --overwrite to start again"
+            )
+        frames = checkpoint.complete(root)
+        if not frames:
+            log.info("no checkpoint in %s: starting from the beginning", root)
+            return 1
+        frame, state = checkpoint.load(checkpoint.folder(root, frames[-1]), self._fingerprint, fps)
+        self.set_state(state)
+        log.info("resuming %s after frame %d (t = %.4f s)", root, frame, self.time)
+        return frame + 1
+
+    def _write_frame(
+        self, root: Path, frame: int, fps: float, obstacles: trimesh.Trimesh | None
+    ) -> None:
+        fields = self._world.fields()
+        dimension = self.scene.dimension
+        components = [fields[f"velocity_{axis}"] for axis in "xyz"[:dimension]]
+        centred = [
+            0.5
+            * (np.take(u, range(u.shape[a] - 1), axis=a) + np.take(u, range(1, u.shape[a]), axis=a))
+            for a, u in enumerate(components)
+        ]
+        while len(centred) < 3:
+            centred.append(np.zeros_like(centred[0]))
+        cells = {
+            "density": fields["density"],
+            "temperature": fields["temperature"],
+            "velocity": np.stack(centred, axis=-1).astype(np.float32),
+            "pressure": fields["pressure"].astype(np.float32),
+            "solid": fields["solid"].astype(np.uint8),
+            "obstacle_distance": fields["obstacle_distance"],
+        }
+        name = f"frame_{frame:04d}"
+        write_vti(root / f"{name}.vti", cells, self.scene.lower, self.scene.dx)
+        if obstacles is not None:
+            write_mesh(root / f"{name}_obstacles.ply", obstacles)
+        write_pvd(
+            root / "smoke.pvd",
+            [(frame_time(f, fps), f"frame_{f:04d}.vti") for f in range(1, frame + 1)],
+        )
