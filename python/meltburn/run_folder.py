@@ -12,7 +12,23 @@ from pathlib import Path
 from .errors import SceneError
 
 FRAME_FILE = re.compile(r"^frame_(\d{4,})(_[a-z]+)?\.(vti|vdb|ply|obj|png)$")
-MADE_HERE = ("scene.json", "smoke.pvd", "preview.mp4")
+MADE_HERE = ("scene.json", "smoke.pvd", "preview.mp4", "preview.png")
+# What output.atomic_path and checkpoint.save stage under before renaming.
+TEMPORARY = re.compile(r"^\.(frame_\d{4,}|scene\.json|smoke\.pvd|preview)[^/]*\.[A-Za-z0-9_]+$")
+
+
+def remove_temporaries(root: Path) -> None:
+    """Deletes files a killed run left half written (they never got their names)."""
+    for folder in (root, root / "preview"):
+        if folder.is_dir():
+            for path in folder.iterdir():
+                if path.is_file() and TEMPORARY.match(path.name):
+                    path.unlink(missing_ok=True)
+    staging = root / "checkpoint"
+    if staging.is_dir():
+        for path in staging.iterdir():
+            if path.is_dir() and path.name.startswith(".frame_"):
+                shutil.rmtree(path, ignore_errors=True)
 
 
 def frame_files(root: Path) -> list[Path]:
@@ -46,6 +62,7 @@ def prepare(root: Path, resume: bool, overwrite: bool) -> None:
         raise SceneError(
             f"cannot write to output folder {root}: {error.strerror or error}"
         ) from None
+    remove_temporaries(root)
     if holds_a_run(root) and not (resume or overwrite):
         raise SceneError(
             f"output folder {root} already holds frames of another run; pass --resume "
@@ -57,6 +74,7 @@ def prepare(root: Path, resume: bool, overwrite: bool) -> None:
         for name in MADE_HERE:
             (root / name).unlink(missing_ok=True)
         shutil.rmtree(root / "checkpoint", ignore_errors=True)
+        shutil.rmtree(root / "preview", ignore_errors=True)
 
 
 def recorded_fingerprint(root: Path) -> str | None:

@@ -121,7 +121,10 @@ class Simulation:
             raise ValueError(f"frames must be a positive integer, got {frames!r}")
         fps = check_fps(fps)
         root = None if out is None else Path(out)
+        # A simulation already advanced by hand continues with the next frame.
         first = 1
+        while frame_time(first, fps) <= self.time:
+            first += 1
         if root is not None:
             run_folder.prepare(root, resume=resume, overwrite=overwrite)
             if resume:
