@@ -43,6 +43,7 @@ def _run(args: argparse.Namespace) -> None:
         resume=args.resume,
         overwrite=args.overwrite,
         progress=not args.quiet,
+        vdb=args.vdb,
     )
     log.info(
         "wrote frames %d-%d to %s (%d steps, %.1f s)",
@@ -102,6 +103,12 @@ def parser() -> argparse.ArgumentParser:
     mode.add_argument("--resume", action="store_true", help="continue from the last checkpoint")
     mode.add_argument("--overwrite", action="store_true", help="replace an earlier run's output")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
+    run.add_argument(
+        "--vdb",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="write OpenVDB volumes too (default: when OpenVDB's writer is installed)",
+    )
     run.set_defaults(handler=_run)
 
     demo = commands.add_parser("demo", help="run the smoke plume demo and preview it")

@@ -18,6 +18,7 @@ from .errors import SceneError
 from .output import write_json, write_mesh, write_pvd, write_vti
 from .scene import Scene, check_fps, frame_time
 from .shapes import MeshData
+from .vdb import VdbWriter, openvdb_python
 
 log = logging.getLogger("meltburn")
 
@@ -106,13 +107,17 @@ class Simulation:
         resume: bool = False,
         overwrite: bool = False,
         progress: bool = True,
+        vdb: bool | None = None,
     ) -> RunSummary:
         """Simulates up to frame ``frames`` at ``fps`` frames per second.
 
         With ``out``, writes per frame ``frame_NNNN.vti`` (smoke density,
         temperature, velocity, pressure, obstacles), ``frame_NNNN_obstacles.ply``,
         the ParaView index ``smoke.pvd``, ``scene.json`` and a checkpoint in
-        ``checkpoint/``. A folder holding another run is refused unless ``resume``
+        ``checkpoint/``; and ``frame_NNNN.vdb`` (density and temperature, for
+        Blender and Houdini) when ``vdb`` is True, or by default when OpenVDB's
+        writer is installed (see ``meltburn.vdb``). A folder holding another run is
+        refused unless ``resume``
         (continue from its last checkpoint, giving the same frames as an
         uninterrupted run) or ``overwrite``. Ctrl-C stops between steps; what was
         written stays consistent and the run can be resumed.
@@ -140,6 +145,7 @@ class Simulation:
                 },
             )
         obstacles = self.obstacle_mesh() if root is not None else None
+        vdb_writer = self._vdb_writer(vdb) if root is not None else None
         started = wallclock.perf_counter()
         steps_before = self.steps
         bar = tqdm(
@@ -164,7 +170,7 @@ class Simulation:
                         refresh=False,
                     )
                 if root is not None:
-                    self._write_frame(root, frame, fps, obstacles)
+                    self._write_frame(root, frame, fps, obstacles, vdb_writer)
                     checkpoint.save(root, frame, self.state(), self._fingerprint, fps)
                 bar.update(1)
         except KeyboardInterrupt:
@@ -173,6 +179,9 @@ class Simulation:
             where = f" in {root}" if root is not None else ""
             log.warning("interrupted after frame %d%s; continue with --resume", done, where)
             raise
+        finally:
+            if vdb_writer is not None:
+                vdb_writer.close()
         bar.close()
         return RunSummary(
             out=root,
@@ -198,8 +207,32 @@ class Simulation:
         log.info("resuming %s after frame %d (t = %.4f s)", root, frame, self.time)
         return frame + 1
 
+    def _vdb_writer(self, wanted: bool | None) -> VdbWriter | None:
+        if wanted is False:
+            return None
+        if self.scene.dimension != 3:
+            if wanted:
+                raise ValueError("OpenVDB output is for 3D scenes")
+            return None
+        python = openvdb_python()
+        if python is None:
+            if wanted:
+                raise SceneError(
+                    "OpenVDB output was asked for, but no Python with OpenVDB's pyopenvdb "
+                    "module was found; install it (Debian/Ubuntu: apt install python3-openvdb) "
+                    "or set MELTBURN_OPENVDB_PYTHON to an interpreter that has it"
+                )
+            log.info("OpenVDB's writer is not installed: writing .vti volumes only")
+            return None
+        return VdbWriter(python)
+
     def _write_frame(
-        self, root: Path, frame: int, fps: float, obstacles: trimesh.Trimesh | None
+        self,
+        root: Path,
+        frame: int,
+        fps: float,
+        obstacles: trimesh.Trimesh | None,
+        vdb_writer: VdbWriter | None,
     ) -> None:
         fields = self._world.fields()
         dimension = self.scene.dimension
@@ -221,6 +254,17 @@ class Simulation:
         }
         name = f"frame_{frame:04d}"
         write_vti(root / f"{name}.vti", cells, self.scene.lower, self.scene.dx)
+        if vdb_writer is not None:
+            ambient = self.scene.gas.ambient_temperature
+            vdb_writer.write(
+                root / f"{name}.vdb",
+                {
+                    "density": (cells["density"], 0.0),
+                    "temperature": (cells["temperature"], ambient),
+                },
+                self.scene.lower,
+                self.scene.dx,
+            )
         if obstacles is not None:
             write_mesh(root / f"{name}_obstacles.ply", obstacles)
         write_pvd(
