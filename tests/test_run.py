@@ -62,16 +62,23 @@ def test_an_existing_run_is_refused_unless_resumed_or_overwritten(tmp_path):
     assert (tmp_path / "frame_0002.vti").is_file()
 
 
-@pytest.mark.skipif(os.geteuid() == 0, reason="root may write anywhere")
 def test_an_unwritable_output_folder_is_refused(tmp_path):
-    locked = tmp_path / "locked"
-    locked.mkdir()
-    locked.chmod(0o500)
+    if os.geteuid() == 0:
+        # Root may write anywhere but in sysfs, which refuses new folders.
+        if not Path("/sys/kernel").is_dir():
+            pytest.skip("no sysfs to stand in for an unwritable folder as root")
+        target = Path("/sys/kernel/meltburn-run")
+    else:
+        locked = tmp_path / "locked"
+        locked.mkdir()
+        locked.chmod(0o500)
+        target = locked / "run"
     try:
         with pytest.raises(mb.SceneError, match="cannot write to output folder"):
-            mb.Simulation(small_scene()).run(frames=1, out=locked / "run", progress=False)
+            mb.Simulation(small_scene()).run(frames=1, out=target, progress=False)
     finally:
-        locked.chmod(0o700)
+        if os.geteuid() != 0:
+            target.parent.chmod(0o700)
 
 
 def test_an_output_path_that_is_a_file_is_refused(tmp_path):

@@ -71,6 +71,10 @@ class Simulation:
         """Steps taken."""
         return self._world.steps
 
+    def stable_dt(self) -> float:
+        """The step the CFL condition and the scene's ``max_time_step`` allow now, s."""
+        return self._world.stable_dt()
+
     def step(self, dt: float | None = None) -> float:
         """Advances by ``dt`` seconds, or by one CFL-limited step; returns the dt taken."""
         if dt is not None and not (math.isfinite(dt) and dt > 0):

@@ -1,0 +1,69 @@
+"""The compiled core of meltburn (Rust, through PyO3)."""
+
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+
+class SceneError(ValueError):
+    """The scene is invalid: the message names the offending value."""
+
+class SolverError(RuntimeError):
+    """A solver failed: it did not converge, or the simulation became unstable."""
+
+class StepReport:
+    """What one step did."""
+
+    dt: float
+    time: float
+    solver: str
+    iterations: int
+    residual: float
+    relative_residual: float
+    divergence_before: float
+    divergence_after: float
+    max_speed: float
+    seconds: float
+    projection_seconds: float
+
+class World:
+    """A scene being simulated."""
+
+    def __init__(
+        self,
+        spec: str,
+        meshes: list[tuple[npt.NDArray[np.float64], npt.NDArray[np.int64]]] = ...,
+    ) -> None: ...
+    @property
+    def dimension(self) -> int: ...
+    @property
+    def time(self) -> float: ...
+    @property
+    def steps(self) -> int: ...
+    @property
+    def dx(self) -> float: ...
+    @property
+    def resolution(self) -> list[int]: ...
+    def stable_dt(self) -> float: ...
+    def step(self, dt: float | None = None) -> StepReport: ...
+    def step_toward(self, target: float) -> StepReport: ...
+    def fields(self) -> dict[str, npt.NDArray[Any]]: ...
+    def state(self) -> dict[str, Any]: ...
+    def set_state(self, state: dict[str, Any]) -> None: ...
+    def spec_json(self) -> str: ...
+
+def render_volume(
+    density: npt.NDArray[np.float32],
+    lower: list[float],
+    dx: float,
+    eye: list[float],
+    target: list[float],
+    width: int,
+    height: int,
+    obstacle_distance: npt.NDArray[np.float32] | None = None,
+    vertical_fov: float = 35.0,
+    extinction: float = 15.0,
+    to_light: list[float] = ...,
+) -> npt.NDArray[np.uint8]: ...
