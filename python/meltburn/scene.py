@@ -13,7 +13,7 @@ from ._validate import finite, non_negative, positive, vector
 from .shapes import MeshData, Shape
 
 ADVECTION_SCHEMES = ("maccormack", "semi-lagrangian")
-PRESSURE_SOLVERS = ("pcg", "cholesky")
+PRESSURE_SOLVERS = ("mgpcg", "pcg", "cholesky")
 _SIDES = ("x-", "x+", "y-", "y+", "z-", "z+")
 
 
@@ -34,7 +34,7 @@ class Gas:
     vorticity: float = 0.1
     density: float = 1.2
     advection: str = "maccormack"
-    solver: str = "pcg"
+    solver: str = "mgpcg"
     tolerance: float = 1e-6
     max_iterations: int = 5000
 

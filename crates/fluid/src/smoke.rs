@@ -6,7 +6,7 @@ use crate::obstacles::solid_cells;
 use crate::{FluidError, GasParameters, SmokeSource};
 use meltburn_levelset::shapes::SignedDistance;
 use meltburn_levelset::{Array, Grid, MacVelocity};
-use meltburn_pressure::{CellKind, Projection, ProjectionReport};
+use meltburn_pressure::{CellKind, Domain, Projection, ProjectionReport};
 use std::time::Instant;
 
 /// What one step did.
@@ -107,9 +107,7 @@ impl<const D: usize> Smoke<D> {
         })?;
         let projection = Projection::new(
             grid,
-            kinds,
-            parameters.walls,
-            parameters.density,
+            &Domain::new(&kinds, parameters.walls, parameters.density),
             parameters.solver,
             parameters.tolerance,
         )?;

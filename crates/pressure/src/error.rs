@@ -15,6 +15,16 @@ pub enum PressureError {
         /// Linear index of the first bad entry.
         index: usize,
     },
+    /// A physical parameter is out of range.
+    #[error("{what} = {value} is invalid: it {requirement}")]
+    Invalid {
+        /// Which parameter.
+        what: &'static str,
+        /// The value given.
+        value: f64,
+        /// What it must satisfy.
+        requirement: &'static str,
+    },
     /// A coefficient is negative.
     #[error(
         "face coefficient {value} at entry {index} of axis {axis} is negative; densities must be positive"

@@ -21,8 +21,10 @@
 //!
 //! * [`PoissonSystem`] holds the matrix as a stencil on the grid (matrix free);
 //! * [`PoissonSolver`] is the trait every solver implements: [`CholeskySolver`]
-//!   (faer's sparse Cholesky, the exact reference) and [`PcgSolver`] (conjugate
-//!   gradients with a modified incomplete Cholesky preconditioner);
+//!   (faer's sparse Cholesky, the exact reference), [`PcgSolver`] (conjugate
+//!   gradients with a modified incomplete Cholesky preconditioner) and
+//!   [`MgpcgSolver`] (conjugate gradients with a multigrid V-cycle, McAdams et al.
+//!   2010, the default);
 //! * [`mac`] assembles the system from cell kinds and domain walls and applies the
 //!   projection to a [`MacVelocity`](meltburn_levelset::MacVelocity).
 //!
@@ -33,14 +35,21 @@ mod cholesky;
 mod error;
 pub mod mac;
 mod mic0;
+pub mod multigrid;
 mod pcg;
+mod preconditioner;
 mod solver;
 mod system;
 mod vector;
 
 pub use cholesky::CholeskySolver;
 pub use error::PressureError;
-pub use mac::{CellKind, Projection, ProjectionReport, Wall};
-pub use pcg::PcgSolver;
+pub use mac::{
+    Assembly, CellKind, Density, Domain, FaceRole, Front, Projection, ProjectionReport, Wall,
+};
+pub use mic0::Mic0;
+pub use multigrid::Multigrid;
+pub use pcg::{MgpcgSolver, Pcg, PcgSolver};
+pub use preconditioner::Preconditioner;
 pub use solver::{PoissonSolver, SolveReport, SolverKind, StopReason, Tolerance};
-pub use system::PoissonSystem;
+pub use system::{CellRole, PoissonSystem};

@@ -1,6 +1,7 @@
 //! The modified incomplete Cholesky preconditioner MIC(0).
 
 use crate::PoissonSystem;
+use crate::preconditioner::Preconditioner;
 
 /// Share of the dropped fill moved onto the diagonal (1 is full modification).
 const MODIFICATION: f64 = 0.97;
@@ -13,14 +14,18 @@ const SAFETY: f64 = 0.25;
 /// 1978), in the form of Bridson, *Fluid Simulation for Computer Graphics*,
 /// section 5.3, for any dimension.
 #[derive(Debug)]
-pub(crate) struct Mic0 {
+pub struct Mic0 {
     system_id: u64,
     /// `E_c^{-1/2}` per cell (zero off the unknowns).
     inverse_sqrt_pivot: Vec<f64>,
+    /// The forward substitution's result.
+    scratch: Vec<f64>,
 }
 
-impl Mic0 {
-    pub fn new<const D: usize>(system: &PoissonSystem<D>) -> Self {
+impl<const D: usize> Preconditioner<D> for Mic0 {
+    const NAME: &'static str = "mic-pcg";
+
+    fn build(system: &PoissonSystem<D>) -> Self {
         let n = system.cell_count();
         let strides = system.strides();
         let diagonal = system.diagonal();
@@ -56,21 +61,17 @@ impl Mic0 {
         Self {
             system_id: system.id(),
             inverse_sqrt_pivot: precon,
+            scratch: vec![0.0; n],
         }
     }
 
-    pub fn system_id(&self) -> u64 {
+    fn system_id(&self) -> u64 {
         self.system_id
     }
 
-    /// `z = M^-1 r`, by a forward and a backward substitution (`q` is scratch).
-    pub fn apply<const D: usize>(
-        &self,
-        system: &PoissonSystem<D>,
-        r: &[f64],
-        q: &mut [f64],
-        z: &mut [f64],
-    ) {
+    /// `z = M^-1 r`, by a forward and a backward substitution.
+    fn apply(&mut self, system: &PoissonSystem<D>, r: &[f64], z: &mut [f64]) {
+        let q = &mut self.scratch;
         let n = system.cell_count();
         let strides = system.strides();
         let p = &self.inverse_sqrt_pivot;

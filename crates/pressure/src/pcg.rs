@@ -1,26 +1,45 @@
 //! Preconditioned conjugate gradients.
 
-use crate::mic0::Mic0;
+use crate::multigrid::Multigrid;
+use crate::preconditioner::Preconditioner;
 use crate::solver::{PoissonSolver, StopReason, Tolerance};
 use crate::vector::{axpy, dot, max_abs, xpby};
-use crate::{PoissonSystem, PressureError};
+use crate::{Mic0, PoissonSystem, PressureError};
 
-/// Conjugate gradients (Hestenes and Stiefel 1952) preconditioned with MIC(0),
-/// matrix free on the grid stencil. The stencil products and vector kernels run
-/// in parallel; the triangular substitutions of the preconditioner are serial.
+/// Conjugate gradients (Hestenes and Stiefel 1952) with preconditioner `P`,
+/// matrix free on the grid stencil; the stencil products and vector kernels run
+/// in parallel. The preconditioner is rebuilt only when the system changes
+/// ([`PoissonSystem::id`]).
 ///
 /// On floating components the preconditioned residual is projected onto the
 /// complement of the constants each iteration, so the iterates stay in the range
 /// of the singular matrix.
-#[derive(Debug, Default)]
-pub struct PcgSolver {
-    preconditioner: Option<Mic0>,
+#[derive(Debug)]
+pub struct Pcg<P, const D: usize> {
+    preconditioner: Option<P>,
     work: Vec<f64>,
 }
 
-impl<const D: usize> PoissonSolver<D> for PcgSolver {
+impl<P, const D: usize> Default for Pcg<P, D> {
+    fn default() -> Self {
+        Self {
+            preconditioner: None,
+            work: Vec::new(),
+        }
+    }
+}
+
+/// Conjugate gradients with the modified incomplete Cholesky preconditioner
+/// MIC(0) ([`Mic0`]): serial substitutions, iterations growing with resolution.
+pub type PcgSolver<const D: usize> = Pcg<Mic0, D>;
+
+/// Conjugate gradients preconditioned by one multigrid V-cycle ([`Multigrid`];
+/// McAdams, Sifakis and Teran 2010): iterations nearly independent of resolution.
+pub type MgpcgSolver<const D: usize> = Pcg<Multigrid<D>, D>;
+
+impl<P: Preconditioner<D>, const D: usize> PoissonSolver<D> for Pcg<P, D> {
     fn name(&self) -> &'static str {
-        "mic-pcg"
+        P::NAME
     }
 
     fn solve_compatible(
@@ -30,26 +49,26 @@ impl<const D: usize> PoissonSolver<D> for PcgSolver {
         x: &mut [f64],
         tolerance: &Tolerance,
     ) -> Result<(usize, StopReason), PressureError> {
-        if self.preconditioner.as_ref().map(Mic0::system_id) != Some(system.id()) {
-            self.preconditioner = Some(Mic0::new(system));
+        if self.preconditioner.as_ref().map(P::system_id) != Some(system.id()) {
+            self.preconditioner = Some(P::build(system));
         }
-        let Some(precon) = self.preconditioner.as_ref() else {
+        let Some(precon) = self.preconditioner.as_mut() else {
             return Err(PressureError::Factorization(
                 "no preconditioner was built".into(),
             ));
         };
         let n = system.cell_count();
-        self.work.resize(4 * n, 0.0);
+        self.work.resize(3 * n, 0.0);
         let (r, rest) = self.work.split_at_mut(n);
-        let (z, rest) = rest.split_at_mut(n);
-        let (s, q) = rest.split_at_mut(n);
-        let target = tolerance.target(max_abs(rhs));
+        let (z, s) = rest.split_at_mut(n);
+        let rhs_norm = max_abs(rhs);
+        let target = tolerance.target(rhs_norm);
         system.remove_null_space(x);
         let mut residual = system.residual(x, rhs, r);
         if residual <= target {
             return Ok((0, StopReason::Converged));
         }
-        precon.apply(system, r, q, z);
+        precon.apply(system, r, z);
         system.remove_null_space(z);
         s.copy_from_slice(z);
         let mut rho = dot(r, z);
@@ -80,15 +99,14 @@ impl<const D: usize> PoissonSolver<D> for PcgSolver {
                     index: 0,
                 });
             }
-            precon.apply(system, r, q, z);
+            precon.apply(system, r, z);
             system.remove_null_space(z);
             let rho_next = dot(r, z);
             xpby(z, rho_next / rho, s);
             rho = rho_next;
         }
-        let rhs_norm = max_abs(rhs);
         Err(PressureError::NotConverged {
-            solver: "mic-pcg",
+            solver: P::NAME,
             iterations: tolerance.max_iterations,
             residual,
             relative: residual / rhs_norm,

@@ -1,7 +1,7 @@
 //! The solver trait, tolerances and reports.
 
 use crate::vector::max_abs;
-use crate::{CholeskySolver, PcgSolver, PoissonSystem, PressureError};
+use crate::{CholeskySolver, MgpcgSolver, PcgSolver, PoissonSystem, PressureError};
 use std::fmt::Debug;
 
 /// When an iterative solve may stop: once the max-norm residual
@@ -148,28 +148,32 @@ pub enum SolverKind {
     /// faer's sparse Cholesky: exact, memory grows quickly with resolution.
     Cholesky,
     /// Conjugate gradients with MIC(0) preconditioning.
-    #[default]
     Pcg,
+    /// Conjugate gradients with a multigrid V-cycle as preconditioner.
+    #[default]
+    Mgpcg,
 }
 
 impl SolverKind {
-    /// Parses `"cholesky"` or `"pcg"`.
+    /// Parses `"mgpcg"`, `"pcg"` (MIC(0)) or `"cholesky"`.
     pub fn parse(name: &str) -> Option<Self> {
         match name {
             "cholesky" => Some(Self::Cholesky),
             "pcg" | "mic-pcg" => Some(Self::Pcg),
+            "mgpcg" | "multigrid" => Some(Self::Mgpcg),
             _ => None,
         }
     }
 
     /// The names [`SolverKind::parse`] accepts.
-    pub const NAMES: &'static [&'static str] = &["cholesky", "pcg"];
+    pub const NAMES: &'static [&'static str] = &["mgpcg", "pcg", "cholesky"];
 
     /// A fresh solver of this kind.
     pub fn build<const D: usize>(self) -> Box<dyn PoissonSolver<D>> {
         match self {
             Self::Cholesky => Box::new(CholeskySolver::default()),
-            Self::Pcg => Box::new(PcgSolver::default()),
+            Self::Pcg => Box::new(PcgSolver::<D>::default()),
+            Self::Mgpcg => Box::new(MgpcgSolver::<D>::default()),
         }
     }
 }

@@ -10,6 +10,17 @@ use std::sync::atomic::{AtomicU64, Ordering};
 /// factorisation or preconditioner is stale.
 static NEXT_SYSTEM_ID: AtomicU64 = AtomicU64::new(1);
 
+/// What a cell is in the Poisson problem.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum CellRole {
+    /// Carries a pressure unknown (fluid).
+    Unknown,
+    /// Its pressure is known (Dirichlet: air beyond a free surface).
+    Known,
+    /// Takes no part (Neumann: inside a solid).
+    Excluded,
+}
+
 /// Rows per parallel work item in the stencil loops.
 pub(crate) const ROWS_PER_TASK: usize = 4096;
 
@@ -33,9 +44,11 @@ pub(crate) const ROWS_PER_TASK: usize = 4096;
 pub struct PoissonSystem<const D: usize> {
     shape: [usize; D],
     strides: [usize; D],
+    roles: Vec<CellRole>,
     unknown: Vec<bool>,
     coupling: [Vec<f64>; D],
     diagonal: Vec<f64>,
+    dirichlet: Vec<f64>,
     component: Vec<u32>,
     floating: Vec<FloatingComponent>,
     unknown_count: usize,
@@ -59,7 +72,8 @@ pub(crate) const NO_COMPONENT: u32 = u32::MAX;
 impl<const D: usize> PoissonSystem<D> {
     /// Builds the system on a grid of `shape` cells.
     ///
-    /// * `unknown[c]`: whether cell `c` carries a pressure unknown;
+    /// * `roles[c]`: whether cell `c` carries a pressure unknown, has a known
+    ///   pressure, or takes no part;
     /// * `face_weights[a]`: the coefficient of each face normal to `a`, in the
     ///   face layout (one more entry along `a`); used only between two unknowns;
     /// * `dirichlet[c]`: the total coefficient of the faces joining unknown `c` to
@@ -67,12 +81,13 @@ impl<const D: usize> PoissonSystem<D> {
     ///   right-hand side).
     pub fn new(
         shape: [usize; D],
-        unknown: Vec<bool>,
+        roles: Vec<CellRole>,
         face_weights: [Vec<f64>; D],
         dirichlet: Vec<f64>,
     ) -> Result<Self, PressureError> {
         let cells: usize = shape.iter().product();
-        check_len("the unknown mask", cells, unknown.len())?;
+        check_len("the cell roles", cells, roles.len())?;
+        let unknown: Vec<bool> = roles.iter().map(|r| *r == CellRole::Unknown).collect();
         check_len("the Dirichlet coefficients", cells, dirichlet.len())?;
         let strides = strides_of(shape);
         let mut coupling: [Vec<f64>; D] = std::array::from_fn(|_| vec![0.0; cells]);
@@ -148,12 +163,19 @@ impl<const D: usize> PoissonSystem<D> {
             .collect();
         let unknown_count = unknown.iter().filter(|&&u| u).count();
         let (component, floating) = components(&unknown, &coupling, &strides, &dirichlet);
+        let dirichlet = dirichlet
+            .iter()
+            .zip(&unknown)
+            .map(|(w, u)| if *u { w.max(0.0) } else { 0.0 })
+            .collect();
         Ok(Self {
             shape,
             strides,
+            roles,
             unknown,
             coupling,
             diagonal,
+            dirichlet,
             component,
             floating,
             unknown_count,
@@ -189,6 +211,16 @@ impl<const D: usize> PoissonSystem<D> {
     /// The unknown mask.
     pub fn unknowns(&self) -> &[bool] {
         &self.unknown
+    }
+
+    /// What each cell is.
+    pub fn roles(&self) -> &[CellRole] {
+        &self.roles
+    }
+
+    /// The total Dirichlet coupling of each unknown cell (zero elsewhere).
+    pub fn dirichlet(&self) -> &[f64] {
+        &self.dirichlet
     }
 
     /// Coupling `w_a(c)` between `c - e_a` and `c`, for every cell `c`.
@@ -383,7 +415,7 @@ mod tests {
     fn closed_strip() -> PoissonSystem<2> {
         let shape = [4, 1];
         let faces = [vec![1.0; 5], vec![1.0; 8]];
-        PoissonSystem::new(shape, vec![true; 4], faces, vec![0.0; 4]).unwrap()
+        PoissonSystem::new(shape, vec![CellRole::Unknown; 4], faces, vec![0.0; 4]).unwrap()
     }
 
     #[test]
@@ -411,7 +443,8 @@ mod tests {
     fn separate_components_are_found() {
         // Cells 0-1 and 3 are unknowns, cell 2 is a solid: two components; the
         // second touches a Dirichlet boundary.
-        let unknown = vec![true, true, false, true];
+        use CellRole::{Excluded, Unknown};
+        let unknown = vec![Unknown, Unknown, Excluded, Unknown];
         let dirichlet = vec![0.0, 0.0, 0.0, 1.0];
         let a =
             PoissonSystem::new([4, 1], unknown, [vec![1.0; 5], vec![1.0; 8]], dirichlet).unwrap();
@@ -426,12 +459,12 @@ mod tests {
     fn bad_coefficients_are_refused() {
         let faces = [vec![1.0, -1.0, 1.0], vec![1.0; 4]];
         assert!(matches!(
-            PoissonSystem::new([2, 1], vec![true; 2], faces, vec![0.0; 2]),
+            PoissonSystem::new([2, 1], vec![CellRole::Unknown; 2], faces, vec![0.0; 2]),
             Err(PressureError::NegativeCoefficient { .. })
         ));
         let faces = [vec![1.0, f64::NAN, 1.0], vec![1.0; 4]];
         assert!(matches!(
-            PoissonSystem::new([2, 1], vec![true; 2], faces, vec![0.0; 2]),
+            PoissonSystem::new([2, 1], vec![CellRole::Unknown; 2], faces, vec![0.0; 2]),
             Err(PressureError::NonFinite { .. })
         ));
     }

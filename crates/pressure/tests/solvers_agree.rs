@@ -3,7 +3,7 @@
 #![allow(clippy::unwrap_used)] // a failed unwrap is a failed test
 
 use meltburn_levelset::{Array, Grid, MacVelocity};
-use meltburn_pressure::{CellKind, Projection, SolverKind, Tolerance, Wall};
+use meltburn_pressure::{CellKind, Domain, Projection, SolverKind, Tolerance, Wall};
 
 /// A small deterministic generator (xorshift64*), so the domains are reproducible.
 struct Rng(u64);
@@ -58,9 +58,9 @@ fn compare<const D: usize>(grid: Grid<D>, walls: [[Wall; 2]; D], solid: f64, air
     };
     let velocity = random_velocity(&grid, &mut rng);
     let mut pressures = Vec::new();
-    for kind in [SolverKind::Cholesky, SolverKind::Pcg] {
+    for kind in [SolverKind::Cholesky, SolverKind::Pcg, SolverKind::Mgpcg] {
         let mut projection =
-            Projection::new(&grid, cells.clone(), walls, 1.0, kind, tolerance).unwrap();
+            Projection::new(&grid, &Domain::new(&cells, walls, 1.0), kind, tolerance).unwrap();
         let mut u = velocity.clone();
         projection.apply_solid_velocity(&mut u, |_, _| 0.0);
         let report = projection.project(&mut u, 0.01, None).unwrap();
@@ -73,14 +73,16 @@ fn compare<const D: usize>(grid: Grid<D>, walls: [[Wall; 2]; D], solid: f64, air
         pressures.push(projection.pressure().to_vec());
     }
     let scale = pressures[0].iter().fold(0.0f64, |m, p| m.max(p.abs()));
-    let difference = pressures[0]
-        .iter()
-        .zip(&pressures[1])
-        .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
-    assert!(
-        difference <= 1e-7 * scale,
-        "pressures differ by {difference} (scale {scale})"
-    );
+    for other in &pressures[1..] {
+        let difference = pressures[0]
+            .iter()
+            .zip(other)
+            .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+        assert!(
+            difference <= 1e-7 * scale,
+            "pressures differ by {difference} (scale {scale})"
+        );
+    }
 }
 
 #[test]
@@ -125,52 +127,52 @@ fn pcg_matches_cholesky_on_open_3d_domains() {
 }
 
 #[test]
-fn closed_box_with_interior_velocity_projects_to_rest_when_flow_is_a_gradient() {
-    // u = grad(phi) with zero normal component on the walls: the projection
-    // removes all of it (the Helmholtz decomposition has no solenoidal part).
-    let grid = Grid::new([0.0; 2], [1.0, 1.0], [32, 32]).unwrap();
-    let cells = Array::new(grid.cells(), CellKind::Fluid);
+fn closed_box_with_interior_velocity_that_is_a_gradient_projects_to_rest() {
+    // u = G phi, the discrete gradient of any phi, with zero normal velocity on the
+    // walls: the discrete Helmholtz decomposition leaves nothing of it, so the
+    // projection must return zero flow to the solver's tolerance.
+    let grid = Grid::new([0.0; 3], [1.0, 0.75, 0.5], [16, 12, 8]).unwrap();
+    let mut rng = Rng(99);
+    let cells = random_cells(grid.cells(), &mut rng, 0.15, 0.0);
+    let phi: Vec<f64> = (0..grid.cell_count()).map(|_| rng.next()).collect();
     let mut u = MacVelocity::zeros(&grid);
-    let pi = std::f64::consts::PI;
-    // phi = cos(pi x) cos(pi y): grad phi . n = 0 on the walls of the unit square.
-    for a in 0..2 {
-        let g = grid.clone();
+    let strides = cells.strides();
+    for a in 0..3 {
+        let n = grid.cells()[a];
+        let c = &cells;
+        let p = &phi;
         u.component_mut(a).par_update(|f, v| {
-            let [x, y] = g.face_center(a, f);
-            *v = if a == 0 {
-                -pi * (pi * x).sin() * (pi * y).cos()
-            } else {
-                -pi * (pi * x).cos() * (pi * y).sin()
-            } as f32;
+            if f[a] == 0 || f[a] == n {
+                return;
+            }
+            let mut lower = f;
+            lower[a] -= 1;
+            if c[f] == CellKind::Fluid && c[lower] == CellKind::Fluid {
+                let at = |i: [usize; 3]| p[(0..3).map(|b| i[b] * strides[b]).sum::<usize>()];
+                *v = ((at(f) - at(lower)) / 0.0625) as f32;
+            }
         });
     }
-    // Use the discrete gradient exactly: project once, then what remains is
-    // the discretely divergence-free part; project the discrete gradient field.
     let tolerance = Tolerance {
         relative: 1e-10,
         ..Tolerance::default()
     };
-    for kind in [SolverKind::Cholesky, SolverKind::Pcg] {
+    for kind in [SolverKind::Cholesky, SolverKind::Pcg, SolverKind::Mgpcg] {
         let mut projection = Projection::new(
             &grid,
-            cells.clone(),
-            [[Wall::Closed; 2]; 2],
-            1.0,
+            &Domain::new(&cells, [[Wall::Closed; 2]; 3], 1.0),
             kind,
             tolerance,
         )
         .unwrap();
         let mut v = u.clone();
         projection.apply_solid_velocity(&mut v, |_, _| 0.0);
-        let report = projection.project(&mut v, 1.0, None).unwrap();
-        // Velocities are stored in f32: rounding leaves about 1e-7 |u| / dx.
-        assert!(report.divergence_after < 1e-5 * report.divergence_before);
-        // The field was a (continuous) gradient: what is left is the O(dx^2)
-        // difference between the continuous and discrete gradients.
-        let left = v.max_speed();
+        projection.project(&mut v, 1.0, None).unwrap();
+        // f32 storage of the velocity: rounding of about 1e-7 of the largest speed.
         assert!(
-            left < 0.02 * u.max_speed(),
-            "{kind:?}: {left} left of {}",
+            v.max_speed() < 1e-6 * u.max_speed(),
+            "{kind:?}: {} left of {}",
+            v.max_speed(),
             u.max_speed()
         );
     }
@@ -182,9 +184,7 @@ fn poisson_solvers_report_zero_rhs() {
     let cells = Array::new(grid.cells(), CellKind::Fluid);
     let mut p = Projection::new(
         &grid,
-        cells,
-        [[Wall::Open; 2]; 2],
-        1.0,
+        &Domain::new(&cells, [[Wall::Open; 2]; 2], 1.0),
         SolverKind::Pcg,
         Tolerance::default(),
     )

@@ -11,7 +11,7 @@ fn spec(obstacles: &str) -> SceneSpec {
         "gravity": [0, -9.81, 0],
         "walls": [["closed", "closed"], ["closed", "open"], ["closed", "closed"]],
         "gas": {{"ambient_temperature": 293.15, "thermal_expansion": null, "smoke_weight": 0.0,
-                 "vorticity": 0.1, "density": 1.2, "advection": "maccormack", "solver": "pcg",
+                 "vorticity": 0.1, "density": 1.2, "advection": "maccormack", "solver": "mgpcg",
                  "tolerance": 1e-6, "max_iterations": 1000}},
         "cfl": 1.0, "max_time_step": 0.04,
         "obstacles": [{obstacles}],
