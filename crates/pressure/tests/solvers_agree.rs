@@ -198,3 +198,70 @@ fn poisson_solvers_report_zero_rhs() {
     let solver = SolverKind::Pcg.build::<2>();
     assert_eq!(solver.name(), "mic-pcg");
 }
+
+#[test]
+fn iterative_solvers_match_cholesky_with_a_ghost_fluid_free_surface() {
+    // A rough liquid blob (a sphere with noise on its level set) around a random
+    // obstacle field: the ghost fluid coefficients 1/theta vary from 1 to 1000.
+    let grid = Grid::new([0.0; 3], [1.0; 3], [20, 20, 20]).unwrap();
+    let mut rng = Rng(2024);
+    let phi = Array::from_fn_par(grid.cells(), |i| {
+        let p = grid.cell_center(i);
+        let r = ((p[0] - 0.5).powi(2) + (p[1] - 0.4).powi(2) + (p[2] - 0.5).powi(2)).sqrt();
+        (r - 0.35) as f32
+    });
+    let mut phi = phi;
+    for v in phi.as_mut_slice() {
+        *v += (0.02 * (rng.next() - 0.5)) as f32;
+    }
+    let cells = Array::from_vec(
+        grid.cells(),
+        phi.as_slice()
+            .iter()
+            .map(|p| {
+                if *p < 0.0 {
+                    if rng.next() < 0.1 {
+                        CellKind::Solid
+                    } else {
+                        CellKind::Fluid
+                    }
+                } else {
+                    CellKind::Air
+                }
+            })
+            .collect(),
+    )
+    .unwrap();
+    let domain = Domain {
+        free_surface: Some(&phi),
+        ..Domain::new(&cells, [[Wall::Closed; 2]; 3], 1000.0)
+    };
+    let velocity = random_velocity(&grid, &mut rng);
+    let tolerance = Tolerance {
+        relative: 1e-10,
+        ..Tolerance::default()
+    };
+    let mut pressures = Vec::new();
+    for kind in [SolverKind::Cholesky, SolverKind::Pcg, SolverKind::Mgpcg] {
+        let mut projection = Projection::new(&grid, &domain, kind, tolerance).unwrap();
+        let mut u = velocity.clone();
+        projection.apply_solid_velocity(&mut u, |_, _| 0.0);
+        let report = projection.project(&mut u, 0.01, None).unwrap();
+        assert!(
+            report.divergence_after <= 1e-6 * report.divergence_before,
+            "{kind:?}"
+        );
+        pressures.push(projection.pressure().to_vec());
+    }
+    let scale = pressures[0].iter().fold(0.0f64, |m, p| m.max(p.abs()));
+    for other in &pressures[1..] {
+        let difference = pressures[0]
+            .iter()
+            .zip(other)
+            .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+        assert!(
+            difference <= 1e-7 * scale,
+            "pressures differ by {difference} (scale {scale})"
+        );
+    }
+}
