@@ -12,7 +12,7 @@ A scene is built in Python and simulated by a compiled Rust core::
 then ``meltburn preview out/plume`` renders the frames to PNG and MP4.
 """
 
-from . import shapes
+from . import pressure, shapes
 from ._core import __version__
 from .errors import SceneError, SolverError
 from .scene import Gas, Scene
@@ -26,5 +26,6 @@ __all__ = [
     "Simulation",
     "SolverError",
     "__version__",
+    "pressure",
     "shapes",
 ]

@@ -67,3 +67,18 @@ def render_volume(
     extinction: float = 15.0,
     to_light: list[float] = ...,
 ) -> npt.NDArray[np.uint8]: ...
+def project(
+    velocity: list[npt.NDArray[np.float32]],
+    dx: float,
+    dt: float,
+    walls: list[tuple[str, str]],
+    solid: npt.NDArray[np.bool_] | None = None,
+    liquid: npt.NDArray[np.float32] | None = None,
+    density: float | list[npt.NDArray[np.float32]] | None = None,
+    divergence: npt.NDArray[np.float32] | None = None,
+    solid_velocity: list[npt.NDArray[np.float32]] | None = None,
+    front: dict[str, Any] | None = None,
+    solver: str = "mgpcg",
+    tolerance: float = 1e-6,
+    max_iterations: int = 5000,
+) -> tuple[tuple[npt.NDArray[np.float32], ...], npt.NDArray[np.float64], dict[str, Any]]: ...

@@ -5,6 +5,7 @@
 
 mod conv;
 mod errors;
+mod pressure;
 mod render;
 mod world;
 
@@ -19,5 +20,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<world::World>()?;
     m.add_class::<world::StepReport>()?;
     m.add_function(wrap_pyfunction!(render::render_volume, m)?)?;
+    m.add_function(wrap_pyfunction!(pressure::project, m)?)?;
     Ok(())
 }
