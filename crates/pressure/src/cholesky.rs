@@ -25,6 +25,7 @@ use faer::{Mat, Side};
 #[derive(Debug, Default)]
 pub struct CholeskySolver {
     cache: Option<Factorization>,
+    symbolic_factorizations: usize,
 }
 
 #[derive(Debug)]
@@ -41,6 +42,11 @@ struct Factorization {
 const NOT_IN_MATRIX: u32 = u32::MAX;
 
 impl CholeskySolver {
+    /// How many symbolic factorisations it has computed: one per sparsity pattern.
+    pub fn symbolic_factorizations(&self) -> usize {
+        self.symbolic_factorizations
+    }
+
     fn factorize<const D: usize>(
         &mut self,
         system: &PoissonSystem<D>,
@@ -89,8 +95,11 @@ impl CholeskySolver {
             .map_err(|e| PressureError::Factorization(format!("{e:?}")))?;
         let symbolic = match self.cache.take() {
             Some(old) if old.pattern == pattern => old.symbolic,
-            _ => SymbolicLlt::try_new(matrix.symbolic(), Side::Lower)
-                .map_err(|e| PressureError::Factorization(format!("{e:?}")))?,
+            _ => {
+                self.symbolic_factorizations += 1;
+                SymbolicLlt::try_new(matrix.symbolic(), Side::Lower)
+                    .map_err(|e| PressureError::Factorization(format!("{e:?}")))?
+            }
         };
         let numeric = Llt::try_new_with_symbolic(symbolic.clone(), matrix.as_ref(), Side::Lower)
             .map_err(|e| PressureError::Factorization(format!("{e:?}")))?;
@@ -139,5 +148,44 @@ impl<const D: usize> PoissonSolver<D> for CholeskySolver {
             };
         }
         Ok((0, StopReason::Direct))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::CellRole;
+
+    fn strip(weight: f64) -> PoissonSystem<2> {
+        let faces = [vec![weight; 9], vec![0.0; 16]];
+        let mut dirichlet = vec![0.0; 8];
+        dirichlet[7] = weight;
+        PoissonSystem::new([8, 1], vec![CellRole::Unknown; 8], faces, dirichlet).unwrap()
+    }
+
+    #[test]
+    fn the_symbolic_factorisation_is_reused_while_the_pattern_stays() {
+        let mut solver = CholeskySolver::default();
+        let tolerance = Tolerance::default();
+        for weight in [1.0, 2.5, 0.1] {
+            let system = strip(weight);
+            let mut rhs = vec![1.0; 8];
+            let mut p = vec![0.0; 8];
+            let report = solver.solve(&system, &mut rhs, &mut p, &tolerance).unwrap();
+            assert!(report.relative_residual < 1e-12);
+        }
+        assert_eq!(solver.symbolic_factorizations(), 1);
+        // A new pattern (a cell removed) needs a new one.
+        let mut roles = vec![CellRole::Unknown; 8];
+        roles[3] = CellRole::Excluded;
+        let mut dirichlet = vec![0.0; 8];
+        dirichlet[7] = 1.0;
+        dirichlet[0] = 1.0;
+        let system =
+            PoissonSystem::new([8, 1], roles, [vec![1.0; 9], vec![0.0; 16]], dirichlet).unwrap();
+        solver
+            .solve(&system, &mut [1.0; 8], &mut [0.0; 8], &tolerance)
+            .unwrap();
+        assert_eq!(solver.symbolic_factorizations(), 2);
     }
 }

@@ -265,3 +265,55 @@ fn iterative_solvers_match_cholesky_with_a_ghost_fluid_free_surface() {
         );
     }
 }
+
+#[test]
+fn multigrid_handles_a_thin_plate_with_a_hole() {
+    // A plate one cell thick splits the box but for a small hole: coarse levels
+    // must not leak across it, or the preconditioner is poor and iterations soar.
+    let n = 32;
+    let grid = Grid::new([0.0; 3], [1.0; 3], [n; 3]).unwrap();
+    let cells = Array::from_fn_par(grid.cells(), |[i, j, k]| {
+        let in_hole = (14..18).contains(&i) && (14..18).contains(&k);
+        if j == 15 && !in_hole {
+            CellKind::Solid
+        } else {
+            CellKind::Fluid
+        }
+    });
+    let walls = [
+        [Wall::Closed; 2],
+        [Wall::Closed, Wall::Open],
+        [Wall::Closed; 2],
+    ];
+    let mut rng = Rng(5);
+    let velocity = random_velocity(&grid, &mut rng);
+    let tolerance = Tolerance {
+        relative: 1e-10,
+        ..Tolerance::default()
+    };
+    let mut pressures = Vec::new();
+    for kind in [SolverKind::Cholesky, SolverKind::Mgpcg] {
+        let mut projection =
+            Projection::new(&grid, &Domain::new(&cells, walls, 1.0), kind, tolerance).unwrap();
+        let mut u = velocity.clone();
+        projection.apply_solid_velocity(&mut u, |_, _| 0.0);
+        let report = projection.project(&mut u, 1.0, None).unwrap();
+        if kind == SolverKind::Mgpcg {
+            assert!(
+                report.solve.iterations <= 40,
+                "{} iterations",
+                report.solve.iterations
+            );
+        }
+        pressures.push(projection.pressure().to_vec());
+    }
+    let scale = pressures[0].iter().fold(0.0f64, |m, p| m.max(p.abs()));
+    let difference = pressures[0]
+        .iter()
+        .zip(&pressures[1])
+        .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+    assert!(
+        difference <= 1e-7 * scale,
+        "pressures differ by {difference} (scale {scale})"
+    );
+}
