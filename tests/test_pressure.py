@@ -91,3 +91,24 @@ def test_bad_input_is_refused():
         mb.pressure.solve(velocity, dx=0.1, solver="gauss")
     with pytest.raises(ValueError, match=r"velocity\[1\] has shape"):
         mb.pressure.solve([velocity[0], velocity[0]], dx=0.1)
+
+
+def test_a_divergence_source_is_met_and_an_incompatible_one_is_reported():
+    n, dx = 20, 0.05
+    u = np.zeros((n + 1, n), np.float32)
+    v = np.zeros((n, n + 1), np.float32)
+    source = np.zeros((n, n), np.float32)
+    source[8:12, 4:8] = 2.0  # 1/s: gas appearing, as burning fuel will make it
+    velocity, _, report = mb.pressure.solve(
+        (u, v), dx=dx, dt=0.01, divergence=source, walls={"y+": "open"}, tolerance=1e-10
+    )
+    assert report["incompatibility"] == 0
+    u, v = velocity
+    div = (np.diff(u, axis=0) + np.diff(v, axis=1)) / dx
+    assert np.abs(div - source).max() < 1e-4
+    # Everything made leaves through the open top: 2 1/s over 0.04 m^2.
+    assert v[:, -1].sum() * dx == pytest.approx(2.0 * 16 * dx * dx, rel=1e-4)
+    # In a closed box the gas has nowhere to go: the solve makes the source
+    # compatible (removes its mean) and says how much it removed.
+    _, _, closed = mb.pressure.solve((u * 0, v * 0), dx=dx, dt=0.01, divergence=source)
+    assert closed["incompatibility"] > 0
