@@ -5,14 +5,13 @@
 //! with an optional limited MacCormack correction (Selle, Fedkiw, Kim, Liu and
 //! Rossignac 2008); projection goes through `meltburn-pressure`.
 
-pub mod advection;
 mod error;
 pub mod forces;
 pub mod obstacles;
 mod parameters;
 mod smoke;
 
-pub use advection::AdvectionScheme;
 pub use error::FluidError;
+pub use meltburn_levelset::advection::{self, AdvectionScheme};
 pub use parameters::{GasParameters, SmokeSource};
 pub use smoke::{Smoke, SmokeState, StepReport};

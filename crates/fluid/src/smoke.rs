@@ -1,9 +1,9 @@
 //! Buoyant smoke around static obstacles.
 
-use crate::advection::{AdvectionScratch, Layout, advect};
 use crate::forces::VorticityConfinement;
 use crate::obstacles::solid_cells;
 use crate::{FluidError, GasParameters, SmokeSource};
+use meltburn_levelset::advection::{AdvectionScratch, Layout, advect};
 use meltburn_levelset::shapes::SignedDistance;
 use meltburn_levelset::{Array, Grid, MacVelocity};
 use meltburn_pressure::{CellKind, Domain, Projection, ProjectionReport};

@@ -8,12 +8,14 @@
 //!   the storage of every cell-centred and face-centred field;
 //! * [`MacVelocity`]: a staggered (MAC) velocity field, one face array per axis;
 //! * [`sample`]: multilinear interpolation with clamped or periodic boundaries;
+//! * [`advection`]: semi-Lagrangian and limited MacCormack transport of gridded fields;
 //! * [`shapes`]: implicit shapes (signed distance functions), constructive solid
 //!   geometry, and closed triangle meshes.
 //!
 //! Precision: fields are stored as `f32` (half the memory traffic of `f64` in the
 //! grid loops); geometry, positions and reductions are `f64`.
 
+pub mod advection;
 pub mod array;
 pub mod grid;
 pub mod mac;

@@ -17,9 +17,9 @@
 //! second order where the flow is smooth; the result is clamped to the range of
 //! the samples the forward step blended, which keeps it free of new extrema.
 
-use meltburn_levelset::grid::{cell_offset, face_offset};
-use meltburn_levelset::sample::{self, Boundary};
-use meltburn_levelset::{Array, Grid, MacVelocity};
+use crate::grid::{cell_offset, face_offset};
+use crate::sample::{self, Boundary};
+use crate::{Array, Grid, MacVelocity};
 
 /// How fields are carried by the flow.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
