@@ -17,8 +17,12 @@
 
 pub mod advection;
 pub mod array;
+pub mod extrapolate;
+pub mod geometry;
 pub mod grid;
 pub mod mac;
+pub mod measure;
+pub mod reinit;
 pub mod sample;
 pub mod shapes;
 
