@@ -25,6 +25,8 @@ pub mod measure;
 pub mod reinit;
 pub mod sample;
 pub mod shapes;
+pub mod surface;
+pub mod weno;
 
 pub use array::Array;
 pub use grid::{Grid, GridError};
