@@ -22,6 +22,8 @@ pub mod geometry;
 pub mod grid;
 pub mod mac;
 pub mod measure;
+pub mod particle_level_set;
+pub mod random;
 pub mod reinit;
 pub mod sample;
 pub mod shapes;

@@ -18,6 +18,10 @@ use crate::{Array, Grid};
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 
+/// How far `|grad phi|` may be from 1 for [`reinitialize`] to keep the interface
+/// values.
+pub const KEEP_TOLERANCE: f64 = 0.05;
+
 /// A cell waiting in the march, ordered by tentative distance (smallest first).
 #[derive(Clone, Copy, PartialEq)]
 struct Trial {
@@ -53,6 +57,19 @@ fn inside(v: f32) -> bool {
 /// the interface (0 when `phi` has no zero crossing, in which case every cell is
 /// clamped to `+-band` by sign).
 pub fn reinitialize<const D: usize>(phi: &mut Array<f32, D>, grid: &Grid<D>, band: f64) -> usize {
+    reinitialize_keeping(phi, grid, band, KEEP_TOLERANCE)
+}
+
+/// [`reinitialize`], keeping the values of the cells next to the interface
+/// wherever `|grad phi|` there is within `keep` of one. A larger `keep` moves the
+/// zero set less (the particle level set, whose particles own the interface,
+/// uses 0.25); a smaller one makes `|grad phi|` closer to one near it.
+pub fn reinitialize_keeping<const D: usize>(
+    phi: &mut Array<f32, D>,
+    grid: &Grid<D>,
+    band: f64,
+    keep: f64,
+) -> usize {
     let dx = grid.dx();
     let shape = phi.shape();
     let strides = phi.strides();
@@ -105,8 +122,14 @@ pub fn reinitialize<const D: usize>(phi: &mut Array<f32, D>, grid: &Grid<D>, ban
                 gradient2 += g * g;
             }
             let plane = 1.0 / inverse_square.sqrt();
-            distance[c] = if gradient2 > 0.0 {
-                (here.abs() / gradient2.sqrt()).min(plane)
+            // Where phi already is nearly a distance (as after an earlier
+            // reinitialisation) its interface values are kept as they are, so
+            // repeated reinitialisation does not move the zero set at all.
+            let stretch = gradient2.sqrt();
+            distance[c] = if (stretch - 1.0).abs() < keep {
+                here.abs()
+            } else if stretch > 0.0 {
+                (here.abs() / stretch).min(plane)
             } else {
                 plane
             };
@@ -280,6 +303,10 @@ mod tests {
                 }
             }
         }
+        eprintln!(
+            "reinitialisation: area {:+.4}%, worst | |grad phi| - 1 | in the band {worst_gradient:.4}",
+            100.0 * (after / before - 1.0)
+        );
         assert!(worst_gradient < 0.05, "|grad phi| off by {worst_gradient}");
     }
 }

@@ -74,6 +74,9 @@ impl<const D: usize> Padded<'_, D> {
     }
 }
 
+/// A padded sample's index and its (value, position).
+type Sample<const D: usize> = ([usize; D], (f64, [f64; D]));
+
 fn crossing<const D: usize>(a: (f64, [f64; D]), b: (f64, [f64; D])) -> [f64; D] {
     let t = a.0 / (a.0 - b.0);
     std::array::from_fn(|k| a.1[k] + t * (b.1[k] - a.1[k]))
@@ -104,7 +107,7 @@ pub fn mesh_zero_set(phi: &Array<f32, 3>, grid: &Grid<3>) -> TriangleMesh {
         for j in 0..=shape[1] {
             for k in 0..=shape[2] {
                 let corner = |c: usize| [i + (c & 1), j + (c >> 1 & 1), k + (c >> 2 & 1)];
-                let samples: Vec<([usize; 3], (f64, [f64; 3]))> = (0..8)
+                let samples: Vec<Sample<3>> = (0..8)
                     .map(|c| (corner(c), padded.sample(corner(c))))
                     .collect();
                 let negative = samples.iter().filter(|s| s.1.0 < 0.0).count();
@@ -112,7 +115,7 @@ pub fn mesh_zero_set(phi: &Array<f32, 3>, grid: &Grid<3>) -> TriangleMesh {
                     continue;
                 }
                 for tet in KUHN_TETRAHEDRA {
-                    let v: [([usize; 3], (f64, [f64; 3])); 4] = tet.map(|c| samples[c]);
+                    let v: [Sample<3>; 4] = tet.map(|c| samples[c]);
                     let inside: Vec<usize> = (0..4).filter(|&n| v[n].1.0 < 0.0).collect();
                     let outside: Vec<usize> = (0..4).filter(|&n| v[n].1.0 >= 0.0).collect();
                     let polygon: Vec<u32> = match inside.len() {
@@ -195,7 +198,7 @@ pub fn contour_zero_set(phi: &Array<f32, 2>, grid: &Grid<2>) -> Polylines {
     for i in 0..=shape[0] {
         for j in 0..=shape[1] {
             let corner = |c: usize| [i + (c & 1), j + (c >> 1 & 1)];
-            let samples: Vec<([usize; 2], (f64, [f64; 2]))> = (0..4)
+            let samples: Vec<Sample<2>> = (0..4)
                 .map(|c| (corner(c), padded.sample(corner(c))))
                 .collect();
             let negative = samples.iter().filter(|s| s.1.0 < 0.0).count();
