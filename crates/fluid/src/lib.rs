@@ -1,4 +1,4 @@
-//! Incompressible flow on the MAC grid: smoke (and, later, fire and liquid).
+//! Incompressible flow on the MAC grid: smoke and free-surface liquid (fire next).
 //!
 //! The solvers here follow the splitting of Stam (1999) and Fedkiw, Stam and
 //! Jensen (2001): advect, add body forces, project. Advection is semi-Lagrangian
@@ -7,11 +7,13 @@
 
 mod error;
 pub mod forces;
+pub mod liquid;
 pub mod obstacles;
 mod parameters;
 mod smoke;
 
 pub use error::FluidError;
+pub use liquid::{Droplets, Liquid, LiquidParameters, LiquidSource, LiquidState, LiquidStep};
 pub use meltburn_levelset::advection::{self, AdvectionScheme};
 pub use parameters::{GasParameters, SmokeSource};
 pub use smoke::{Smoke, SmokeState, StepReport};

@@ -168,6 +168,16 @@ impl<const D: usize> ParticleLevelSet<D> {
         &self.particles
     }
 
+    /// Adds marker particles `(position, radius, sign)`, as when droplets land
+    /// back in the liquid.
+    pub fn add_particles(&mut self, particles: &[([f64; D], f32, i8)]) {
+        for &(x, r, s) in particles {
+            self.particles.position.push(x);
+            self.particles.radius.push(r);
+            self.particles.sign.push(s);
+        }
+    }
+
     /// The parameters.
     pub fn parameters(&self) -> &ParticleParameters {
         &self.parameters
