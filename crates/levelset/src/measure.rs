@@ -4,8 +4,9 @@
 //! neighbouring centres into two triangles, each cube of eight into the six
 //! tetrahedra around its main diagonal, as in Kuhn's triangulation); within each
 //! simplex `phi` is linear, and the part where it is negative is measured exactly.
-//! The half cell between the outermost centres and the domain's walls is not
-//! counted.
+//! The half cells between the outermost centres and the domain's walls count
+//! too, with the boundary cell's values carried out to the wall (constant
+//! extension), so a liquid touching a wall is measured up to the wall.
 
 use crate::{Array, Grid};
 
@@ -113,34 +114,44 @@ fn tetrahedron_fraction(f: [f64; 4]) -> f64 {
 pub fn negative_measure<const D: usize>(phi: &Array<f32, D>, grid: &Grid<D>) -> f64 {
     let shape = phi.shape();
     let strides = phi.strides();
-    let cell = grid.dx().powi(D as i32);
-    let mut total = 0.0;
+    let dx = grid.dx();
+    // Cubes between padded samples: index k along an axis spans from sample k - 1
+    // to sample k (samples -1 and n sit on the walls, holding their neighbour's
+    // value), so there are n + 1 of them, the first and last half a cell wide.
+    let cubes: [usize; D] = shape.map(|n| n + 1);
     let mut index = [0usize; D];
-    let lower: [usize; D] = shape.map(|n| n.saturating_sub(1));
-    if lower.contains(&0) {
-        return 0.0;
-    }
+    let mut total = 0.0;
     loop {
-        let base: usize = (0..D).map(|a| index[a] * strides[a]).sum();
+        let mut size = 1.0;
+        for a in 0..D {
+            size *= if index[a] == 0 || index[a] == shape[a] { 0.5 * dx } else { dx };
+        }
         let value = |corner: usize| -> f64 {
-            let offset: usize = (0..D).map(|a| (corner >> a & 1) * strides[a]).sum();
-            f64::from(phi.as_slice()[base + offset])
+            let offset: usize = (0..D)
+                .map(|a| {
+                    let sample = (index[a] + (corner >> a & 1)).saturating_sub(1).min(shape[a] - 1);
+                    sample * strides[a]
+                })
+                .sum();
+            f64::from(phi.as_slice()[offset])
         };
         let corners: Vec<f64> = (0..1usize << D).map(value).collect();
         if corners.iter().all(|v| *v < 0.0) {
-            total += cell;
+            total += size;
         } else if corners.iter().any(|v| *v < 0.0) {
+            // The fraction of a box where its simplices' linear interpolant is
+            // negative does not change when the box is stretched along an axis.
             if D == 2 {
                 for t in SQUARE_TRIANGLES {
-                    total += 0.5 * cell * triangle_fraction(t.map(|c| corners[c]));
+                    total += 0.5 * size * triangle_fraction(t.map(|c| corners[c]));
                 }
             } else {
                 for t in KUHN_TETRAHEDRA {
-                    total += cell / 6.0 * tetrahedron_fraction(t.map(|c| corners[c]));
+                    total += size / 6.0 * tetrahedron_fraction(t.map(|c| corners[c]));
                 }
             }
         }
-        if !crate::array::next_index(&mut index, &lower) {
+        if !crate::array::next_index(&mut index, &cubes) {
             break;
         }
     }
@@ -152,41 +163,25 @@ mod tests {
     use super::*;
 
     #[test]
-    fn linear_fields_are_measured_exactly() {
-        // phi = x + 0.3 y - 0.4 in 2D and x + 0.2 y - 0.1 z - 0.45 in 3D: planes, for
-        // which piecewise-linear interpolation is exact.
+    fn planes_are_measured_exactly_up_to_the_walls() {
+        // A pool up to y = 0.37 and a tilted one: the interpolant is exact for
+        // planes, and the wall strips extend the boundary values.
         let grid = Grid::new([0.0; 2], [1.0; 2], [10, 10]).unwrap();
-        let phi = Array::from_fn_par(grid.cells(), |i| {
-            let [x, y] = grid.cell_center(i);
-            (x + 0.3 * y - 0.4) as f32
+        let pool = Array::from_fn_par(grid.cells(), |i| (grid.cell_center(i)[1] - 0.37) as f32);
+        assert!((negative_measure(&pool, &grid) - 0.37).abs() < 1e-6);
+        let grid3 = Grid::new([0.0; 3], [1.0, 1.0, 0.5], [8, 8, 4]).unwrap();
+        let tilted = Array::from_fn_par(grid3.cells(), |i| {
+            let [x, y, _] = grid3.cell_center(i);
+            (y - 0.4 - 0.1 * (x - 0.5)) as f32
         });
-        // Over the square of centres [0.05, 0.95]^2: integrate the region x < 0.4 - 0.3 y.
-        let exact: f64 = (0..1000)
-            .map(|k| {
-                let y = 0.05 + 0.9 * (k as f64 + 0.5) / 1000.0;
-                ((0.4 - 0.3 * y).clamp(0.05, 0.95) - 0.05) * 0.9 / 1000.0
-            })
-            .sum();
-        assert!((negative_measure(&phi, &grid) - exact).abs() < 1e-6);
-        let grid3 = Grid::new([0.0; 3], [1.0; 3], [8, 8, 8]).unwrap();
-        let phi3 = Array::from_fn_par(grid3.cells(), |i| {
-            let [x, y, z] = grid3.cell_center(i);
-            (x + 0.2 * y - 0.1 * z - 0.45) as f32
-        });
-        let lo = 0.0625;
-        let hi = 1.0 - lo;
-        let m = 400;
-        let mut exact3 = 0.0;
-        for a in 0..m {
-            for b in 0..m {
-                let y = lo + (hi - lo) * (a as f64 + 0.5) / m as f64;
-                let z = lo + (hi - lo) * (b as f64 + 0.5) / m as f64;
-                let x_max = (0.45 - 0.2 * y + 0.1 * z).clamp(lo, hi);
-                exact3 += (x_max - lo) * ((hi - lo) / m as f64).powi(2);
-            }
-        }
-        let got = negative_measure(&phi3, &grid3);
-        assert!((got - exact3).abs() < 1e-5, "{got} vs {exact3}");
+        // Between the centres along x the surface is the plane; in the half-cell
+        // strips at the walls it is held at the boundary centres' heights.
+        let h = 0.125;
+        let inner: f64 = 0.4 * (1.0 - h);
+        let strips = h / 2.0 * (0.4 + 0.1 * (0.5 - h / 2.0)) + h / 2.0 * (0.4 - 0.1 * (0.5 - h / 2.0));
+        let exact = 0.5 * (inner + strips);
+        let got = negative_measure(&tilted, &grid3);
+        assert!((got - exact).abs() < 1e-6, "{got} vs {exact}");
     }
 
     #[test]
