@@ -15,11 +15,12 @@ then ``meltburn preview out/plume`` renders the frames to PNG and MP4.
 from . import pressure, shapes
 from ._core import __version__
 from .errors import SceneError, SolverError
-from .scene import Gas, Scene
+from .scene import Gas, Liquid, Scene
 from .simulation import RunSummary, Simulation
 
 __all__ = [
     "Gas",
+    "Liquid",
     "RunSummary",
     "Scene",
     "SceneError",

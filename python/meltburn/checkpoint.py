@@ -40,6 +40,7 @@ def folder(root: Path, frame: int) -> Path:
 def save(root: Path, frame: int, state: dict, fingerprint: str, fps: float) -> Path:
     """Writes the checkpoint of ``frame`` and keeps only the newest ``KEEP``."""
     arrays = {k: v for k, v in state.items() if isinstance(v, np.ndarray)}
+    scalars = {k: v for k, v in state.items() if not isinstance(v, np.ndarray)}
     manifest = {
         "format": FORMAT,
         "version": VERSION,
@@ -49,6 +50,7 @@ def save(root: Path, frame: int, state: dict, fingerprint: str, fps: float) -> P
         "frame": frame,
         "time": float(state["time"]),
         "steps": int(state["steps"]),
+        "scalars": scalars,
         "arrays": {
             name: {"shape": list(a.shape), "dtype": str(a.dtype), "sha256": _digest(a)}
             for name, a in arrays.items()
@@ -113,7 +115,9 @@ def load(path: Path, fingerprint: str, fps: float) -> tuple[int, dict]:
         )
     try:
         frame = int(manifest["frame"])
-        state: dict = {"time": float(manifest["time"]), "steps": int(manifest["steps"])}
+        state: dict = dict(manifest.get("scalars", {}))
+        state["time"] = float(manifest["time"])
+        state["steps"] = int(manifest["steps"])
         expected = manifest["arrays"]
         with np.load(path / "state.npz", allow_pickle=False) as data:
             if set(data.files) != set(expected):

@@ -143,3 +143,35 @@ def write_mesh(path: Path, mesh: trimesh.Trimesh) -> None:
     kind = path.suffix.lstrip(".").lower()
     with atomic_path(path) as temporary:
         mesh.export(str(temporary), file_type=kind)
+
+
+def write_points(path: Path, positions: np.ndarray, attributes: Mapping[str, np.ndarray]) -> None:
+    """Writes a point cloud as binary PLY through meshio, with per-point
+    attributes (Houdini reads ``pscale`` as the points' radius), atomically.
+    An empty cloud is written with no points."""
+    import meshio
+
+    positions = np.asarray(positions, dtype=np.float64)
+    points = np.zeros((len(positions), 3))
+    if len(positions):
+        points[:, : positions.shape[1]] = positions
+    data = {}
+    for name, values in attributes.items():
+        values = np.asarray(values, dtype=np.float32)
+        if values.ndim == 2:
+            for a, axis in enumerate("xyz"[: values.shape[1]]):
+                data[f"{name}{axis}"] = np.ascontiguousarray(values[:, a])
+        else:
+            data[name] = values
+    cells = [("vertex", np.arange(len(points), dtype=np.int32).reshape(-1, 1))]
+    mesh = meshio.Mesh(points, cells, point_data=data)
+    with atomic_path(path, suffix=".ply") as temporary:
+        meshio.write(str(temporary), mesh, file_format="ply", binary=True)
+
+
+def read_points(path: Path) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    """The positions (n, 3) and per-point attributes of a PLY point cloud."""
+    import meshio
+
+    mesh = meshio.read(str(path), file_format="ply")
+    return np.asarray(mesh.points), {k: np.asarray(v) for k, v in mesh.point_data.items()}

@@ -1,4 +1,4 @@
-"""Previews of a run: each frame's smoke volume rendered to PNG, and an MP4.
+"""Previews of a run: each frame's smoke or liquid rendered to PNG, and an MP4.
 
 Frames are ray marched by the compiled core (emission-absorption with single
 scattering of a directional light and shadows through smoke and obstacles; see
@@ -15,7 +15,7 @@ import numpy as np
 
 from . import _core
 from .errors import SceneError
-from .output import atomic_path, read_pvd, read_vti
+from .output import atomic_path, read_points, read_pvd, read_vti
 from .run_folder import FRAME_FILE
 
 VIEW_DIRECTION = np.array([0.45, 0.3, 1.0])
@@ -50,9 +50,15 @@ def camera_for(lower: np.ndarray, upper: np.ndarray, width: int) -> tuple[dict, 
 
 
 def render_frame(volume: Path, width: int = 640) -> np.ndarray:
-    """The preview image (height, width, 3) uint8 of one ``.vti`` frame."""
+    """The preview image (height, width, 3) uint8 of one ``.vti`` frame: smoke,
+    or a liquid's surface with its droplets (from ``frame_NNNN_droplets.ply``)."""
     arrays, origin, dx = read_vti(volume)
-    density = np.ascontiguousarray(arrays["density"], dtype=np.float32)
+    liquid = arrays.get("liquid_phi")
+    if liquid is not None:
+        liquid = np.ascontiguousarray(liquid, dtype=np.float32)
+        density = np.zeros_like(liquid)
+    else:
+        density = np.ascontiguousarray(arrays["density"], dtype=np.float32)
     if density.ndim != 3:
         raise SceneError(f"{volume}: previews are of 3D volumes, this one is {density.ndim}D")
     lower = np.array(origin, dtype=float)
@@ -61,6 +67,15 @@ def render_frame(volume: Path, width: int = 640) -> np.ndarray:
     distance = arrays.get("obstacle_distance")
     if distance is not None:
         distance = np.ascontiguousarray(distance, dtype=np.float32)
+    droplets = None
+    cloud = volume.with_name(f"{volume.stem}_droplets.ply")
+    if liquid is not None and cloud.is_file():
+        points, attributes = read_points(cloud)
+        if len(points):
+            radii = np.ascontiguousarray(
+                attributes.get("pscale", np.zeros(len(points))), dtype=np.float32
+            )
+            droplets = (np.ascontiguousarray(points, dtype=np.float64), radii)
     return _core.render_volume(
         density,
         list(lower),
@@ -70,6 +85,8 @@ def render_frame(volume: Path, width: int = 640) -> np.ndarray:
         width,
         height,
         obstacle_distance=distance,
+        liquid_distance=liquid,
+        droplets=droplets,
         vertical_fov=camera["vertical_fov"],
     )
 

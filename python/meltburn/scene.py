@@ -10,6 +10,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from ._validate import finite, non_negative, positive, vector
+from .errors import SceneError
 from .shapes import MeshData, Shape
 
 ADVECTION_SCHEMES = ("maccormack", "semi-lagrangian")
@@ -56,6 +57,57 @@ class Gas:
             raise ValueError(f"Gas tolerance must lie between 0 and 1, got {self.tolerance!r}")
         if int(self.max_iterations) < 1:
             raise ValueError(f"Gas max_iterations must be at least 1, got {self.max_iterations!r}")
+
+
+LEVEL_SET_SCHEMES = ("semi-lagrangian", "weno5")
+
+
+@dataclass(frozen=True)
+class Liquid:
+    """The liquid (water by default) and how it is solved.
+
+    The liquid is tracked by a particle level set (Enright, Fedkiw, Ferziger and
+    Mitchell 2002): a level set on the grid plus marker particles on both sides
+    of the surface, ``particles_per_cell`` of them in each cell near it (``None``:
+    16 in 2D, 64 in 3D). Liquid that breaks away as spray becomes droplets that
+    fly under gravity and rejoin where they land. The level set is transported
+    by ``level_set`` (``"semi-lagrangian"`` or ``"weno5"``) and reinitialised every
+    ``reinitialize_every`` steps; ``seed`` fixes the particles' random placement.
+    """
+
+    density: float = 1000.0
+    advection: str = "maccormack"
+    level_set: str = "semi-lagrangian"
+    particles_per_cell: int | None = None
+    reinitialize_every: int = 5
+    seed: int = 1
+
+    def __post_init__(self) -> None:
+        positive("Liquid density", self.density, " (kg/m^3)")
+        if self.advection not in ADVECTION_SCHEMES:
+            raise ValueError(
+                f"Liquid advection must be one of {ADVECTION_SCHEMES}, got {self.advection!r}"
+            )
+        if self.level_set not in LEVEL_SET_SCHEMES:
+            raise ValueError(
+                f"Liquid level_set must be one of {LEVEL_SET_SCHEMES}, got {self.level_set!r}"
+            )
+        if self.particles_per_cell is not None and int(self.particles_per_cell) < 1:
+            raise ValueError(
+                f"Liquid particles_per_cell must be at least 1, got {self.particles_per_cell!r}"
+            )
+        if int(self.reinitialize_every) < 1:
+            raise ValueError(
+                f"Liquid reinitialize_every must be at least 1, got {self.reinitialize_every!r}"
+            )
+
+
+@dataclass(frozen=True)
+class LiquidSource:
+    """A region kept full of liquid flowing at ``velocity`` (m/s)."""
+
+    shape: Shape
+    velocity: tuple[float, ...]
 
 
 @dataclass(frozen=True)
@@ -139,6 +191,7 @@ class Scene:
         resolution: int | Sequence[int],
         walls: str | Mapping[str, str] | None = None,
         gas: Gas | None = None,
+        liquid: Liquid | None = None,
         gravity: Sequence[float] | None = None,
         cfl: float = 1.0,
         max_time_step: float = 0.05,
@@ -152,12 +205,15 @@ class Scene:
         self.resolution = _resolution(resolution, self.lower, self.upper)
         self.walls = _walls({"y+": "open"} if walls is None else walls, self.dimension)
         self.gas = gas if gas is not None else Gas()
+        self.liquid = liquid if liquid is not None else Liquid()
         default_gravity = (0.0, -9.81, 0.0)[: self.dimension]
         self.gravity = vector("gravity", gravity or default_gravity, self.dimension)
         self.cfl = positive("cfl", cfl)
         self.max_time_step = positive("max_time_step", max_time_step, " (seconds)")
         self.obstacles: list[Shape] = []
         self.smoke_sources: list[SmokeSource] = []
+        self.liquids: list[Shape] = []
+        self.liquid_sources: list[LiquidSource] = []
 
     @property
     def dx(self) -> float:
@@ -178,6 +234,28 @@ class Scene:
         self.obstacles.append(self._check_shape("obstacle", shape))
         return shape
 
+    def add_liquid(self, shape: Shape) -> Shape:
+        """Fills ``shape`` with liquid at rest at the start; returns it."""
+        self._check_shape("liquid", shape)
+        if self.smoke_sources:
+            raise SceneError("a scene cannot hold both liquid and smoke sources yet")
+        self.liquids.append(shape)
+        return shape
+
+    def add_liquid_source(self, shape: Shape, velocity: Sequence[float]) -> LiquidSource:
+        """Adds a region kept full of liquid flowing at ``velocity`` (m/s); returns it."""
+        self._check_shape("liquid source", shape)
+        if self.smoke_sources:
+            raise SceneError("a scene cannot hold both liquid and smoke sources yet")
+        source = LiquidSource(shape, vector("liquid source velocity", velocity, self.dimension))
+        self.liquid_sources.append(source)
+        return source
+
+    @property
+    def has_liquid(self) -> bool:
+        """Whether the fluid is a liquid (the scene has liquid or liquid sources)."""
+        return bool(self.liquids or self.liquid_sources)
+
     def add_smoke_source(
         self,
         shape: Shape,
@@ -187,6 +265,8 @@ class Scene:
     ) -> SmokeSource:
         """Adds a region that emits smoke of ``density`` at ``temperature`` (K),
         optionally blowing at ``velocity`` (m/s); returns it."""
+        if self.has_liquid:
+            raise SceneError("a scene cannot hold both liquid and smoke sources yet")
         source = SmokeSource(
             self._check_shape("smoke source", shape),
             non_negative("smoke source density", density),
@@ -220,7 +300,16 @@ class Scene:
                 }
                 for s in self.smoke_sources
             ],
+            "liquids": [shape.spec(meshes) for shape in self.liquids],
+            "liquid_sources": [
+                {"shape": s.shape.spec(meshes), "velocity": list(s.velocity)}
+                for s in self.liquid_sources
+            ],
         }
+        if self.has_liquid:
+            liquid = asdict(self.liquid)
+            liquid["reinitialize_every"] = int(liquid["reinitialize_every"])
+            spec["liquid"] = liquid
         return spec, meshes
 
     def spec_json(self) -> tuple[str, list[MeshData]]:
@@ -231,7 +320,8 @@ class Scene:
     def __repr__(self) -> str:
         return (
             f"Scene(lower={self.lower}, upper={self.upper}, resolution={self.resolution}, "
-            f"{len(self.obstacles)} obstacles, {len(self.smoke_sources)} smoke sources)"
+            f"{len(self.obstacles)} obstacles, {len(self.smoke_sources)} smoke sources, "
+            f"{len(self.liquids)} liquids, {len(self.liquid_sources)} liquid sources)"
         )
 
 
@@ -248,4 +338,4 @@ def check_fps(fps: float) -> float:
     return value
 
 
-__all__ = ["Gas", "Scene", "SmokeSource"]
+__all__ = ["Gas", "Liquid", "LiquidSource", "Scene", "SmokeSource"]

@@ -15,7 +15,7 @@ from tqdm import tqdm
 
 from . import _core, checkpoint, run_folder
 from .errors import SceneError
-from .output import write_json, write_mesh, write_pvd, write_vti
+from .output import write_json, write_mesh, write_points, write_pvd, write_vti
 from .scene import Scene, check_fps, frame_time
 from .shapes import MeshData
 from .vdb import VdbWriter, openvdb_python
@@ -97,6 +97,27 @@ class Simulation:
         """Continues from a state returned by ``state()`` for the same scene."""
         self._world.set_state(state)
 
+    def liquid_volume(self) -> float:
+        """The liquid's volume (area in 2D), droplets included, m^3; 0 without liquid."""
+        return self._world.liquid_volume() or 0.0
+
+    def liquid_surface(self) -> trimesh.Trimesh:
+        """The liquid's surface as a closed triangle mesh (3D scenes)."""
+        vertices, triangles = self._world.liquid_surface()
+        return trimesh.Trimesh(vertices, triangles, process=False)
+
+    def droplets(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The droplets: positions (n, D), velocities (n, D) and radii (n,)."""
+        return self._world.droplets()
+
+    def add_droplets(self, positions: object, velocities: object, radii: object) -> None:
+        """Adds droplets of liquid (positions and velocities (n, D), radii (n,), SI)."""
+        self._world.inject_droplets(
+            np.ascontiguousarray(positions, dtype=np.float64),
+            np.ascontiguousarray(velocities, dtype=np.float64),
+            np.ascontiguousarray(radii, dtype=np.float32),
+        )
+
     def obstacle_mesh(self) -> trimesh.Trimesh | None:
         """One triangle mesh of all obstacles (3D scenes), or None."""
         if self.scene.dimension != 3 or not self.scene.obstacles:
@@ -115,8 +136,10 @@ class Simulation:
     ) -> RunSummary:
         """Simulates up to frame ``frames`` at ``fps`` frames per second.
 
-        With ``out``, writes per frame ``frame_NNNN.vti`` (smoke density,
-        temperature, velocity, pressure, obstacles), ``frame_NNNN_obstacles.ply``,
+        With ``out``, writes per frame ``frame_NNNN.vti`` (smoke density and
+        temperature, or the liquid's level set; velocity, pressure, obstacles),
+        ``frame_NNNN_obstacles.ply``, for liquids ``frame_NNNN_liquid.ply`` (the
+        surface) and ``frame_NNNN_droplets.ply`` (points with radius ``pscale``),
         the ParaView index ``smoke.pvd``, ``scene.json`` and a checkpoint in
         ``checkpoint/``; and ``frame_NNNN.vdb`` (density and temperature, for
         Blender and Houdini) when ``vdb`` is True, or by default when OpenVDB's
@@ -248,26 +271,38 @@ class Simulation:
         ]
         while len(centred) < 3:
             centred.append(np.zeros_like(centred[0]))
+        liquid = "liquid_phi" in fields
         cells = {
-            "density": fields["density"],
-            "temperature": fields["temperature"],
             "velocity": np.stack(centred, axis=-1).astype(np.float32),
             "pressure": fields["pressure"].astype(np.float32),
             "solid": fields["solid"].astype(np.uint8),
             "obstacle_distance": fields["obstacle_distance"],
         }
+        if liquid:
+            cells["liquid_phi"] = fields["liquid_phi"]
+        else:
+            cells["density"] = fields["density"]
+            cells["temperature"] = fields["temperature"]
         name = f"frame_{frame:04d}"
         write_vti(root / f"{name}.vti", cells, self.scene.lower, self.scene.dx)
         if vdb_writer is not None:
-            ambient = self.scene.gas.ambient_temperature
-            vdb_writer.write(
-                root / f"{name}.vdb",
-                {
-                    "density": (cells["density"], 0.0),
-                    "temperature": (cells["temperature"], ambient),
-                },
-                self.scene.lower,
-                self.scene.dx,
+            if liquid:
+                # A level set, in the narrow band the solver keeps (about 5 cells).
+                band = 5.0 * self.scene.dx
+                grids = {"surface": (np.clip(cells["liquid_phi"], -band, band), band, "level set")}
+            else:
+                ambient = self.scene.gas.ambient_temperature
+                grids = {
+                    "density": (cells["density"], 0.0, "fog volume"),
+                    "temperature": (cells["temperature"], ambient, "unknown"),
+                }
+            vdb_writer.write(root / f"{name}.vdb", grids, self.scene.lower, self.scene.dx)
+        if liquid and dimension == 3:
+            write_mesh(root / f"{name}_liquid.ply", self.liquid_surface())
+        if liquid:
+            positions, velocities, radii = self.droplets()
+            write_points(
+                root / f"{name}_droplets.ply", positions, {"pscale": radii, "v": velocities}
             )
         if obstacles is not None:
             write_mesh(root / f"{name}_obstacles.ply", obstacles)

@@ -42,14 +42,15 @@ for line in sys.stdin:
         matrix = [[dx, 0, 0, 0], [0, dx, 0, 0], [0, 0, dx, 0], shift + [1]]
         grids = []
         with np.load(request["arrays"]) as data:
-            for name, background in request["grids"]:
+            classes = {"fog volume": vdb.GridClass.FOG_VOLUME, "level set": vdb.GridClass.LEVEL_SET}
+            for name, background, kind in request["grids"]:
                 grid = vdb.FloatGrid(float(background))
                 values = np.ascontiguousarray(data[name], np.float32)
                 grid.copyFromArray(values, ijk=(0, 0, 0), tolerance=0.0)
                 grid.name = name
                 grid.transform = vdb.createLinearTransform(matrix)
-                if name == "density":
-                    grid.gridClass = vdb.GridClass.FOG_VOLUME
+                if kind in classes:
+                    grid.gridClass = classes[kind]
                 grids.append(grid)
         vdb.write(request["out"], grids=grids)
         print("ok", flush=True)
@@ -93,20 +94,24 @@ class VdbWriter:
     def write(
         self,
         path: Path,
-        grids: dict[str, tuple[np.ndarray, float]],
+        grids: dict[str, tuple[np.ndarray, float, str]],
         lower: tuple[float, ...],
         dx: float,
     ) -> None:
-        """Writes ``{name: (cells [i, j, k], background)}`` to ``path``, atomically."""
+        """Writes ``{name: (cells [i, j, k], background, class)}`` to ``path``
+        atomically; the class is ``"fog volume"``, ``"level set"`` or anything else
+        (unknown)."""
         arrays = self._scratch / "frame.npz"
-        np.savez(arrays, **{name: values for name, (values, _) in grids.items()})
+        np.savez(arrays, **{name: values for name, (values, _, _) in grids.items()})
         with atomic_path(path, suffix=".vdb") as temporary:
             request = {
                 "arrays": str(arrays),
                 "out": str(temporary),
                 "lower": list(lower),
                 "dx": dx,
-                "grids": [[name, background] for name, (_, background) in grids.items()],
+                "grids": [
+                    [name, background, kind] for name, (_, background, kind) in grids.items()
+                ],
             }
             answer = self._ask(json.dumps(request))
             if answer != "ok":

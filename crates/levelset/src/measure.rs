@@ -124,12 +124,18 @@ pub fn negative_measure<const D: usize>(phi: &Array<f32, D>, grid: &Grid<D>) -> 
     loop {
         let mut size = 1.0;
         for a in 0..D {
-            size *= if index[a] == 0 || index[a] == shape[a] { 0.5 * dx } else { dx };
+            size *= if index[a] == 0 || index[a] == shape[a] {
+                0.5 * dx
+            } else {
+                dx
+            };
         }
         let value = |corner: usize| -> f64 {
             let offset: usize = (0..D)
                 .map(|a| {
-                    let sample = (index[a] + (corner >> a & 1)).saturating_sub(1).min(shape[a] - 1);
+                    let sample = (index[a] + (corner >> a & 1))
+                        .saturating_sub(1)
+                        .min(shape[a] - 1);
                     sample * strides[a]
                 })
                 .sum();
@@ -178,7 +184,8 @@ mod tests {
         // strips at the walls it is held at the boundary centres' heights.
         let h = 0.125;
         let inner: f64 = 0.4 * (1.0 - h);
-        let strips = h / 2.0 * (0.4 + 0.1 * (0.5 - h / 2.0)) + h / 2.0 * (0.4 - 0.1 * (0.5 - h / 2.0));
+        let strips =
+            h / 2.0 * (0.4 + 0.1 * (0.5 - h / 2.0)) + h / 2.0 * (0.4 - 0.1 * (0.5 - h / 2.0));
         let exact = 0.5 * (inner + strips);
         let got = negative_measure(&tilted, &grid3);
         assert!((got - exact).abs() < 1e-6, "{got} vs {exact}");

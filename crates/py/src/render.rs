@@ -18,7 +18,7 @@ fn triple(name: &str, v: Vec<f64>) -> PyResult<[f64; 3]> {
 /// seen from `eye` looking at `target`, as an sRGB image of shape
 /// (height, width, 3), uint8.
 #[pyfunction]
-#[pyo3(signature = (density, lower, dx, eye, target, width, height, obstacle_distance = None, vertical_fov = 35.0, extinction = 15.0, to_light = vec![-0.5, 1.0, 0.6]))]
+#[pyo3(signature = (density, lower, dx, eye, target, width, height, obstacle_distance = None, liquid_distance = None, droplets = None, vertical_fov = 35.0, extinction = 15.0, to_light = vec![-0.5, 1.0, 0.6]))]
 #[allow(clippy::too_many_arguments)]
 pub fn render_volume<'py>(
     py: Python<'py>,
@@ -30,6 +30,8 @@ pub fn render_volume<'py>(
     width: usize,
     height: usize,
     obstacle_distance: Option<&Bound<'py, PyAny>>,
+    liquid_distance: Option<&Bound<'py, PyAny>>,
+    droplets: Option<(Bound<'py, PyAny>, Bound<'py, PyAny>)>,
     vertical_fov: f64,
     extinction: f64,
     to_light: Vec<f64>,
@@ -46,6 +48,25 @@ pub fn render_volume<'py>(
     let solid = obstacle_distance
         .map(|d| from_numpy::<f32, 3>(d, "obstacle_distance", shape))
         .transpose()?;
+    let mut liquid = liquid_distance
+        .map(|d| from_numpy::<f32, 3>(d, "liquid_distance", shape))
+        .transpose()?;
+    if let Some((positions, radii)) = droplets {
+        let centres: numpy::PyReadonlyArray2<'_, f64> = positions.extract().map_err(|_| {
+            PyValueError::new_err("droplet positions must be an (n, 3) float64 array")
+        })?;
+        let radii: numpy::PyReadonlyArray1<'_, f32> = radii
+            .extract()
+            .map_err(|_| PyValueError::new_err("droplet radii must be a float32 array"))?;
+        let centres: Vec<[f64; 3]> = centres
+            .as_array()
+            .outer_iter()
+            .map(|r| [r[0], r[1], r[2]])
+            .collect();
+        let radii: Vec<f32> = radii.as_array().iter().copied().collect();
+        let field = liquid.get_or_insert_with(|| meltburn_levelset::Array::new(shape, f32::MAX));
+        meltburn_render::splat_spheres(field, &grid, &centres, &radii, 0.6 * dx);
+    }
     if width == 0 || height == 0 {
         return Err(PyValueError::new_err(format!(
             "the image must have pixels, got {width} x {height}"
@@ -75,6 +96,7 @@ pub fn render_volume<'py>(
                 grid: &grid,
                 density: &density,
                 solid: solid.as_ref(),
+                liquid: liquid.as_ref(),
             },
             &camera,
             &lighting,

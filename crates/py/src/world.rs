@@ -2,10 +2,13 @@
 
 use crate::conv::{from_numpy, to_numpy};
 use crate::errors::to_py;
-use meltburn_fluid::SmokeState;
-use meltburn_levelset::MacVelocity;
-use meltburn_sim::{SceneSpec, TriangleMesh, World as CoreWorld, WorldState, WorldStep};
-use numpy::{PyReadonlyArray2, PyUntypedArrayMethods};
+use meltburn_fluid::{Droplets, LiquidState, SmokeState};
+use meltburn_levelset::particle_level_set::Particles;
+use meltburn_levelset::{Array, MacVelocity};
+use meltburn_sim::{
+    Fluid, FluidState, SceneSpec, TriangleMesh, World as CoreWorld, WorldState, WorldStep,
+};
+use numpy::{PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyKeyError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -57,6 +60,10 @@ pub struct StepReport {
     divergence_after: f64,
     /// Largest speed after the step, m/s.
     max_speed: f64,
+    /// Marker particles of the liquid (0 for a gas).
+    particles: usize,
+    /// Droplets of the liquid (0 for a gas).
+    droplets: usize,
     /// Wall-clock seconds of the step.
     seconds: f64,
     /// Wall-clock seconds of its pressure projection.
@@ -65,9 +72,9 @@ pub struct StepReport {
 
 impl From<WorldStep> for StepReport {
     fn from(step: WorldStep) -> Self {
-        let p = &step.gas.projection;
+        let p = &step.projection;
         Self {
-            dt: step.gas.dt,
+            dt: step.dt,
             time: step.time,
             solver: p.solve.solver,
             iterations: p.solve.iterations,
@@ -75,9 +82,11 @@ impl From<WorldStep> for StepReport {
             relative_residual: p.solve.relative_residual,
             divergence_before: p.divergence_before,
             divergence_after: p.divergence_after,
-            max_speed: step.gas.max_speed,
-            seconds: step.gas.seconds,
-            projection_seconds: step.gas.projection_seconds,
+            max_speed: step.max_speed,
+            particles: step.particles,
+            droplets: step.droplets,
+            seconds: step.seconds,
+            projection_seconds: step.projection_seconds,
         }
     }
 }
@@ -132,44 +141,97 @@ fn mesh_from_numpy(
     })
 }
 
-fn fields_of<'py, const D: usize>(
+/// `(n, D)` float64 array of points.
+fn points_to_numpy<'py, const D: usize>(
     py: Python<'py>,
-    world: &CoreWorld<D>,
-) -> PyResult<Bound<'py, PyDict>> {
-    let gas = world.gas();
-    let grid = world.grid();
-    let out = PyDict::new(py);
+    points: &[[f64; D]],
+) -> PyResult<Bound<'py, PyAny>> {
+    let flat: Vec<f64> = points.iter().flat_map(|p| p.iter().copied()).collect();
+    Ok(numpy::PyArray1::from_vec(py, flat)
+        .reshape([points.len(), D])?
+        .into_any())
+}
+
+/// Points from an `(n, D)` float array.
+fn points_from_numpy<const D: usize>(
+    array: &Bound<'_, PyAny>,
+    name: &str,
+) -> PyResult<Vec<[f64; D]>> {
+    let view: numpy::PyReadonlyArray2<'_, f64> = array
+        .extract()
+        .map_err(|_| PyValueError::new_err(format!("{name} must be an (n, {D}) float64 array")))?;
+    let a = view.as_array();
+    if a.ncols() != D {
+        return Err(PyValueError::new_err(format!(
+            "{name} must have {D} columns, got shape {:?}",
+            a.shape()
+        )));
+    }
+    Ok(a.outer_iter()
+        .map(|r| std::array::from_fn(|k| r[k]))
+        .collect())
+}
+
+fn flat<T: numpy::Element + Copy>(array: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<T>> {
+    let view: numpy::PyReadonlyArray1<'_, T> = array.extract().map_err(|_| {
+        PyValueError::new_err(format!(
+            "{name} must be a one-dimensional array of {}",
+            std::any::type_name::<T>()
+        ))
+    })?;
+    Ok(view.as_array().iter().copied().collect())
+}
+
+fn velocity_items<'py, const D: usize>(
+    py: Python<'py>,
+    out: &Bound<'py, PyDict>,
+    velocity: &MacVelocity<D>,
+) -> PyResult<()> {
     for (a, name) in AXES.iter().take(D).enumerate() {
-        let u = gas.velocity().component(a);
+        let u = velocity.component(a);
         out.set_item(
             format!("velocity_{name}"),
             to_numpy(py, u.as_slice().to_vec(), u.shape())?,
         )?;
     }
-    out.set_item(
-        "density",
-        to_numpy(py, gas.density().as_slice().to_vec(), grid.cells())?,
-    )?;
-    out.set_item(
-        "temperature",
-        to_numpy(py, gas.temperature().as_slice().to_vec(), grid.cells())?,
-    )?;
-    out.set_item(
-        "pressure",
-        to_numpy(py, gas.pressure().to_vec(), grid.cells())?,
-    )?;
-    out.set_item(
-        "solid",
-        to_numpy(py, gas.solid().as_slice().to_vec(), grid.cells())?,
-    )?;
-    out.set_item(
-        "obstacle_distance",
-        to_numpy(
-            py,
-            world.obstacle_distance().as_slice().to_vec(),
-            grid.cells(),
-        )?,
-    )?;
+    Ok(())
+}
+
+fn fields_of<'py, const D: usize>(
+    py: Python<'py>,
+    world: &CoreWorld<D>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let grid = world.grid();
+    let out = PyDict::new(py);
+    let cells = |v: &Array<f32, D>| to_numpy(py, v.as_slice().to_vec(), grid.cells());
+    match world.fluid() {
+        Fluid::Gas(gas) => {
+            velocity_items(py, &out, gas.velocity())?;
+            out.set_item("density", cells(gas.density())?)?;
+            out.set_item("temperature", cells(gas.temperature())?)?;
+            out.set_item(
+                "pressure",
+                to_numpy(py, gas.pressure().to_vec(), grid.cells())?,
+            )?;
+            out.set_item(
+                "solid",
+                to_numpy(py, gas.solid().as_slice().to_vec(), grid.cells())?,
+            )?;
+        }
+        Fluid::Liquid(liquid) => {
+            velocity_items(py, &out, liquid.velocity())?;
+            out.set_item("liquid_phi", cells(liquid.phi())?)?;
+            out.set_item(
+                "pressure",
+                to_numpy(py, liquid.pressure().to_vec(), grid.cells())?,
+            )?;
+            out.set_item(
+                "solid",
+                to_numpy(py, liquid.solid().as_slice().to_vec(), grid.cells())?,
+            )?;
+        }
+    }
+    out.set_item("obstacle_distance", cells(world.obstacle_distance())?)?;
     Ok(out)
 }
 
@@ -182,22 +244,56 @@ fn state_of<'py, const D: usize>(
     let out = PyDict::new(py);
     out.set_item("time", state.time)?;
     out.set_item("steps", state.steps)?;
-    for (a, face) in state.gas.velocity.into_components().into_iter().enumerate() {
-        let shape = face.shape();
-        out.set_item(
-            format!("velocity_{}", AXES[a]),
-            to_numpy(py, face.into_vec(), shape)?,
-        )?;
+    match state.fluid {
+        FluidState::Gas(gas) => {
+            out.set_item("fluid", "gas")?;
+            velocity_items(py, &out, &gas.velocity)?;
+            out.set_item(
+                "density",
+                to_numpy(py, gas.density.into_vec(), grid.cells())?,
+            )?;
+            out.set_item(
+                "temperature",
+                to_numpy(py, gas.temperature.into_vec(), grid.cells())?,
+            )?;
+            out.set_item("pressure", to_numpy(py, gas.pressure, grid.cells())?)?;
+        }
+        FluidState::Liquid(liquid) => {
+            out.set_item("fluid", "liquid")?;
+            velocity_items(py, &out, &liquid.velocity)?;
+            out.set_item(
+                "liquid_phi",
+                to_numpy(py, liquid.phi.into_vec(), grid.cells())?,
+            )?;
+            out.set_item("pressure", to_numpy(py, liquid.pressure, grid.cells())?)?;
+            out.set_item(
+                "particle_position",
+                points_to_numpy(py, &liquid.particles.position)?,
+            )?;
+            out.set_item(
+                "particle_radius",
+                numpy::PyArray1::from_vec(py, liquid.particles.radius),
+            )?;
+            out.set_item(
+                "particle_sign",
+                numpy::PyArray1::from_vec(py, liquid.particles.sign),
+            )?;
+            out.set_item(
+                "droplet_position",
+                points_to_numpy(py, &liquid.droplets.position)?,
+            )?;
+            out.set_item(
+                "droplet_velocity",
+                points_to_numpy(py, &liquid.droplets.velocity)?,
+            )?;
+            out.set_item(
+                "droplet_radius",
+                numpy::PyArray1::from_vec(py, liquid.droplets.radius),
+            )?;
+            out.set_item("liquid_steps", liquid.steps)?;
+            out.set_item("reseeds", liquid.reseeds)?;
+        }
     }
-    out.set_item(
-        "density",
-        to_numpy(py, state.gas.density.into_vec(), grid.cells())?,
-    )?;
-    out.set_item(
-        "temperature",
-        to_numpy(py, state.gas.temperature.into_vec(), grid.cells())?,
-    )?;
-    out.set_item("pressure", to_numpy(py, state.gas.pressure, grid.cells())?)?;
     Ok(out)
 }
 
@@ -228,22 +324,42 @@ fn set_state_of<const D: usize>(
         .map_err(|_| PyValueError::new_err("wrong number of velocity components"))?;
     let velocity = MacVelocity::from_components(&grid, faces)
         .map_err(|e| PyValueError::new_err(e.to_string()))?;
-    let density = from_numpy::<f32, D>(&item(state, "density")?, "density", grid.cells())?;
-    let temperature =
-        from_numpy::<f32, D>(&item(state, "temperature")?, "temperature", grid.cells())?;
     let pressure =
         from_numpy::<f64, D>(&item(state, "pressure")?, "pressure", grid.cells())?.into_vec();
-    world
-        .set_state(WorldState {
-            time,
-            steps,
-            gas: SmokeState {
-                velocity,
-                density,
-                temperature,
-                pressure,
+    let fluid = match world.fluid() {
+        Fluid::Gas(_) => FluidState::Gas(SmokeState {
+            velocity,
+            density: from_numpy::<f32, D>(&item(state, "density")?, "density", grid.cells())?,
+            temperature: from_numpy::<f32, D>(
+                &item(state, "temperature")?,
+                "temperature",
+                grid.cells(),
+            )?,
+            pressure,
+        }),
+        Fluid::Liquid(_) => FluidState::Liquid(Box::new(LiquidState {
+            velocity,
+            phi: from_numpy::<f32, D>(&item(state, "liquid_phi")?, "liquid_phi", grid.cells())?,
+            particles: Particles {
+                position: points_from_numpy(
+                    &item(state, "particle_position")?,
+                    "particle_position",
+                )?,
+                radius: flat::<f32>(&item(state, "particle_radius")?, "particle_radius")?,
+                sign: flat::<i8>(&item(state, "particle_sign")?, "particle_sign")?,
             },
-        })
+            droplets: Droplets {
+                position: points_from_numpy(&item(state, "droplet_position")?, "droplet_position")?,
+                velocity: points_from_numpy(&item(state, "droplet_velocity")?, "droplet_velocity")?,
+                radius: flat::<f32>(&item(state, "droplet_radius")?, "droplet_radius")?,
+            },
+            pressure,
+            steps: item(state, "liquid_steps")?.extract()?,
+            reseeds: item(state, "reseeds")?.extract()?,
+        })),
+    };
+    world
+        .set_state(WorldState { time, steps, fluid })
         .map_err(to_py)
 }
 
@@ -351,6 +467,76 @@ impl World {
     /// Continues from a state returned by `state()` for the same scene.
     fn set_state(&mut self, state: &Bound<'_, PyDict>) -> PyResult<()> {
         dispatch!(&mut self.inner, w => set_state_of(w, state))
+    }
+
+    /// `"gas"` or `"liquid"`.
+    #[getter]
+    fn fluid(&self) -> &'static str {
+        let liquid = dispatch!(&self.inner, w => w.liquid().is_some());
+        if liquid { "liquid" } else { "gas" }
+    }
+
+    /// The liquid's volume (area in 2D) with its droplets, or None for a gas.
+    fn liquid_volume(&self) -> Option<f64> {
+        dispatch!(&self.inner, w => w.liquid().map(|l| l.volume()))
+    }
+
+    /// The liquid's surface as `(vertices (n, 3), triangles (m, 3))`: closed and
+    /// wound counter-clockwise seen from the air (3D liquids only).
+    fn liquid_surface<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+        let AnyWorld::Three(w) = &self.inner else {
+            return Err(PyValueError::new_err(
+                "liquid surfaces are meshed for 3D scenes",
+            ));
+        };
+        let Some(liquid) = w.liquid() else {
+            return Err(PyValueError::new_err("this scene has no liquid"));
+        };
+        let mesh = py.detach(|| meltburn_levelset::surface::mesh_zero_set(liquid.phi(), w.grid()));
+        let triangles: Vec<i64> = mesh
+            .triangles
+            .iter()
+            .flat_map(|t| t.map(i64::from))
+            .collect();
+        let count = mesh.triangles.len();
+        Ok((
+            points_to_numpy(py, &mesh.vertices)?,
+            numpy::PyArray1::from_vec(py, triangles)
+                .reshape([count, 3])?
+                .into_any(),
+        ))
+    }
+
+    /// The droplets as `(positions (n, D), velocities (n, D), radii (n,))`.
+    fn droplets<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+        dispatch!(&self.inner, w => {
+            let d = w.liquid().map(|l| l.droplets().clone()).unwrap_or_default();
+            Ok((points_to_numpy(py, &d.position)?, points_to_numpy(py, &d.velocity)?, numpy::PyArray1::from_vec(py, d.radius).into_any()))
+        })
+    }
+
+    /// Adds droplets to the liquid: positions and velocities `(n, D)`, radii `(n,)`.
+    fn inject_droplets(
+        &mut self,
+        positions: &Bound<'_, PyAny>,
+        velocities: &Bound<'_, PyAny>,
+        radii: &Bound<'_, PyAny>,
+    ) -> PyResult<()> {
+        dispatch!(&mut self.inner, w => {
+            let p = points_from_numpy(positions, "positions")?;
+            let v = points_from_numpy(velocities, "velocities")?;
+            let r = flat::<f32>(radii, "radii")?;
+            match w.fluid_mut() {
+                Fluid::Liquid(liquid) => liquid.inject_droplets(&p, &v, &r).map_err(|e| PyValueError::new_err(e.to_string())),
+                Fluid::Gas(_) => Err(PyValueError::new_err("this scene has no liquid to add droplets to")),
+            }
+        })
     }
 
     /// The scene description this world was built from, as JSON.

@@ -23,3 +23,42 @@ pub mod shadow;
 
 pub use camera::Camera;
 pub use march::{Image, Lighting, Volume, render};
+
+use meltburn_levelset::{Array, Grid};
+
+/// Unites balls with the level set `phi` (negative inside), `phi = min(phi,
+/// |x - c| - r)`, each drawn at least `min_radius` wide: droplets made visible
+/// at the grid's resolution.
+pub fn splat_spheres(
+    phi: &mut Array<f32, 3>,
+    grid: &Grid<3>,
+    centres: &[[f64; 3]],
+    radii: &[f32],
+    min_radius: f64,
+) {
+    let shape = phi.shape();
+    let dx = grid.dx();
+    for (c, r) in centres.iter().zip(radii) {
+        let r = f64::from(*r).max(min_radius);
+        let reach = r + 2.0 * dx;
+        let lo = grid.index_coordinate([c[0] - reach, c[1] - reach, c[2] - reach], [0.5; 3]);
+        let hi = grid.index_coordinate([c[0] + reach, c[1] + reach, c[2] + reach], [0.5; 3]);
+        let range = |a: usize| {
+            let start = lo[a].floor().max(0.0) as usize;
+            let end = (hi[a].ceil().max(0.0) as usize).min(shape[a].saturating_sub(1));
+            start..=end
+        };
+        for i in range(0) {
+            for j in range(1) {
+                for k in range(2) {
+                    let p = grid.cell_center([i, j, k]);
+                    let d = ((p[0] - c[0]).powi(2) + (p[1] - c[1]).powi(2) + (p[2] - c[2]).powi(2))
+                        .sqrt()
+                        - r;
+                    let v = &mut phi[[i, j, k]];
+                    *v = v.min(d as f32);
+                }
+            }
+        }
+    }
+}

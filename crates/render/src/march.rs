@@ -16,6 +16,8 @@ pub struct Volume<'a> {
     pub density: &'a Array<f32, 3>,
     /// Signed distance to the obstacles.
     pub solid: Option<&'a Array<f32, 3>>,
+    /// The liquid's level set (negative inside).
+    pub liquid: Option<&'a Array<f32, 3>>,
 }
 
 /// Light and materials.
@@ -33,6 +35,9 @@ pub struct Lighting {
     pub albedo: [f64; 3],
     /// Diffuse reflectance of obstacles, linear RGB.
     pub solid_color: [f64; 3],
+    /// Diffuse reflectance of liquid, linear RGB; it also gets a specular
+    /// highlight and a Fresnel reflection of the sky.
+    pub liquid_color: [f64; 3],
     /// Background at the top and bottom of the image, linear RGB.
     pub background: [[f64; 3]; 2],
     /// Diffuse reflectance of the floor (the domain's bottom face), the two
@@ -49,6 +54,7 @@ impl Default for Lighting {
             extinction: 60.0,
             albedo: [0.85, 0.85, 0.85],
             solid_color: [0.55, 0.32, 0.2],
+            liquid_color: [0.05, 0.18, 0.35],
             background: [[0.03, 0.035, 0.05], [0.12, 0.12, 0.14]],
             floor: [[0.16, 0.16, 0.17], [0.11, 0.11, 0.12]],
         }
@@ -115,15 +121,33 @@ impl Sampler<'_> {
         self.volume.solid.map_or(f64::INFINITY, |s| self.at(s, p))
     }
 
-    fn solid_normal(&self, p: [f64; 3]) -> [f64; 3] {
+    fn liquid_distance(&self, p: [f64; 3]) -> f64 {
+        self.volume.liquid.map_or(f64::INFINITY, |s| self.at(s, p))
+    }
+
+    /// The surface nearest along the ray at `p`: obstacle or liquid, with its
+    /// distance (the smaller of the two signed distances).
+    fn surface(&self, p: [f64; 3]) -> (f64, bool) {
+        let (s, l) = (self.solid_distance(p), self.liquid_distance(p));
+        if l < s { (l, true) } else { (s, false) }
+    }
+
+    fn normal(&self, p: [f64; 3], liquid: bool) -> [f64; 3] {
         let h = 0.5 * self.volume.grid.dx();
+        let f = |q: [f64; 3]| {
+            if liquid {
+                self.liquid_distance(q)
+            } else {
+                self.solid_distance(q)
+            }
+        };
         let mut g = [0.0; 3];
         for (a, ga) in g.iter_mut().enumerate() {
             let mut hi = p;
             let mut lo = p;
             hi[a] += h;
             lo[a] -= h;
-            *ga = self.solid_distance(hi) - self.solid_distance(lo);
+            *ga = f(hi) - f(lo);
         }
         normalize(g)
     }
@@ -200,7 +224,7 @@ pub fn render(volume: Volume<'_>, camera: &Camera, lighting: &Lighting) -> Image
                         ]
                     };
                     let point = at(t);
-                    let distance = sampler.solid_distance(point);
+                    let (distance, is_liquid) = sampler.surface(point);
                     if distance <= 0.0 {
                         // Linear estimate of where the distance crossed zero.
                         let back = if previous.is_finite() {
@@ -209,14 +233,39 @@ pub fn render(volume: Volume<'_>, camera: &Camera, lighting: &Lighting) -> Image
                             0.0
                         };
                         let hit = at(t - back.clamp(0.0, 1.0) * ds);
-                        let n = sampler.solid_normal(hit);
+                        let n = sampler.normal(hit, is_liquid);
                         // Shadow bias: read the light one cell off the surface.
                         let h = grid.dx();
                         let outside = [hit[0] + h * n[0], hit[1] + h * n[1], hit[2] + h * n[2]];
                         let lit = dot(n, to_light).max(0.0) * sampler.at(&sampler.shadow, outside);
+                        let material = if is_liquid {
+                            lighting.liquid_color
+                        } else {
+                            lighting.solid_color
+                        };
+                        // Water: a Blinn-Phong highlight and a Schlick-Fresnel share of the sky.
+                        let (specular, fresnel) = if is_liquid {
+                            let view = [-dir[0], -dir[1], -dir[2]];
+                            let half = normalize([
+                                view[0] + to_light[0],
+                                view[1] + to_light[1],
+                                view[2] + to_light[2],
+                            ]);
+                            let cosine = dot(n, view).clamp(0.0, 1.0);
+                            (
+                                dot(n, half).max(0.0).powi(60) * lit,
+                                0.02 + 0.98 * (1.0 - cosine).powi(5),
+                            )
+                        } else {
+                            (0.0, 0.0)
+                        };
                         for c in 0..3 {
-                            let radiance = lighting.solid_color[c]
-                                * (lighting.ambient[c] + lighting.light[c] * lit);
+                            let diffuse =
+                                material[c] * (lighting.ambient[c] + lighting.light[c] * lit);
+                            let sky = lighting.background[0][c] + 0.6 * lighting.ambient[c];
+                            let radiance = (1.0 - fresnel) * diffuse
+                                + fresnel * sky
+                                + specular * lighting.light[c];
                             color[c] += transmittance * radiance;
                         }
                         transmittance = 0.0;
@@ -285,6 +334,7 @@ mod tests {
                 grid: &grid,
                 density: &empty,
                 solid: None,
+                liquid: None,
             },
             &camera(8, 8),
             &lighting,
@@ -302,6 +352,7 @@ mod tests {
                 grid: &grid,
                 density: &thick,
                 solid: None,
+                liquid: None,
             },
             &camera(8, 8),
             &lighting,
@@ -331,6 +382,7 @@ mod tests {
                 grid: &grid,
                 density: &density,
                 solid: Some(&solid),
+                liquid: None,
             },
             &camera(40, 40),
             &lighting,

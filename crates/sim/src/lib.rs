@@ -4,8 +4,8 @@
 //! A scene arrives as a [`SceneSpec`] (the JSON the Python API writes, also
 //! stored beside every run as `scene.json`) plus the triangle meshes it refers
 //! to. [`World`] validates it, builds the solvers and advances them. Today the
-//! world holds a gas (smoke) around static obstacles; solids, phase change and
-//! coupling join the same step (DESIGN.md, "One time step").
+//! world holds a fluid, gas (smoke) or liquid, around static obstacles; solids,
+//! phase change and coupling join the same step (DESIGN.md, "One time step").
 
 mod error;
 mod shapes;
@@ -14,5 +14,7 @@ mod world;
 
 pub use error::SceneError;
 pub use shapes::{TriangleMesh, build_shape};
-pub use spec::{GasSpec, SceneSpec, ShapeSpec, SmokeSourceSpec, WallSpec};
-pub use world::{World, WorldState, WorldStep};
+pub use spec::{
+    GasSpec, LiquidSourceSpec, LiquidSpec, SceneSpec, ShapeSpec, SmokeSourceSpec, WallSpec,
+};
+pub use world::{Fluid, FluidState, World, WorldState, WorldStep};

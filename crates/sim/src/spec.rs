@@ -28,6 +28,43 @@ pub struct SceneSpec {
     /// Sources of smoke and heat.
     #[serde(default)]
     pub smoke_sources: Vec<SmokeSourceSpec>,
+    /// The liquid's physics and numerics (defaults: water).
+    #[serde(default)]
+    pub liquid: Option<LiquidSpec>,
+    /// Liquid at the start.
+    #[serde(default)]
+    pub liquids: Vec<ShapeSpec>,
+    /// Regions kept full of liquid moving at a velocity.
+    #[serde(default)]
+    pub liquid_sources: Vec<LiquidSourceSpec>,
+}
+
+/// The liquid's physics and numerics.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LiquidSpec {
+    /// Density, kg/m^3.
+    pub density: f64,
+    /// `"maccormack"` or `"semi-lagrangian"`, for the velocity.
+    pub advection: String,
+    /// `"semi-lagrangian"` or `"weno5"`, for the level set.
+    pub level_set: String,
+    /// Marker particles per band cell (`None`: `4^D`).
+    pub particles_per_cell: Option<i64>,
+    /// Steps between reinitialisations of the level set.
+    pub reinitialize_every: i64,
+    /// Seed of the particles' placement.
+    pub seed: u64,
+}
+
+/// A region kept full of liquid.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LiquidSourceSpec {
+    /// Where.
+    pub shape: ShapeSpec,
+    /// Velocity of the liquid, m/s.
+    pub velocity: Vec<f64>,
 }
 
 /// A side of the domain.

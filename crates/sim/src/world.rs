@@ -3,9 +3,14 @@
 use crate::shapes::shared;
 use crate::spec::WallSpec;
 use crate::{SceneError, SceneSpec, TriangleMesh, build_shape};
-use meltburn_fluid::{AdvectionScheme, GasParameters, Smoke, SmokeSource, SmokeState, StepReport};
+use meltburn_fluid::{
+    AdvectionScheme, GasParameters, Liquid, LiquidParameters, LiquidSource, LiquidState, Smoke,
+    SmokeSource, SmokeState,
+};
+use meltburn_levelset::particle_level_set::LevelSetScheme;
 use meltburn_levelset::shapes::{Aabb, SignedDistance};
 use meltburn_levelset::{Array, Grid};
+use meltburn_pressure::ProjectionReport;
 use meltburn_pressure::{SolverKind, Tolerance, Wall};
 
 /// What one step of the world did.
@@ -13,8 +18,38 @@ use meltburn_pressure::{SolverKind, Tolerance, Wall};
 pub struct WorldStep {
     /// Time after the step, s.
     pub time: f64,
-    /// The gas's step.
-    pub gas: StepReport,
+    /// The step taken, s.
+    pub dt: f64,
+    /// The fluid's pressure projection.
+    pub projection: ProjectionReport,
+    /// Largest fluid speed after the step, m/s.
+    pub max_speed: f64,
+    /// Marker particles of a liquid's particle level set (0 for a gas).
+    pub particles: usize,
+    /// A liquid's droplets (0 for a gas).
+    pub droplets: usize,
+    /// Wall-clock seconds of the step.
+    pub seconds: f64,
+    /// Wall-clock seconds of its projection.
+    pub projection_seconds: f64,
+}
+
+/// The fluid that fills the domain.
+#[derive(Debug)]
+pub enum Fluid<const D: usize> {
+    /// Air with smoke and heat.
+    Gas(Smoke<D>),
+    /// A liquid with a free surface (the rest is air at rest, at zero pressure).
+    Liquid(Box<Liquid<D>>),
+}
+
+/// What the fluid evolves.
+#[derive(Clone, Debug, PartialEq)]
+pub enum FluidState<const D: usize> {
+    /// A gas's state.
+    Gas(SmokeState<D>),
+    /// A liquid's state.
+    Liquid(Box<LiquidState<D>>),
 }
 
 /// Everything that evolves: enough to continue exactly where the world was.
@@ -24,8 +59,8 @@ pub struct WorldState<const D: usize> {
     pub time: f64,
     /// Steps taken.
     pub steps: u64,
-    /// The gas.
-    pub gas: SmokeState<D>,
+    /// The fluid.
+    pub fluid: FluidState<D>,
 }
 
 /// A scene being simulated.
@@ -33,7 +68,7 @@ pub struct WorldState<const D: usize> {
 pub struct World<const D: usize> {
     spec: SceneSpec,
     grid: Grid<D>,
-    gas: Smoke<D>,
+    fluid: Fluid<D>,
     obstacles: Vec<Box<dyn SignedDistance<D>>>,
     obstacle_distance: Array<f32, D>,
     time: f64,
@@ -232,7 +267,73 @@ impl<const D: usize> World<D> {
         }
         let obstacle_refs: Vec<&dyn SignedDistance<D>> =
             obstacles.iter().map(|o| o.as_ref()).collect();
-        let (gas, covered) = Smoke::new(&grid, parameters, &obstacle_refs, &sources)?;
+        let obstacle_distance = meltburn_fluid::obstacles::signed_distance(&grid, &obstacle_refs);
+        let liquid_scene = !spec.liquids.is_empty() || !spec.liquid_sources.is_empty();
+        let (fluid, covered) = if liquid_scene {
+            if !spec.smoke_sources.is_empty() {
+                return Err(SceneError::invalid(
+                    "smoke_sources",
+                    "a scene with liquid cannot have smoke sources yet: the gas around a liquid is \
+                     not simulated",
+                ));
+            }
+            let liquid = liquid_parameters(&spec, gravity, walls, &parameters)?;
+            let mut initial = Vec::with_capacity(spec.liquids.len());
+            for (i, s) in spec.liquids.iter().enumerate() {
+                let at = format!("liquids[{i}]");
+                let shape = build_shape::<D>(s, meshes, &at)?;
+                domain_check(&format!("{at} ({})", s.kind()), &grid, &shape.bounds())?;
+                initial.push(shape);
+            }
+            let mut liquid_sources = Vec::with_capacity(spec.liquid_sources.len());
+            for (i, s) in spec.liquid_sources.iter().enumerate() {
+                let at = format!("liquid_sources[{i}]");
+                let shape = shared(build_shape::<D>(&s.shape, meshes, &format!("{at}.shape"))?);
+                domain_check(
+                    &format!("{at}.shape ({})", s.shape.kind()),
+                    &grid,
+                    &shape.bounds(),
+                )?;
+                let velocity = array::<D>(&format!("{at}.velocity"), &s.velocity)?;
+                if velocity.iter().any(|c| !c.is_finite()) {
+                    return Err(SceneError::invalid(
+                        format!("{at}.velocity"),
+                        "must be finite",
+                    ));
+                }
+                liquid_sources.push(LiquidSource { shape, velocity });
+            }
+            let initial_refs: Vec<&dyn SignedDistance<D>> =
+                initial.iter().map(|o| o.as_ref()).collect();
+            let (liquid, covered) = Liquid::new(
+                &grid,
+                liquid,
+                &initial_refs,
+                &obstacle_refs,
+                obstacle_distance.clone(),
+                &liquid_sources,
+            )?;
+            let wet = liquid
+                .phi()
+                .as_slice()
+                .iter()
+                .zip(liquid.solid().as_slice())
+                .any(|(phi, solid)| *phi < 0.0 && !solid);
+            if !wet && liquid_sources.is_empty() {
+                return Err(SceneError::invalid(
+                    "liquids",
+                    format!(
+                        "leave no cell of liquid outside the obstacles at this resolution (dx = {:.4} m): \
+                         they lie inside obstacles or are thinner than a cell; move or enlarge them",
+                        grid.dx()
+                    ),
+                ));
+            }
+            (Fluid::Liquid(Box::new(liquid)), covered)
+        } else {
+            let (gas, covered) = Smoke::new(&grid, parameters, &obstacle_refs, &sources)?;
+            (Fluid::Gas(gas), covered)
+        };
         if let Some(i) = covered.iter().position(|&n| n == 0) {
             return Err(SceneError::invalid(
                 format!("obstacles[{i}] ({})", spec.obstacles[i].kind()),
@@ -243,17 +344,20 @@ impl<const D: usize> World<D> {
                 ),
             ));
         }
-        if gas.solid().as_slice().iter().all(|&s| s) {
+        let solid = match &fluid {
+            Fluid::Gas(gas) => gas.solid(),
+            Fluid::Liquid(liquid) => liquid.solid(),
+        };
+        if solid.as_slice().iter().all(|&s| s) {
             return Err(SceneError::invalid(
                 "obstacles",
-                "fill the whole domain: no cell is left for the gas",
+                "fill the whole domain: no cell is left for the fluid",
             ));
         }
-        let obstacle_distance = meltburn_fluid::obstacles::signed_distance(&grid, &obstacle_refs);
         Ok(Self {
             spec,
             grid,
-            gas,
+            fluid,
             obstacles,
             obstacle_distance,
             time: 0.0,
@@ -271,9 +375,30 @@ impl<const D: usize> World<D> {
         &self.grid
     }
 
-    /// The gas.
-    pub fn gas(&self) -> &Smoke<D> {
-        &self.gas
+    /// The fluid.
+    pub fn fluid(&self) -> &Fluid<D> {
+        &self.fluid
+    }
+
+    /// The fluid, mutable (to inject droplets, say).
+    pub fn fluid_mut(&mut self) -> &mut Fluid<D> {
+        &mut self.fluid
+    }
+
+    /// The gas, if the fluid is one.
+    pub fn gas(&self) -> Option<&Smoke<D>> {
+        match &self.fluid {
+            Fluid::Gas(gas) => Some(gas),
+            Fluid::Liquid(_) => None,
+        }
+    }
+
+    /// The liquid, if the fluid is one.
+    pub fn liquid(&self) -> Option<&Liquid<D>> {
+        match &self.fluid {
+            Fluid::Liquid(liquid) => Some(liquid),
+            Fluid::Gas(_) => None,
+        }
     }
 
     /// The static obstacles.
@@ -298,9 +423,12 @@ impl<const D: usize> World<D> {
 
     /// The step the CFL condition and `max_time_step` allow now, s.
     pub fn stable_dt(&self) -> f64 {
-        self.gas
-            .max_stable_dt(self.spec.cfl)
-            .min(self.spec.max_time_step)
+        let cfl = self.spec.cfl;
+        let stable = match &self.fluid {
+            Fluid::Gas(gas) => gas.max_stable_dt(cfl),
+            Fluid::Liquid(liquid) => liquid.max_stable_dt(cfl),
+        };
+        stable.min(self.spec.max_time_step)
     }
 
     /// Advances by `dt`, s.
@@ -311,13 +439,38 @@ impl<const D: usize> World<D> {
                 format!("must be a positive number of seconds, got {dt}"),
             ));
         }
-        let gas = self.gas.step(dt)?;
+        let mut report = match &mut self.fluid {
+            Fluid::Gas(gas) => {
+                let r = gas.step(dt)?;
+                WorldStep {
+                    time: 0.0,
+                    dt,
+                    projection: r.projection,
+                    max_speed: r.max_speed,
+                    particles: 0,
+                    droplets: 0,
+                    seconds: r.seconds,
+                    projection_seconds: r.projection_seconds,
+                }
+            }
+            Fluid::Liquid(liquid) => {
+                let r = liquid.step(dt)?;
+                WorldStep {
+                    time: 0.0,
+                    dt,
+                    projection: r.projection,
+                    max_speed: r.max_speed,
+                    particles: r.particles,
+                    droplets: r.droplets,
+                    seconds: r.seconds,
+                    projection_seconds: r.projection_seconds,
+                }
+            }
+        };
         self.time += dt;
         self.steps += 1;
-        Ok(WorldStep {
-            time: self.time,
-            gas,
-        })
+        report.time = self.time;
+        Ok(report)
     }
 
     /// One stable step toward `target` time that never passes it: when the
@@ -352,7 +505,10 @@ impl<const D: usize> World<D> {
         WorldState {
             time: self.time,
             steps: self.steps,
-            gas: self.gas.state(),
+            fluid: match &self.fluid {
+                Fluid::Gas(gas) => FluidState::Gas(gas.state()),
+                Fluid::Liquid(liquid) => FluidState::Liquid(Box::new(liquid.state())),
+            },
         }
     }
 
@@ -364,9 +520,74 @@ impl<const D: usize> World<D> {
                 format!("must be a non-negative number, got {}", state.time),
             ));
         }
-        self.gas.set_state(state.gas)?;
+        match (&mut self.fluid, state.fluid) {
+            (Fluid::Gas(gas), FluidState::Gas(s)) => gas.set_state(s)?,
+            (Fluid::Liquid(liquid), FluidState::Liquid(s)) => liquid.set_state(*s)?,
+            _ => {
+                return Err(SceneError::invalid(
+                    "state",
+                    "belongs to a scene with another fluid (gas and liquid differ)",
+                ));
+            }
+        }
         self.time = state.time;
         self.steps = state.steps;
         Ok(())
     }
+}
+
+/// The liquid's parameters from the scene; the pressure solver's settings are
+/// the gas's (one solver for the scene).
+fn liquid_parameters<const D: usize>(
+    spec: &SceneSpec,
+    gravity: [f64; D],
+    walls: [[Wall; 2]; D],
+    gas: &GasParameters<D>,
+) -> Result<LiquidParameters<D>, SceneError> {
+    let mut p = LiquidParameters::water(gravity);
+    p.walls = walls;
+    p.solver = gas.solver;
+    p.tolerance = gas.tolerance;
+    if let Some(l) = &spec.liquid {
+        p.density = positive("liquid.density", l.density, " (kg/m^3)")?;
+        p.advection = AdvectionScheme::parse(&l.advection).ok_or_else(|| {
+            SceneError::invalid(
+                "liquid.advection",
+                format!(
+                    "{:?} is not one of {:?}",
+                    l.advection,
+                    AdvectionScheme::NAMES
+                ),
+            )
+        })?;
+        p.level_set = match l.level_set.as_str() {
+            "semi-lagrangian" => LevelSetScheme::SemiLagrangian,
+            "weno5" => LevelSetScheme::Weno5,
+            other => {
+                return Err(SceneError::invalid(
+                    "liquid.level_set",
+                    format!("{other:?} is not one of [\"semi-lagrangian\", \"weno5\"]"),
+                ));
+            }
+        };
+        if let Some(n) = l.particles_per_cell {
+            p.particles.per_cell = usize::try_from(n).ok().filter(|&n| n > 0).ok_or_else(|| {
+                SceneError::invalid(
+                    "liquid.particles_per_cell",
+                    format!("must be at least 1, got {n}"),
+                )
+            })?;
+        }
+        p.reinitialize_every = u64::try_from(l.reinitialize_every)
+            .ok()
+            .filter(|&n| n > 0)
+            .ok_or_else(|| {
+                SceneError::invalid(
+                    "liquid.reinitialize_every",
+                    format!("must be at least 1, got {}", l.reinitialize_every),
+                )
+            })?;
+        p.particles.seed = l.seed;
+    }
+    Ok(p)
 }

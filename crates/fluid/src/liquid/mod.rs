@@ -477,7 +477,10 @@ impl<const D: usize> Liquid<D> {
         self.apply_sources();
         self.pls.correct();
         self.steps += 1;
-        if self.steps.is_multiple_of(self.parameters.reinitialize_every) {
+        if self
+            .steps
+            .is_multiple_of(self.parameters.reinitialize_every)
+        {
             let escapees = self.pls.reinitialize(true);
             let velocities: Vec<[f64; D]> = escapees
                 .iter()

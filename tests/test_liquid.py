@@ -1,0 +1,121 @@
+"""Liquid scenes through the Python API: physics, output, resume, errors."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import trimesh
+
+import meltburn as mb
+from conftest import meltburn_command
+from meltburn.output import read_points, read_vti
+
+
+def tank(resolution=(24, 12, 12), **liquid) -> mb.Scene:
+    """A 0.6 x 0.3 x 0.3 m tank with a water column against its left wall."""
+    scene = mb.Scene(
+        lower=(0, 0, 0),
+        upper=(0.6, 0.3, 0.3),
+        resolution=resolution,
+        walls="closed",
+        liquid=mb.Liquid(**liquid),
+    )
+    scene.add_liquid(mb.shapes.box((0, 0, 0), (0.2, 0.2, 0.3)))
+    return scene
+
+
+def test_a_still_pool_stays_still_and_keeps_its_volume():
+    scene = mb.Scene(lower=(0, 0), upper=(1, 0.5), resolution=(32, 16), walls="closed")
+    scene.add_liquid(mb.shapes.box((-1, -1), (2, 0.2)))
+    sim = mb.Simulation(scene)
+    volume = sim.liquid_volume()
+    assert volume == pytest.approx(0.2, rel=1e-4)
+    while sim.time < 0.5:
+        sim.step()
+    speed = max(np.abs(sim.fields()[k]).max() for k in ("velocity_x", "velocity_y"))
+    assert speed < 1e-4
+    assert sim.liquid_volume() == pytest.approx(volume, rel=1e-4)
+
+
+def test_a_dam_break_writes_a_closed_surface_droplets_and_volumes(tmp_path):
+    sim = mb.Simulation(tank())
+    volume = sim.liquid_volume()
+    sim.run(frames=3, fps=24, out=tmp_path, progress=False)
+    surface = trimesh.load(tmp_path / "frame_0003_liquid.ply")
+    assert surface.is_watertight and surface.is_winding_consistent
+    positions, attributes = read_points(tmp_path / "frame_0003_droplets.ply")
+    assert positions.shape[1] == 3 and len(attributes["pscale"]) == len(positions)
+    # The closed surface holds what the level set measures (the droplets aside),
+    # but for how each closes the liquid against the walls (the mesh mirrors the
+    # level set into ghost cells, the measure holds it constant to the wall).
+    droplets = (4 / 3 * np.pi * attributes["pscale"].astype(float) ** 3).sum()
+    assert surface.volume == pytest.approx(sim.liquid_volume() - droplets, rel=0.03)
+    # A violent collapse at 12 cells of height: the liquid keeps its volume to 5%.
+    assert sim.liquid_volume() == pytest.approx(volume, rel=0.05)
+    arrays, _, _ = read_vti(tmp_path / "frame_0003.vti")
+    np.testing.assert_array_equal(arrays["liquid_phi"], sim.fields()["liquid_phi"])
+    assert "density" not in arrays
+    # The column has collapsed: liquid now reaches past its start.
+    phi = arrays["liquid_phi"]
+    assert (phi[10:] < 0).any()
+
+
+def test_injected_droplets_fall_and_rejoin_the_pool():
+    scene = mb.Scene(lower=(0, 0), upper=(1, 1), resolution=(32, 32), walls="closed")
+    scene.add_liquid(mb.shapes.box((-1, -1), (2, 0.3)))
+    sim = mb.Simulation(scene)
+    sim.add_droplets([[0.5, 0.8], [0.3, 0.9]], [[0.0, 0.0], [0.5, 0.0]], [0.005, 0.005])
+    assert len(sim.droplets()[0]) == 2
+    while sim.time < 0.5:
+        sim.step()
+    # A fall of 0.6 m takes 0.35 s: both have landed and rejoined as markers.
+    assert len(sim.droplets()[0]) == 0
+    with pytest.raises(ValueError, match="radius"):
+        sim.add_droplets([[0.5, 0.5]], [[0.0, 0.0]], [-1.0])
+
+
+def test_resume_of_a_liquid_run_repeats_it(tmp_path):
+    whole, resumed = tmp_path / "whole", tmp_path / "resumed"
+    mb.Simulation(tank()).run(frames=4, out=whole, progress=False)
+    mb.Simulation(tank()).run(frames=2, out=resumed, progress=False)
+    mb.Simulation(tank()).run(frames=4, out=resumed, resume=True, progress=False)
+    for frame in ("frame_0003.vti", "frame_0004.vti"):
+        a, _, _ = read_vti(whole / frame)
+        b, _, _ = read_vti(resumed / frame)
+        np.testing.assert_array_equal(a["liquid_phi"], b["liquid_phi"])
+        np.testing.assert_array_equal(a["velocity"], b["velocity"])
+
+
+def test_bad_liquids_are_refused():
+    scene = tank()
+    scene.add_obstacle(mb.shapes.box((0, 0, 0), (0.2, 0.2, 0.3)))
+    with pytest.raises(mb.SceneError, match="leave no cell of liquid outside the obstacles"):
+        mb.Simulation(scene)
+    outside = mb.Scene(lower=(0, 0), upper=(1, 1), resolution=(8, 8))
+    outside.add_liquid(mb.shapes.sphere((3, 3), 0.5))
+    with pytest.raises(mb.SceneError, match=r"liquids\[0\] \(sphere\): lies wholly outside"):
+        mb.Simulation(outside)
+    with pytest.raises(ValueError, match="particles_per_cell must be at least 1"):
+        mb.Liquid(particles_per_cell=0)
+    with pytest.raises(ValueError, match="Liquid density must be positive"):
+        mb.Liquid(density=-1000)
+    smoky = tank()
+    with pytest.raises(mb.SceneError, match="both liquid and smoke"):
+        smoky.add_smoke_source(mb.shapes.sphere((0.4, 0.2, 0.15), 0.05))
+    sim = mb.Simulation(tank())
+    state = sim.state()
+    state["velocity_x"] = state["velocity_x"].copy()
+    state["velocity_x"][2, 2, 2] = np.nan
+    with pytest.raises(ValueError, match="velocity holds values that are not finite"):
+        sim.set_state(state)
+
+
+def test_a_liquid_preview_renders(tmp_path):
+    mb.Simulation(tank()).run(frames=2, out=tmp_path, progress=False)
+    result = meltburn_command("preview", str(tmp_path), "--width", "256")
+    assert result.returncode == 0, result.stderr
+    from PIL import Image
+
+    image = np.asarray(Image.open(tmp_path / "preview.png"))
+    # Water is drawn blue: more blue than red somewhere in the picture.
+    assert (image[..., 2].astype(int) - image[..., 0] > 40).any()
