@@ -38,7 +38,7 @@ pub struct WorldStep {
 #[derive(Debug)]
 pub enum Fluid<const D: usize> {
     /// Air with smoke and heat.
-    Gas(Smoke<D>),
+    Gas(Box<Smoke<D>>),
     /// A liquid with a free surface (the rest is air at rest, at zero pressure).
     Liquid(Box<Liquid<D>>),
 }
@@ -332,7 +332,7 @@ impl<const D: usize> World<D> {
             (Fluid::Liquid(Box::new(liquid)), covered)
         } else {
             let (gas, covered) = Smoke::new(&grid, parameters, &obstacle_refs, &sources)?;
-            (Fluid::Gas(gas), covered)
+            (Fluid::Gas(Box::new(gas)), covered)
         };
         if let Some(i) = covered.iter().position(|&n| n == 0) {
             return Err(SceneError::invalid(
