@@ -40,10 +40,13 @@ test-python: $(STAMP)
 
 # The slow validation suite, at published resolutions.
 validate: $(STAMP)
+	cargo test --release --workspace --exclude meltburn-py -- --ignored --nocapture
 	$(PY) -m pytest -q -m validate
 
 bench: $(STAMP)
 	$(PY) benches/plume.py
+	$(PY) benches/pressure.py
+	$(PY) benches/dam_break.py
 
 lint: $(STAMP)
 	cargo fmt --all -- --check

@@ -119,3 +119,16 @@ def test_a_liquid_preview_renders(tmp_path):
     image = np.asarray(Image.open(tmp_path / "preview.png"))
     # Water is drawn blue: more blue than red somewhere in the picture.
     assert (image[..., 2].astype(int) - image[..., 0] > 40).any()
+
+
+def test_a_liquid_source_fills_a_tank_at_its_inflow_rate():
+    # A 2D nozzle 0.1 m wide pouring down at 1 m/s into an empty tank: 0.1 m^2/s.
+    scene = mb.Scene(lower=(0, 0), upper=(1, 1), resolution=(40, 40), walls="closed")
+    scene.add_liquid_source(mb.shapes.box((0.45, 0.8), (0.55, 0.9)), velocity=(0.0, -1.0))
+    sim = mb.Simulation(scene)
+    start = sim.liquid_volume()
+    while sim.time < 0.4:
+        sim.step()
+    gained = sim.liquid_volume() - start
+    # The jet leaves the nozzle at the inflow rate (the nozzle itself is refilled).
+    assert gained == pytest.approx(0.1 * 0.4, rel=0.3)
