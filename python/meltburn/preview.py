@@ -8,7 +8,6 @@ to the right and above, framing the whole box.
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
 import numpy as np
@@ -33,18 +32,29 @@ def frame_volumes(root: Path) -> list[Path]:
 
 
 def camera_for(lower: np.ndarray, upper: np.ndarray, width: int) -> tuple[dict, int]:
-    """Camera parameters framing the box, and the image height for ``width``."""
+    """Camera parameters framing the box, and the image height for ``width``:
+    the image takes the aspect of the box as seen, and the camera backs off until
+    every corner fits with a margin."""
     center = (lower + upper) / 2
-    extents = upper - lower
-    radius = 0.5 * float(np.linalg.norm(extents))
     direction = VIEW_DIRECTION / np.linalg.norm(VIEW_DIRECTION)
-    distance = 0.9 * radius / math.sin(math.radians(FIELD_OF_VIEW) / 2)
-    aspect = extents[1] / max(extents[0], extents[2])
-    height = int(np.clip(round(width * aspect / 16) * 16, 16 * 16, 16 * 64))
+    forward = -direction
+    right = np.cross(forward, [0.0, 1.0, 0.0])
+    right /= np.linalg.norm(right)
+    up = np.cross(right, forward)
+    corners = np.array([[x, y, z] for x in (0, 1) for y in (0, 1) for z in (0, 1)])
+    corners = lower + corners * (upper - lower) - center
+    across, high, deep = corners @ right, corners @ up, corners @ forward
+    aspect = (np.abs(high).max() + 1e-12) / (np.abs(across).max() + 1e-12)
+    height = int(np.clip(round(width * aspect / 16) * 16, 16 * 12, 16 * 64))
+    half_v = np.radians(FIELD_OF_VIEW) / 2
+    half_h = np.arctan(np.tan(half_v) * width / height)
+    distance = 1.1 * max(
+        (np.abs(across) / np.tan(half_h) - deep).max(), (np.abs(high) / np.tan(half_v) - deep).max()
+    )
     camera = {
         "eye": list(center + distance * direction),
         "target": list(center),
-        "vertical_fov": FIELD_OF_VIEW * max(1.0, aspect) / max(1.0, height / width),
+        "vertical_fov": FIELD_OF_VIEW,
     }
     return camera, height
 
