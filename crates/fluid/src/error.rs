@@ -28,6 +28,17 @@ pub enum FluidError {
     /// A state array holds NaN or infinity.
     #[error("{0} holds values that are not finite numbers")]
     NonFinite(&'static str),
+    /// A source that can add nothing: no face of it borders the gas.
+    #[error(
+        "{what} {index} has no face on the fluid at this resolution: it lies outside the domain, \
+         inside an obstacle, or is thinner than a cell; move or enlarge it"
+    )]
+    EmptySource {
+        /// What kind of source.
+        what: &'static str,
+        /// Its position in the list of sources.
+        index: usize,
+    },
     /// The simulation blew up.
     #[error(
         "the velocity became {0} during the step; the time step is too large for the forces \

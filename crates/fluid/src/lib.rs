@@ -1,4 +1,4 @@
-//! Incompressible flow on the MAC grid: smoke and free-surface liquid (fire next).
+//! Incompressible flow on the MAC grid: smoke, fire, and free-surface liquid.
 //!
 //! The solvers here follow the splitting of Stam (1999) and Fedkiw, Stam and
 //! Jensen (2001): advect, add body forces, project. Advection is semi-Lagrangian
@@ -6,6 +6,7 @@
 //! Rossignac 2008); projection goes through `meltburn-pressure`.
 
 mod error;
+pub mod fire;
 pub mod forces;
 pub mod liquid;
 pub mod obstacles;
@@ -13,6 +14,7 @@ mod parameters;
 mod smoke;
 
 pub use error::FluidError;
+pub use fire::{DivergenceBand, Fire, FireParameters, FireState, FireStep, FuelSource};
 pub use liquid::{Droplets, Liquid, LiquidParameters, LiquidSource, LiquidState, LiquidStep};
 pub use meltburn_levelset::advection::{self, AdvectionScheme};
 pub use parameters::{GasParameters, SmokeSource};

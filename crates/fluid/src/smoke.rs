@@ -62,12 +62,12 @@ pub struct Smoke<const D: usize> {
 
 /// A source with its cells and faces found once.
 #[derive(Debug)]
-struct PreparedSource<const D: usize> {
-    cells: Vec<usize>,
-    faces: [Vec<usize>; D],
-    density: f32,
-    temperature: f32,
-    velocity: Option<[f32; D]>,
+pub(crate) struct PreparedSource<const D: usize> {
+    pub cells: Vec<usize>,
+    pub faces: [Vec<usize>; D],
+    pub density: f32,
+    pub temperature: f32,
+    pub velocity: Option<[f32; D]>,
 }
 
 /// Work arrays of the advection, allocated once.
@@ -374,7 +374,7 @@ impl<const D: usize> Smoke<D> {
     }
 }
 
-fn prepare_source<const D: usize>(
+pub(crate) fn prepare_source<const D: usize>(
     grid: &Grid<D>,
     solid: &Array<bool, D>,
     source: &SmokeSource<D>,

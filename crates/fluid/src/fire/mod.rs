@@ -1,0 +1,829 @@
+//! Fire: gaseous fuel burning in a thin flame front into hot products.
+//!
+//! The model of Nguyen, Fedkiw and Jensen (2002), "Physically based modeling and
+//! animation of fire". A level set `phi`, negative in the gaseous fuel (the blue
+//! core) and positive in the hot products, carries the reaction zone. The front
+//! moves into the fuel at the flame speed `S` relative to it:
+//!
+//! ```text
+//! phi_t + V_f . grad phi = S (1 - L kappa) |grad phi|     (V_f: the fuel's velocity)
+//! ```
+//!
+//! (`L` an optional Markstein length, `kappa` the front's curvature seen from the
+//! fuel), transported by fifth-order WENO (`meltburn_levelset::weno`),
+//! and across it mass and momentum balance give the jumps of the normal velocity
+//! and of the pressure (their equations 3 and 4):
+//!
+//! ```text
+//! V_h - V_f = (rho_f / rho_h - 1) S,     p_f - p_h = rho_f S^2 (rho_f / rho_h - 1),
+//! ```
+//!
+//! enforced in the projection through the ghost fluid method (the pressure
+//! crate's flame front). Each side's velocity is carried to the other through the
+//! normal jump (ghost velocities) where the fuel level set and the velocity are
+//! advected near the front. Behind the front the products are at `T_max` and cool
+//! by radiation, `T_t + u . grad T = -c_T ((T - T_air) / (T_max - T_air))^4`; the
+//! fuel keeps its own temperature; the products carry smoke. Buoyancy and
+//! vorticity confinement act as for smoke.
+//!
+//! Fuel comes from kinematic objects that inject it through their surface at a
+//! given speed (a Neumann velocity on their faces), and from *divergence bands*:
+//! a band level set and a rate field, positive divergence in the pressure solve
+//! that pushes new fuel out of the band (how burning solids will feed the fire).
+
+use crate::error::check;
+use crate::forces::{Buoyancy, VorticityConfinement};
+use crate::obstacles::solid_cells;
+use crate::smoke::{PreparedSource, prepare_source};
+use crate::{FluidError, SmokeSource};
+
+mod parameters;
+mod sources;
+
+use meltburn_levelset::advection::{AdvectionScratch, Layout, advect};
+use meltburn_levelset::geometry::curvature;
+use meltburn_levelset::reinit::reinitialize;
+use meltburn_levelset::shapes::SignedDistance;
+use meltburn_levelset::{Array, Grid, MacVelocity};
+use meltburn_pressure::{CellKind, Density, Domain, Front, Projection, ProjectionReport};
+pub use parameters::FireParameters;
+use rayon::prelude::*;
+pub use sources::{DivergenceBand, FuelSource};
+use sources::{PreparedFuelSource, prepare_fuel_source};
+use std::time::Instant;
+
+/// Everything a fire evolves: enough to continue it exactly.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FireState<const D: usize> {
+    /// Face velocities, m/s.
+    pub velocity: MacVelocity<D>,
+    /// The fuel level set (negative in the fuel), m.
+    pub phi: Array<f32, D>,
+    /// Temperature, K.
+    pub temperature: Array<f32, D>,
+    /// Smoke density.
+    pub smoke: Array<f32, D>,
+    /// Pressure, Pa.
+    pub pressure: Vec<f64>,
+    /// Steps taken.
+    pub steps: u64,
+}
+
+/// What one fire step did.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FireStep {
+    /// The step, s.
+    pub dt: f64,
+    /// The projection.
+    pub projection: ProjectionReport,
+    /// Largest speed after the step, m/s.
+    pub max_speed: f64,
+    /// Volume (area in 2D) of fuel, m^3.
+    pub fuel_volume: f64,
+    /// Wall-clock seconds of the step.
+    pub seconds: f64,
+    /// Wall-clock seconds of its projection (assembly included).
+    pub projection_seconds: f64,
+}
+
+/// A fire.
+#[derive(Debug)]
+pub struct Fire<const D: usize> {
+    grid: Grid<D>,
+    parameters: FireParameters<D>,
+    velocity: MacVelocity<D>,
+    phi: Array<f32, D>,
+    temperature: Array<f32, D>,
+    smoke: Array<f32, D>,
+    solid: Array<bool, D>,
+    cells: Array<CellKind, D>,
+    fuel_sources: Vec<PreparedFuelSource<D>>,
+    smoke_sources: Vec<PreparedSource<D>>,
+    band: Option<DivergenceBand<D>>,
+    projection: Projection<D>,
+    confinement: VorticityConfinement<D>,
+    steps: u64,
+    scratch: Scratch<D>,
+}
+
+#[derive(Debug)]
+struct Scratch<const D: usize> {
+    velocity: MacVelocity<D>,
+    face: [AdvectionScratch<D>; D],
+    cell: AdvectionScratch<D>,
+    cell_out: Array<f32, D>,
+    ghost: MacVelocity<D>,
+}
+
+/// Half-width of the level set kept by reinitialisation, in cells.
+const BAND_CELLS: f64 = 6.0;
+
+/// Faces this close to the front (in cells, at the end of a step) take their
+/// velocity from their side's ghost field.
+const FRONT_FACES_CELLS: f64 = 3.0;
+
+/// How far from the front (in cells) a side's velocity is carried to the other
+/// side: the front faces' back-traces, up to a cell long, stay inside it.
+const GHOST_BAND_CELLS: f64 = 5.0;
+
+impl<const D: usize> Fire<D> {
+    /// A fire in air at rest: `fuel` (shapes) is fuel at the start, `burnt`
+    /// (shapes) are products inside it (an ignition), around `obstacles`, fed by
+    /// `fuel_sources`, with `smoke_sources` too. Returns it and how many cells each
+    /// obstacle covers.
+    pub fn new(
+        grid: &Grid<D>,
+        parameters: FireParameters<D>,
+        fuel: &[&dyn SignedDistance<D>],
+        burnt: &[&dyn SignedDistance<D>],
+        obstacles: &[&dyn SignedDistance<D>],
+        fuel_sources: &[FuelSource<D>],
+        smoke_sources: &[SmokeSource<D>],
+    ) -> Result<(Self, Vec<usize>), FluidError> {
+        parameters.validate()?;
+        for s in fuel_sources {
+            check(
+                "fuel source rate",
+                s.rate,
+                |v| v >= 0.0,
+                "must be zero or positive (m/s)",
+            )?;
+        }
+        for s in smoke_sources {
+            s.validate()?;
+        }
+        let mut all: Vec<&dyn SignedDistance<D>> = obstacles.to_vec();
+        for s in fuel_sources {
+            all.push(s.shape.as_ref());
+        }
+        let (solid, covered) = solid_cells(grid, &all);
+        let covered = covered[..obstacles.len()].to_vec();
+        let dx = grid.dx();
+        let far = (BAND_CELLS * dx) as f32;
+        let mut phi = Array::from_fn_par(grid.cells(), |i| {
+            let p = grid.cell_center(i);
+            let inside_fuel = fuel
+                .iter()
+                .map(|s| s.signed_distance(p))
+                .fold(f64::INFINITY, f64::min);
+            let inside_burnt = burnt
+                .iter()
+                .map(|s| s.signed_distance(p))
+                .fold(f64::INFINITY, f64::min);
+            // Fuel minus the burnt ignition regions.
+            (inside_fuel.max(-inside_burnt) as f32).min(far)
+        });
+        reinitialize(&mut phi, grid, BAND_CELLS * dx);
+        let prepared: Vec<PreparedFuelSource<D>> = fuel_sources
+            .iter()
+            .map(|s| prepare_fuel_source(grid, &solid, s))
+            .collect();
+        if let Some(index) = prepared.iter().position(|s| s.faces.is_empty()) {
+            return Err(FluidError::EmptySource {
+                what: "fuel source",
+                index,
+            });
+        }
+        let smoke_prepared = smoke_sources
+            .iter()
+            .map(|s| prepare_source(grid, &solid, s))
+            .collect();
+        let cells = Array::from_fn_par(grid.cells(), |i| {
+            if solid[i] {
+                CellKind::Solid
+            } else {
+                CellKind::Fluid
+            }
+        });
+        let ambient = parameters.gas.buoyancy.ambient_temperature as f32;
+        let fuel_t = parameters.fuel_temperature as f32;
+        let temperature =
+            Array::from_fn_par(
+                grid.cells(),
+                |i| if phi[i] < 0.0 { fuel_t } else { ambient },
+            );
+        let projection = Projection::new(
+            grid,
+            &fire_domain(&cells, &parameters, &phi),
+            parameters.gas.solver,
+            parameters.gas.tolerance,
+        )?;
+        let fire = Self {
+            grid: grid.clone(),
+            velocity: MacVelocity::zeros(grid),
+            smoke: Array::new(grid.cells(), 0.0),
+            temperature,
+            phi,
+            cells,
+            confinement: VorticityConfinement::new(grid.cells()),
+            scratch: Scratch {
+                velocity: MacVelocity::zeros(grid),
+                face: std::array::from_fn(|a| AdvectionScratch::new(grid.face_shape(a))),
+                cell: AdvectionScratch::new(grid.cells()),
+                cell_out: Array::new(grid.cells(), 0.0),
+                ghost: MacVelocity::zeros(grid),
+            },
+            solid,
+            fuel_sources: prepared,
+            smoke_sources: smoke_prepared,
+            band: None,
+            projection,
+            steps: 0,
+            parameters,
+        };
+        Ok((fire, covered))
+    }
+
+    /// The grid.
+    pub fn grid(&self) -> &Grid<D> {
+        &self.grid
+    }
+
+    /// The parameters.
+    pub fn parameters(&self) -> &FireParameters<D> {
+        &self.parameters
+    }
+
+    /// Face velocities, m/s.
+    pub fn velocity(&self) -> &MacVelocity<D> {
+        &self.velocity
+    }
+
+    /// The fuel level set, negative in the fuel, m.
+    pub fn phi(&self) -> &Array<f32, D> {
+        &self.phi
+    }
+
+    /// Temperature, K.
+    pub fn temperature(&self) -> &Array<f32, D> {
+        &self.temperature
+    }
+
+    /// Smoke density.
+    pub fn smoke(&self) -> &Array<f32, D> {
+        &self.smoke
+    }
+
+    /// Pressure of the last projection, Pa.
+    pub fn pressure(&self) -> &[f64] {
+        self.projection.pressure()
+    }
+
+    /// Cells inside obstacles and fuel sources.
+    pub fn solid(&self) -> &Array<bool, D> {
+        &self.solid
+    }
+
+    /// The flame's emission, `((T - T_air) / (T_max - T_air))^4` in `[0, 1]`: what
+    /// a renderer lights the fire with.
+    pub fn emission(&self) -> Array<f32, D> {
+        let (air, max) = (
+            self.parameters.gas.buoyancy.ambient_temperature,
+            self.parameters.max_temperature,
+        );
+        Array::from_fn_par(self.grid.cells(), |i| {
+            (((f64::from(self.temperature[i]) - air) / (max - air))
+                .clamp(0.0, 1.0)
+                .powi(4)) as f32
+        })
+    }
+
+    /// Sets (or, with `None`, removes) the band that makes new fuel by divergence.
+    pub fn set_divergence_band(
+        &mut self,
+        band: Option<DivergenceBand<D>>,
+    ) -> Result<(), FluidError> {
+        if let Some(b) = &band {
+            for (what, a) in [("divergence band", &b.band), ("divergence rate", &b.rate)] {
+                if a.shape() != self.grid.cells() {
+                    return Err(FluidError::Shape {
+                        field: what,
+                        source: meltburn_levelset::array::ShapeError {
+                            shape: self.grid.cells().to_vec(),
+                            expected: self.grid.cell_count(),
+                            actual: a.len(),
+                        },
+                    });
+                }
+                if !a.all_finite() {
+                    return Err(FluidError::NonFinite(what));
+                }
+            }
+            if b.rate.as_slice().iter().any(|r| *r < 0.0) {
+                return Err(FluidError::Parameter {
+                    name: "divergence rate",
+                    value: f64::from(b.rate.as_slice().iter().copied().fold(0.0, f32::min)),
+                    requirement: "must not be negative: bands make gas",
+                });
+            }
+        }
+        self.band = band;
+        Ok(())
+    }
+
+    /// Volume (area in 2D) of fuel, m^3.
+    pub fn fuel_volume(&self) -> f64 {
+        meltburn_levelset::measure::negative_measure(&self.phi, &self.grid)
+    }
+
+    /// The largest stable step: `cfl dx / (|u|_max + (rho_f/rho_h) S + sqrt(dx a))`,
+    /// `a` bounding the buoyant acceleration of the hottest gas.
+    pub fn max_stable_dt(&self, cfl: f64) -> f64 {
+        let p = &self.parameters;
+        let b = &p.gas.buoyancy;
+        let g = b.gravity.iter().map(|v| v * v).sum::<f64>().sqrt();
+        let acceleration = g
+            * (b.smoke_weight * p.smoke_yield.max(f64::from(self.smoke.max_abs()))
+                + b.thermal_expansion * (p.max_temperature - b.ambient_temperature));
+        let mut speed =
+            self.velocity.max_speed() + p.fuel_density / p.burnt_density * p.flame_speed;
+        for s in &self.fuel_sources {
+            speed = speed.max(
+                s.faces
+                    .iter()
+                    .map(|f| f64::from(f.2.abs()))
+                    .fold(0.0, f64::max),
+            );
+        }
+        let dx = self.grid.dx();
+        let bound = speed + (dx * acceleration).sqrt();
+        if bound > 0.0 {
+            cfl * dx / bound
+        } else {
+            f64::INFINITY
+        }
+    }
+
+    /// A copy of the evolving state.
+    pub fn state(&self) -> FireState<D> {
+        FireState {
+            velocity: self.velocity.clone(),
+            phi: self.phi.clone(),
+            temperature: self.temperature.clone(),
+            smoke: self.smoke.clone(),
+            pressure: self.projection.pressure().to_vec(),
+            steps: self.steps,
+        }
+    }
+
+    /// Replaces the evolving state, after checking shapes and values.
+    pub fn set_state(&mut self, state: FireState<D>) -> Result<(), FluidError> {
+        let velocity = MacVelocity::from_components(&self.grid, state.velocity.into_components())
+            .map_err(|source| FluidError::Shape {
+            field: "velocity",
+            source,
+        })?;
+        if !velocity.all_finite() {
+            return Err(FluidError::NonFinite("velocity"));
+        }
+        for (field, a) in [
+            ("fuel level set", &state.phi),
+            ("temperature", &state.temperature),
+            ("smoke", &state.smoke),
+        ] {
+            if a.shape() != self.grid.cells() {
+                return Err(FluidError::Shape {
+                    field,
+                    source: meltburn_levelset::array::ShapeError {
+                        shape: self.grid.cells().to_vec(),
+                        expected: self.grid.cell_count(),
+                        actual: a.len(),
+                    },
+                });
+            }
+            if !a.all_finite() {
+                return Err(FluidError::NonFinite(field));
+            }
+        }
+        self.projection.set_pressure(&state.pressure)?;
+        self.velocity = velocity;
+        self.phi = state.phi;
+        self.temperature = state.temperature;
+        self.smoke = state.smoke;
+        self.steps = state.steps;
+        Ok(())
+    }
+
+    /// Advances the fire by `dt` seconds.
+    pub fn step(&mut self, dt: f64) -> Result<FireStep, FluidError> {
+        check("dt", dt, |v| v > 0.0, "the time step must be positive")?;
+        let started = Instant::now();
+        self.add_fuel_and_smoke();
+        let p = self.parameters.clone();
+        let scheme = p.gas.advection;
+        // The fuel level set moves with the fuel and burns into it at S.
+        let jump = p.velocity_jump() as f32;
+        if jump != 0.0 {
+            self.ghost_velocity(true);
+        } else {
+            self.scratch.ghost.clone_from(&self.velocity);
+        }
+        self.scratch.cell_out.clone_from(&self.phi);
+        meltburn_levelset::weno::advect_weno(
+            &mut self.scratch.cell_out,
+            &self.grid,
+            &self.scratch.ghost,
+            dt,
+            0.5,
+        );
+        self.burn(dt);
+        // The velocity; near the front each face then takes the value carried by
+        // the ghost field of the side it is on at the end of the step.
+        for a in 0..D {
+            advect(
+                scheme,
+                self.velocity.component(a),
+                Layout::faces(a),
+                &self.velocity,
+                dt,
+                self.scratch.velocity.component_mut(a),
+                &mut self.scratch.face[a],
+            );
+        }
+        if jump != 0.0 {
+            for fuel_side in [true, false] {
+                self.ghost_velocity(fuel_side);
+                let ghost = &self.scratch.ghost;
+                let next_phi = &self.scratch.cell_out;
+                let band = FRONT_FACES_CELLS * self.grid.dx();
+                let grid = &self.grid;
+                for a in 0..D {
+                    let layout = Layout::faces(a);
+                    self.scratch
+                        .velocity
+                        .component_mut(a)
+                        .par_update(|face, value| {
+                            let x = grid.face_center(a, face);
+                            let side = phi_at(next_phi, grid, x);
+                            if side.abs() < band && (side < 0.0) == fuel_side {
+                                let back = meltburn_levelset::advection::trace(ghost, x, dt);
+                                let c = grid.index_coordinate(back, layout.offset);
+                                *value = meltburn_levelset::sample::linear(
+                                    ghost.component(a),
+                                    c,
+                                    layout.boundary,
+                                );
+                            }
+                        });
+                }
+            }
+        }
+        std::mem::swap(&mut self.phi, &mut self.scratch.cell_out);
+        // Temperature and smoke ride the flow.
+        for field in [&mut self.temperature, &mut self.smoke] {
+            advect(
+                scheme,
+                field,
+                Layout::cells(),
+                &self.velocity,
+                dt,
+                &mut self.scratch.cell_out,
+                &mut self.scratch.cell,
+            );
+            std::mem::swap(field, &mut self.scratch.cell_out);
+        }
+        std::mem::swap(&mut self.velocity, &mut self.scratch.velocity);
+        self.steps += 1;
+        if self.steps.is_multiple_of(p.reinitialize_every) {
+            reinitialize(&mut self.phi, &self.grid, BAND_CELLS * self.grid.dx());
+        }
+        self.add_fuel_and_smoke();
+        self.combust(dt);
+        // Forces.
+        let buoyancy: Buoyancy<D> = p.gas.buoyancy;
+        buoyancy.apply(&mut self.velocity, &self.smoke, &self.temperature, dt);
+        self.confinement.apply(
+            &mut self.velocity,
+            p.gas.vorticity,
+            dt,
+            self.solid.as_slice(),
+        );
+        // Projection with the front's jumps and the bands' divergence.
+        let projection_started = Instant::now();
+        self.projection
+            .set_domain(&fire_domain(&self.cells, &p, &self.phi))?;
+        let injections: Vec<&Vec<(usize, usize, f32)>> =
+            self.fuel_sources.iter().map(|s| &s.faces).collect();
+        self.projection
+            .apply_solid_velocity(&mut self.velocity, |_, _| 0.0);
+        for faces in injections {
+            for &(a, f, v) in faces {
+                self.velocity.component_mut(a).as_mut_slice()[f] = v;
+            }
+        }
+        let source = self.band.as_ref().map(|b| {
+            Array::from_fn_par(self.grid.cells(), |i| {
+                if b.band[i] < 0.0 { b.rate[i] } else { 0.0 }
+            })
+        });
+        let projection = self
+            .projection
+            .project(&mut self.velocity, dt, source.as_ref())?;
+        let projection_seconds = projection_started.elapsed().as_secs_f64();
+        if !self.velocity.all_finite() {
+            return Err(FluidError::Unstable("infinite or NaN"));
+        }
+        Ok(FireStep {
+            dt,
+            projection,
+            max_speed: self.velocity.max_speed(),
+            fuel_volume: self.fuel_volume(),
+            seconds: started.elapsed().as_secs_f64(),
+            projection_seconds,
+        })
+    }
+
+    /// `scratch.cell_out += S (1 - L kappa) dt`: the front burning into the fuel
+    /// (the advected level set is a distance, `|grad phi| = 1`, near the front).
+    fn burn(&mut self, dt: f64) {
+        let p = &self.parameters;
+        let far = (BAND_CELLS * self.grid.dx()) as f32;
+        let burn = p.flame_speed * dt;
+        if p.markstein_length == 0.0 {
+            let burn = burn as f32;
+            self.scratch
+                .cell_out
+                .as_mut_slice()
+                .par_iter_mut()
+                .for_each(|phi| *phi = (*phi + burn).min(far));
+            return;
+        }
+        // The curvature of the level set is that of the front seen from the
+        // products; the fuel's is its negative.
+        let (grid, phi) = (&self.grid, &self.phi);
+        let (length, near) = (p.markstein_length, FRONT_FACES_CELLS * grid.dx());
+        let limit = 1.0 / grid.dx();
+        self.scratch.cell_out.par_update(|index, value| {
+            let mut speed = 1.0;
+            if f64::from(phi[index]).abs() < near {
+                let kappa_fuel = -curvature(phi, grid, index).clamp(-limit, limit);
+                speed = (1.0 - length * kappa_fuel).max(0.0);
+            }
+            *value = (*value + (burn * speed) as f32).min(far);
+        });
+    }
+
+    /// Fuel sources and bands keep their cells full of fuel; smoke sources as for smoke.
+    fn add_fuel_and_smoke(&mut self) {
+        for s in &self.fuel_sources {
+            for (phi, source) in self.phi.as_mut_slice().iter_mut().zip(s.phi.as_slice()) {
+                *phi = phi.min(*source);
+            }
+        }
+        if let Some(b) = &self.band {
+            for (phi, band) in self.phi.as_mut_slice().iter_mut().zip(b.band.as_slice()) {
+                *phi = phi.min(*band);
+            }
+        }
+        for s in &self.smoke_sources {
+            for &c in &s.cells {
+                let d = &mut self.smoke.as_mut_slice()[c];
+                *d = d.max(s.density);
+                self.temperature.as_mut_slice()[c] = s.temperature;
+            }
+        }
+        for c in 0..self.solid.len() {
+            if self.solid.as_slice()[c] {
+                self.phi.as_mut_slice()[c] = self.phi.as_slice()[c].max(0.0);
+            }
+        }
+    }
+
+    /// The fuel keeps its temperature; the products just behind the front are at
+    /// `T_max` and carry smoke; everything hotter than the air cools by radiation.
+    fn combust(&mut self, dt: f64) {
+        let p = &self.parameters;
+        let (air, max) = (p.gas.buoyancy.ambient_temperature, p.max_temperature);
+        let (fuel_t, max32, yield_) = (p.fuel_temperature as f32, max as f32, p.smoke_yield as f32);
+        let (cooling, dx) = (p.cooling, self.grid.dx() as f32);
+        let phi = &self.phi;
+        let solid = &self.solid;
+        self.smoke
+            .as_mut_slice()
+            .par_iter_mut()
+            .zip(phi.as_slice().par_iter())
+            .for_each(|(s, f)| {
+                if (0.0..dx).contains(f) {
+                    *s = s.max(yield_);
+                }
+            });
+        self.temperature.par_update(|i, t| {
+            if solid[i] {
+                *t = air as f32;
+            } else if phi[i] < 0.0 {
+                *t = fuel_t;
+            } else if phi[i] < dx {
+                *t = t.max(max32);
+            } else if f64::from(*t) > air {
+                // Radiative cooling, integrated exactly over the step:
+                // dT/dt = -c ((T - air)/(max - air))^4.
+                let theta = (f64::from(*t) - air) / (max - air);
+                let k = cooling * dt / (max - air);
+                let next = theta / (1.0 + 3.0 * k * theta.powi(3)).cbrt();
+                *t = (air + next * (max - air)) as f32;
+            }
+        });
+    }
+
+    /// `scratch.ghost`: the velocity of one side of the front carried to the other
+    /// by the normal jump, `u_fuel = u_burnt - [V] n` (n toward the products).
+    fn ghost_velocity(&mut self, fuel_side: bool) {
+        let jump = self.parameters.velocity_jump();
+        let grid = &self.grid;
+        let phi = &self.phi;
+        let band = GHOST_BAND_CELLS * grid.dx();
+        self.scratch.ghost.clone_from(&self.velocity);
+        for a in 0..D {
+            self.scratch.ghost.component_mut(a).par_update(|face, u| {
+                let x = grid.face_center(a, face);
+                let here = phi_at(phi, grid, x);
+                if here.abs() >= band || (here < 0.0) == fuel_side {
+                    return;
+                }
+                // The face is on the other side: carry its velocity across.
+                let h = 0.5 * grid.dx();
+                let mut hi = x;
+                let mut lo = x;
+                hi[a] += h;
+                lo[a] -= h;
+                let normal =
+                    ((phi_at(phi, grid, hi) - phi_at(phi, grid, lo)) / (2.0 * h)).clamp(-1.0, 1.0);
+                let correction = (jump * normal) as f32;
+                *u += if fuel_side { -correction } else { correction };
+            });
+        }
+    }
+}
+
+/// `phi` interpolated at `x`.
+#[inline]
+fn phi_at<const D: usize>(phi: &Array<f32, D>, grid: &Grid<D>, x: [f64; D]) -> f64 {
+    f64::from(meltburn_levelset::sample::linear(
+        phi,
+        grid.index_coordinate(x, [0.5; D]),
+        [meltburn_levelset::sample::Boundary::Clamp; D],
+    ))
+}
+
+fn fire_domain<'a, const D: usize>(
+    cells: &'a Array<CellKind, D>,
+    p: &FireParameters<D>,
+    phi: &'a Array<f32, D>,
+) -> Domain<'a, D> {
+    Domain {
+        cells,
+        walls: p.gas.walls,
+        density: Density::Uniform(p.fuel_density),
+        free_surface: None,
+        front: Some(Front {
+            phi,
+            pressure_jump: p.pressure_jump(),
+            velocity_jump: p.velocity_jump(),
+            fuel_density: p.fuel_density,
+            burnt_density: p.burnt_density,
+        }),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use meltburn_levelset::shapes::{Cuboid, Sphere};
+    use std::sync::Arc;
+
+    fn grid() -> Grid<2> {
+        Grid::new([0.0; 2], [1.0; 2], [16, 16]).unwrap()
+    }
+
+    fn build(p: FireParameters<2>, sources: &[FuelSource<2>]) -> Result<Fire<2>, FluidError> {
+        let fuel = Sphere::new([0.5, 0.5], 0.2).unwrap();
+        Fire::new(&grid(), p, &[&fuel], &[], &[], sources, &[]).map(|f| f.0)
+    }
+
+    fn burner(rate: f64) -> FuelSource<2> {
+        FuelSource {
+            shape: Arc::new(Cuboid::new([0.4, -1.0], [0.6, 0.1]).unwrap()),
+            rate,
+        }
+    }
+
+    type Spoil = fn(&mut FireParameters<2>);
+
+    #[test]
+    fn bad_parameters_are_refused_with_their_names() {
+        let typical = FireParameters::typical([0.0, -9.81]);
+        let cases: [(&str, Spoil); 5] = [
+            ("flame_speed", |p| p.flame_speed = -0.1),
+            ("burnt_density", |p| p.burnt_density = p.fuel_density),
+            ("fuel_density", |p| p.fuel_density = f64::NAN),
+            ("max_temperature", |p| p.max_temperature = 200.0),
+            ("markstein_length", |p| p.markstein_length = f64::INFINITY),
+        ];
+        for (name, spoil) in cases {
+            let mut p = typical.clone();
+            spoil(&mut p);
+            let error = build(p, &[]).unwrap_err();
+            assert!(error.to_string().contains(name), "{name}: {error}");
+        }
+    }
+
+    #[test]
+    fn bad_sources_are_refused() {
+        let p = FireParameters::typical([0.0, -9.81]);
+        let nan = build(p.clone(), &[burner(f64::NAN)]).unwrap_err();
+        assert!(nan.to_string().contains("fuel source rate"), "{nan}");
+        let outside = FuelSource {
+            shape: Arc::new(Sphere::new([5.0, 5.0], 0.2).unwrap()),
+            rate: 1.0,
+        };
+        let error = build(p.clone(), &[burner(1.0), outside]).unwrap_err();
+        assert_eq!(
+            error,
+            FluidError::EmptySource {
+                what: "fuel source",
+                index: 1
+            }
+        );
+        let mut fire = build(p, &[burner(1.0)]).unwrap();
+        let band = Array::new(grid().cells(), -1.0);
+        let negative = DivergenceBand {
+            band: band.clone(),
+            rate: Array::new(grid().cells(), -1.0),
+        };
+        assert!(
+            fire.set_divergence_band(Some(negative))
+                .unwrap_err()
+                .to_string()
+                .contains("must not be negative")
+        );
+        let wrong = DivergenceBand {
+            band,
+            rate: Array::new([8, 8], 1.0),
+        };
+        assert!(fire.set_divergence_band(Some(wrong)).is_err());
+        assert!(fire.step(f64::NAN).is_err());
+    }
+
+    #[test]
+    fn a_burner_keeps_its_fuel_and_the_products_are_hot_and_smoky() {
+        let p = FireParameters::typical([0.0, -9.81]);
+        let mut fire = build(p.clone(), &[burner(1.0)]).unwrap();
+        for _ in 0..20 {
+            let dt = fire.max_stable_dt(0.5);
+            fire.step(dt).unwrap();
+        }
+        // Fuel stands on the burner; the hottest gas is at T_max, fuel at its own.
+        assert!(fire.phi()[[8, 2]] < 0.0);
+        let hottest = fire
+            .temperature()
+            .as_slice()
+            .iter()
+            .copied()
+            .fold(0.0, f32::max);
+        assert!((f64::from(hottest) - p.max_temperature).abs() < 1e-3);
+        for (phi, t) in fire
+            .phi()
+            .as_slice()
+            .iter()
+            .zip(fire.temperature().as_slice())
+        {
+            if *phi < 0.0 {
+                assert_eq!(f64::from(*t), p.fuel_temperature as f32 as f64);
+            }
+        }
+        assert!(fire.smoke().max_abs() > 0.0);
+        let emission = fire.emission();
+        assert!(emission.as_slice().iter().all(|e| (0.0..=1.0).contains(e)));
+        assert!(emission.max_abs() > 0.99);
+        // The state round-trips.
+        let state = fire.state();
+        let mut copy = build(p, &[burner(1.0)]).unwrap();
+        copy.set_state(state.clone()).unwrap();
+        assert_eq!(copy.state(), state);
+    }
+
+    #[test]
+    fn radiative_cooling_follows_its_exact_solution() {
+        // dtheta/dt = -k theta^4 with k = c_T / (T_max - T_air): theta(t) =
+        // theta0 / (1 + 3 k theta0^3 t)^(1/3), for any number of steps.
+        let mut p = FireParameters::typical([0.0, 0.0]);
+        p.smoke_yield = 0.0;
+        let grid = grid();
+        let (mut fire, _) = Fire::new(&grid, p.clone(), &[], &[], &[], &[], &[]).unwrap();
+        let air = p.gas.buoyancy.ambient_temperature;
+        let mut state = fire.state();
+        state.temperature = Array::new(grid.cells(), p.max_temperature as f32);
+        fire.set_state(state).unwrap();
+        for _ in 0..10 {
+            fire.step(0.01).unwrap();
+        }
+        let k = p.cooling / (p.max_temperature - air);
+        let theta = 1.0 / (1.0 + 3.0 * k * 0.1f64).cbrt();
+        let expected = air + theta * (p.max_temperature - air);
+        let t = f64::from(fire.temperature()[[8, 8]]);
+        assert!(
+            (t - expected).abs() < 1e-3 * expected,
+            "{t} K, expected {expected} K"
+        );
+    }
+}
