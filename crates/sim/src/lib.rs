@@ -8,6 +8,7 @@
 //! phase change and coupling join the same step (DESIGN.md, "One time step").
 
 mod error;
+mod parameters;
 mod shapes;
 mod spec;
 mod world;
