@@ -25,7 +25,9 @@ pub fn to_py(error: CoreSceneError) -> PyErr {
             SceneError::new_err(error.to_string())
         }
         CoreSceneError::Solver(fluid) => match fluid {
-            FluidError::Parameter { .. } => SceneError::new_err(error.to_string()),
+            FluidError::Parameter { .. } | FluidError::EmptySource { .. } => {
+                SceneError::new_err(error.to_string())
+            }
             FluidError::Shape { .. } | FluidError::NonFinite(_) => {
                 PyValueError::new_err(error.to_string())
             }
