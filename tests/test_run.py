@@ -146,6 +146,9 @@ def test_ctrl_c_stops_between_steps_and_the_run_resumes(tmp_path):
         stdout=subprocess.DEVNULL,
         stderr=subprocess.PIPE,
         text=True,
+        # A job started in the background of a shell inherits SIGINT ignored;
+        # the run gets the handling of a terminal's Ctrl-C whatever started it.
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
     deadline = time.monotonic() + 120
     while not checkpoint.folder(tmp_path, 2).is_dir():
