@@ -47,6 +47,7 @@ bench: $(STAMP)
 	$(PY) benches/plume.py
 	$(PY) benches/pressure.py
 	$(PY) benches/dam_break.py
+	$(PY) benches/fire.py
 
 lint: $(STAMP)
 	cargo fmt --all -- --check

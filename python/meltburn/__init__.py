@@ -15,10 +15,11 @@ then ``meltburn preview out/plume`` renders the frames to PNG and MP4.
 from . import pressure, shapes
 from ._core import __version__
 from .errors import SceneError, SolverError
-from .scene import Gas, Liquid, Scene
+from .scene import Fire, Gas, Liquid, Scene
 from .simulation import RunSummary, Simulation
 
 __all__ = [
+    "Fire",
     "Gas",
     "Liquid",
     "RunSummary",

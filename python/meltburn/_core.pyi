@@ -52,6 +52,25 @@ class World:
     def fields(self) -> dict[str, npt.NDArray[Any]]: ...
     def state(self) -> dict[str, Any]: ...
     def set_state(self, state: dict[str, Any]) -> None: ...
+    @property
+    def fluid(self) -> str: ...
+    def liquid_volume(self) -> float | None: ...
+    def liquid_surface(self) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.int64]]: ...
+    def droplets(
+        self,
+    ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float32]]: ...
+    def inject_droplets(
+        self,
+        positions: npt.NDArray[np.float64],
+        velocities: npt.NDArray[np.float64],
+        radii: npt.NDArray[np.float32],
+    ) -> None: ...
+    def fuel_volume(self) -> float | None: ...
+    def set_divergence_band(
+        self,
+        band: npt.NDArray[np.float32] | None = None,
+        rate: npt.NDArray[np.float32] | None = None,
+    ) -> None: ...
     def spec_json(self) -> str: ...
 
 def render_volume(
@@ -63,6 +82,10 @@ def render_volume(
     width: int,
     height: int,
     obstacle_distance: npt.NDArray[np.float32] | None = None,
+    liquid_distance: npt.NDArray[np.float32] | None = None,
+    droplets: tuple[npt.NDArray[np.float64], npt.NDArray[np.float32]] | None = None,
+    flame: tuple[npt.NDArray[np.float32], npt.NDArray[np.float32], npt.NDArray[np.float32] | None]
+    | None = None,
     vertical_fov: float = 35.0,
     extinction: float = 15.0,
     to_light: list[float] = ...,

@@ -1,4 +1,4 @@
-"""Previews of a run: each frame's smoke or liquid rendered to PNG, and an MP4.
+"""Previews of a run: each frame's smoke, fire or liquid rendered to PNG, and an MP4.
 
 Frames are ray marched by the compiled core (emission-absorption with single
 scattering of a directional light and shadows through smoke and obstacles; see
@@ -60,8 +60,10 @@ def camera_for(lower: np.ndarray, upper: np.ndarray, width: int) -> tuple[dict, 
 
 
 def render_frame(volume: Path, width: int = 640) -> np.ndarray:
-    """The preview image (height, width, 3) uint8 of one ``.vti`` frame: smoke,
-    or a liquid's surface with its droplets (from ``frame_NNNN_droplets.ply``)."""
+    """The preview image (height, width, 3) uint8 of one ``.vti`` frame: smoke
+    (and a fire's glow, in the colour of a blackbody at the gas's temperature,
+    with its blue core), or a liquid's surface with its droplets (from
+    ``frame_NNNN_droplets.ply``)."""
     arrays, origin, dx = read_vti(volume)
     liquid = arrays.get("liquid_phi")
     if liquid is not None:
@@ -86,6 +88,15 @@ def render_frame(volume: Path, width: int = 640) -> np.ndarray:
                 attributes.get("pscale", np.zeros(len(points))), dtype=np.float32
             )
             droplets = (np.ascontiguousarray(points, dtype=np.float64), radii)
+    flame = None
+    if "flame" in arrays:
+        flame = (
+            np.ascontiguousarray(arrays["temperature"], dtype=np.float32),
+            np.ascontiguousarray(arrays["flame"], dtype=np.float32),
+            np.ascontiguousarray(arrays["fuel_phi"], dtype=np.float32)
+            if "fuel_phi" in arrays
+            else None,
+        )
     return _core.render_volume(
         density,
         list(lower),
@@ -97,6 +108,7 @@ def render_frame(volume: Path, width: int = 640) -> np.ndarray:
         obstacle_distance=distance,
         liquid_distance=liquid,
         droplets=droplets,
+        flame=flame,
         vertical_fov=camera["vertical_fov"],
     )
 

@@ -1,4 +1,4 @@
-"""The scene: a domain of gas and what is in it."""
+"""The scene: a domain of gas, fire or liquid, and what is in it."""
 
 from __future__ import annotations
 
@@ -103,6 +103,59 @@ class Liquid:
 
 
 @dataclass(frozen=True)
+class Fire:
+    """Burning gaseous fuel: the blue-core model of Nguyen, Fedkiw and Jensen (2002).
+
+    A level set separates fuel from hot products; its front burns into the fuel
+    at ``flame_speed`` (m/s), slowed where it bulges by ``markstein_length`` (m,
+    0 to ignore the front's shape). Burning turns fuel of ``fuel_density`` into
+    products of ``burnt_density`` (kg/m^3, lower), so the gas expands across the
+    front. Products leave the front at ``max_temperature`` (K), carry smoke of
+    ``smoke_yield`` and cool radiatively at ``cooling`` (K/s, the rate at the
+    flame's temperature). Fuel is at ``fuel_temperature``. The defaults are the
+    paper's typical flame.
+    """
+
+    flame_speed: float = 0.5
+    markstein_length: float = 0.0
+    fuel_density: float = 1.0
+    burnt_density: float = 0.2
+    fuel_temperature: float = 298.0
+    max_temperature: float = 2000.0
+    cooling: float = 3000.0
+    smoke_yield: float = 0.2
+    reinitialize_every: int = 2
+
+    def __post_init__(self) -> None:
+        non_negative("Fire flame_speed", self.flame_speed)
+        finite("Fire markstein_length", self.markstein_length)
+        positive("Fire fuel_density", self.fuel_density, " (kg/m^3)")
+        positive("Fire burnt_density", self.burnt_density, " (kg/m^3)")
+        if self.burnt_density >= self.fuel_density:
+            raise ValueError(
+                f"Fire burnt_density {self.burnt_density} kg/m^3 must be below fuel_density "
+                f"{self.fuel_density} kg/m^3: burning expands the gas"
+            )
+        positive("Fire fuel_temperature", self.fuel_temperature, " (kelvin)")
+        positive("Fire max_temperature", self.max_temperature, " (kelvin)")
+        non_negative("Fire cooling", self.cooling)
+        non_negative("Fire smoke_yield", self.smoke_yield)
+        if int(self.reinitialize_every) < 1:
+            raise ValueError(
+                f"Fire reinitialize_every must be at least 1, got {self.reinitialize_every!r}"
+            )
+
+
+@dataclass(frozen=True)
+class FuelSource:
+    """An object that injects gaseous fuel through its surface at ``rate`` (m/s,
+    the speed of the fuel leaving it)."""
+
+    shape: Shape
+    rate: float
+
+
+@dataclass(frozen=True)
 class LiquidSource:
     """A region kept full of liquid flowing at ``velocity`` (m/s)."""
 
@@ -192,6 +245,7 @@ class Scene:
         walls: str | Mapping[str, str] | None = None,
         gas: Gas | None = None,
         liquid: Liquid | None = None,
+        fire: Fire | None = None,
         gravity: Sequence[float] | None = None,
         cfl: float = 1.0,
         max_time_step: float = 0.05,
@@ -206,6 +260,7 @@ class Scene:
         self.walls = _walls({"y+": "open"} if walls is None else walls, self.dimension)
         self.gas = gas if gas is not None else Gas()
         self.liquid = liquid if liquid is not None else Liquid()
+        self.fire = fire if fire is not None else Fire()
         default_gravity = (0.0, -9.81, 0.0)[: self.dimension]
         self.gravity = vector("gravity", gravity or default_gravity, self.dimension)
         self.cfl = positive("cfl", cfl)
@@ -214,6 +269,9 @@ class Scene:
         self.smoke_sources: list[SmokeSource] = []
         self.liquids: list[Shape] = []
         self.liquid_sources: list[LiquidSource] = []
+        self.fuels: list[Shape] = []
+        self.ignitions: list[Shape] = []
+        self.fuel_sources: list[FuelSource] = []
 
     @property
     def dx(self) -> float:
@@ -234,19 +292,27 @@ class Scene:
         self.obstacles.append(self._check_shape("obstacle", shape))
         return shape
 
+    def _no_liquid_with_gas(self) -> None:
+        if self.smoke_sources:
+            raise SceneError("a scene cannot hold both liquid and smoke sources yet")
+        if self.has_fire:
+            raise SceneError("a scene cannot hold both liquid and fire yet")
+
+    def _no_fire_with_liquid(self) -> None:
+        if self.has_liquid:
+            raise SceneError("a scene cannot hold both liquid and fire yet")
+
     def add_liquid(self, shape: Shape) -> Shape:
         """Fills ``shape`` with liquid at rest at the start; returns it."""
         self._check_shape("liquid", shape)
-        if self.smoke_sources:
-            raise SceneError("a scene cannot hold both liquid and smoke sources yet")
+        self._no_liquid_with_gas()
         self.liquids.append(shape)
         return shape
 
     def add_liquid_source(self, shape: Shape, velocity: Sequence[float]) -> LiquidSource:
         """Adds a region kept full of liquid flowing at ``velocity`` (m/s); returns it."""
         self._check_shape("liquid source", shape)
-        if self.smoke_sources:
-            raise SceneError("a scene cannot hold both liquid and smoke sources yet")
+        self._no_liquid_with_gas()
         source = LiquidSource(shape, vector("liquid source velocity", velocity, self.dimension))
         self.liquid_sources.append(source)
         return source
@@ -255,6 +321,37 @@ class Scene:
     def has_liquid(self) -> bool:
         """Whether the fluid is a liquid (the scene has liquid or liquid sources)."""
         return bool(self.liquids or self.liquid_sources)
+
+    def add_fuel(self, shape: Shape) -> Shape:
+        """Fills ``shape`` with gaseous fuel at the start; returns it. Its surface
+        is the flame front: it burns inward at the fire's flame speed."""
+        self._check_shape("fuel", shape)
+        self._no_fire_with_liquid()
+        self.fuels.append(shape)
+        return shape
+
+    def add_ignition(self, shape: Shape) -> Shape:
+        """Burns the fuel inside ``shape`` at the start, so a flame front also
+        starts there and burns outward; returns it."""
+        self._check_shape("ignition", shape)
+        self._no_fire_with_liquid()
+        self.ignitions.append(shape)
+        return shape
+
+    def add_fuel_source(self, shape: Shape, rate: float) -> FuelSource:
+        """Adds an object that injects gaseous fuel through its surface at ``rate``
+        (m/s, the speed of the fuel leaving it, along its outward normal); the fuel
+        burns as it leaves, at the fire's flame speed. Returns the source."""
+        self._check_shape("fuel source", shape)
+        self._no_fire_with_liquid()
+        source = FuelSource(shape, non_negative("fuel source rate", rate))
+        self.fuel_sources.append(source)
+        return source
+
+    @property
+    def has_fire(self) -> bool:
+        """Whether the fluid burns (the scene has fuel, ignitions or fuel sources)."""
+        return bool(self.fuels or self.ignitions or self.fuel_sources)
 
     def add_smoke_source(
         self,
@@ -306,6 +403,15 @@ class Scene:
                 for s in self.liquid_sources
             ],
         }
+        if self.has_fire:
+            fire = asdict(self.fire)
+            fire["reinitialize_every"] = int(fire["reinitialize_every"])
+            spec["fire"] = fire
+            spec["fuels"] = [shape.spec(meshes) for shape in self.fuels]
+            spec["ignitions"] = [shape.spec(meshes) for shape in self.ignitions]
+            spec["fuel_sources"] = [
+                {"shape": s.shape.spec(meshes), "rate": s.rate} for s in self.fuel_sources
+            ]
         if self.has_liquid:
             liquid = asdict(self.liquid)
             liquid["reinitialize_every"] = int(liquid["reinitialize_every"])
@@ -321,7 +427,8 @@ class Scene:
         return (
             f"Scene(lower={self.lower}, upper={self.upper}, resolution={self.resolution}, "
             f"{len(self.obstacles)} obstacles, {len(self.smoke_sources)} smoke sources, "
-            f"{len(self.liquids)} liquids, {len(self.liquid_sources)} liquid sources)"
+            f"{len(self.liquids)} liquids, {len(self.liquid_sources)} liquid sources, "
+            f"{len(self.fuels)} fuels, {len(self.fuel_sources)} fuel sources)"
         )
 
 
@@ -338,4 +445,4 @@ def check_fps(fps: float) -> float:
     return value
 
 
-__all__ = ["Gas", "Liquid", "LiquidSource", "Scene", "SmokeSource"]
+__all__ = ["Fire", "FuelSource", "Gas", "Liquid", "LiquidSource", "Scene", "SmokeSource"]

@@ -86,7 +86,9 @@ class Simulation:
         """Copies of the fields, as numpy arrays indexed ``[i, j, k]``:
         ``velocity_x``/``_y``/``_z`` on the faces normal to each axis (one more
         entry along it), and per cell ``density``, ``temperature`` (K),
-        ``pressure`` (Pa) and the obstacles' ``solid`` mask."""
+        ``pressure`` (Pa) and the obstacles' ``solid`` mask; for fire also the
+        fuel's level set ``fuel_phi`` (m, negative in fuel) and the flame's
+        ``emission`` in [0, 1]; for liquids ``liquid_phi`` instead of smoke."""
         return dict(self._world.fields())
 
     def state(self) -> dict:
@@ -100,6 +102,28 @@ class Simulation:
     def liquid_volume(self) -> float:
         """The liquid's volume (area in 2D), droplets included, m^3; 0 without liquid."""
         return self._world.liquid_volume() or 0.0
+
+    def fuel_volume(self) -> float:
+        """The fire's unburnt fuel volume (area in 2D), m^3; 0 without fire."""
+        return self._world.fuel_volume() or 0.0
+
+    def set_divergence_band(self, band: object | None, rate: object | None = None) -> None:
+        """Makes new fuel by divergence (Nguyen, Fedkiw and Jensen 2002): the cells
+        where the level set ``band`` (per cell, m, negative inside) is negative
+        become fuel, and the pressure solve gives them ``div u = rate`` (per cell
+        or one number, 1/s: gas volume made per volume and second), which pushes
+        the new fuel outward. Burning solids feed the fire this way. ``None``
+        removes the band."""
+        if band is None:
+            if rate is not None:
+                raise ValueError("a rate without a band: give the band level set too")
+            self._world.set_divergence_band(None, None)
+            return
+        if rate is None:
+            raise ValueError("the divergence band needs its rate (1/s)")
+        band = np.ascontiguousarray(band, dtype=np.float32)
+        rate_array = np.ascontiguousarray(np.broadcast_to(np.asarray(rate, np.float32), band.shape))
+        self._world.set_divergence_band(band, rate_array)
 
     def liquid_surface(self) -> trimesh.Trimesh:
         """The liquid's surface as a closed triangle mesh (3D scenes)."""
@@ -137,15 +161,17 @@ class Simulation:
         """Simulates up to frame ``frames`` at ``fps`` frames per second.
 
         With ``out``, writes per frame ``frame_NNNN.vti`` (smoke density and
-        temperature, or the liquid's level set; velocity, pressure, obstacles),
+        temperature; for fire also the fuel's level set ``fuel_phi`` and the
+        ``flame`` emission in [0, 1]; for liquids the liquid's level set;
+        velocity, pressure, obstacles),
         ``frame_NNNN_obstacles.ply``, for liquids ``frame_NNNN_liquid.ply`` (the
         surface) and ``frame_NNNN_droplets.ply`` (points with radius ``pscale``),
         the ParaView index ``smoke.pvd``, ``scene.json`` and a checkpoint in
-        ``checkpoint/``; and ``frame_NNNN.vdb`` (density and temperature, for
-        Blender and Houdini) when ``vdb`` is True, or by default when OpenVDB's
-        writer is installed (see ``meltburn.vdb``). A folder holding another run is
-        refused unless ``resume``
-        (continue from its last checkpoint, giving the same frames as an
+        ``checkpoint/``; and ``frame_NNNN.vdb`` (density and temperature, and
+        for fire ``flame`` and the ``fuel`` level set, for Blender and Houdini)
+        when ``vdb`` is True, or by default when OpenVDB's writer is installed
+        (see ``meltburn.vdb``). A folder holding another run is refused unless
+        ``resume`` (continue from its last checkpoint, giving the same frames as an
         uninterrupted run) or ``overwrite``. Ctrl-C stops between steps; what was
         written stays consistent and the run can be resumed.
         """
@@ -272,6 +298,7 @@ class Simulation:
         while len(centred) < 3:
             centred.append(np.zeros_like(centred[0]))
         liquid = "liquid_phi" in fields
+        fire = "fuel_phi" in fields
         cells = {
             "velocity": np.stack(centred, axis=-1).astype(np.float32),
             "pressure": fields["pressure"].astype(np.float32),
@@ -283,6 +310,9 @@ class Simulation:
         else:
             cells["density"] = fields["density"]
             cells["temperature"] = fields["temperature"]
+        if fire:
+            cells["fuel_phi"] = fields["fuel_phi"]
+            cells["flame"] = fields["emission"]
         name = f"frame_{frame:04d}"
         write_vti(root / f"{name}.vti", cells, self.scene.lower, self.scene.dx)
         if vdb_writer is not None:
@@ -296,6 +326,10 @@ class Simulation:
                     "density": (cells["density"], 0.0, "fog volume"),
                     "temperature": (cells["temperature"], ambient, "unknown"),
                 }
+                if fire:
+                    band = 5.0 * self.scene.dx
+                    grids["flame"] = (cells["flame"], 0.0, "fog volume")
+                    grids["fuel"] = (np.clip(cells["fuel_phi"], -band, band), band, "level set")
             vdb_writer.write(root / f"{name}.vdb", grids, self.scene.lower, self.scene.dx)
         if liquid and dimension == 3:
             write_mesh(root / f"{name}_liquid.ply", self.liquid_surface())

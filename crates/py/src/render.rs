@@ -2,10 +2,17 @@
 
 use crate::conv::from_numpy;
 use meltburn_levelset::Grid;
-use meltburn_render::{Camera, Lighting, Volume, render};
+use meltburn_render::{Camera, Flame, Lighting, Volume, render};
 use numpy::{PyArray1, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
+
+/// A fire's `(temperature, emission, fuel level set or None)` from Python.
+type FlameArrays<'py> = (
+    Bound<'py, PyAny>,
+    Bound<'py, PyAny>,
+    Option<Bound<'py, PyAny>>,
+);
 
 fn triple(name: &str, v: Vec<f64>) -> PyResult<[f64; 3]> {
     <[f64; 3]>::try_from(v.as_slice()).map_err(|_| {
@@ -14,11 +21,12 @@ fn triple(name: &str, v: Vec<f64>) -> PyResult<[f64; 3]> {
 }
 
 /// Renders smoke `density` (and obstacles given by their signed distance
-/// `obstacle_distance`) on the grid with lower corner `lower` and cell size `dx`,
+/// `obstacle_distance`, a liquid by its level set, droplets, and a fire's glow
+/// given as `(temperature, emission, fuel level set or None)`) on the grid with lower corner `lower` and cell size `dx`,
 /// seen from `eye` looking at `target`, as an sRGB image of shape
 /// (height, width, 3), uint8.
 #[pyfunction]
-#[pyo3(signature = (density, lower, dx, eye, target, width, height, obstacle_distance = None, liquid_distance = None, droplets = None, vertical_fov = 35.0, extinction = 15.0, to_light = vec![-0.5, 1.0, 0.6]))]
+#[pyo3(signature = (density, lower, dx, eye, target, width, height, obstacle_distance = None, liquid_distance = None, droplets = None, flame = None, vertical_fov = 35.0, extinction = 15.0, to_light = vec![-0.5, 1.0, 0.6]))]
 #[allow(clippy::too_many_arguments)]
 pub fn render_volume<'py>(
     py: Python<'py>,
@@ -32,6 +40,7 @@ pub fn render_volume<'py>(
     obstacle_distance: Option<&Bound<'py, PyAny>>,
     liquid_distance: Option<&Bound<'py, PyAny>>,
     droplets: Option<(Bound<'py, PyAny>, Bound<'py, PyAny>)>,
+    flame: Option<FlameArrays<'py>>,
     vertical_fov: f64,
     extinction: f64,
     to_light: Vec<f64>,
@@ -67,6 +76,16 @@ pub fn render_volume<'py>(
         let field = liquid.get_or_insert_with(|| meltburn_levelset::Array::new(shape, f32::MAX));
         meltburn_render::splat_spheres(field, &grid, &centres, &radii, 0.6 * dx);
     }
+    let flame = flame
+        .map(|(temperature, emission, fuel)| {
+            Ok::<_, PyErr>((
+                from_numpy::<f32, 3>(&temperature, "flame temperature", shape)?,
+                from_numpy::<f32, 3>(&emission, "flame emission", shape)?,
+                fuel.map(|f| from_numpy::<f32, 3>(&f, "fuel level set", shape))
+                    .transpose()?,
+            ))
+        })
+        .transpose()?;
     if width == 0 || height == 0 {
         return Err(PyValueError::new_err(format!(
             "the image must have pixels, got {width} x {height}"
@@ -97,6 +116,11 @@ pub fn render_volume<'py>(
                 density: &density,
                 solid: solid.as_ref(),
                 liquid: liquid.as_ref(),
+                flame: flame.as_ref().map(|(temperature, emission, fuel)| Flame {
+                    temperature,
+                    emission,
+                    fuel: fuel.as_ref(),
+                }),
             },
             &camera,
             &lighting,

@@ -2,7 +2,7 @@
 
 use crate::conv::{from_numpy, to_numpy};
 use crate::errors::to_py;
-use meltburn_fluid::{Droplets, LiquidState, SmokeState};
+use meltburn_fluid::{DivergenceBand, Droplets, FireState, LiquidState, SmokeState};
 use meltburn_levelset::particle_level_set::Particles;
 use meltburn_levelset::{Array, MacVelocity};
 use meltburn_sim::{
@@ -218,6 +218,21 @@ fn fields_of<'py, const D: usize>(
                 to_numpy(py, gas.solid().as_slice().to_vec(), grid.cells())?,
             )?;
         }
+        Fluid::Fire(fire) => {
+            velocity_items(py, &out, fire.velocity())?;
+            out.set_item("fuel_phi", cells(fire.phi())?)?;
+            out.set_item("density", cells(fire.smoke())?)?;
+            out.set_item("temperature", cells(fire.temperature())?)?;
+            out.set_item("emission", cells(&fire.emission())?)?;
+            out.set_item(
+                "pressure",
+                to_numpy(py, fire.pressure().to_vec(), grid.cells())?,
+            )?;
+            out.set_item(
+                "solid",
+                to_numpy(py, fire.solid().as_slice().to_vec(), grid.cells())?,
+            )?;
+        }
         Fluid::Liquid(liquid) => {
             velocity_items(py, &out, liquid.velocity())?;
             out.set_item("liquid_phi", cells(liquid.phi())?)?;
@@ -257,6 +272,21 @@ fn state_of<'py, const D: usize>(
                 to_numpy(py, gas.temperature.into_vec(), grid.cells())?,
             )?;
             out.set_item("pressure", to_numpy(py, gas.pressure, grid.cells())?)?;
+        }
+        FluidState::Fire(fire) => {
+            out.set_item("fluid", "fire")?;
+            velocity_items(py, &out, &fire.velocity)?;
+            out.set_item("fuel_phi", to_numpy(py, fire.phi.into_vec(), grid.cells())?)?;
+            out.set_item(
+                "density",
+                to_numpy(py, fire.smoke.into_vec(), grid.cells())?,
+            )?;
+            out.set_item(
+                "temperature",
+                to_numpy(py, fire.temperature.into_vec(), grid.cells())?,
+            )?;
+            out.set_item("pressure", to_numpy(py, fire.pressure, grid.cells())?)?;
+            out.set_item("fire_steps", fire.steps)?;
         }
         FluidState::Liquid(liquid) => {
             out.set_item("fluid", "liquid")?;
@@ -337,6 +367,18 @@ fn set_state_of<const D: usize>(
             )?,
             pressure,
         }),
+        Fluid::Fire(_) => FluidState::Fire(Box::new(FireState {
+            velocity,
+            phi: from_numpy::<f32, D>(&item(state, "fuel_phi")?, "fuel_phi", grid.cells())?,
+            temperature: from_numpy::<f32, D>(
+                &item(state, "temperature")?,
+                "temperature",
+                grid.cells(),
+            )?,
+            smoke: from_numpy::<f32, D>(&item(state, "density")?, "density", grid.cells())?,
+            pressure,
+            steps: item(state, "fire_steps")?.extract()?,
+        })),
         Fluid::Liquid(_) => FluidState::Liquid(Box::new(LiquidState {
             velocity,
             phi: from_numpy::<f32, D>(&item(state, "liquid_phi")?, "liquid_phi", grid.cells())?,
@@ -469,11 +511,44 @@ impl World {
         dispatch!(&mut self.inner, w => set_state_of(w, state))
     }
 
-    /// `"gas"` or `"liquid"`.
+    /// `"gas"`, `"fire"` or `"liquid"`.
     #[getter]
     fn fluid(&self) -> &'static str {
-        let liquid = dispatch!(&self.inner, w => w.liquid().is_some());
-        if liquid { "liquid" } else { "gas" }
+        dispatch!(&self.inner, w => match w.fluid() {
+            Fluid::Gas(_) => "gas",
+            Fluid::Fire(_) => "fire",
+            Fluid::Liquid(_) => "liquid",
+        })
+    }
+
+    /// The fire's fuel volume (area in 2D), m^3, or None without fire.
+    fn fuel_volume(&self) -> Option<f64> {
+        dispatch!(&self.inner, w => w.fire().map(|f| f.fuel_volume()))
+    }
+
+    /// Sets the fire's divergence band: cells where `band < 0` (a level set on the
+    /// cells, m) become fuel and make `rate` (per cell, 1/s) volumes of gas per
+    /// volume and second. `None` for both removes the band.
+    #[pyo3(signature = (band = None, rate = None))]
+    fn set_divergence_band(
+        &mut self,
+        band: Option<&Bound<'_, PyAny>>,
+        rate: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
+        dispatch!(&mut self.inner, w => {
+            let cells = w.grid().cells();
+            let band = match (band, rate) {
+                (None, None) => None,
+                (Some(band), Some(rate)) => Some(DivergenceBand {
+                    band: from_numpy::<f32, _>(band, "band", cells)?,
+                    rate: from_numpy::<f32, _>(rate, "rate", cells)?,
+                }),
+                _ => return Err(PyValueError::new_err(
+                    "give both the band and its rate, or neither to remove the band",
+                )),
+            };
+            w.set_divergence_band(band).map_err(to_py)
+        })
     }
 
     /// The liquid's volume (area in 2D) with its droplets, or None for a gas.
@@ -534,7 +609,7 @@ impl World {
             let r = flat::<f32>(radii, "radii")?;
             match w.fluid_mut() {
                 Fluid::Liquid(liquid) => liquid.inject_droplets(&p, &v, &r).map_err(|e| PyValueError::new_err(e.to_string())),
-                Fluid::Gas(_) => Err(PyValueError::new_err("this scene has no liquid to add droplets to")),
+                _ => Err(PyValueError::new_err("this scene has no liquid to add droplets to")),
             }
         })
     }

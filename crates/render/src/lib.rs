@@ -13,16 +13,19 @@
 //! where `T_light` is the transmittance from the sample toward the light, through
 //! smoke and obstacles, precomputed per cell ([`shadow`]). Obstacles are opaque
 //! surfaces at the half level of their occupancy, shaded with Lambert's law and
-//! the same shadows. These are previews for a person to look at, not a
+//! the same shadows. A fire adds emission, `sum_k T_k E_k ds`, with `E` the
+//! colour of a blackbody at the gas's temperature ([`blackbody`]) scaled by its
+//! emission, and a blue glow at the fuel's surface. These are previews for a person to look at, not a
 //! production renderer: a proper render goes through Blender or Houdini with the
 //! written volumes.
 
+pub mod blackbody;
 mod camera;
 mod march;
 pub mod shadow;
 
 pub use camera::Camera;
-pub use march::{Image, Lighting, Volume, render};
+pub use march::{Flame, Image, Lighting, Volume, render};
 
 use meltburn_levelset::{Array, Grid};
 

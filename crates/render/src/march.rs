@@ -1,5 +1,6 @@
 //! Ray marching of smoke and obstacles.
 
+use crate::blackbody::BlackbodyRamp;
 use crate::camera::{Camera, dot, normalize};
 use crate::shadow::light_transmittance;
 use meltburn_levelset::sample::{self, Boundary};
@@ -18,6 +19,21 @@ pub struct Volume<'a> {
     pub solid: Option<&'a Array<f32, 3>>,
     /// The liquid's level set (negative inside).
     pub liquid: Option<&'a Array<f32, 3>>,
+    /// A fire's glow.
+    pub flame: Option<Flame<'a>>,
+}
+
+/// What a fire emits: hot gas glowing with the colour of a blackbody at its
+/// temperature, and the thin blue core where fuel burns.
+#[derive(Clone, Copy, Debug)]
+pub struct Flame<'a> {
+    /// Temperature per cell, K: the colour.
+    pub temperature: &'a Array<f32, 3>,
+    /// Emission per cell in `[0, 1]`: the brightness.
+    pub emission: &'a Array<f32, 3>,
+    /// The fuel's level set per cell (negative in fuel), m: the blue core glows
+    /// within a cell of its zero.
+    pub fuel: Option<&'a Array<f32, 3>>,
 }
 
 /// Light and materials.
@@ -43,6 +59,11 @@ pub struct Lighting {
     /// Diffuse reflectance of the floor (the domain's bottom face), the two
     /// colours of its checks, linear RGB.
     pub floor: [[f64; 3]; 2],
+    /// Radiance a metre of gas at full emission adds along a ray, in units of
+    /// luminance; the colour is the blackbody's at its temperature.
+    pub flame_radiance: f64,
+    /// Radiance a metre of the blue core adds along a ray, linear RGB.
+    pub core_radiance: [f64; 3],
 }
 
 impl Default for Lighting {
@@ -57,6 +78,8 @@ impl Default for Lighting {
             liquid_color: [0.05, 0.18, 0.35],
             background: [[0.03, 0.035, 0.05], [0.12, 0.12, 0.14]],
             floor: [[0.16, 0.16, 0.17], [0.11, 0.11, 0.12]],
+            flame_radiance: 60.0,
+            core_radiance: [1.5, 3.0, 12.0],
         }
     }
 }
@@ -109,12 +132,38 @@ fn clip(origin: [f64; 3], dir: [f64; 3], lower: [f64; 3], upper: [f64; 3]) -> Op
 struct Sampler<'a> {
     volume: Volume<'a>,
     shadow: Array<f32, 3>,
+    ramp: BlackbodyRamp,
 }
 
 impl Sampler<'_> {
     fn at(&self, array: &Array<f32, 3>, p: [f64; 3]) -> f64 {
         let x = self.volume.grid.index_coordinate(p, [0.5; 3]);
         f64::from(sample::linear(array, x, [Boundary::Clamp; 3]))
+    }
+
+    /// Radiance per metre the fire emits at `p`, linear RGB.
+    fn glow(&self, p: [f64; 3], lighting: &Lighting) -> [f64; 3] {
+        let Some(flame) = self.volume.flame else {
+            return [0.0; 3];
+        };
+        let mut glow = [0.0; 3];
+        let e = self.at(flame.emission, p);
+        if e > 0.0 {
+            let color = self.ramp.at(self.at(flame.temperature, p));
+            for c in 0..3 {
+                glow[c] += lighting.flame_radiance * e * color[c];
+            }
+        }
+        if let Some(fuel) = flame.fuel {
+            let dx = self.volume.grid.dx();
+            let near = 1.0 - self.at(fuel, p).abs() / dx;
+            if near > 0.0 {
+                for c in 0..3 {
+                    glow[c] += lighting.core_radiance[c] * near;
+                }
+            }
+        }
+        glow
     }
 
     fn solid_distance(&self, p: [f64; 3]) -> f64 {
@@ -201,6 +250,7 @@ pub fn render(volume: Volume<'_>, camera: &Camera, lighting: &Lighting) -> Image
             lighting.extinction,
             to_light,
         ),
+        ramp: BlackbodyRamp::default(),
     };
     let lower = grid.lower();
     let upper = grid.upper();
@@ -272,6 +322,12 @@ pub fn render(volume: Volume<'_>, camera: &Camera, lighting: &Lighting) -> Image
                         break;
                     }
                     previous = distance;
+                    if volume.flame.is_some() {
+                        let glow = sampler.glow(point, lighting);
+                        for c in 0..3 {
+                            color[c] += transmittance * glow[c] * ds;
+                        }
+                    }
                     let density = sampler.at(volume.density, point);
                     if density > 0.0 {
                         let alpha = 1.0 - (-lighting.extinction * density * ds).exp();
@@ -335,6 +391,7 @@ mod tests {
                 density: &empty,
                 solid: None,
                 liquid: None,
+                flame: None,
             },
             &camera(8, 8),
             &lighting,
@@ -353,6 +410,7 @@ mod tests {
                 density: &thick,
                 solid: None,
                 liquid: None,
+                flame: None,
             },
             &camera(8, 8),
             &lighting,
@@ -383,6 +441,7 @@ mod tests {
                 density: &density,
                 solid: Some(&solid),
                 liquid: None,
+                flame: None,
             },
             &camera(40, 40),
             &lighting,
@@ -390,5 +449,46 @@ mod tests {
         let top = image.pixels[14 * 40 + 20][0];
         let bottom = image.pixels[26 * 40 + 20][0];
         assert!(top > 2.0 * bottom, "top {top}, bottom {bottom}");
+    }
+
+    #[test]
+    fn a_flame_adds_its_blackbody_glow_along_the_ray() {
+        // Emission without absorption: the radiance added is the integral of the
+        // glow along the ray, here a unit of emission over the cube's 1 m.
+        let grid = Grid::new([0.0; 3], [1.0; 3], [16; 3]).unwrap();
+        let lighting = Lighting {
+            ambient: [0.0; 3],
+            background: [[0.0; 3]; 2],
+            floor: [[0.0; 3]; 2],
+            flame_radiance: 2.0,
+            ..Lighting::default()
+        };
+        let density = Array::new(grid.cells(), 0.0f32);
+        let temperature = Array::new(grid.cells(), 1500.0f32);
+        let emission = Array::new(grid.cells(), 1.0f32);
+        let image = render(
+            Volume {
+                grid: &grid,
+                density: &density,
+                solid: None,
+                liquid: None,
+                flame: Some(Flame {
+                    temperature: &temperature,
+                    emission: &emission,
+                    fuel: None,
+                }),
+            },
+            &camera(8, 8),
+            &lighting,
+        );
+        let centre = image.pixels[4 * 8 + 4].map(f64::from);
+        let expected = crate::blackbody::chromaticity(1500.0).map(|c| 2.0 * c);
+        for c in 0..3 {
+            assert!(
+                (centre[c] - expected[c]).abs() < 0.03 * expected[0],
+                "{centre:?} against {expected:?}"
+            );
+        }
+        assert!(centre[0] > centre[1] && centre[1] > centre[2]);
     }
 }

@@ -4,9 +4,10 @@
 //! A scene arrives as a [`SceneSpec`] (the JSON the Python API writes, also
 //! stored beside every run as `scene.json`) plus the triangle meshes it refers
 //! to. [`World`] validates it, builds the solvers and advances them. Today the
-//! world holds a fluid, gas (smoke) or liquid, around static obstacles; solids,
+//! world holds a fluid, gas (smoke), fire or liquid, around static obstacles; solids,
 //! phase change and coupling join the same step (DESIGN.md, "One time step").
 
+mod build;
 mod error;
 mod parameters;
 mod shapes;
@@ -16,6 +17,7 @@ mod world;
 pub use error::SceneError;
 pub use shapes::{TriangleMesh, build_shape};
 pub use spec::{
-    GasSpec, LiquidSourceSpec, LiquidSpec, SceneSpec, ShapeSpec, SmokeSourceSpec, WallSpec,
+    FireSpec, FuelSourceSpec, GasSpec, LiquidSourceSpec, LiquidSpec, SceneSpec, ShapeSpec,
+    SmokeSourceSpec, WallSpec,
 };
 pub use world::{Fluid, FluidState, World, WorldState, WorldStep};

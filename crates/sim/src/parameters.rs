@@ -2,7 +2,7 @@
 //! of the value that is wrong.
 
 use crate::{SceneError, SceneSpec};
-use meltburn_fluid::{AdvectionScheme, GasParameters, LiquidParameters};
+use meltburn_fluid::{AdvectionScheme, FireParameters, GasParameters, LiquidParameters};
 use meltburn_levelset::Grid;
 use meltburn_levelset::particle_level_set::LevelSetScheme;
 use meltburn_levelset::shapes::Aabb;
@@ -175,5 +175,63 @@ pub(crate) fn liquid_parameters<const D: usize>(
             })?;
         p.particles.seed = l.seed;
     }
+    Ok(p)
+}
+
+/// The fire's parameters from the scene; the gas's settings (buoyancy,
+/// confinement, walls, solver) are the scene's gas.
+pub(crate) fn fire_parameters<const D: usize>(
+    spec: &SceneSpec,
+    gas: &GasParameters<D>,
+) -> Result<FireParameters<D>, SceneError> {
+    let mut p = FireParameters::typical(gas.buoyancy.gravity);
+    p.gas = gas.clone();
+    if let Some(f) = &spec.fire {
+        p.flame_speed = non_negative("fire.flame_speed", f.flame_speed)?;
+        if !f.markstein_length.is_finite() {
+            return Err(SceneError::invalid(
+                "fire.markstein_length",
+                format!(
+                    "must be a finite length in metres, got {}",
+                    f.markstein_length
+                ),
+            ));
+        }
+        p.markstein_length = f.markstein_length;
+        p.fuel_density = positive("fire.fuel_density", f.fuel_density, " (kg/m^3)")?;
+        p.burnt_density = positive("fire.burnt_density", f.burnt_density, " (kg/m^3)")?;
+        if p.burnt_density >= p.fuel_density {
+            return Err(SceneError::invalid(
+                "fire.burnt_density",
+                format!(
+                    "{} kg/m^3 must be below the fuel's density {} kg/m^3: burning expands the gas",
+                    p.burnt_density, p.fuel_density
+                ),
+            ));
+        }
+        p.fuel_temperature = positive("fire.fuel_temperature", f.fuel_temperature, " (kelvin)")?;
+        p.max_temperature = positive("fire.max_temperature", f.max_temperature, " (kelvin)")?;
+        if p.max_temperature <= gas.buoyancy.ambient_temperature {
+            return Err(SceneError::invalid(
+                "fire.max_temperature",
+                format!(
+                    "{} K must exceed the ambient temperature {} K",
+                    p.max_temperature, gas.buoyancy.ambient_temperature
+                ),
+            ));
+        }
+        p.cooling = non_negative("fire.cooling", f.cooling)?;
+        p.smoke_yield = non_negative("fire.smoke_yield", f.smoke_yield)?;
+        p.reinitialize_every = u64::try_from(f.reinitialize_every)
+            .ok()
+            .filter(|&n| n > 0)
+            .ok_or_else(|| {
+                SceneError::invalid(
+                    "fire.reinitialize_every",
+                    format!("must be at least 1, got {}", f.reinitialize_every),
+                )
+            })?;
+    }
+    p.validate()?;
     Ok(p)
 }

@@ -37,6 +37,52 @@ pub struct SceneSpec {
     /// Regions kept full of liquid moving at a velocity.
     #[serde(default)]
     pub liquid_sources: Vec<LiquidSourceSpec>,
+    /// The fire's physics (defaults: Nguyen et al.'s typical flame).
+    #[serde(default)]
+    pub fire: Option<FireSpec>,
+    /// Gaseous fuel at the start.
+    #[serde(default)]
+    pub fuels: Vec<ShapeSpec>,
+    /// Burnt regions inside the fuel at the start: where it is lit.
+    #[serde(default)]
+    pub ignitions: Vec<ShapeSpec>,
+    /// Kinematic objects injecting fuel through their surface.
+    #[serde(default)]
+    pub fuel_sources: Vec<FuelSourceSpec>,
+}
+
+/// The fire's physics (Nguyen, Fedkiw and Jensen 2002).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FireSpec {
+    /// Flame speed, m/s.
+    pub flame_speed: f64,
+    /// Markstein length, m (0: a flame speed independent of the front's shape).
+    pub markstein_length: f64,
+    /// Density of the gaseous fuel, kg/m^3.
+    pub fuel_density: f64,
+    /// Density of the hot products, kg/m^3.
+    pub burnt_density: f64,
+    /// Temperature of the fuel, K.
+    pub fuel_temperature: f64,
+    /// Temperature of the products behind the front, K.
+    pub max_temperature: f64,
+    /// Radiative cooling constant, K/s.
+    pub cooling: f64,
+    /// Smoke density the products carry.
+    pub smoke_yield: f64,
+    /// Steps between reinitialisations of the fuel level set.
+    pub reinitialize_every: i64,
+}
+
+/// An object injecting fuel.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FuelSourceSpec {
+    /// The object.
+    pub shape: ShapeSpec,
+    /// Speed of the fuel leaving its surface, m/s.
+    pub rate: f64,
 }
 
 /// The liquid's physics and numerics.

@@ -1,12 +1,13 @@
 //! The world and its time step.
 
-use crate::parameters::{
-    array, domain_check, gas_parameters, liquid_parameters, non_negative, positive,
-};
+use crate::build;
+use crate::parameters::{array, domain_check, gas_parameters, non_negative, positive};
 use crate::shapes::shared;
 use crate::spec::WallSpec;
 use crate::{SceneError, SceneSpec, TriangleMesh, build_shape};
-use meltburn_fluid::{Liquid, LiquidSource, LiquidState, Smoke, SmokeSource, SmokeState};
+use meltburn_fluid::{
+    DivergenceBand, Fire, FireState, Liquid, LiquidState, Smoke, SmokeSource, SmokeState,
+};
 use meltburn_levelset::shapes::SignedDistance;
 use meltburn_levelset::{Array, Grid};
 use meltburn_pressure::ProjectionReport;
@@ -23,9 +24,9 @@ pub struct WorldStep {
     pub projection: ProjectionReport,
     /// Largest fluid speed after the step, m/s.
     pub max_speed: f64,
-    /// Marker particles of a liquid's particle level set (0 for a gas).
+    /// Marker particles of a liquid's particle level set (0 for a gas or fire).
     pub particles: usize,
-    /// A liquid's droplets (0 for a gas).
+    /// A liquid's droplets (0 for a gas or fire).
     pub droplets: usize,
     /// Wall-clock seconds of the step.
     pub seconds: f64,
@@ -38,6 +39,8 @@ pub struct WorldStep {
 pub enum Fluid<const D: usize> {
     /// Air with smoke and heat.
     Gas(Box<Smoke<D>>),
+    /// Burning gaseous fuel in air: a blue core, hot products and smoke.
+    Fire(Box<Fire<D>>),
     /// A liquid with a free surface (the rest is air at rest, at zero pressure).
     Liquid(Box<Liquid<D>>),
 }
@@ -47,6 +50,8 @@ pub enum Fluid<const D: usize> {
 pub enum FluidState<const D: usize> {
     /// A gas's state.
     Gas(SmokeState<D>),
+    /// A fire's state.
+    Fire(Box<FireState<D>>),
     /// A liquid's state.
     Liquid(Box<LiquidState<D>>),
 }
@@ -164,70 +169,37 @@ impl<const D: usize> World<D> {
             obstacles.iter().map(|o| o.as_ref()).collect();
         let obstacle_distance = meltburn_fluid::obstacles::signed_distance(&grid, &obstacle_refs);
         let liquid_scene = !spec.liquids.is_empty() || !spec.liquid_sources.is_empty();
-        let (fluid, covered) = if liquid_scene {
-            if !spec.smoke_sources.is_empty() {
+        let fire_scene = spec.fire.is_some()
+            || !spec.fuels.is_empty()
+            || !spec.ignitions.is_empty()
+            || !spec.fuel_sources.is_empty();
+        let (fluid, covered) = match (liquid_scene, fire_scene) {
+            (true, true) => {
                 return Err(SceneError::invalid(
-                    "smoke_sources",
-                    "a scene with liquid cannot have smoke sources yet: the gas around a liquid is \
-                     not simulated",
+                    "fuels",
+                    "a scene cannot hold both liquid and fire yet: remove the liquids or the fuel",
                 ));
             }
-            let liquid = liquid_parameters(&spec, gravity, walls, &parameters)?;
-            let mut initial = Vec::with_capacity(spec.liquids.len());
-            for (i, s) in spec.liquids.iter().enumerate() {
-                let at = format!("liquids[{i}]");
-                let shape = build_shape::<D>(s, meshes, &at)?;
-                domain_check(&format!("{at} ({})", s.kind()), &grid, &shape.bounds())?;
-                initial.push(shape);
-            }
-            let mut liquid_sources = Vec::with_capacity(spec.liquid_sources.len());
-            for (i, s) in spec.liquid_sources.iter().enumerate() {
-                let at = format!("liquid_sources[{i}]");
-                let shape = shared(build_shape::<D>(&s.shape, meshes, &format!("{at}.shape"))?);
-                domain_check(
-                    &format!("{at}.shape ({})", s.shape.kind()),
+            (true, false) => {
+                let (liquid, covered) = build::liquid(
+                    &spec,
+                    meshes,
                     &grid,
-                    &shape.bounds(),
+                    &parameters,
+                    &obstacle_refs,
+                    &obstacle_distance,
                 )?;
-                let velocity = array::<D>(&format!("{at}.velocity"), &s.velocity)?;
-                if velocity.iter().any(|c| !c.is_finite()) {
-                    return Err(SceneError::invalid(
-                        format!("{at}.velocity"),
-                        "must be finite",
-                    ));
-                }
-                liquid_sources.push(LiquidSource { shape, velocity });
+                (Fluid::Liquid(Box::new(liquid)), covered)
             }
-            let initial_refs: Vec<&dyn SignedDistance<D>> =
-                initial.iter().map(|o| o.as_ref()).collect();
-            let (liquid, covered) = Liquid::new(
-                &grid,
-                liquid,
-                &initial_refs,
-                &obstacle_refs,
-                obstacle_distance.clone(),
-                &liquid_sources,
-            )?;
-            let wet = liquid
-                .phi()
-                .as_slice()
-                .iter()
-                .zip(liquid.solid().as_slice())
-                .any(|(phi, solid)| *phi < 0.0 && !solid);
-            if !wet && liquid_sources.is_empty() {
-                return Err(SceneError::invalid(
-                    "liquids",
-                    format!(
-                        "leave no cell of liquid outside the obstacles at this resolution (dx = {:.4} m): \
-                         they lie inside obstacles or are thinner than a cell; move or enlarge them",
-                        grid.dx()
-                    ),
-                ));
+            (false, true) => {
+                let (fire, covered) =
+                    build::fire(&spec, meshes, &grid, &parameters, &obstacle_refs, &sources)?;
+                (Fluid::Fire(Box::new(fire)), covered)
             }
-            (Fluid::Liquid(Box::new(liquid)), covered)
-        } else {
-            let (gas, covered) = Smoke::new(&grid, parameters, &obstacle_refs, &sources)?;
-            (Fluid::Gas(Box::new(gas)), covered)
+            (false, false) => {
+                let (gas, covered) = Smoke::new(&grid, parameters, &obstacle_refs, &sources)?;
+                (Fluid::Gas(Box::new(gas)), covered)
+            }
         };
         if let Some(i) = covered.iter().position(|&n| n == 0) {
             return Err(SceneError::invalid(
@@ -241,6 +213,7 @@ impl<const D: usize> World<D> {
         }
         let solid = match &fluid {
             Fluid::Gas(gas) => gas.solid(),
+            Fluid::Fire(fire) => fire.solid(),
             Fluid::Liquid(liquid) => liquid.solid(),
         };
         if solid.as_slice().iter().all(|&s| s) {
@@ -284,7 +257,15 @@ impl<const D: usize> World<D> {
     pub fn gas(&self) -> Option<&Smoke<D>> {
         match &self.fluid {
             Fluid::Gas(gas) => Some(gas),
-            Fluid::Liquid(_) => None,
+            _ => None,
+        }
+    }
+
+    /// The fire, if the fluid is one.
+    pub fn fire(&self) -> Option<&Fire<D>> {
+        match &self.fluid {
+            Fluid::Fire(fire) => Some(fire),
+            _ => None,
         }
     }
 
@@ -292,7 +273,23 @@ impl<const D: usize> World<D> {
     pub fn liquid(&self) -> Option<&Liquid<D>> {
         match &self.fluid {
             Fluid::Liquid(liquid) => Some(liquid),
-            Fluid::Gas(_) => None,
+            _ => None,
+        }
+    }
+
+    /// Sets (or, with `None`, removes) the fire's divergence band: cells where
+    /// `band < 0` become fuel and make gas at `rate` volumes per volume and
+    /// second (Nguyen et al. 2002, section 4.2; burning solids feed fire this way).
+    pub fn set_divergence_band(
+        &mut self,
+        band: Option<DivergenceBand<D>>,
+    ) -> Result<(), SceneError> {
+        match &mut self.fluid {
+            Fluid::Fire(fire) => Ok(fire.set_divergence_band(band)?),
+            _ => Err(SceneError::invalid(
+                "divergence band",
+                "only a fire scene (one with fuel) has a divergence band",
+            )),
         }
     }
 
@@ -321,6 +318,7 @@ impl<const D: usize> World<D> {
         let cfl = self.spec.cfl;
         let stable = match &self.fluid {
             Fluid::Gas(gas) => gas.max_stable_dt(cfl),
+            Fluid::Fire(fire) => fire.max_stable_dt(cfl),
             Fluid::Liquid(liquid) => liquid.max_stable_dt(cfl),
         };
         stable.min(self.spec.max_time_step)
@@ -337,6 +335,19 @@ impl<const D: usize> World<D> {
         let mut report = match &mut self.fluid {
             Fluid::Gas(gas) => {
                 let r = gas.step(dt)?;
+                WorldStep {
+                    time: 0.0,
+                    dt,
+                    projection: r.projection,
+                    max_speed: r.max_speed,
+                    particles: 0,
+                    droplets: 0,
+                    seconds: r.seconds,
+                    projection_seconds: r.projection_seconds,
+                }
+            }
+            Fluid::Fire(fire) => {
+                let r = fire.step(dt)?;
                 WorldStep {
                     time: 0.0,
                     dt,
@@ -402,6 +413,7 @@ impl<const D: usize> World<D> {
             steps: self.steps,
             fluid: match &self.fluid {
                 Fluid::Gas(gas) => FluidState::Gas(gas.state()),
+                Fluid::Fire(fire) => FluidState::Fire(Box::new(fire.state())),
                 Fluid::Liquid(liquid) => FluidState::Liquid(Box::new(liquid.state())),
             },
         }
@@ -417,11 +429,12 @@ impl<const D: usize> World<D> {
         }
         match (&mut self.fluid, state.fluid) {
             (Fluid::Gas(gas), FluidState::Gas(s)) => gas.set_state(s)?,
+            (Fluid::Fire(fire), FluidState::Fire(s)) => fire.set_state(*s)?,
             (Fluid::Liquid(liquid), FluidState::Liquid(s)) => liquid.set_state(*s)?,
             _ => {
                 return Err(SceneError::invalid(
                     "state",
-                    "belongs to a scene with another fluid (gas and liquid differ)",
+                    "belongs to a scene with another fluid (gas, fire and liquid differ)",
                 ));
             }
         }

@@ -1,0 +1,162 @@
+//! Building the fluid a scene describes: a gas, a fire or a liquid, each from
+//! its own part of the scene description.
+
+use crate::parameters::{array, domain_check, fire_parameters, liquid_parameters, non_negative};
+use crate::shapes::shared;
+use crate::{SceneError, SceneSpec, TriangleMesh, build_shape};
+use meltburn_fluid::{
+    Fire, FluidError, FuelSource, GasParameters, Liquid, LiquidSource, SmokeSource,
+};
+use meltburn_levelset::shapes::SignedDistance;
+use meltburn_levelset::{Array, Grid};
+
+/// Shapes built from the scene description, each inside the domain.
+fn shapes<const D: usize>(
+    list: &[crate::ShapeSpec],
+    name: &str,
+    meshes: &[TriangleMesh],
+    grid: &Grid<D>,
+) -> Result<Vec<Box<dyn SignedDistance<D>>>, SceneError> {
+    let mut built = Vec::with_capacity(list.len());
+    for (i, s) in list.iter().enumerate() {
+        let at = format!("{name}[{i}]");
+        let shape = build_shape::<D>(s, meshes, &at)?;
+        domain_check(&format!("{at} ({})", s.kind()), grid, &shape.bounds())?;
+        built.push(shape);
+    }
+    Ok(built)
+}
+
+fn refs<const D: usize>(shapes: &[Box<dyn SignedDistance<D>>]) -> Vec<&dyn SignedDistance<D>> {
+    shapes.iter().map(|s| s.as_ref()).collect()
+}
+
+/// The liquid of a liquid scene, and how many cells each obstacle covers.
+pub(crate) fn liquid<const D: usize>(
+    spec: &SceneSpec,
+    meshes: &[TriangleMesh],
+    grid: &Grid<D>,
+    gas: &GasParameters<D>,
+    obstacles: &[&dyn SignedDistance<D>],
+    obstacle_distance: &Array<f32, D>,
+) -> Result<(Liquid<D>, Vec<usize>), SceneError> {
+    if !spec.smoke_sources.is_empty() {
+        return Err(SceneError::invalid(
+            "smoke_sources",
+            "a scene with liquid cannot have smoke sources yet: the gas around a liquid is \
+             not simulated",
+        ));
+    }
+    let parameters = liquid_parameters(spec, gas.buoyancy.gravity, gas.walls, gas)?;
+    let initial = shapes(&spec.liquids, "liquids", meshes, grid)?;
+    let mut sources = Vec::with_capacity(spec.liquid_sources.len());
+    for (i, s) in spec.liquid_sources.iter().enumerate() {
+        let at = format!("liquid_sources[{i}]");
+        let shape = shared(build_shape::<D>(&s.shape, meshes, &format!("{at}.shape"))?);
+        domain_check(
+            &format!("{at}.shape ({})", s.shape.kind()),
+            grid,
+            &shape.bounds(),
+        )?;
+        let velocity = array::<D>(&format!("{at}.velocity"), &s.velocity)?;
+        if velocity.iter().any(|c| !c.is_finite()) {
+            return Err(SceneError::invalid(
+                format!("{at}.velocity"),
+                "must be finite",
+            ));
+        }
+        sources.push(LiquidSource { shape, velocity });
+    }
+    let (liquid, covered) = Liquid::new(
+        grid,
+        parameters,
+        &refs(&initial),
+        obstacles,
+        obstacle_distance.clone(),
+        &sources,
+    )?;
+    let wet = liquid
+        .phi()
+        .as_slice()
+        .iter()
+        .zip(liquid.solid().as_slice())
+        .any(|(phi, solid)| *phi < 0.0 && !solid);
+    if !wet && sources.is_empty() {
+        return Err(SceneError::invalid(
+            "liquids",
+            format!(
+                "leave no cell of liquid outside the obstacles at this resolution (dx = {:.4} m): \
+                 they lie inside obstacles or are thinner than a cell; move or enlarge them",
+                grid.dx()
+            ),
+        ));
+    }
+    Ok((liquid, covered))
+}
+
+/// The fire of a fire scene, and how many cells each obstacle covers.
+pub(crate) fn fire<const D: usize>(
+    spec: &SceneSpec,
+    meshes: &[TriangleMesh],
+    grid: &Grid<D>,
+    gas: &GasParameters<D>,
+    obstacles: &[&dyn SignedDistance<D>],
+    smoke_sources: &[SmokeSource<D>],
+) -> Result<(Fire<D>, Vec<usize>), SceneError> {
+    let parameters = fire_parameters(spec, gas)?;
+    let fuel = shapes(&spec.fuels, "fuels", meshes, grid)?;
+    let ignitions = shapes(&spec.ignitions, "ignitions", meshes, grid)?;
+    let mut sources = Vec::with_capacity(spec.fuel_sources.len());
+    for (i, s) in spec.fuel_sources.iter().enumerate() {
+        let at = format!("fuel_sources[{i}]");
+        let shape = shared(build_shape::<D>(&s.shape, meshes, &format!("{at}.shape"))?);
+        domain_check(
+            &format!("{at}.shape ({})", s.shape.kind()),
+            grid,
+            &shape.bounds(),
+        )?;
+        let rate = non_negative(&format!("{at}.rate"), s.rate)?;
+        sources.push(FuelSource { shape, rate });
+    }
+    let built = Fire::new(
+        grid,
+        parameters,
+        &refs(&fuel),
+        &refs(&ignitions),
+        obstacles,
+        &sources,
+        smoke_sources,
+    );
+    let (fire, covered) = match built {
+        Err(FluidError::EmptySource {
+            what: "fuel source",
+            index,
+        }) => {
+            return Err(SceneError::invalid(
+                format!(
+                    "fuel_sources[{index}] ({})",
+                    spec.fuel_sources[index].shape.kind()
+                ),
+                format!(
+                    "has no face on the gas at this resolution (dx = {:.4} m): it lies inside an \
+                     obstacle or is thinner than a cell; move or enlarge it",
+                    grid.dx()
+                ),
+            ));
+        }
+        other => other?,
+    };
+    let lit = fire.phi().as_slice().iter().any(|&phi| phi < 0.0);
+    if !lit && sources.is_empty() {
+        return Err(SceneError::invalid(
+            "fuels",
+            format!(
+                "leave no cell of fuel at this resolution (dx = {:.4} m): they are thinner than a \
+                 cell, inside obstacles, or burnt entirely by the ignitions; enlarge them or add a \
+                 fuel source",
+                grid.dx()
+            ),
+        ));
+    }
+    Ok((fire, covered))
+}
