@@ -14,7 +14,7 @@ scene = mb.Scene(
     resolution=48,
     walls={"y+": "open"},
     gas=mb.Gas(vorticity=0.3),
-    fire=mb.Fire(flame_speed=0.5, burnt_density=0.2, max_temperature=2000.0, cooling=2500.0),
+    fire=mb.Fire(flame_speed=0.5, max_temperature=2000.0, cooling=5000.0, smoke_yield=0.05),
 )
 
 # The nozzle: a cylinder 4 cm across, fuel leaving its surface at 3 m/s.

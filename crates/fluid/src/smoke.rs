@@ -3,7 +3,7 @@
 use crate::forces::VorticityConfinement;
 use crate::obstacles::solid_cells;
 use crate::{FluidError, GasParameters, SmokeSource};
-use meltburn_levelset::advection::{AdvectionScratch, Layout, advect};
+use meltburn_levelset::advection::{AdvectionScratch, Layout, advect, advect_fields};
 use meltburn_levelset::shapes::SignedDistance;
 use meltburn_levelset::{Array, Grid, MacVelocity};
 use meltburn_pressure::{CellKind, Domain, Projection, ProjectionReport};
@@ -74,9 +74,9 @@ pub(crate) struct PreparedSource<const D: usize> {
 #[derive(Debug)]
 struct Scratch<const D: usize> {
     velocity: MacVelocity<D>,
-    face: [AdvectionScratch<D>; D],
+    face: AdvectionScratch<D>,
     cell: AdvectionScratch<D>,
-    cell_out: Array<f32, D>,
+    cell_out: [Array<f32, D>; 2],
 }
 
 impl<const D: usize> Smoke<D> {
@@ -124,9 +124,9 @@ impl<const D: usize> Smoke<D> {
             confinement: VorticityConfinement::new(grid.cells()),
             scratch: Scratch {
                 velocity: MacVelocity::zeros(grid),
-                face: std::array::from_fn(|a| AdvectionScratch::new(grid.face_shape(a))),
+                face: AdvectionScratch::new(grid.face_shape(0)),
                 cell: AdvectionScratch::new(grid.cells()),
-                cell_out: Array::new(grid.cells(), 0.0),
+                cell_out: std::array::from_fn(|_| Array::new(grid.cells(), 0.0)),
             },
             solid,
             projection,
@@ -295,21 +295,26 @@ impl<const D: usize> Smoke<D> {
                 &self.velocity,
                 dt,
                 self.scratch.velocity.component_mut(a),
-                &mut self.scratch.face[a],
+                &mut self.scratch.face,
             );
         }
-        for field in [&mut self.density, &mut self.temperature] {
-            advect(
+        {
+            let [density_out, temperature_out] = &mut self.scratch.cell_out;
+            advect_fields(
                 scheme,
-                field,
+                &mut [
+                    (&self.density, density_out),
+                    (&self.temperature, temperature_out),
+                ],
                 Layout::cells(),
                 &self.velocity,
                 dt,
-                &mut self.scratch.cell_out,
                 &mut self.scratch.cell,
             );
-            std::mem::swap(field, &mut self.scratch.cell_out);
         }
+        let [density_out, temperature_out] = &mut self.scratch.cell_out;
+        std::mem::swap(&mut self.density, density_out);
+        std::mem::swap(&mut self.temperature, temperature_out);
         std::mem::swap(&mut self.velocity, &mut self.scratch.velocity);
         self.parameters
             .buoyancy

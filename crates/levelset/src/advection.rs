@@ -104,9 +104,13 @@ pub fn semi_lagrangian<const D: usize>(
     });
 }
 
-/// Work arrays of [`advect`] for fields of one shape, allocated once.
+/// Work arrays of [`advect`], allocated once: they take the shape of the fields
+/// advected, keeping their storage (so one serves the faces of every axis).
 #[derive(Debug)]
 pub struct AdvectionScratch<const D: usize> {
+    /// Index coordinates of each sample's departure point, and (MacCormack) of
+    /// where it arrives traced forward.
+    traces: Array<[[f32; D]; 2], D>,
     forward: Array<f32, D>,
     /// The forward value and the range of the samples it blends.
     packed: Array<[f32; 3], D>,
@@ -116,9 +120,16 @@ impl<const D: usize> AdvectionScratch<D> {
     /// Scratch for fields of `shape`.
     pub fn new(shape: [usize; D]) -> Self {
         Self {
+            traces: Array::new(shape, [[0.0; D]; 2]),
             forward: Array::new(shape, 0.0),
             packed: Array::new(shape, [0.0; 3]),
         }
+    }
+
+    fn fit(&mut self, shape: [usize; D]) {
+        self.traces.reshape(shape, [[0.0; D]; 2]);
+        self.forward.reshape(shape, 0.0);
+        self.packed.reshape(shape, [0.0; 3]);
     }
 }
 
@@ -132,29 +143,85 @@ pub fn advect<const D: usize>(
     out: &mut Array<f32, D>,
     scratch: &mut AdvectionScratch<D>,
 ) {
-    match scheme {
-        AdvectionScheme::SemiLagrangian => semi_lagrangian(q, layout, velocity, dt, out),
-        AdvectionScheme::MacCormack => {
-            let grid = velocity.grid();
-            let AdvectionScratch { forward, packed } = scratch;
-            // q_hat = A q, with the range of the samples each value blends.
-            packed.par_update(|index, entry| {
-                let departure = trace(velocity, position(grid, index, layout.offset), dt);
-                let x = grid.index_coordinate(departure, layout.offset);
-                let (value, min, max) = sample::linear_with_range(q, x, layout.boundary);
-                *entry = [value, min, max];
-            });
-            {
-                let packed = &*packed;
-                forward.par_update(|index, value| *value = packed[index][0]);
+    advect_fields(scheme, &mut [(q, out)], layout, velocity, dt, scratch);
+}
+
+/// Advects each `(q, out)` pair of fields sampled alike over `dt` with
+/// `scheme`: the characteristics are traced once for all of them.
+///
+/// MacCormack (Selle, Fedkiw, Kim, Liu, Rossignac 2008): `q_hat = A q`,
+/// `q_check = A^R q_hat`, `out = q_hat + (q - q_check) / 2`, clamped to the
+/// range of the samples `q_hat` blends. Both traces start with the velocity at
+/// the sample itself, which is evaluated once.
+pub fn advect_fields<const D: usize>(
+    scheme: AdvectionScheme,
+    fields: &mut [(&Array<f32, D>, &mut Array<f32, D>)],
+    layout: Layout<D>,
+    velocity: &MacVelocity<D>,
+    dt: f64,
+    scratch: &mut AdvectionScratch<D>,
+) {
+    let Some(shape) = fields.first().map(|(q, _)| q.shape()) else {
+        return;
+    };
+    scratch.fit(shape);
+    let grid = velocity.grid();
+    let back_too = scheme == AdvectionScheme::MacCormack;
+    // Cell centres and faces: the velocity there needs no interpolation.
+    let on_sample_points = layout.offset.iter().all(|&o| o == 0.0 || o == 0.5);
+    let to_index = |p: [f64; D]| -> [f32; D] {
+        let x = grid.index_coordinate(p, layout.offset);
+        std::array::from_fn(|a| x[a] as f32)
+    };
+    scratch.traces.par_update(|index, traces| {
+        let point = position(grid, index, layout.offset);
+        let u0 = if on_sample_points {
+            velocity.at_sample_point(index, layout.offset)
+        } else {
+            velocity.sample(point)
+        };
+        let departure = |dt: f64| {
+            let mid: [f64; D] = std::array::from_fn(|a| point[a] - 0.5 * dt * u0[a]);
+            let u1 = velocity.sample(mid);
+            std::array::from_fn(|a| point[a] - dt * u1[a])
+        };
+        traces[0] = to_index(departure(dt));
+        if back_too {
+            traces[1] = to_index(departure(-dt));
+        }
+    });
+    let widen = |x: [f32; D]| -> [f64; D] { std::array::from_fn(|a| f64::from(x[a])) };
+    let AdvectionScratch {
+        traces,
+        forward,
+        packed,
+    } = scratch;
+    let traces = &*traces;
+    for (q, out) in fields.iter_mut() {
+        let q: &Array<f32, D> = q;
+        match scheme {
+            AdvectionScheme::SemiLagrangian => {
+                out.par_update(|index, value| {
+                    *value = sample::linear(q, widen(traces[index][0]), layout.boundary);
+                });
             }
-            // q_check = A^R q_hat, then the correction, clamped to the range.
-            semi_lagrangian(forward, layout, velocity, -dt, out);
-            let packed = &*packed;
-            out.par_update(|index, value| {
-                let [forward, min, max] = packed[index];
-                *value = (forward + 0.5 * (q[index] - *value)).clamp(min, max);
-            });
+            AdvectionScheme::MacCormack => {
+                packed.par_update(|index, entry| {
+                    let (value, min, max) =
+                        sample::linear_with_range(q, widen(traces[index][0]), layout.boundary);
+                    *entry = [value, min, max];
+                });
+                {
+                    let packed = &*packed;
+                    forward.par_update(|index, value| *value = packed[index][0]);
+                }
+                let (packed, forward) = (&*packed, &*forward);
+                out.par_update(|index, value| {
+                    let check = sample::linear(forward, widen(traces[index][1]), layout.boundary);
+                    let [ahead, min, max] = packed[index];
+                    *value = (ahead + 0.5 * (q[index] - check)).clamp(min, max);
+                });
+            }
         }
     }
 }

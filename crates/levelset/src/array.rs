@@ -62,6 +62,17 @@ impl<T: Clone, const D: usize> Array<T, D> {
     pub fn fill(&mut self, value: T) {
         self.data.fill(value);
     }
+
+    /// Makes this an array of `shape`, keeping its storage where it is large
+    /// enough (work arrays shared by fields of different shapes). The entries
+    /// are unspecified afterwards, `value` where storage was added.
+    pub fn reshape(&mut self, shape: [usize; D], value: T) {
+        if shape != self.shape {
+            self.data.resize(shape.iter().product(), value);
+            self.shape = shape;
+            self.strides = strides_of(shape);
+        }
+    }
 }
 
 impl<T, const D: usize> Array<T, D> {

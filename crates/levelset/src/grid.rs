@@ -50,6 +50,8 @@ pub struct Grid<const D: usize> {
     cells: [usize; D],
     lower: [f64; D],
     dx: f64,
+    /// `1 / dx`: positions become index coordinates by a product, not a quotient.
+    inverse_dx: f64,
 }
 
 impl<const D: usize> Grid<D> {
@@ -84,7 +86,12 @@ impl<const D: usize> Grid<D> {
         {
             return Err(GridError::NonCubicCells { spacings });
         }
-        Ok(Self { cells, lower, dx })
+        Ok(Self {
+            cells,
+            lower,
+            dx,
+            inverse_dx: 1.0 / dx,
+        })
     }
 
     /// The grid of `cells` cubes of side `dx` whose lower corner is `lower`.
@@ -148,7 +155,7 @@ impl<const D: usize> Grid<D> {
     /// `lower + (index + offset) dx`: cell centres have offset 1/2 on every axis,
     /// faces normal to `a` offset 0 along `a`.
     pub fn index_coordinate(&self, point: [f64; D], offset: [f64; D]) -> [f64; D] {
-        std::array::from_fn(|a| (point[a] - self.lower[a]) / self.dx - offset[a])
+        std::array::from_fn(|a| (point[a] - self.lower[a]) * self.inverse_dx - offset[a])
     }
 
     /// Whether `point` lies in the closed domain box.

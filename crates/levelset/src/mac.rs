@@ -80,6 +80,46 @@ impl<const D: usize> MacVelocity<D> {
         })
     }
 
+    /// Velocity at the sample point `lower + (index + offset) dx` of a cell
+    /// centre (`offset` 1/2 on every axis) or a face (0 along its normal, 1/2
+    /// elsewhere): the value [`MacVelocity::sample`] interpolates there, as the
+    /// mean of the one, two or four faces of each component around it.
+    #[inline]
+    pub fn at_sample_point(&self, index: [usize; D], offset: [f64; D]) -> [f64; D] {
+        std::array::from_fn(|a| {
+            let faces = &self.faces[a];
+            let shape = faces.shape();
+            let strides = faces.strides();
+            let data = faces.as_slice();
+            // Per axis the two face indices to average (equal where the point
+            // lies on a face of this component along that axis).
+            let mut pairs = [(0usize, 0usize); D];
+            for b in 0..D {
+                let last = shape[b] - 1;
+                let own = if b == a { 0.0 } else { 0.5 };
+                let i = index[b];
+                pairs[b] = if offset[b] > own {
+                    (i.min(last), (i + 1).min(last))
+                } else if offset[b] < own {
+                    (i.saturating_sub(1).min(last), i.min(last))
+                } else {
+                    (i.min(last), i.min(last))
+                };
+            }
+            let mut total = 0.0f64;
+            for corner in 0..1usize << D {
+                let offset: usize = (0..D)
+                    .map(|b| {
+                        let (lo, hi) = pairs[b];
+                        strides[b] * if corner >> b & 1 == 1 { hi } else { lo }
+                    })
+                    .sum();
+                total += f64::from(data[offset]);
+            }
+            total / (1usize << D) as f64
+        })
+    }
+
     /// Discrete divergence in cell `cell`: `sum_a (u_a(c + e_a) - u_a(c)) / dx`.
     #[inline]
     pub fn divergence(&self, cell: [usize; D]) -> f64 {
@@ -129,5 +169,38 @@ mod tests {
         );
         assert!((u.divergence([3, 4, 1]) - 1.5).abs() < 1e-5);
         assert!((u.max_speed() - (4.0f64 + 1.0 + 0.0625).sqrt()).abs() < 1e-6);
+    }
+
+    #[test]
+    fn the_velocity_at_sample_points_is_what_sampling_interpolates_there() {
+        let grid = Grid::new([0.0; 3], [1.0, 0.75, 0.5], [4, 3, 2]).unwrap();
+        let mut u = MacVelocity::zeros(&grid);
+        for a in 0..3 {
+            u.component_mut(a).par_update(|[i, j, k], v| {
+                *v = ((i * 7 + j * 3 + k * 5 + a) % 11) as f32 - 4.0;
+            });
+        }
+        let check = |index: [usize; 3], offset: [f64; 3]| {
+            let point = std::array::from_fn(|b| (index[b] as f64 + offset[b]) * grid.dx());
+            let (fast, slow) = (u.at_sample_point(index, offset), u.sample(point));
+            for a in 0..3 {
+                assert!((fast[a] - slow[a]).abs() < 1e-6, "{index:?} {offset:?}");
+            }
+        };
+        for i in 0..=4 {
+            for j in 0..=3 {
+                for k in 0..=2 {
+                    if i < 4 && j < 3 && k < 2 {
+                        check([i, j, k], [0.5; 3]);
+                    }
+                    for axis in 0..3 {
+                        let shape = grid.face_shape(axis);
+                        if i < shape[0] && j < shape[1] && k < shape[2] {
+                            check([i, j, k], face_offset(axis));
+                        }
+                    }
+                }
+            }
+        }
     }
 }

@@ -30,11 +30,13 @@ fn weno5(v: [f64; 5]) -> f64 {
     (a1 * p1 + a2 * p2 + a3 * p3) / (a1 + a2 + a3)
 }
 
-/// `-(u . grad phi)` in every cell, each axis's derivative upwinded by `u`'s sign.
+/// `-(u . grad phi)` in every cell where `|phi| < band`, each axis's derivative
+/// upwinded by `u`'s sign; zero elsewhere.
 fn rate<const D: usize>(
     phi: &Array<f32, D>,
     centred: &Array<[f32; 3], D>,
     dx: f64,
+    band: f32,
     out: &mut Array<f64, D>,
 ) {
     let shape = phi.shape();
@@ -43,6 +45,10 @@ fn rate<const D: usize>(
     out.par_update(|index, value| {
         let c: usize = (0..D).map(|a| index[a] * strides[a]).sum();
         let mut total = 0.0;
+        if data[c].abs() >= band {
+            *value = 0.0;
+            return;
+        }
         for a in 0..D {
             let u = f64::from(centred[index][a]);
             if u == 0.0 {
@@ -74,6 +80,21 @@ pub fn advect_weno<const D: usize>(
     dt: f64,
     cfl: f64,
 ) -> usize {
+    advect_weno_band(phi, grid, velocity, dt, cfl, f32::INFINITY)
+}
+
+/// [`advect_weno`] in the narrow band `|phi| < band` only: outside it `phi`
+/// keeps its value, as for a level set clamped to `+-band` away from its
+/// interface (which reinitialisation then rebuilds). The band must be wider
+/// than the interface moves in `dt` plus the stencil's three cells.
+pub fn advect_weno_band<const D: usize>(
+    phi: &mut Array<f32, D>,
+    grid: &Grid<D>,
+    velocity: &MacVelocity<D>,
+    dt: f64,
+    cfl: f64,
+    band: f32,
+) -> usize {
     let centred = Array::from_fn_par(grid.cells(), |index| {
         let mut v = [0.0f32; 3];
         for (a, component) in v.iter_mut().enumerate().take(D) {
@@ -96,14 +117,14 @@ pub fn advect_weno<const D: usize>(
     for _ in 0..substeps {
         let start = phi.clone();
         // phi1 = phi + h L(phi)
-        rate(phi, &centred, dx, &mut k);
+        rate(phi, &centred, dx, band, &mut k);
         combine(&mut stage, &start, 0.0, &start, 1.0, &k, h);
         // phi2 = 3/4 phi + 1/4 (phi1 + h L(phi1))
-        rate(&stage, &centred, dx, &mut k);
+        rate(&stage, &centred, dx, band, &mut k);
         let phi1 = stage.clone();
         combine(&mut stage, &start, 0.75, &phi1, 0.25, &k, 0.25 * h);
         // phi = 1/3 phi + 2/3 (phi2 + h L(phi2))
-        rate(&stage, &centred, dx, &mut k);
+        rate(&stage, &centred, dx, band, &mut k);
         let phi2 = stage.clone();
         combine(phi, &start, 1.0 / 3.0, &phi2, 2.0 / 3.0, &k, 2.0 / 3.0 * h);
     }
@@ -169,5 +190,33 @@ mod tests {
             worst < 0.05 * grid.dx() as f32,
             "near the interface off by {worst}"
         );
+    }
+
+    #[test]
+    fn the_narrow_band_moves_the_interface_as_the_whole_grid_does() {
+        let n = 64;
+        let grid = Grid::new([0.0; 2], [1.0; 2], [n, n]).unwrap();
+        let band = (6.0 * grid.dx()) as f32;
+        let g = &grid;
+        let circle = Array::from_fn_par(grid.cells(), move |i| {
+            let [x, y] = g.cell_center(i);
+            ((((x - 0.4).powi(2) + (y - 0.5).powi(2)).sqrt() - 0.15) as f32).clamp(-band, band)
+        });
+        let mut u = MacVelocity::zeros(&grid);
+        u.component_mut(0).fill(1.0);
+        u.component_mut(1).fill(-0.5);
+        // One step of a level set's life between reinitialisations.
+        let dt = 2.0 * grid.dx();
+        let mut whole = circle.clone();
+        advect_weno(&mut whole, &grid, &u, dt, 0.5);
+        let mut narrow = circle;
+        advect_weno_band(&mut narrow, &grid, &u, dt, 0.5, band);
+        let worst = whole
+            .as_slice()
+            .iter()
+            .zip(narrow.as_slice())
+            .filter(|(w, _)| w.abs() < (2.0 * grid.dx()) as f32)
+            .fold(0.0f32, |m, (a, b)| m.max((a - b).abs()));
+        assert!(worst < 1e-3 * grid.dx() as f32, "differ by {worst}");
     }
 }

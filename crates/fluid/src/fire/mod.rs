@@ -40,7 +40,7 @@ use crate::{FluidError, SmokeSource};
 mod parameters;
 mod sources;
 
-use meltburn_levelset::advection::{AdvectionScratch, Layout, advect};
+use meltburn_levelset::advection::{AdvectionScratch, Layout, advect, advect_fields};
 use meltburn_levelset::geometry::curvature;
 use meltburn_levelset::reinit::reinitialize;
 use meltburn_levelset::shapes::SignedDistance;
@@ -109,9 +109,11 @@ pub struct Fire<const D: usize> {
 #[derive(Debug)]
 struct Scratch<const D: usize> {
     velocity: MacVelocity<D>,
-    face: [AdvectionScratch<D>; D],
+    face: AdvectionScratch<D>,
     cell: AdvectionScratch<D>,
     cell_out: Array<f32, D>,
+    /// The smoke while it is advected.
+    smoke_out: Array<f32, D>,
     ghost: MacVelocity<D>,
 }
 
@@ -218,9 +220,10 @@ impl<const D: usize> Fire<D> {
             confinement: VorticityConfinement::new(grid.cells()),
             scratch: Scratch {
                 velocity: MacVelocity::zeros(grid),
-                face: std::array::from_fn(|a| AdvectionScratch::new(grid.face_shape(a))),
+                face: AdvectionScratch::new(grid.face_shape(0)),
                 cell: AdvectionScratch::new(grid.cells()),
                 cell_out: Array::new(grid.cells(), 0.0),
+                smoke_out: Array::new(grid.cells(), 0.0),
                 ghost: MacVelocity::zeros(grid),
             },
             solid,
@@ -419,12 +422,13 @@ impl<const D: usize> Fire<D> {
             self.scratch.ghost.clone_from(&self.velocity);
         }
         self.scratch.cell_out.clone_from(&self.phi);
-        meltburn_levelset::weno::advect_weno(
+        meltburn_levelset::weno::advect_weno_band(
             &mut self.scratch.cell_out,
             &self.grid,
             &self.scratch.ghost,
             dt,
             0.5,
+            (BAND_CELLS * self.grid.dx()) as f32,
         );
         self.burn(dt);
         // The velocity; near the front each face then takes the value carried by
@@ -437,7 +441,7 @@ impl<const D: usize> Fire<D> {
                 &self.velocity,
                 dt,
                 self.scratch.velocity.component_mut(a),
-                &mut self.scratch.face[a],
+                &mut self.scratch.face,
             );
         }
         if jump != 0.0 {
@@ -453,9 +457,10 @@ impl<const D: usize> Fire<D> {
                         .velocity
                         .component_mut(a)
                         .par_update(|face, value| {
-                            let x = grid.face_center(a, face);
-                            let side = phi_at(next_phi, grid, x);
+                            let (below, above) = beside_face(next_phi, a, face);
+                            let side = 0.5 * (below + above);
                             if side.abs() < band && (side < 0.0) == fuel_side {
+                                let x = grid.face_center(a, face);
                                 let back = meltburn_levelset::advection::trace(ghost, x, dt);
                                 let c = grid.index_coordinate(back, layout.offset);
                                 *value = meltburn_levelset::sample::linear(
@@ -470,18 +475,23 @@ impl<const D: usize> Fire<D> {
         }
         std::mem::swap(&mut self.phi, &mut self.scratch.cell_out);
         // Temperature and smoke ride the flow.
-        for field in [&mut self.temperature, &mut self.smoke] {
-            advect(
+        {
+            let (temperature_out, smoke_out) =
+                (&mut self.scratch.cell_out, &mut self.scratch.smoke_out);
+            advect_fields(
                 scheme,
-                field,
+                &mut [
+                    (&self.temperature, temperature_out),
+                    (&self.smoke, smoke_out),
+                ],
                 Layout::cells(),
                 &self.velocity,
                 dt,
-                &mut self.scratch.cell_out,
                 &mut self.scratch.cell,
             );
-            std::mem::swap(field, &mut self.scratch.cell_out);
         }
+        std::mem::swap(&mut self.temperature, &mut self.scratch.cell_out);
+        std::mem::swap(&mut self.smoke, &mut self.scratch.smoke_out);
         std::mem::swap(&mut self.velocity, &mut self.scratch.velocity);
         self.steps += 1;
         if self.steps.is_multiple_of(p.reinitialize_every) {
@@ -635,19 +645,13 @@ impl<const D: usize> Fire<D> {
         self.scratch.ghost.clone_from(&self.velocity);
         for a in 0..D {
             self.scratch.ghost.component_mut(a).par_update(|face, u| {
-                let x = grid.face_center(a, face);
-                let here = phi_at(phi, grid, x);
+                let (below, above) = beside_face(phi, a, face);
+                let here = 0.5 * (below + above);
                 if here.abs() >= band || (here < 0.0) == fuel_side {
                     return;
                 }
                 // The face is on the other side: carry its velocity across.
-                let h = 0.5 * grid.dx();
-                let mut hi = x;
-                let mut lo = x;
-                hi[a] += h;
-                lo[a] -= h;
-                let normal =
-                    ((phi_at(phi, grid, hi) - phi_at(phi, grid, lo)) / (2.0 * h)).clamp(-1.0, 1.0);
+                let normal = ((above - below) / grid.dx()).clamp(-1.0, 1.0);
                 let correction = (jump * normal) as f32;
                 *u += if fuel_side { -correction } else { correction };
             });
@@ -655,14 +659,17 @@ impl<const D: usize> Fire<D> {
     }
 }
 
-/// `phi` interpolated at `x`.
+/// `phi` in the cells below and above face `face` normal to `axis` (the nearest
+/// cell for a face on the domain's side): the face's value is their mean and
+/// the level set's derivative along `axis` their difference over `dx`.
 #[inline]
-fn phi_at<const D: usize>(phi: &Array<f32, D>, grid: &Grid<D>, x: [f64; D]) -> f64 {
-    f64::from(meltburn_levelset::sample::linear(
-        phi,
-        grid.index_coordinate(x, [0.5; D]),
-        [meltburn_levelset::sample::Boundary::Clamp; D],
-    ))
+fn beside_face<const D: usize>(phi: &Array<f32, D>, axis: usize, face: [usize; D]) -> (f64, f64) {
+    let cells = phi.shape()[axis];
+    let mut below = face;
+    below[axis] = face[axis].saturating_sub(1);
+    let mut above = face;
+    above[axis] = face[axis].min(cells - 1);
+    (f64::from(phi[below]), f64::from(phi[above]))
 }
 
 fn fire_domain<'a, const D: usize>(

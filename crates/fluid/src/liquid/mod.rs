@@ -186,7 +186,7 @@ struct PreparedSource<const D: usize> {
 #[derive(Debug)]
 struct Scratch<const D: usize> {
     velocity: MacVelocity<D>,
-    face: [AdvectionScratch<D>; D],
+    face: AdvectionScratch<D>,
 }
 
 impl<const D: usize> Liquid<D> {
@@ -261,7 +261,7 @@ impl<const D: usize> Liquid<D> {
             steps: 0,
             scratch: Scratch {
                 velocity: MacVelocity::zeros(grid),
-                face: std::array::from_fn(|a| AdvectionScratch::new(grid.face_shape(a))),
+                face: AdvectionScratch::new(grid.face_shape(0)),
             },
             solid,
             parameters,
@@ -468,7 +468,7 @@ impl<const D: usize> Liquid<D> {
                 &self.velocity,
                 dt,
                 self.scratch.velocity.component_mut(a),
-                &mut self.scratch.face[a],
+                &mut self.scratch.face,
             );
         }
         self.pls

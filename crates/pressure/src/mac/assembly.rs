@@ -68,7 +68,7 @@ impl<const D: usize> Assembly<D> {
         let cell_strides = cells.strides();
         let fuel_cells: Option<Vec<bool>> = domain
             .front
-            .map(|f| f.phi.as_slice().iter().map(|p| *p < 0.0).collect());
+            .map(|f| f.phi.as_slice().par_iter().map(|p| *p < 0.0).collect());
         let mut roles: [Vec<FaceRole>; D] = std::array::from_fn(|_| Vec::new());
         let mut coefficients: [Vec<f64>; D] = std::array::from_fn(|_| Vec::new());
         let mut front_faces: [Vec<FrontFace>; D] = std::array::from_fn(|_| Vec::new());
@@ -99,15 +99,15 @@ impl<const D: usize> Assembly<D> {
                     face_entry(domain, a, f, lower, upper, grid.dx())
                 })
                 .collect();
-            roles[a] = faces.iter().map(|e| e.0).collect();
-            coefficients[a] = faces.iter().map(|e| e.1).collect();
+            roles[a] = faces.par_iter().map(|e| e.0).collect();
+            coefficients[a] = faces.par_iter().map(|e| e.1).collect();
             if domain.front.is_some() {
-                front_faces[a] = faces.iter().map(|e| e.2).collect();
+                front_faces[a] = faces.par_iter().map(|e| e.2).collect();
             }
         }
         let cell_roles: Vec<CellRole> = cells
             .as_slice()
-            .iter()
+            .par_iter()
             .map(|k| match k {
                 CellKind::Fluid => CellRole::Unknown,
                 CellKind::Air => CellRole::Known,
