@@ -85,9 +85,33 @@ impl<const D: usize> PoissonSystem<D> {
         face_weights: [Vec<f64>; D],
         dirichlet: Vec<f64>,
     ) -> Result<Self, PressureError> {
+        Self::build(shape, roles, face_weights, dirichlet, None)
+    }
+
+    /// [`PoissonSystem::new`] for a system that often differs from `previous`
+    /// only in the values of its coefficients (a flame front moving through a
+    /// fixed domain): where the cells couple is unchanged, the connected
+    /// components are taken from `previous` instead of being searched again.
+    pub fn new_after(
+        previous: &Self,
+        shape: [usize; D],
+        roles: Vec<CellRole>,
+        face_weights: [Vec<f64>; D],
+        dirichlet: Vec<f64>,
+    ) -> Result<Self, PressureError> {
+        Self::build(shape, roles, face_weights, dirichlet, Some(previous))
+    }
+
+    fn build(
+        shape: [usize; D],
+        roles: Vec<CellRole>,
+        face_weights: [Vec<f64>; D],
+        dirichlet: Vec<f64>,
+        previous: Option<&Self>,
+    ) -> Result<Self, PressureError> {
         let cells: usize = shape.iter().product();
         check_len("the cell roles", cells, roles.len())?;
-        let unknown: Vec<bool> = roles.iter().map(|r| *r == CellRole::Unknown).collect();
+        let unknown: Vec<bool> = roles.par_iter().map(|r| *r == CellRole::Unknown).collect();
         check_len("the Dirichlet coefficients", cells, dirichlet.len())?;
         let strides = strides_of(shape);
         let mut coupling: [Vec<f64>; D] = std::array::from_fn(|_| vec![0.0; cells]);
@@ -161,10 +185,28 @@ impl<const D: usize> PoissonSystem<D> {
                 d
             })
             .collect();
-        let unknown_count = unknown.iter().filter(|&&u| u).count();
-        let (component, floating) = components(&unknown, &coupling, &strides, &dirichlet);
+        let unknown_count = unknown.par_iter().filter(|&&u| u).count();
+        let same_pattern = previous.is_some_and(|p| {
+            p.shape == shape
+                && p.unknown.par_iter().zip(&unknown).all(|(a, b)| a == b)
+                && (0..D).all(|a| {
+                    p.coupling[a]
+                        .par_iter()
+                        .zip(&coupling[a])
+                        .all(|(x, y)| (*x > 0.0) == (*y > 0.0))
+                })
+                && p.dirichlet
+                    .par_iter()
+                    .zip(&dirichlet)
+                    .zip(&unknown)
+                    .all(|((x, y), u)| !u || (*x > 0.0) == (*y > 0.0))
+        });
+        let (component, floating) = match previous {
+            Some(p) if same_pattern => (p.component.clone(), p.floating.clone()),
+            _ => components(&unknown, &coupling, &strides, &dirichlet),
+        };
         let dirichlet = dirichlet
-            .iter()
+            .par_iter()
             .zip(&unknown)
             .map(|(w, u)| if *u { w.max(0.0) } else { 0.0 })
             .collect();
@@ -452,6 +494,45 @@ mod tests {
         assert_eq!(a.diagonal(), &[1.0, 1.0, 0.0, 1.0]);
         let mut v = vec![1.0, 3.0, 7.0, 5.0];
         a.remove_null_space(&mut v);
+        assert_eq!(v, vec![-1.0, 1.0, 7.0, 5.0]);
+    }
+
+    #[test]
+    fn a_system_after_another_finds_its_own_components() {
+        use CellRole::{Excluded, Unknown};
+        let first = PoissonSystem::new(
+            [4, 1],
+            vec![Unknown; 4],
+            [vec![1.0; 5], vec![1.0; 8]],
+            vec![0.0; 4],
+        )
+        .unwrap();
+        assert_eq!(first.floating_component_count(), 1);
+        // New coefficients, same coupling: the same single floating component.
+        let reweighted = PoissonSystem::new_after(
+            &first,
+            [4, 1],
+            vec![Unknown; 4],
+            [vec![1.0, 0.2, 5.0, 0.2, 1.0], vec![1.0; 8]],
+            vec![0.0; 4],
+        )
+        .unwrap();
+        assert_eq!(reweighted.floating_component_count(), 1);
+        assert_eq!(reweighted.diagonal(), &[0.2, 5.2, 5.2, 0.2]);
+        assert_ne!(reweighted.id(), first.id());
+        // A solid splits the strip and a Dirichlet face anchors one part: the
+        // components are searched again.
+        let split = PoissonSystem::new_after(
+            &reweighted,
+            [4, 1],
+            vec![Unknown, Unknown, Excluded, Unknown],
+            [vec![1.0; 5], vec![1.0; 8]],
+            vec![0.0, 0.0, 0.0, 1.0],
+        )
+        .unwrap();
+        assert_eq!(split.floating_component_count(), 1);
+        let mut v = vec![1.0, 3.0, 7.0, 5.0];
+        split.remove_null_space(&mut v);
         assert_eq!(v, vec![-1.0, 1.0, 7.0, 5.0]);
     }
 

@@ -317,3 +317,73 @@ fn multigrid_handles_a_thin_plate_with_a_hole() {
         "pressures differ by {difference} (scale {scale})"
     );
 }
+
+#[test]
+fn solvers_agree_while_a_density_moves_through_a_fixed_domain() {
+    // The same cells, a heavy blob (density ratio 10) moving through them step
+    // by step, as a flame front does: each step reassembles after the last
+    // (reusing its components), and every solver must agree with the exact one.
+    let grid = Grid::new([0.0; 3], [1.0; 3], [12, 12, 12]).unwrap();
+    let mut rng = Rng(31);
+    let cells = random_cells(grid.cells(), &mut rng, 0.1, 0.0);
+    let walls = [
+        [Wall::Closed, Wall::Closed],
+        [Wall::Closed, Wall::Open],
+        [Wall::Closed; 2],
+    ];
+    let tolerance = Tolerance {
+        relative: 1e-10,
+        ..Tolerance::default()
+    };
+    let density = |step: usize| -> [Array<f32, 3>; 3] {
+        let centre = [0.3 + 0.08 * step as f64, 0.5, 0.5];
+        std::array::from_fn(|a| {
+            Array::from_fn_par(grid.face_shape(a), |f| {
+                let p = grid.face_center(a, f);
+                let r2: f64 = (0..3).map(|b| (p[b] - centre[b]).powi(2)).sum();
+                if r2 < 0.2 * 0.2 { 10.0 } else { 1.0 }
+            })
+        })
+    };
+    let first = density(0);
+    fn domain<'a>(
+        cells: &'a Array<CellKind, 3>,
+        walls: [[Wall; 2]; 3],
+        density: &'a [Array<f32, 3>; 3],
+    ) -> Domain<'a, 3> {
+        Domain {
+            density: meltburn_pressure::Density::Faces(density),
+            ..Domain::new(cells, walls, 1.0)
+        }
+    }
+    let mut solvers: Vec<Projection<3>> =
+        [SolverKind::Cholesky, SolverKind::Pcg, SolverKind::Mgpcg]
+            .into_iter()
+            .map(|kind| {
+                Projection::new(&grid, &domain(&cells, walls, &first), kind, tolerance).unwrap()
+            })
+            .collect();
+    let velocity = random_velocity(&grid, &mut rng);
+    for step in 1..5 {
+        let d = density(step);
+        let mut pressures = Vec::new();
+        for projection in &mut solvers {
+            projection.set_domain(&domain(&cells, walls, &d)).unwrap();
+            let mut u = velocity.clone();
+            projection.apply_solid_velocity(&mut u, |_, _| 0.0);
+            projection.project(&mut u, 0.01, None).unwrap();
+            pressures.push(projection.pressure().to_vec());
+        }
+        let scale = pressures[0].iter().fold(0.0f64, |m, p| m.max(p.abs()));
+        for other in &pressures[1..] {
+            let difference = pressures[0]
+                .iter()
+                .zip(other)
+                .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+            assert!(
+                difference <= 1e-7 * scale,
+                "step {step}: differ by {difference}"
+            );
+        }
+    }
+}

@@ -56,6 +56,24 @@ enum Neighbor {
 impl<const D: usize> Assembly<D> {
     /// Assembles the Poisson system of `domain` on `grid`.
     pub fn new(grid: &Grid<D>, domain: &Domain<'_, D>) -> Result<Self, PressureError> {
+        Self::assemble(grid, domain, None)
+    }
+
+    /// Assembles the system of `domain` on the grid of `previous`, reusing what
+    /// does not change between them (see [`PoissonSystem::new_after`]).
+    pub fn new_after(
+        previous: &Self,
+        grid: &Grid<D>,
+        domain: &Domain<'_, D>,
+    ) -> Result<Self, PressureError> {
+        Self::assemble(grid, domain, Some(previous))
+    }
+
+    fn assemble(
+        grid: &Grid<D>,
+        domain: &Domain<'_, D>,
+        previous: Option<&Self>,
+    ) -> Result<Self, PressureError> {
         if domain.cells.shape() != grid.cells() {
             return Err(PressureError::Shape {
                 what: "the cell kinds",
@@ -76,7 +94,10 @@ impl<const D: usize> Assembly<D> {
             let shape = grid.face_shape(a);
             let strides = strides_of(shape);
             let n = grid.cells()[a];
-            let faces: Vec<(FaceRole, f64, FrontFace)> = (0..shape.iter().product())
+            let (face_roles, (face_coefficients, face_front)): (
+                Vec<FaceRole>,
+                (Vec<f64>, Vec<FrontFace>),
+            ) = (0..shape.iter().product())
                 .into_par_iter()
                 .with_min_len(4096)
                 .map(|f| {
@@ -96,13 +117,14 @@ impl<const D: usize> Assembly<D> {
                     } else {
                         Neighbor::Wall(domain.walls[a][1])
                     };
-                    face_entry(domain, a, f, lower, upper, grid.dx())
+                    let (role, beta, front) = face_entry(domain, a, f, lower, upper, grid.dx());
+                    (role, (beta, front))
                 })
-                .collect();
-            roles[a] = faces.par_iter().map(|e| e.0).collect();
-            coefficients[a] = faces.par_iter().map(|e| e.1).collect();
+                .unzip();
+            roles[a] = face_roles;
+            coefficients[a] = face_coefficients;
             if domain.front.is_some() {
-                front_faces[a] = faces.par_iter().map(|e| e.2).collect();
+                front_faces[a] = face_front;
             }
         }
         let cell_roles: Vec<CellRole> = cells
@@ -147,7 +169,12 @@ impl<const D: usize> Assembly<D> {
                 total
             })
             .collect();
-        let system = PoissonSystem::new(grid.cells(), cell_roles, couplings, dirichlet)?;
+        let system = match previous {
+            Some(p) if p.cells.shape() == grid.cells() => {
+                PoissonSystem::new_after(&p.system, grid.cells(), cell_roles, couplings, dirichlet)?
+            }
+            _ => PoissonSystem::new(grid.cells(), cell_roles, couplings, dirichlet)?,
+        };
         Ok(Self {
             system,
             roles,

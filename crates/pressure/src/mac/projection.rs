@@ -58,7 +58,7 @@ impl<const D: usize> Projection<D> {
 
     /// Reassembles for a new `domain` (the pressure is kept as initial guess).
     pub fn set_domain(&mut self, domain: &Domain<'_, D>) -> Result<(), PressureError> {
-        self.assembly = Assembly::new(&self.grid, domain)?;
+        self.assembly = Assembly::new_after(&self.assembly, &self.grid, domain)?;
         Ok(())
     }
 
