@@ -13,7 +13,9 @@ scene = mb.Scene(
     upper=(1.0, 1.5, 1.0),
     resolution=60,
     walls={"y+": "open"},
-    gas=mb.Gas(vorticity=0.3),
+    # Buoyancy per kelvin: the products at 2000 K rise at about 0.85 g, what
+    # gas of a fifth of the air's density weighs against the air it displaces.
+    gas=mb.Gas(vorticity=0.3, thermal_expansion=5e-4),
     fire=mb.Fire(flame_speed=0.3, burnt_density=0.25, smoke_yield=0.4),
 )
 

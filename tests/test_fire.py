@@ -143,7 +143,7 @@ def test_a_divergence_band_makes_fuel_at_its_rate():
 
 
 def test_bad_fires_are_refused():
-    with pytest.raises(ValueError, match="Fire flame_speed must be zero or positive, got -0.5"):
+    with pytest.raises(ValueError, match=r"Fire flame_speed must be zero or positive, got -0\.5"):
         mb.Fire(flame_speed=-0.5)
     with pytest.raises(ValueError, match=r"burnt_density .* must be below fuel_density"):
         mb.Fire(fuel_density=1.0, burnt_density=1.0)
