@@ -50,6 +50,29 @@ pub enum FluidError {
     Pressure(#[from] PressureError),
 }
 
+/// Fails unless `array` holds one finite value per cell of `grid` (`field`
+/// names it in the error).
+pub(crate) fn check_cell_field<const D: usize>(
+    field: &'static str,
+    array: &meltburn_levelset::Array<f32, D>,
+    grid: &meltburn_levelset::Grid<D>,
+) -> Result<(), FluidError> {
+    if array.shape() != grid.cells() {
+        return Err(FluidError::Shape {
+            field,
+            source: ShapeError {
+                shape: grid.cells().to_vec(),
+                expected: grid.cell_count(),
+                actual: array.len(),
+            },
+        });
+    }
+    if !array.all_finite() {
+        return Err(FluidError::NonFinite(field));
+    }
+    Ok(())
+}
+
 /// Fails unless `value` is finite and satisfies `ok`.
 pub(crate) fn check(
     name: &'static str,

@@ -1,5 +1,6 @@
 //! Buoyant smoke around static obstacles.
 
+use crate::error::check_cell_field;
 use crate::forces::VorticityConfinement;
 use crate::obstacles::solid_cells;
 use crate::{FluidError, GasParameters, SmokeSource};
@@ -193,24 +194,8 @@ impl<const D: usize> Smoke<D> {
             field: "velocity",
             source,
         })?;
-        for (field, array) in [
-            ("density", &state.density),
-            ("temperature", &state.temperature),
-        ] {
-            if array.shape() != self.grid.cells() {
-                return Err(FluidError::Shape {
-                    field,
-                    source: meltburn_levelset::array::ShapeError {
-                        shape: self.grid.cells().to_vec(),
-                        expected: self.grid.cell_count(),
-                        actual: array.len(),
-                    },
-                });
-            }
-            if !array.all_finite() {
-                return Err(FluidError::NonFinite(field));
-            }
-        }
+        check_cell_field("density", &state.density, &self.grid)?;
+        check_cell_field("temperature", &state.temperature, &self.grid)?;
         if !velocity.all_finite() {
             return Err(FluidError::NonFinite("velocity"));
         }

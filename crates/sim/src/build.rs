@@ -9,6 +9,7 @@ use meltburn_fluid::{
 };
 use meltburn_levelset::shapes::SignedDistance;
 use meltburn_levelset::{Array, Grid};
+use std::sync::Arc;
 
 /// Shapes built from the scene description, each inside the domain.
 fn shapes<const D: usize>(
@@ -24,6 +25,23 @@ fn shapes<const D: usize>(
         domain_check(&format!("{at} ({})", s.kind()), grid, &shape.bounds())?;
         built.push(shape);
     }
+    Ok(built)
+}
+
+/// The shape of the source at `at` (`smoke_sources[2]`), inside the domain and
+/// shared with the solver that keeps it.
+pub(crate) fn source_shape<const D: usize>(
+    shape: &crate::ShapeSpec,
+    at: &str,
+    meshes: &[TriangleMesh],
+    grid: &Grid<D>,
+) -> Result<Arc<dyn SignedDistance<D>>, SceneError> {
+    let built = shared(build_shape::<D>(shape, meshes, &format!("{at}.shape"))?);
+    domain_check(
+        &format!("{at}.shape ({})", shape.kind()),
+        grid,
+        &built.bounds(),
+    )?;
     Ok(built)
 }
 
@@ -52,12 +70,7 @@ pub(crate) fn liquid<const D: usize>(
     let mut sources = Vec::with_capacity(spec.liquid_sources.len());
     for (i, s) in spec.liquid_sources.iter().enumerate() {
         let at = format!("liquid_sources[{i}]");
-        let shape = shared(build_shape::<D>(&s.shape, meshes, &format!("{at}.shape"))?);
-        domain_check(
-            &format!("{at}.shape ({})", s.shape.kind()),
-            grid,
-            &shape.bounds(),
-        )?;
+        let shape = source_shape(&s.shape, &at, meshes, grid)?;
         let velocity = array::<D>(&format!("{at}.velocity"), &s.velocity)?;
         if velocity.iter().any(|c| !c.is_finite()) {
             return Err(SceneError::invalid(
@@ -109,12 +122,7 @@ pub(crate) fn fire<const D: usize>(
     let mut sources = Vec::with_capacity(spec.fuel_sources.len());
     for (i, s) in spec.fuel_sources.iter().enumerate() {
         let at = format!("fuel_sources[{i}]");
-        let shape = shared(build_shape::<D>(&s.shape, meshes, &format!("{at}.shape"))?);
-        domain_check(
-            &format!("{at}.shape ({})", s.shape.kind()),
-            grid,
-            &shape.bounds(),
-        )?;
+        let shape = source_shape(&s.shape, &at, meshes, grid)?;
         let rate = non_negative(&format!("{at}.rate"), s.rate)?;
         sources.push(FuelSource { shape, rate });
     }

@@ -2,7 +2,6 @@
 
 use crate::build;
 use crate::parameters::{array, domain_check, gas_parameters, non_negative, positive};
-use crate::shapes::shared;
 use crate::spec::WallSpec;
 use crate::{SceneError, SceneSpec, TriangleMesh, build_shape};
 use meltburn_fluid::{
@@ -141,12 +140,7 @@ impl<const D: usize> World<D> {
         let mut sources = Vec::with_capacity(spec.smoke_sources.len());
         for (i, s) in spec.smoke_sources.iter().enumerate() {
             let at = format!("smoke_sources[{i}]");
-            let shape = shared(build_shape::<D>(&s.shape, meshes, &format!("{at}.shape"))?);
-            domain_check(
-                &format!("{at}.shape ({})", s.shape.kind()),
-                &grid,
-                &shape.bounds(),
-            )?;
+            let shape = build::source_shape(&s.shape, &at, meshes, &grid)?;
             let velocity = s
                 .velocity
                 .as_deref()
@@ -332,51 +326,38 @@ impl<const D: usize> World<D> {
                 format!("must be a positive number of seconds, got {dt}"),
             ));
         }
-        let mut report = match &mut self.fluid {
+        let report = |projection, max_speed, seconds, projection_seconds| WorldStep {
+            time: 0.0,
+            dt,
+            projection,
+            max_speed,
+            particles: 0,
+            droplets: 0,
+            seconds,
+            projection_seconds,
+        };
+        let mut step = match &mut self.fluid {
             Fluid::Gas(gas) => {
                 let r = gas.step(dt)?;
-                WorldStep {
-                    time: 0.0,
-                    dt,
-                    projection: r.projection,
-                    max_speed: r.max_speed,
-                    particles: 0,
-                    droplets: 0,
-                    seconds: r.seconds,
-                    projection_seconds: r.projection_seconds,
-                }
+                report(r.projection, r.max_speed, r.seconds, r.projection_seconds)
             }
             Fluid::Fire(fire) => {
                 let r = fire.step(dt)?;
-                WorldStep {
-                    time: 0.0,
-                    dt,
-                    projection: r.projection,
-                    max_speed: r.max_speed,
-                    particles: 0,
-                    droplets: 0,
-                    seconds: r.seconds,
-                    projection_seconds: r.projection_seconds,
-                }
+                report(r.projection, r.max_speed, r.seconds, r.projection_seconds)
             }
             Fluid::Liquid(liquid) => {
                 let r = liquid.step(dt)?;
                 WorldStep {
-                    time: 0.0,
-                    dt,
-                    projection: r.projection,
-                    max_speed: r.max_speed,
                     particles: r.particles,
                     droplets: r.droplets,
-                    seconds: r.seconds,
-                    projection_seconds: r.projection_seconds,
+                    ..report(r.projection, r.max_speed, r.seconds, r.projection_seconds)
                 }
             }
         };
         self.time += dt;
         self.steps += 1;
-        report.time = self.time;
-        Ok(report)
+        step.time = self.time;
+        Ok(step)
     }
 
     /// One stable step toward `target` time that never passes it: when the

@@ -31,7 +31,7 @@
 //! a band level set and a rate field, positive divergence in the pressure solve
 //! that pushes new fuel out of the band (how burning solids will feed the fire).
 
-use crate::error::check;
+use crate::error::{check, check_cell_field};
 use crate::forces::{Buoyancy, VorticityConfinement};
 use crate::obstacles::solid_cells;
 use crate::smoke::{PreparedSource, prepare_source};
@@ -297,21 +297,8 @@ impl<const D: usize> Fire<D> {
         band: Option<DivergenceBand<D>>,
     ) -> Result<(), FluidError> {
         if let Some(b) = &band {
-            for (what, a) in [("divergence band", &b.band), ("divergence rate", &b.rate)] {
-                if a.shape() != self.grid.cells() {
-                    return Err(FluidError::Shape {
-                        field: what,
-                        source: meltburn_levelset::array::ShapeError {
-                            shape: self.grid.cells().to_vec(),
-                            expected: self.grid.cell_count(),
-                            actual: a.len(),
-                        },
-                    });
-                }
-                if !a.all_finite() {
-                    return Err(FluidError::NonFinite(what));
-                }
-            }
+            check_cell_field("divergence band", &b.band, &self.grid)?;
+            check_cell_field("divergence rate", &b.rate, &self.grid)?;
             if b.rate.as_slice().iter().any(|r| *r < 0.0) {
                 return Err(FluidError::Parameter {
                     name: "divergence rate",
@@ -379,25 +366,9 @@ impl<const D: usize> Fire<D> {
         if !velocity.all_finite() {
             return Err(FluidError::NonFinite("velocity"));
         }
-        for (field, a) in [
-            ("fuel level set", &state.phi),
-            ("temperature", &state.temperature),
-            ("smoke", &state.smoke),
-        ] {
-            if a.shape() != self.grid.cells() {
-                return Err(FluidError::Shape {
-                    field,
-                    source: meltburn_levelset::array::ShapeError {
-                        shape: self.grid.cells().to_vec(),
-                        expected: self.grid.cell_count(),
-                        actual: a.len(),
-                    },
-                });
-            }
-            if !a.all_finite() {
-                return Err(FluidError::NonFinite(field));
-            }
-        }
+        check_cell_field("fuel level set", &state.phi, &self.grid)?;
+        check_cell_field("temperature", &state.temperature, &self.grid)?;
+        check_cell_field("smoke", &state.smoke, &self.grid)?;
         self.projection.set_pressure(&state.pressure)?;
         self.velocity = velocity;
         self.phi = state.phi;

@@ -18,7 +18,7 @@ mod droplets;
 pub use droplets::Droplets;
 
 use crate::FluidError;
-use crate::error::check;
+use crate::error::{check, check_cell_field};
 use crate::obstacles::solid_cells;
 use meltburn_levelset::advection::{AdvectionScheme, AdvectionScratch, Layout, advect};
 use meltburn_levelset::extrapolate::extrapolate;
@@ -409,19 +409,7 @@ impl<const D: usize> Liquid<D> {
         if !velocity.all_finite() {
             return Err(FluidError::NonFinite("velocity"));
         }
-        if state.phi.shape() != self.grid.cells() {
-            return Err(FluidError::Shape {
-                field: "liquid level set",
-                source: meltburn_levelset::array::ShapeError {
-                    shape: self.grid.cells().to_vec(),
-                    expected: self.grid.cell_count(),
-                    actual: state.phi.len(),
-                },
-            });
-        }
-        if !state.phi.all_finite() {
-            return Err(FluidError::NonFinite("liquid level set"));
-        }
+        check_cell_field("liquid level set", &state.phi, &self.grid)?;
         let p = &state.particles;
         if p.position.len() != p.radius.len() || p.position.len() != p.sign.len() {
             return Err(FluidError::Parameter {
