@@ -234,7 +234,9 @@ class Scene:
     cubic cells along each axis, or along the longest side when one number is
     given. ``walls`` is ``"closed"``, ``"open"``, or a mapping from sides
     (``"x-"``, ``"x+"``, ``"y-"``, ...) to ``"open"``/``"closed"``; unnamed sides
-    are closed. By default the top (``"y+"``) is open so hot gas can leave.
+    are closed. By default the top (``"y+"``) is open so hot gas can leave. An
+    open side is at the ambient pressure, and what flows in through it is still
+    air at the ambient temperature, without smoke.
     """
 
     def __init__(

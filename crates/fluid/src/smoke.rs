@@ -4,7 +4,7 @@ use crate::error::check_cell_field;
 use crate::forces::VorticityConfinement;
 use crate::obstacles::solid_cells;
 use crate::{FluidError, GasParameters, SmokeSource};
-use meltburn_levelset::advection::{AdvectionScratch, Layout, advect, advect_fields};
+use meltburn_levelset::advection::{AdvectionScratch, Carried, Layout, advect, advect_fields};
 use meltburn_levelset::shapes::SignedDistance;
 use meltburn_levelset::{Array, Grid, MacVelocity};
 use meltburn_pressure::{CellKind, Domain, Projection, ProjectionReport};
@@ -272,14 +272,19 @@ impl<const D: usize> Smoke<D> {
         let started = Instant::now();
         self.apply_sources();
         let scheme = self.parameters.advection;
+        let open = crate::parameters::open_walls(&self.parameters.walls);
+        let ambient = self.parameters.buoyancy.ambient_temperature as f32;
         for a in 0..D {
             advect(
                 scheme,
-                self.velocity.component(a),
-                Layout::faces(a),
+                Carried::new(
+                    self.velocity.component(a),
+                    self.scratch.velocity.component_mut(a),
+                    0.0,
+                ),
+                Layout::faces(a).open_at(open),
                 &self.velocity,
                 dt,
-                self.scratch.velocity.component_mut(a),
                 &mut self.scratch.face,
             );
         }
@@ -288,10 +293,10 @@ impl<const D: usize> Smoke<D> {
             advect_fields(
                 scheme,
                 &mut [
-                    (&self.density, density_out),
-                    (&self.temperature, temperature_out),
+                    Carried::new(&self.density, density_out, 0.0),
+                    Carried::new(&self.temperature, temperature_out, ambient),
                 ],
-                Layout::cells(),
+                Layout::cells().open_at(open),
                 &self.velocity,
                 dt,
                 &mut self.scratch.cell,

@@ -172,3 +172,40 @@ fn bad_parameters_are_refused_with_their_names() {
         .to_string();
     assert!(err.contains("temperature = -5"), "{err}");
 }
+
+/// A hot plume in a box open only at the top must draw in the air that
+/// replaces it through that same opening. The speeds stay of the order buoyancy
+/// can give over the height `H` of the box, `sqrt(2 g beta (T - T_air) H)`: a
+/// parcel's fall or rise from rest with the plume's acceleration. Air entering
+/// at an open wall arrives at rest from outside; were it read as a copy of the
+/// inflow next to the wall, each step would hand the inflow its own momentum
+/// again, and at this buoyancy (products at 2000 K, about 5.8 g) it would run
+/// away within two seconds.
+#[test]
+fn a_box_open_at_the_top_breathes_without_running_away() {
+    let grid = Grid::new([0.0; 2], [0.6, 1.2], [24, 48]).unwrap();
+    let mut p = GasParameters::air([0.0, -9.81]);
+    p.vorticity = 0.3;
+    p.walls = [[Wall::Closed; 2], [Wall::Closed, Wall::Open]];
+    let source = SmokeSource {
+        shape: Arc::new(Cuboid::new([0.24, 0.0], [0.36, 0.08]).unwrap()),
+        density: 1.0,
+        temperature: 2000.0,
+        velocity: None,
+    };
+    let b = p.buoyancy;
+    let scale = (2.0 * 9.81 * b.thermal_expansion * (2000.0 - b.ambient_temperature) * 1.2).sqrt();
+    let (mut smoke, _) = Smoke::new(&grid, p, &[], &[source]).unwrap();
+    let (mut time, mut fastest) = (0.0, 0.0f64);
+    while time < 3.0 {
+        let dt = smoke.max_stable_dt(1.0);
+        let report = smoke.step(dt).unwrap();
+        fastest = fastest.max(report.max_speed);
+        time += dt;
+    }
+    eprintln!("fastest {fastest:.2} m/s against the buoyant speed {scale:.2} m/s");
+    assert!(
+        fastest < 1.5 * scale,
+        "{fastest} m/s, buoyant speed {scale}"
+    );
+}

@@ -68,6 +68,10 @@ pub struct Layout<const D: usize> {
     pub offset: [f64; D],
     /// Reading beyond the samples.
     pub boundary: [Boundary; D],
+    /// `open[a][side]`: beyond that end of axis `a` lies the outside, whose
+    /// value ([`Carried::outside`]) a characteristic arriving from there brings
+    /// in. Elsewhere the field reads by `boundary`.
+    pub open: [[bool; 2]; D],
 }
 
 impl<const D: usize> Layout<D> {
@@ -76,6 +80,7 @@ impl<const D: usize> Layout<D> {
         Self {
             offset: cell_offset(),
             boundary: [Boundary::Clamp; D],
+            open: [[false; 2]; D],
         }
     }
 
@@ -84,6 +89,58 @@ impl<const D: usize> Layout<D> {
         Self {
             offset: face_offset(axis),
             boundary: [Boundary::Clamp; D],
+            open: [[false; 2]; D],
+        }
+    }
+
+    /// The same samples with the outside beyond the ends where `open` holds.
+    pub fn open_at(self, open: [[bool; 2]; D]) -> Self {
+        Self { open, ..self }
+    }
+
+    /// The weight of the outside in a multilinear sample at index coordinate
+    /// `x` of an array of `shape`: the outside is a layer of samples one
+    /// spacing beyond each open end, so along an axis it weighs the distance
+    /// past the last sample (at most 1), and across axes the weights of what is
+    /// inside multiply.
+    #[inline]
+    fn outside_weight(&self, x: [f64; D], shape: [usize; D]) -> f64 {
+        let mut inside = 1.0;
+        for a in 0..D {
+            let last = (shape[a] - 1) as f64;
+            let beyond = if self.open[a][0] && x[a] < 0.0 {
+                -x[a]
+            } else if self.open[a][1] && x[a] > last {
+                x[a] - last
+            } else {
+                continue;
+            };
+            inside *= 1.0 - beyond.min(1.0);
+        }
+        1.0 - inside
+    }
+}
+
+/// A field to carry, where its new values go, and its value outside the
+/// domain (the air beyond an open wall: at rest, at the ambient temperature,
+/// without smoke), which comes in where the flow enters.
+#[derive(Debug)]
+pub struct Carried<'a, const D: usize> {
+    /// The field at time n.
+    pub field: &'a Array<f32, D>,
+    /// The field at time n+1, of `field`'s shape.
+    pub out: &'a mut Array<f32, D>,
+    /// The value beyond the layout's open ends.
+    pub outside: f32,
+}
+
+impl<'a, const D: usize> Carried<'a, D> {
+    /// `field`, carried into `out`, with `outside` beyond the open ends.
+    pub fn new(field: &'a Array<f32, D>, out: &'a mut Array<f32, D>, outside: f32) -> Self {
+        Self {
+            field,
+            out,
+            outside,
         }
     }
 }
@@ -133,35 +190,41 @@ impl<const D: usize> AdvectionScratch<D> {
     }
 }
 
-/// Advects `q` over `dt` with `scheme`, writing into `out` (of `q`'s shape).
+/// Advects one field over `dt` with `scheme`.
 pub fn advect<const D: usize>(
     scheme: AdvectionScheme,
-    q: &Array<f32, D>,
+    carried: Carried<'_, D>,
     layout: Layout<D>,
     velocity: &MacVelocity<D>,
     dt: f64,
-    out: &mut Array<f32, D>,
     scratch: &mut AdvectionScratch<D>,
 ) {
-    advect_fields(scheme, &mut [(q, out)], layout, velocity, dt, scratch);
+    advect_fields(scheme, &mut [carried], layout, velocity, dt, scratch);
 }
 
-/// Advects each `(q, out)` pair of fields sampled alike over `dt` with
-/// `scheme`: the characteristics are traced once for all of them.
+/// Advects fields sampled alike over `dt` with `scheme`: the characteristics
+/// are traced once for all of them.
 ///
 /// MacCormack (Selle, Fedkiw, Kim, Liu, Rossignac 2008): `q_hat = A q`,
 /// `q_check = A^R q_hat`, `out = q_hat + (q - q_check) / 2`, clamped to the
 /// range of the samples `q_hat` blends. Both traces start with the velocity at
 /// the sample itself, which is evaluated once.
+///
+/// A departure point beyond an open end of the layout reads the outside value
+/// there (`q_hat` blends it in, and the clamp's range includes it): what flows
+/// in is the quiescent outside, not a copy of the last sample. Clamping there
+/// instead feeds an inflow its own momentum every step, which with strong
+/// buoyancy grows without bound. The forward trace of the correction reads
+/// beyond the ends by `boundary`: it only estimates the error of `q_hat`.
 pub fn advect_fields<const D: usize>(
     scheme: AdvectionScheme,
-    fields: &mut [(&Array<f32, D>, &mut Array<f32, D>)],
+    fields: &mut [Carried<'_, D>],
     layout: Layout<D>,
     velocity: &MacVelocity<D>,
     dt: f64,
     scratch: &mut AdvectionScratch<D>,
 ) {
-    let Some(shape) = fields.first().map(|(q, _)| q.shape()) else {
+    let Some(shape) = fields.first().map(|c| c.field.shape()) else {
         return;
     };
     scratch.fit(shape);
@@ -197,18 +260,42 @@ pub fn advect_fields<const D: usize>(
         packed,
     } = scratch;
     let traces = &*traces;
-    for (q, out) in fields.iter_mut() {
-        let q: &Array<f32, D> = q;
+    let any_open = layout.open.iter().flatten().any(|&o| o);
+    for Carried {
+        field: q,
+        out,
+        outside,
+    } in fields.iter_mut()
+    {
+        let (q, outside): (&Array<f32, D>, f32) = (q, *outside);
+        let with_outside = |x: [f64; D], value: f32| -> f32 {
+            if !any_open {
+                return value;
+            }
+            let w = layout.outside_weight(x, shape);
+            if w == 0.0 {
+                value
+            } else {
+                (f64::from(value) + w * f64::from(outside - value)) as f32
+            }
+        };
         match scheme {
             AdvectionScheme::SemiLagrangian => {
                 out.par_update(|index, value| {
-                    *value = sample::linear(q, widen(traces[index][0]), layout.boundary);
+                    let x = widen(traces[index][0]);
+                    *value = with_outside(x, sample::linear(q, x, layout.boundary));
                 });
             }
             AdvectionScheme::MacCormack => {
                 packed.par_update(|index, entry| {
-                    let (value, min, max) =
-                        sample::linear_with_range(q, widen(traces[index][0]), layout.boundary);
+                    let x = widen(traces[index][0]);
+                    let (inside, mut min, mut max) =
+                        sample::linear_with_range(q, x, layout.boundary);
+                    let value = with_outside(x, inside);
+                    if value != inside {
+                        min = min.min(outside);
+                        max = max.max(outside);
+                    }
                     *entry = [value, min, max];
                 });
                 {
@@ -234,6 +321,7 @@ mod tests {
         Layout {
             offset: cell_offset(),
             boundary: [Boundary::Periodic; 2],
+            open: [[false; 2]; 2],
         }
     }
 
@@ -271,11 +359,10 @@ mod tests {
         for _ in 0..steps {
             advect(
                 scheme,
-                &q,
+                Carried::new(&q, &mut out, 0.0),
                 periodic_layout(),
                 &velocity,
                 dt,
-                &mut out,
                 &mut scratch,
             );
             std::mem::swap(&mut q, &mut out);
@@ -321,6 +408,59 @@ mod tests {
         assert!(order_mc > 1.5, "MacCormack order {order_mc}");
     }
 
+    /// Uniform flow along x entering through the open lower end of x carries
+    /// the outside in: the exact solution is the outside value upstream of
+    /// `x = u t` and the initial value downstream, so the mean over the unit
+    /// length is `1 - u t`. With the end closed the field keeps its value.
+    #[test]
+    fn inflow_through_an_open_end_brings_the_outside_value() {
+        let grid = Grid::new([0.0; 2], [1.0, 0.25], [64, 16]).unwrap();
+        let velocity = uniform_flow(&grid, [1.0, 0.0]);
+        let (steps, dt) = (40, 0.25 / 40.0);
+        let travelled = steps as f64 * dt;
+        for scheme in [AdvectionScheme::SemiLagrangian, AdvectionScheme::MacCormack] {
+            for open in [false, true] {
+                let layout = Layout::cells().open_at([[open, false], [false; 2]]);
+                let mut q = Array::new(grid.cells(), 1.0f32);
+                let mut out = q.clone();
+                let mut scratch = AdvectionScratch::new(q.shape());
+                for _ in 0..steps {
+                    let carried = Carried::new(&q, &mut out, 0.0);
+                    advect(scheme, carried, layout, &velocity, dt, &mut scratch);
+                    std::mem::swap(&mut q, &mut out);
+                }
+                let values = q.as_slice();
+                assert!(values.iter().all(|v| (0.0..=1.0).contains(v)), "{scheme:?}");
+                let mean = values.iter().map(|&v| f64::from(v)).sum::<f64>() / values.len() as f64;
+                let expected = if open { 1.0 - travelled } else { 1.0 };
+                // Semi-Lagrangian steps in uniform flow are upwind steps, whose
+                // sum changes only by the flux through the ends; MacCormack
+                // keeps the front sharper and places it within a cell.
+                let tolerance = match scheme {
+                    AdvectionScheme::SemiLagrangian => 1e-5,
+                    AdvectionScheme::MacCormack => grid.dx(),
+                };
+                assert!(
+                    (mean - expected).abs() < tolerance,
+                    "{scheme:?}, open {open}: mean {mean}, expected {expected}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn the_outside_weighs_the_distance_past_each_open_end() {
+        let layout = Layout::<2>::cells().open_at([[true, true], [false, true]]);
+        let shape = [8, 8];
+        assert_eq!(layout.outside_weight([3.0, 4.0], shape), 0.0);
+        assert_eq!(layout.outside_weight([-0.25, 4.0], shape), 0.25);
+        assert_eq!(layout.outside_weight([9.0, 4.0], shape), 1.0);
+        // Past the closed lower end of y the field clamps: no outside.
+        assert_eq!(layout.outside_weight([3.0, -0.5], shape), 0.0);
+        // Past two open ends the inside weighs (1 - 1/2)(1 - 1/2).
+        assert_eq!(layout.outside_weight([7.5, 7.5], shape), 0.75);
+    }
+
     #[test]
     fn limited_maccormack_creates_no_new_extrema() {
         let grid = Grid::new([0.0; 2], [1.0; 2], [32; 2]).unwrap();
@@ -337,11 +477,10 @@ mod tests {
         let (mut out, mut scratch) = (q.clone(), AdvectionScratch::new(q.shape()));
         advect(
             AdvectionScheme::MacCormack,
-            &q,
+            Carried::new(&q, &mut out, 0.0),
             Layout::cells(),
             &velocity,
             0.02,
-            &mut out,
             &mut scratch,
         );
         let (lo, hi) = out

@@ -40,7 +40,7 @@ use crate::{FluidError, SmokeSource};
 mod parameters;
 mod sources;
 
-use meltburn_levelset::advection::{AdvectionScratch, Layout, advect, advect_fields};
+use meltburn_levelset::advection::{AdvectionScratch, Carried, Layout, advect, advect_fields};
 use meltburn_levelset::geometry::curvature;
 use meltburn_levelset::reinit::reinitialize;
 use meltburn_levelset::shapes::SignedDistance;
@@ -385,6 +385,8 @@ impl<const D: usize> Fire<D> {
         self.add_fuel_and_smoke();
         let p = self.parameters.clone();
         let scheme = p.gas.advection;
+        let open = crate::parameters::open_walls(&p.gas.walls);
+        let ambient = p.gas.buoyancy.ambient_temperature as f32;
         // The fuel level set moves with the fuel and burns into it at S.
         let jump = p.velocity_jump() as f32;
         if jump != 0.0 {
@@ -407,11 +409,14 @@ impl<const D: usize> Fire<D> {
         for a in 0..D {
             advect(
                 scheme,
-                self.velocity.component(a),
-                Layout::faces(a),
+                Carried::new(
+                    self.velocity.component(a),
+                    self.scratch.velocity.component_mut(a),
+                    0.0,
+                ),
+                Layout::faces(a).open_at(open),
                 &self.velocity,
                 dt,
-                self.scratch.velocity.component_mut(a),
                 &mut self.scratch.face,
             );
         }
@@ -452,10 +457,10 @@ impl<const D: usize> Fire<D> {
             advect_fields(
                 scheme,
                 &mut [
-                    (&self.temperature, temperature_out),
-                    (&self.smoke, smoke_out),
+                    Carried::new(&self.temperature, temperature_out, ambient),
+                    Carried::new(&self.smoke, smoke_out, 0.0),
                 ],
-                Layout::cells(),
+                Layout::cells().open_at(open),
                 &self.velocity,
                 dt,
                 &mut self.scratch.cell,

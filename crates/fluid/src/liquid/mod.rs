@@ -20,7 +20,7 @@ pub use droplets::Droplets;
 use crate::FluidError;
 use crate::error::{check, check_cell_field};
 use crate::obstacles::solid_cells;
-use meltburn_levelset::advection::{AdvectionScheme, AdvectionScratch, Layout, advect};
+use meltburn_levelset::advection::{AdvectionScheme, AdvectionScratch, Carried, Layout, advect};
 use meltburn_levelset::extrapolate::extrapolate;
 use meltburn_levelset::particle_level_set::{
     LevelSetScheme, ParticleLevelSet, ParticleParameters, Particles,
@@ -451,11 +451,14 @@ impl<const D: usize> Liquid<D> {
         for a in 0..D {
             advect(
                 self.parameters.advection,
-                self.velocity.component(a),
+                Carried::new(
+                    self.velocity.component(a),
+                    self.scratch.velocity.component_mut(a),
+                    0.0,
+                ),
                 Layout::faces(a),
                 &self.velocity,
                 dt,
-                self.scratch.velocity.component_mut(a),
                 &mut self.scratch.face,
             );
         }
