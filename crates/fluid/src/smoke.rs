@@ -4,8 +4,9 @@ use crate::error::check_cell_field;
 use crate::forces::VorticityConfinement;
 use crate::obstacles::solid_cells;
 use crate::{FluidError, GasParameters, SmokeSource};
-use meltburn_levelset::advection::{AdvectionScratch, Carried, Layout, advect, advect_fields};
+use meltburn_levelset::advection::{AdvectionScratch, Carried, Layout, advect_fields};
 use meltburn_levelset::shapes::SignedDistance;
+use meltburn_levelset::velocity_advection::{NodeScratch, advect_velocity_at_nodes};
 use meltburn_levelset::{Array, Grid, MacVelocity};
 use meltburn_pressure::{CellKind, Domain, Projection, ProjectionReport};
 use std::time::Instant;
@@ -43,7 +44,9 @@ pub struct SmokeState<const D: usize> {
 /// faces; smoke density and temperature at cell centres. One step:
 ///
 /// 1. sources set smoke, heat and velocity inside their regions;
-/// 2. velocity, smoke and temperature are advected by the velocity of time n;
+/// 2. velocity, smoke and temperature are advected by the velocity of time n,
+///    the velocity at the grid nodes (see
+///    [`velocity_advection`](meltburn_levelset::velocity_advection));
 /// 3. buoyancy and vorticity confinement accelerate the gas;
 /// 4. obstacle and wall faces take the solid velocity (zero) and the pressure
 ///    projection makes the velocity divergence free.
@@ -75,7 +78,7 @@ pub(crate) struct PreparedSource<const D: usize> {
 #[derive(Debug)]
 struct Scratch<const D: usize> {
     velocity: MacVelocity<D>,
-    face: AdvectionScratch<D>,
+    nodes: NodeScratch<D>,
     cell: AdvectionScratch<D>,
     cell_out: [Array<f32, D>; 2],
 }
@@ -125,7 +128,7 @@ impl<const D: usize> Smoke<D> {
             confinement: VorticityConfinement::new(grid.cells()),
             scratch: Scratch {
                 velocity: MacVelocity::zeros(grid),
-                face: AdvectionScratch::new(grid.face_shape(0)),
+                nodes: NodeScratch::new(grid.cells()),
                 cell: AdvectionScratch::new(grid.cells()),
                 cell_out: std::array::from_fn(|_| Array::new(grid.cells(), 0.0)),
             },
@@ -274,20 +277,14 @@ impl<const D: usize> Smoke<D> {
         let scheme = self.parameters.advection;
         let open = crate::parameters::open_walls(&self.parameters.walls);
         let ambient = self.parameters.buoyancy.ambient_temperature as f32;
-        for a in 0..D {
-            advect(
-                scheme,
-                Carried::new(
-                    self.velocity.component(a),
-                    self.scratch.velocity.component_mut(a),
-                    0.0,
-                ),
-                Layout::faces(a).open_at(open),
-                &self.velocity,
-                dt,
-                &mut self.scratch.face,
-            );
-        }
+        advect_velocity_at_nodes(
+            scheme,
+            &self.velocity,
+            dt,
+            open,
+            &mut self.scratch.velocity,
+            &mut self.scratch.nodes,
+        );
         {
             let [density_out, temperature_out] = &mut self.scratch.cell_out;
             advect_fields(

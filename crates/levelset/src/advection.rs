@@ -93,6 +93,15 @@ impl<const D: usize> Layout<D> {
         }
     }
 
+    /// Samples at the grid nodes (the cell corners), clamped at the walls.
+    pub fn nodes() -> Self {
+        Self {
+            offset: [0.0; D],
+            boundary: [Boundary::Clamp; D],
+            open: [[false; 2]; D],
+        }
+    }
+
     /// The same samples with the outside beyond the ends where `open` holds.
     pub fn open_at(self, open: [[bool; 2]; D]) -> Self {
         Self { open, ..self }
@@ -104,7 +113,7 @@ impl<const D: usize> Layout<D> {
     /// past the last sample (at most 1), and across axes the weights of what is
     /// inside multiply.
     #[inline]
-    fn outside_weight(&self, x: [f64; D], shape: [usize; D]) -> f64 {
+    pub(crate) fn outside_weight(&self, x: [f64; D], shape: [usize; D]) -> f64 {
         let mut inside = 1.0;
         for a in 0..D {
             let last = (shape[a] - 1) as f64;

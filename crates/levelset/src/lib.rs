@@ -28,6 +28,7 @@ pub mod reinit;
 pub mod sample;
 pub mod shapes;
 pub mod surface;
+pub mod velocity_advection;
 pub mod weno;
 
 pub use array::Array;

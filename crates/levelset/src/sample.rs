@@ -115,6 +115,61 @@ pub fn linear_with_range<const D: usize>(
     (blend(&values, &t) as f32, min, max)
 }
 
+/// Multilinear interpolation of an array of `C`-vectors at index-space position
+/// `x`, each component blended alike, with the smallest and largest of the
+/// samples it blends per component (the bounds of a limited MacCormack step).
+#[inline]
+pub fn linear_vector_with_range<const D: usize, const C: usize>(
+    array: &Array<[f32; C], D>,
+    x: [f64; D],
+    boundary: [Boundary; D],
+) -> ([f32; C], [f32; C], [f32; C]) {
+    debug_assert!(D <= 3, "interpolation is for two and three dimensions");
+    let shape = array.shape();
+    let strides = array.strides();
+    let mut base = 0;
+    let mut step = [0usize; D];
+    let mut t = [0f32; D];
+    for a in 0..D {
+        let (l, u, w) = bracket(x[a], shape[a], boundary[a]);
+        base += l * strides[a];
+        // Periodic brackets can wrap, so the upper sample is stored as an offset
+        // from the lower one along this axis.
+        step[a] = (u * strides[a]).wrapping_sub(l * strides[a]);
+        t[a] = w as f32;
+    }
+    let data = array.as_slice();
+    let mut values = [[0f32; C]; 8];
+    for (corner, value) in values.iter_mut().enumerate().take(1 << D) {
+        let mut offset = base;
+        for a in 0..D {
+            if corner >> a & 1 == 1 {
+                offset = offset.wrapping_add(step[a]);
+            }
+        }
+        *value = data[offset];
+    }
+    let mut min = values[0];
+    let mut max = values[0];
+    for value in &values[1..1 << D] {
+        for c in 0..C {
+            min[c] = min[c].min(value[c]);
+            max[c] = max[c].max(value[c]);
+        }
+    }
+    let mut count = 1 << D;
+    for ta in t {
+        count /= 2;
+        for corner in 0..count {
+            for c in 0..C {
+                let (lo, hi) = (values[2 * corner][c], values[2 * corner + 1][c]);
+                values[corner][c] = lo + ta * (hi - lo);
+            }
+        }
+    }
+    (values[0], min, max)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -21,7 +21,8 @@
 //! enforced in the projection through the ghost fluid method (the pressure
 //! crate's flame front). Each side's velocity is carried to the other through the
 //! normal jump (ghost velocities) where the fuel level set and the velocity are
-//! advected near the front. Behind the front the products are at `T_max` and cool
+//! advected near the front; away from it the velocity is advected at the grid
+//! nodes, as for smoke. Behind the front the products are at `T_max` and cool
 //! by radiation, `T_t + u . grad T = -c_T ((T - T_air) / (T_max - T_air))^4`; the
 //! fuel keeps its own temperature; the products carry smoke. Buoyancy and
 //! vorticity confinement act as for smoke.
@@ -40,10 +41,11 @@ use crate::{FluidError, SmokeSource};
 mod parameters;
 mod sources;
 
-use meltburn_levelset::advection::{AdvectionScratch, Carried, Layout, advect, advect_fields};
+use meltburn_levelset::advection::{AdvectionScratch, Carried, Layout, advect_fields};
 use meltburn_levelset::geometry::curvature;
 use meltburn_levelset::reinit::reinitialize;
 use meltburn_levelset::shapes::SignedDistance;
+use meltburn_levelset::velocity_advection::{NodeScratch, advect_velocity_at_nodes};
 use meltburn_levelset::{Array, Grid, MacVelocity};
 use meltburn_pressure::{CellKind, Density, Domain, Front, Projection, ProjectionReport};
 pub use parameters::FireParameters;
@@ -109,7 +111,7 @@ pub struct Fire<const D: usize> {
 #[derive(Debug)]
 struct Scratch<const D: usize> {
     velocity: MacVelocity<D>,
-    face: AdvectionScratch<D>,
+    nodes: NodeScratch<D>,
     cell: AdvectionScratch<D>,
     cell_out: Array<f32, D>,
     /// The smoke while it is advected.
@@ -220,7 +222,7 @@ impl<const D: usize> Fire<D> {
             confinement: VorticityConfinement::new(grid.cells()),
             scratch: Scratch {
                 velocity: MacVelocity::zeros(grid),
-                face: AdvectionScratch::new(grid.face_shape(0)),
+                nodes: NodeScratch::new(grid.cells()),
                 cell: AdvectionScratch::new(grid.cells()),
                 cell_out: Array::new(grid.cells(), 0.0),
                 smoke_out: Array::new(grid.cells(), 0.0),
@@ -406,20 +408,14 @@ impl<const D: usize> Fire<D> {
         self.burn(dt);
         // The velocity; near the front each face then takes the value carried by
         // the ghost field of the side it is on at the end of the step.
-        for a in 0..D {
-            advect(
-                scheme,
-                Carried::new(
-                    self.velocity.component(a),
-                    self.scratch.velocity.component_mut(a),
-                    0.0,
-                ),
-                Layout::faces(a).open_at(open),
-                &self.velocity,
-                dt,
-                &mut self.scratch.face,
-            );
-        }
+        advect_velocity_at_nodes(
+            scheme,
+            &self.velocity,
+            dt,
+            open,
+            &mut self.scratch.velocity,
+            &mut self.scratch.nodes,
+        );
         if jump != 0.0 {
             for fuel_side in [true, false] {
                 self.ghost_velocity(fuel_side);
