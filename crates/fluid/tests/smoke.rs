@@ -177,8 +177,10 @@ fn bad_parameters_are_refused_with_their_names() {
 /// replaces it through that same opening. The speeds stay of the order buoyancy
 /// can give over the height `H` of the box, `sqrt(2 g beta (T - T_air) H)`: a
 /// parcel's rise from rest with the plume's acceleration (products at 2000 K,
-/// about 5.8 g). The turbulent plume's peaks reach about one and a half times
-/// that; a runaway inflow at the top leaves it far behind.
+/// about 5.8 g); the turbulent plume's peaks reach about one and a half times
+/// that. This bounds the speeds only: with the velocity advected at the nodes
+/// the plume stays under the bound even with the open wall clamped, so the
+/// inflow of still air itself is tested beside the advection schemes.
 #[test]
 fn a_box_open_at_the_top_breathes_without_running_away() {
     let grid = Grid::new([0.0; 2], [0.6, 1.2], [24, 48]).unwrap();
