@@ -1,0 +1,262 @@
+//! The boundary embedded in the mesh: the zero isocontour of the vertex level set
+//! (negative inside the material), by marching triangles (2D) and marching
+//! tetrahedra (3D).
+//!
+//! The level set is linear in each element, so the boundary is a polygon in each
+//! element, with vertices on the element edges whose ends differ in sign. Those
+//! vertices are shared by all elements around the edge; as the mesh conforms, the
+//! boundary is closed. A value of exactly zero counts as outside.
+
+use crate::RedGreenMesh;
+use crate::simplex::simplex_measure;
+use rustc_hash::FxHashMap;
+
+/// Whether level set value `phi` is inside the material.
+#[inline]
+pub fn inside(phi: f64) -> bool {
+    phi < 0.0
+}
+
+/// Whether simplex `s` holds material (some vertex inside); elements wholly
+/// outside are not simulated.
+pub fn is_material<const D: usize>(phi: &[f64], s: &[u32; 4]) -> bool {
+    s[..=D].iter().any(|&v| inside(phi[v as usize]))
+}
+
+/// Ids of the elements of `mesh` that hold material.
+pub fn material_elements<const D: usize>(mesh: &RedGreenMesh<D>) -> Vec<u32> {
+    let phi = mesh.phi();
+    (0..mesh.elements().len() as u32)
+        .filter(|&e| is_material::<D>(phi, &mesh.elements()[e as usize]))
+        .collect()
+}
+
+/// A vertex of the embedded boundary, on the mesh edge `ends`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SurfaceVertex {
+    /// The mesh vertices at the ends of its edge (inside end first).
+    pub ends: [u32; 2],
+    /// Its place on the edge: `x = (1 - t) x_ends[0] + t x_ends[1]`.
+    pub t: f64,
+    /// An element holding the edge, to embed the vertex in.
+    pub element: u32,
+}
+
+impl SurfaceVertex {
+    /// Its position from the positions of the mesh vertices (material or world:
+    /// the vertex follows the deforming mesh).
+    pub fn position<const D: usize>(&self, positions: &[[f64; D]]) -> [f64; D] {
+        let a = positions[self.ends[0] as usize];
+        let b = positions[self.ends[1] as usize];
+        std::array::from_fn(|d| (1.0 - self.t) * a[d] + self.t * b[d])
+    }
+
+    /// Its barycentric weights in `element` (first `D + 1` used).
+    pub fn weights<const D: usize>(&self, element: &[u32; 4]) -> [f64; 4] {
+        let mut w = [0.0; 4];
+        for k in 0..=D {
+            if element[k] == self.ends[0] {
+                w[k] += 1.0 - self.t;
+            }
+            if element[k] == self.ends[1] {
+                w[k] += self.t;
+            }
+        }
+        w
+    }
+}
+
+/// The boundary: triangles (3D) or segments (2D) over shared surface vertices,
+/// oriented with the normal pointing out of the material (counter-clockwise seen
+/// from outside in 3D; the material to the left of each segment in 2D).
+#[derive(Clone, Debug, Default)]
+pub struct EmbeddedBoundary<const D: usize> {
+    /// The surface vertices.
+    pub vertices: Vec<SurfaceVertex>,
+    /// The facets, as indices into `vertices`.
+    pub faces: Vec<[u32; D]>,
+}
+
+impl<const D: usize> EmbeddedBoundary<D> {
+    /// Vertex positions from the mesh vertex positions.
+    pub fn positions(&self, mesh_positions: &[[f64; D]]) -> Vec<[f64; D]> {
+        self.vertices
+            .iter()
+            .map(|v| v.position(mesh_positions))
+            .collect()
+    }
+}
+
+/// Extracts the boundary of the material of `mesh`.
+pub fn extract<const D: usize>(mesh: &RedGreenMesh<D>) -> EmbeddedBoundary<D> {
+    let phi = mesh.phi();
+    let mut out = EmbeddedBoundary::<D>::default();
+    let mut on_edge: FxHashMap<[u32; 2], u32> = FxHashMap::default();
+    for (e, s) in mesh.elements().iter().enumerate() {
+        let inside_mask = (0..=D).filter(|&k| inside(phi[s[k] as usize])).count();
+        if inside_mask == 0 || inside_mask == D + 1 {
+            continue;
+        }
+        let mut crossing = |i: usize, j: usize, out: &mut EmbeddedBoundary<D>| -> u32 {
+            let (a, b) = if inside(phi[s[i] as usize]) {
+                (s[i], s[j])
+            } else {
+                (s[j], s[i])
+            };
+            *on_edge.entry([a, b]).or_insert_with(|| {
+                let (pa, pb) = (phi[a as usize], phi[b as usize]);
+                out.vertices.push(SurfaceVertex {
+                    ends: [a, b],
+                    t: pa / (pa - pb),
+                    element: e as u32,
+                });
+                (out.vertices.len() - 1) as u32
+            })
+        };
+        let ins: Vec<usize> = (0..=D).filter(|&k| inside(phi[s[k] as usize])).collect();
+        let outs: Vec<usize> = (0..=D).filter(|&k| !inside(phi[s[k] as usize])).collect();
+        let deepest = ins
+            .iter()
+            .copied()
+            .min_by(|&a, &b| phi[s[a] as usize].total_cmp(&phi[s[b] as usize]))
+            .unwrap_or(0);
+        let inner = mesh.position(s[deepest]);
+        if D == 2 {
+            let (p, q) = if ins.len() == 1 {
+                (
+                    crossing(ins[0], outs[0], &mut out),
+                    crossing(ins[0], outs[1], &mut out),
+                )
+            } else {
+                (
+                    crossing(ins[0], outs[0], &mut out),
+                    crossing(ins[1], outs[0], &mut out),
+                )
+            };
+            out.faces
+                .push(orient_facet::<D>(&out, mesh, [p, q, 0], inner));
+        } else {
+            let triangle = |t: [u32; 3], out: &mut EmbeddedBoundary<D>| {
+                let f = orient_facet::<D>(out, mesh, t, inner);
+                out.faces.push(f);
+            };
+            match ins.len() {
+                1 => {
+                    let t = [0, 1, 2].map(|k| crossing(ins[0], outs[k], &mut out));
+                    triangle(t, &mut out);
+                }
+                3 => {
+                    let t = [0, 1, 2].map(|k| crossing(ins[k], outs[0], &mut out));
+                    triangle(t, &mut out);
+                }
+                _ => {
+                    let (a, b, c, d) = (ins[0], ins[1], outs[0], outs[1]);
+                    let ac = crossing(a, c, &mut out);
+                    let ad = crossing(a, d, &mut out);
+                    let bd = crossing(b, d, &mut out);
+                    let bc = crossing(b, c, &mut out);
+                    triangle([ac, ad, bd], &mut out);
+                    triangle([ac, bd, bc], &mut out);
+                }
+            }
+        }
+    }
+    out
+}
+
+/// Orders facet `f` so that its normal points away from the inside point `inner`.
+fn orient_facet<const D: usize>(
+    boundary: &EmbeddedBoundary<D>,
+    mesh: &RedGreenMesh<D>,
+    f: [u32; 3],
+    inner: [f64; D],
+) -> [u32; D] {
+    let x = |k: usize| -> [f64; 3] {
+        let v = boundary.vertices[f[k] as usize];
+        let a = mesh.position(v.ends[0]);
+        let b = mesh.position(v.ends[1]);
+        std::array::from_fn(|d| {
+            if d < D {
+                (1.0 - v.t) * a[..][d] + v.t * b[..][d]
+            } else {
+                0.0
+            }
+        })
+    };
+    let p = x(0);
+    let to_inner: [f64; 3] = std::array::from_fn(|d| if d < D { inner[..][d] - p[d] } else { 0.0 });
+    let q = x(1);
+    let e1 = [q[0] - p[0], q[1] - p[1], q[2] - p[2]];
+    let normal = if D == 2 {
+        [e1[1], -e1[0], 0.0]
+    } else {
+        let r = x(2);
+        let e2 = [r[0] - p[0], r[1] - p[1], r[2] - p[2]];
+        [
+            e1[1] * e2[2] - e1[2] * e2[1],
+            e1[2] * e2[0] - e1[0] * e2[2],
+            e1[0] * e2[1] - e1[1] * e2[0],
+        ]
+    };
+    let facing = normal[0] * to_inner[0] + normal[1] * to_inner[1] + normal[2] * to_inner[2];
+    let mut out: [u32; D] = std::array::from_fn(|k| f[k]);
+    if facing > 0.0 {
+        out.swap(0, 1);
+    }
+    out
+}
+
+/// The measure (area in 2D, volume in 3D) of the part of simplex `c` where the
+/// linear interpolant of `phi` is negative.
+pub fn inside_measure<const D: usize>(c: &[[f64; D]; 4], phi: &[f64; 4]) -> f64 {
+    let whole = simplex_measure::<D>(c).abs();
+    let ins: Vec<usize> = (0..=D).filter(|&k| inside(phi[k])).collect();
+    let outs: Vec<usize> = (0..=D).filter(|&k| !inside(phi[k])).collect();
+    let fraction = |i: usize, j: usize| phi[i] / (phi[i] - phi[j]);
+    let at = |i: usize, j: usize| -> [f64; D] {
+        let t = fraction(i, j);
+        std::array::from_fn(|d| (1.0 - t) * c[i][d] + t * c[j][d])
+    };
+    match (D, ins.len()) {
+        (_, 0) => 0.0,
+        (2, 3) | (3, 4) => whole,
+        (2, 1) => whole * fraction(ins[0], outs[0]) * fraction(ins[0], outs[1]),
+        (2, _) => whole * (1.0 - fraction(outs[0], ins[0]) * fraction(outs[0], ins[1])),
+        (_, 1) => {
+            whole
+                * fraction(ins[0], outs[0])
+                * fraction(ins[0], outs[1])
+                * fraction(ins[0], outs[2])
+        }
+        (_, 3) => {
+            whole
+                * (1.0
+                    - fraction(outs[0], ins[0])
+                        * fraction(outs[0], ins[1])
+                        * fraction(outs[0], ins[2]))
+        }
+        _ => {
+            // Inside vertices a, b and the four crossings bound a prism; three
+            // tetrahedra fill it.
+            let (a, b, p, q) = (ins[0], ins[1], outs[0], outs[1]);
+            let (ap, aq, bp, bq) = (at(a, p), at(a, q), at(b, p), at(b, q));
+            let tet = |w: [[f64; D]; 4]| simplex_measure::<D>(&w).abs();
+            tet([c[a], ap, aq, c[b]]) + tet([ap, aq, c[b], bp]) + tet([aq, c[b], bp, bq])
+        }
+    }
+}
+
+/// The measure of the material of `mesh`: its area (2D) or volume (3D), exact
+/// for the piecewise linear level set.
+pub fn material_measure<const D: usize>(mesh: &RedGreenMesh<D>) -> f64 {
+    let phi = mesh.phi();
+    mesh.elements()
+        .iter()
+        .filter(|s| is_material::<D>(phi, s))
+        .map(|s| {
+            let c: [[f64; D]; 4] = std::array::from_fn(|k| mesh.position(s[k.min(D)]));
+            let p: [f64; 4] = std::array::from_fn(|k| phi[s[k.min(D)] as usize]);
+            inside_measure::<D>(&c, &p)
+        })
+        .sum()
+}
