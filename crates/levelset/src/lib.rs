@@ -9,6 +9,8 @@
 //! * [`MacVelocity`]: a staggered (MAC) velocity field, one face array per axis;
 //! * [`sample`]: multilinear interpolation with clamped or periodic boundaries;
 //! * [`advection`]: semi-Lagrangian and limited MacCormack transport of gridded fields;
+//! * [`material`]: the material-space tree matched to a red-green mesh, and the
+//!   level set equations on it;
 //! * [`shapes`]: implicit shapes (signed distance functions), constructive solid
 //!   geometry, and closed triangle meshes.
 //!
@@ -21,6 +23,7 @@ pub mod extrapolate;
 pub mod geometry;
 pub mod grid;
 pub mod mac;
+pub mod material;
 pub mod measure;
 pub mod particle_level_set;
 pub mod random;

@@ -105,9 +105,7 @@ pub struct RedGreenMesh<const D: usize> {
     free_vertices: Vec<u32>,
     red: Vec<Red>,
     free_blocks: Vec<u32>,
-    root_count: u32,
-    cube_roots: Vec<u32>,
-    cube_root_start: Vec<u32>,
+    octahedra: Vec<u32>,
     elements: Vec<[u32; 4]>,
     element_red: Vec<u32>,
     red_elements: Vec<(u32, u8)>,
@@ -138,7 +136,6 @@ impl<const D: usize> RedGreenMesh<D> {
                 }
             })
             .collect();
-        let root_count = red.len() as u32;
         let mut mesh = Self {
             lattice,
             points,
@@ -150,9 +147,7 @@ impl<const D: usize> RedGreenMesh<D> {
             free_vertices: Vec::new(),
             red,
             free_blocks: Vec::new(),
-            root_count,
-            cube_roots: Vec::new(),
-            cube_root_start: Vec::new(),
+            octahedra: Vec::new(),
             elements: Vec::new(),
             element_red: Vec::new(),
             red_elements: Vec::new(),
@@ -555,41 +550,60 @@ impl<const D: usize> RedGreenMesh<D> {
         freed
     }
 
+    /// Records, for BCC lattices, the first root of the octahedron around each
+    /// face `(cube, axis)` toward the next cube along `axis` (roots are made cube
+    /// by cube, axis by axis, four per octahedron; BCS squares hold four roots each).
     fn index_roots(&mut self) {
-        let side = self.lattice.side(0);
+        if D == 2 {
+            return;
+        }
         let cells = self.lattice.cells();
         let cube_count: usize = cells.iter().product();
-        let mut lists: Vec<Vec<u32>> = vec![Vec::new(); cube_count];
-        for t in 0..self.root_count {
-            let r = &self.red[t as usize];
-            let mut low = [i64::MAX; D];
-            let mut high = [i64::MIN; D];
-            for &v in &r.vertices[..=D] {
-                for a in 0..D {
-                    low[a] = low[a].min(self.points[v as usize][a]);
-                    high[a] = high[a].max(self.points[v as usize][a]);
+        self.octahedra = vec![NONE; cube_count * D];
+        let mut next = 0u32;
+        for cube in 0..cube_count {
+            let c = crate::lattice::unravel(cube, cells);
+            for axis in 0..D {
+                if c[axis] + 1 < cells[axis] {
+                    self.octahedra[cube * D + axis] = next;
+                    next += 4;
                 }
             }
-            // Cube k spans [k side, (k + 1) side]; keep those meeting [low, high].
-            let from: [usize; D] =
-                std::array::from_fn(|a| ((low[a] + side - 1) / side - 1).max(0) as usize);
-            let to: [usize; D] =
-                std::array::from_fn(|a| ((high[a] / side) as usize).min(cells[a] - 1));
-            let count: [usize; D] = std::array::from_fn(|a| to[a] + 1 - from[a]);
-            let total: usize = count.iter().product();
-            for k in 0..total {
-                let offset = crate::lattice::unravel(k, count);
-                let cube: [usize; D] = std::array::from_fn(|a| from[a] + offset[a]);
-                lists[crate::lattice::ravel(cube, cells)].push(t);
+        }
+    }
+
+    /// The roots that may hold the point `u` (lattice units): those of the
+    /// pyramid joining the centre of its cube to the face it looks at most.
+    fn root_candidates(&self, u: [f64; D]) -> Option<std::ops::Range<u32>> {
+        let side = self.lattice.side(0) as f64;
+        let cells = self.lattice.cells();
+        let mut cube = [0usize; D];
+        for a in 0..D {
+            let k = (u[a] / side).floor();
+            if k < -1e-9 || u[a] > cells[a] as f64 * side + 1e-9 {
+                return None;
             }
+            cube[a] = (k.max(0.0) as usize).min(cells[a] - 1);
         }
-        self.cube_root_start = Vec::with_capacity(cube_count + 1);
-        self.cube_roots.clear();
-        for list in lists {
-            self.cube_root_start.push(self.cube_roots.len() as u32);
-            self.cube_roots.extend(list);
+        let c = crate::lattice::ravel(cube, cells);
+        if D == 2 {
+            let first = 4 * c as u32;
+            return Some(first..first + 4);
         }
-        self.cube_root_start.push(self.cube_roots.len() as u32);
+        let offset: [f64; D] = std::array::from_fn(|a| u[a] - (cube[a] as f64 + 0.5) * side);
+        let axis = (0..D)
+            .max_by(|&a, &b| offset[a].abs().total_cmp(&offset[b].abs()))
+            .unwrap_or(0);
+        let first = if offset[axis] >= 0.0 {
+            self.octahedra[c * D + axis]
+        } else if cube[axis] > 0 {
+            let mut below = cube;
+            below[axis] -= 1;
+            self.octahedra[crate::lattice::ravel(below, cells) * D + axis]
+        } else {
+            NONE
+        };
+        (first != NONE).then_some(first..first + 4)
     }
 
     /// The element holding material position `x`, with its barycentric weights
@@ -597,16 +611,10 @@ impl<const D: usize> RedGreenMesh<D> {
     /// lattice; `None` outside the mesh.
     pub fn locate(&self, x: [f64; D]) -> Option<(u32, [f64; 4])> {
         let u = self.lattice.to_units(x);
-        let side = self.lattice.side(0) as f64;
-        let cells = self.lattice.cells();
-        let cube: [usize; D] =
-            std::array::from_fn(|a| ((u[a] / side).floor().max(0.0) as usize).min(cells[a] - 1));
-        let c = crate::lattice::ravel(cube, cells);
-        let roots = &self.cube_roots
-            [self.cube_root_start[c] as usize..self.cube_root_start[c + 1] as usize];
+        let roots = self.root_candidates(u)?;
         let tolerance = -1e-9;
         let mut best: Option<(u32, [f64; 4], f64)> = None;
-        for &t in roots {
+        for t in roots {
             let w = self.barycentric(&self.red[t as usize].vertices, u);
             let worst = w[..=D].iter().copied().fold(f64::INFINITY, f64::min);
             if best.as_ref().is_none_or(|b| worst > b.2) {
@@ -619,13 +627,17 @@ impl<const D: usize> RedGreenMesh<D> {
         }
         while self.red[t as usize].children != NONE {
             let first = self.red[t as usize].children;
-            t = (first..first + (1 << D))
-                .max_by(|&a, &b| {
-                    let wa = self.min_weight(&self.red[a as usize].vertices, u);
-                    let wb = self.min_weight(&self.red[b as usize].vertices, u);
-                    wa.total_cmp(&wb)
-                })
-                .unwrap_or(first);
+            let mut best = (first, f64::NEG_INFINITY);
+            for c in first..first + (1 << D) {
+                let w = self.min_weight(&self.red[c as usize].vertices, u);
+                if w > best.1 {
+                    best = (c, w);
+                }
+                if w >= tolerance {
+                    break;
+                }
+            }
+            t = best.0;
         }
         let (start, count) = self.red_elements[t as usize];
         (start..start + u32::from(count))

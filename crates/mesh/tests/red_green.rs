@@ -378,3 +378,35 @@ fn separate_pieces_are_reported() {
     let mesh = RedGreenMesh::new(lattice, &one);
     assert_eq!(connected_components(&mesh).1, 1);
 }
+
+/// Point location descends from the lattice through the red hierarchy to the
+/// element holding the point, whose barycentric weights reproduce it.
+#[test]
+fn points_are_located_in_the_element_that_holds_them() {
+    fn check<const D: usize>() {
+        let lattice = Lattice::<D>::new([0.0; D], 0.25, [4; D], 3).unwrap();
+        let shape = sphere([0.45; D], 0.3);
+        let mut mesh = RedGreenMesh::new(lattice, &shape);
+        mesh.adapt(&near_boundary::<D>(0.5), NewValues::Exact(&shape));
+        let mut state = 12345u64;
+        let mut next = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for _ in 0..2000 {
+            let x: [f64; D] = std::array::from_fn(|_| 0.15 + 0.7 * next());
+            let (e, w) = mesh.locate(x).unwrap();
+            let s = mesh.elements()[e as usize];
+            assert!(w[..=D].iter().all(|&w| w > -1e-9), "{w:?}");
+            let back: [f64; D] = std::array::from_fn(|a| {
+                (0..=D).map(|k| w[k] * mesh.position(s[k])[a]).sum::<f64>()
+            });
+            assert!((0..D).all(|a| (back[a] - x[a]).abs() < 1e-12));
+        }
+        assert!(mesh.locate([-0.1; D]).is_none());
+    }
+    check::<2>();
+    check::<3>();
+}

@@ -1,0 +1,154 @@
+//! A solid's material space: its red-green mesh with the embedded boundary, the
+//! matched tree, and the erosion step that moves the boundary and remeshes.
+
+use super::{MaterialTree, erode, reinitialize};
+use crate::shapes::SignedDistance;
+use meltburn_mesh::{Lattice, MeshError, NewValues, RedGreenMesh, Remesh, near_boundary};
+use thiserror::Error;
+
+/// Why a material body cannot be built.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum MaterialError {
+    /// A parameter is out of range.
+    #[error("{parameter} = {value} is invalid: {requirement}")]
+    Parameter {
+        /// Its name.
+        parameter: &'static str,
+        /// The value given.
+        value: f64,
+        /// What it must be.
+        requirement: &'static str,
+    },
+    /// The shape has no finite bounding box.
+    #[error(
+        "the shape has no finite bounding box (min {min:?}, max {max:?}); material needs a bounded shape"
+    )]
+    Unbounded {
+        /// Its lower corner.
+        min: Vec<f64>,
+        /// Its upper corner.
+        max: Vec<f64>,
+    },
+    /// The lattice cannot be built.
+    #[error(transparent)]
+    Lattice(#[from] MeshError),
+}
+
+/// How finely a body's material space is meshed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Resolution {
+    /// The side of a level-0 lattice square (cube), metres.
+    pub spacing: f64,
+    /// Red refinement levels toward the boundary: the finest side is
+    /// `spacing / 2^levels`.
+    pub levels: u8,
+    /// Elements within this many of their own spacings of the boundary are
+    /// refined.
+    pub band: f64,
+}
+
+impl Resolution {
+    fn validate(&self) -> Result<(), MaterialError> {
+        if !(self.spacing.is_finite() && self.spacing > 0.0) {
+            return Err(MaterialError::Parameter {
+                parameter: "spacing",
+                value: self.spacing,
+                requirement: "a positive finite length",
+            });
+        }
+        if !(self.band.is_finite() && self.band >= 0.0) {
+            return Err(MaterialError::Parameter {
+                parameter: "band",
+                value: self.band,
+                requirement: "a non-negative number of element spacings",
+            });
+        }
+        Ok(())
+    }
+}
+
+/// A body in material space.
+#[derive(Clone, Debug)]
+pub struct MaterialBody<const D: usize> {
+    mesh: RedGreenMesh<D>,
+    tree: MaterialTree<D>,
+    resolution: Resolution,
+}
+
+impl<const D: usize> MaterialBody<D> {
+    /// Meshes `shape`: a lattice over its bounding box padded by one lattice
+    /// square (so that in 3D the boundary stays clear of the outer pyramids the
+    /// BCC lattice leaves uncovered), refined toward the boundary, with the signed
+    /// distance on every vertex.
+    pub fn from_shape(
+        shape: &dyn SignedDistance<D>,
+        resolution: Resolution,
+    ) -> Result<Self, MaterialError> {
+        resolution.validate()?;
+        let bounds = shape.bounds();
+        if (0..D).any(|a| !(bounds.min[a].is_finite() && bounds.max[a].is_finite())) {
+            return Err(MaterialError::Unbounded {
+                min: bounds.min.to_vec(),
+                max: bounds.max.to_vec(),
+            });
+        }
+        let h = resolution.spacing;
+        let origin: [f64; D] = std::array::from_fn(|a| bounds.min[a] - h);
+        let cells: [usize; D] = std::array::from_fn(|a| {
+            ((bounds.max[a] - bounds.min[a]) / h).ceil().max(0.0) as usize + 2
+        });
+        let lattice = Lattice::new(origin, h, cells, resolution.levels)?;
+        let phi = |x: [f64; D]| shape.signed_distance(x);
+        let mut mesh = RedGreenMesh::new(lattice, &phi);
+        mesh.adapt(&near_boundary::<D>(resolution.band), NewValues::Exact(&phi));
+        let tree = MaterialTree::new(&mesh);
+        Ok(Self {
+            mesh,
+            tree,
+            resolution,
+        })
+    }
+
+    /// The red-green mesh with the level set on its vertices.
+    pub fn mesh(&self) -> &RedGreenMesh<D> {
+        &self.mesh
+    }
+
+    /// The tree matched to the mesh.
+    pub fn tree(&self) -> &MaterialTree<D> {
+        &self.tree
+    }
+
+    /// The meshing resolution.
+    pub fn resolution(&self) -> Resolution {
+        self.resolution
+    }
+
+    /// The level set on the tree nodes.
+    pub fn tree_phi(&self) -> Vec<f64> {
+        self.tree.from_mesh(self.mesh.phi())
+    }
+
+    /// Erodes the material for `dt` seconds at the normal speed `speed(x)` (m/s,
+    /// at material position `x`; negative values count as zero), on the tree:
+    /// motion in the normal direction, reinitialisation in a band of three cells,
+    /// copy back onto the vertices, red-green refinement toward the new boundary
+    /// with new vertices sampled from the tree, and a new matched tree.
+    pub fn erode(&mut self, speed: &(dyn Fn([f64; D]) -> f64 + Sync), dt: f64) -> Remesh {
+        let mut phi = self.tree.from_mesh(self.mesh.phi());
+        let speeds: Vec<f64> = (0..self.tree.node_count())
+            .map(|i| speed(self.tree.node_position(i)))
+            .collect();
+        erode(&self.tree, &mut phi, &speeds, dt);
+        reinitialize(&self.tree, &mut phi, 3);
+        self.tree.to_mesh(&phi, self.mesh.phi_mut());
+        let tree = &self.tree;
+        let sample = |x: [f64; D]| tree.sample(&phi, x);
+        let remesh = self.mesh.adapt(
+            &near_boundary::<D>(self.resolution.band),
+            NewValues::Exact(&sample),
+        );
+        self.tree = MaterialTree::new(&self.mesh);
+        remesh
+    }
+}

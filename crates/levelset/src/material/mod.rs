@@ -1,0 +1,11 @@
+//! Level sets in material space (Losasso et al. 2006, sections III and IV): the
+//! tree whose nodes are the red-green mesh's vertices, the level set equations on
+//! it, bodies meshed from shapes, and the particles seeded in the material.
+
+mod body;
+mod evolve;
+mod tree;
+
+pub use body::{MaterialBody, MaterialError, Resolution};
+pub use evolve::{erode, extrapolate, reinitialize};
+pub use tree::MaterialTree;

@@ -1,0 +1,205 @@
+//! The material-space tree and the level set equations on it.
+
+#![allow(clippy::unwrap_used)] // a failed unwrap is a failed test
+
+use meltburn_levelset::material::{
+    MaterialBody, MaterialTree, Resolution, extrapolate, reinitialize,
+};
+use meltburn_levelset::shapes::{SignedDistance, Sphere, Torus};
+use meltburn_mesh::boundary::{extract, material_measure};
+use meltburn_mesh::quality::check_conforming;
+use meltburn_mesh::simplex::NONE;
+use meltburn_mesh::{Lattice, NewValues, RedGreenMesh, near_boundary};
+
+fn refined_ball<const D: usize>(levels: u8) -> RedGreenMesh<D> {
+    let lattice = Lattice::<D>::new([0.0; D], 0.125, [8; D], levels).unwrap();
+    let ball = Sphere::new([0.5; D], 0.3).unwrap();
+    let phi = |x: [f64; D]| ball.signed_distance(x);
+    let mut mesh = RedGreenMesh::new(lattice, &phi);
+    mesh.adapt(&near_boundary::<D>(0.75), NewValues::Exact(&phi));
+    mesh
+}
+
+/// Losasso et al. 2006, section III: every mesh vertex is a tree node, so data
+/// moves between mesh and tree by copying, with no error at all.
+fn every_vertex_is_a_tree_node<const D: usize>() {
+    let mesh = refined_ball::<D>(3);
+    let tree = MaterialTree::new(&mesh);
+    for v in mesh.vertex_ids() {
+        let node = tree.node_at(mesh.lattice_point(v)).unwrap();
+        assert_eq!(tree.mesh_vertex(node as usize), v);
+    }
+    let values = tree.from_mesh(mesh.phi());
+    let mut back = vec![f64::NAN; mesh.vertex_capacity()];
+    tree.to_mesh(&values, &mut back);
+    for v in mesh.vertex_ids() {
+        assert_eq!(back[v as usize].to_bits(), mesh.phi()[v as usize].to_bits());
+    }
+    // The tree is as fine as the mesh and no finer than one level below it.
+    let finest = mesh.lattice().spacing_at(mesh.lattice().max_level());
+    assert!((tree.finest_spacing() - finest / 2.0).abs() < 1e-15);
+    assert!(tree.node_count() > mesh.vertex_ids().count());
+}
+
+#[test]
+fn every_quadtree_node_matches_a_bcs_vertex() {
+    every_vertex_is_a_tree_node::<2>();
+}
+
+#[test]
+fn every_octree_node_matches_a_bcc_vertex() {
+    every_vertex_is_a_tree_node::<3>();
+}
+
+/// Tree nodes that are not mesh vertices interpolate inside an element: exact
+/// for a linear field; the few beyond the mesh (outer BCC faces) are
+/// extrapolated.
+#[test]
+fn tree_nodes_inside_elements_interpolate_linear_fields_exactly() {
+    let mut mesh = refined_ball::<3>(2);
+    let linear = |x: [f64; 3]| 0.3 * x[0] - 1.1 * x[1] + 2.0 * x[2] + 0.25;
+    for v in mesh.vertex_ids().collect::<Vec<_>>() {
+        let x = mesh.position(v);
+        mesh.phi_mut()[v as usize] = linear(x);
+    }
+    let tree = MaterialTree::new(&mesh);
+    let values = tree.from_mesh(mesh.phi());
+    let mut extrapolated = 0;
+    for i in 0..tree.node_count() {
+        let exact = linear(tree.node_position(i));
+        let located = tree.mesh_vertex(i) != NONE || mesh.locate(tree.node_position(i)).is_some();
+        if located {
+            assert!((values[i] - exact).abs() < 1e-12, "node {i}");
+        } else {
+            extrapolated += 1;
+            assert!((values[i] - exact).abs() < 0.5, "node {i}");
+        }
+    }
+    assert!(extrapolated > 0);
+    // Sampling anywhere inside follows the same linear field.
+    for x in [[0.31, 0.52, 0.47], [0.5, 0.5, 0.5], [0.77, 0.2, 0.61]] {
+        assert!((tree.sample(&values, x) - linear(x)).abs() < 1e-12);
+    }
+}
+
+fn equivalent_radius(body: &MaterialBody<3>) -> f64 {
+    (material_measure(body.mesh()) * 3.0 / (4.0 * std::f64::consts::PI)).cbrt()
+}
+
+/// Erosion at constant normal speed v shrinks a ball of radius R to R - v t
+/// (the exact solution of phi_t = v |grad phi| for a signed distance), within a
+/// fraction of the finest cell, with the mesh refined toward the moving
+/// boundary and still conforming.
+#[test]
+fn a_sphere_eroded_at_constant_speed_shrinks_to_r_minus_vt() {
+    let ball = Sphere::new([0.5; 3], 0.3).unwrap();
+    let resolution = Resolution {
+        spacing: 0.125,
+        levels: 3,
+        band: 0.75,
+    };
+    let mut body = MaterialBody::from_shape(&ball, resolution).unwrap();
+    let h = 0.125 / 8.0;
+    let r0 = equivalent_radius(&body);
+    assert!((r0 - 0.3).abs() < 0.05 * h, "{r0}");
+    let (v, dt) = (0.1, 0.05);
+    for step in 1..=20 {
+        body.erode(&|_| v, dt);
+        let t = step as f64 * dt;
+        if step % 5 == 0 {
+            let r = equivalent_radius(&body);
+            let error = (r - (0.3 - v * t)).abs();
+            println!(
+                "t = {t:.2}: radius {r:.5}, exact {:.5}, error {:.3} h",
+                0.3 - v * t,
+                error / h
+            );
+            assert!(
+                error < 0.25 * h,
+                "t = {t}: radius {r}, error {} cells",
+                error / h
+            );
+            check_conforming(body.mesh()).unwrap();
+        }
+    }
+    // The surface vertices sit on the shrunken sphere.
+    let positions: Vec<[f64; 3]> = (0..body.mesh().vertex_capacity() as u32)
+        .map(|v| body.mesh().position(v))
+        .collect();
+    let surface = extract(body.mesh());
+    for x in surface.positions(&positions) {
+        let r = ((x[0] - 0.5).powi(2) + (x[1] - 0.5).powi(2) + (x[2] - 0.5).powi(2)).sqrt();
+        assert!((r - 0.2).abs() < 0.5 * h, "surface vertex at radius {r}");
+    }
+}
+
+/// A torus erodes too; its level set stays a distance function.
+#[test]
+fn reinitialisation_on_the_tree_restores_a_distance_keeping_the_boundary() {
+    let torus = Torus::new([0.5; 3], 0.25, 0.1, 1).unwrap();
+    let resolution = Resolution {
+        spacing: 0.125,
+        levels: 3,
+        band: 1.0,
+    };
+    let body = MaterialBody::from_shape(&torus, resolution).unwrap();
+    let tree = body.tree();
+    let exact: Vec<f64> = (0..tree.node_count())
+        .map(|i| torus.signed_distance(tree.node_position(i)))
+        .collect();
+    // Distort: same zero set, gradient between 0.5 and 1.5.
+    let mut phi: Vec<f64> = (0..tree.node_count())
+        .map(|i| exact[i] * (1.0 + 0.5 * (7.0 * tree.node_position(i)[0]).sin()))
+        .collect();
+    reinitialize(tree, &mut phi, 4);
+    let h = tree.finest_spacing();
+    let mut worst: f64 = 0.0;
+    for i in 0..tree.node_count() {
+        if exact[i].abs() < 2.0 * h && tree.spacing(i) <= h * 1.001 {
+            worst = worst.max((phi[i] - exact[i]).abs());
+            assert_eq!(phi[i] < 0.0, exact[i] < 0.0, "node {i} changed side");
+        }
+    }
+    println!("worst error near the torus: {:.3} h", worst / h);
+    assert!(worst < 0.5 * h, "{}", worst / h);
+}
+
+/// Extrapolation carries a value constant along the normals: cos(polar angle)
+/// of a ball, from inside to a band outside.
+#[test]
+fn extrapolation_on_the_tree_is_constant_along_normals() {
+    let ball = Sphere::new([0.5; 3], 0.3).unwrap();
+    let resolution = Resolution {
+        spacing: 0.125,
+        levels: 3,
+        band: 1.5,
+    };
+    let body = MaterialBody::from_shape(&ball, resolution).unwrap();
+    let tree = body.tree();
+    let phi = body.tree_phi();
+    let along = |x: [f64; 3]| {
+        let d = [x[0] - 0.5, x[1] - 0.5, x[2] - 0.5];
+        d[2] / (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt().max(1e-12)
+    };
+    let mut known: Vec<bool> = phi.iter().map(|&p| p < 0.0).collect();
+    let mut values: Vec<f64> = (0..tree.node_count())
+        .map(|i| {
+            if known[i] {
+                along(tree.node_position(i))
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    extrapolate(tree, &phi, &mut values, &mut known);
+    let h = tree.finest_spacing();
+    let mut worst: f64 = 0.0;
+    for i in 0..tree.node_count() {
+        if phi[i] > 0.0 && phi[i] < 3.0 * h && tree.spacing(i) <= 1.001 * h {
+            assert!(known[i]);
+            worst = worst.max((values[i] - along(tree.node_position(i))).abs());
+        }
+    }
+    println!("worst extrapolation error: {worst:.4}");
+    assert!(worst < 0.15, "{worst}");
+}
