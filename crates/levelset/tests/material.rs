@@ -3,13 +3,14 @@
 #![allow(clippy::unwrap_used)] // a failed unwrap is a failed test
 
 use meltburn_levelset::material::{
-    MaterialBody, MaterialTree, Resolution, extrapolate, reinitialize,
+    MaterialBody, MaterialTree, Resolution, Seeding, extrapolate, reinitialize,
 };
 use meltburn_levelset::shapes::{SignedDistance, Sphere, Torus};
 use meltburn_mesh::boundary::{extract, material_measure};
 use meltburn_mesh::quality::check_conforming;
 use meltburn_mesh::simplex::NONE;
 use meltburn_mesh::{Lattice, NewValues, RedGreenMesh, near_boundary};
+use std::collections::HashMap;
 
 fn refined_ball<const D: usize>(levels: u8) -> RedGreenMesh<D> {
     let lattice = Lattice::<D>::new([0.0; D], 0.125, [8; D], levels).unwrap();
@@ -202,4 +203,130 @@ fn extrapolation_on_the_tree_is_constant_along_normals() {
     }
     println!("worst extrapolation error: {worst:.4}");
     assert!(worst < 0.15, "{worst}");
+}
+
+fn seeding(seed: u64) -> Seeding {
+    Seeding {
+        per_cell: 8.0,
+        fluid_dx: 1.0 / 32.0,
+        depth: 3.0 / 32.0,
+        seed,
+    }
+}
+
+/// Seeding follows the particle level set's distribution (radii uniform in
+/// [0.1, 0.5] dx; Enright et al. 2002) in a band inside the boundary, at the
+/// requested density, embedded exactly, and reproducibly.
+#[test]
+fn particles_are_seeded_in_a_band_inside_the_boundary_reproducibly() {
+    let ball = Sphere::new([0.5; 3], 0.3).unwrap();
+    let resolution = Resolution {
+        spacing: 0.125,
+        levels: 2,
+        band: 1.0,
+    };
+    let mut body = MaterialBody::from_shape(&ball, resolution).unwrap();
+    body.seed_particles(seeding(7));
+    let first = body.particles().clone();
+    body.seed_particles(seeding(7));
+    assert_eq!(&first, body.particles());
+    body.seed_particles(seeding(8));
+    assert_ne!(&first, body.particles());
+    let p = &first;
+    let dx = 1.0 / 32.0;
+    for i in 0..p.len() {
+        let x = p.positions[i];
+        let d = ball.signed_distance(x);
+        // The band is judged on the interpolated level set.
+        assert!(
+            d < 0.1 * dx && d > -3.0 * dx - 0.1 * dx,
+            "particle at distance {d}"
+        );
+        assert!(p.radii[i] >= 0.1 * dx && p.radii[i] <= 0.5 * dx);
+        let back: [f64; 3] = std::array::from_fn(|a| {
+            (0..4)
+                .map(|k| p.weights[i][k] * body.mesh().position(p.vertices[i][k])[a])
+                .sum::<f64>()
+        });
+        assert!((0..3).all(|a| (back[a] - x[a]).abs() < 1e-12));
+    }
+    let shell = 4.0 / 3.0 * std::f64::consts::PI * (0.3f64.powi(3) - (0.3 - 3.0 * dx).powi(3));
+    let expected = 8.0 * shell / dx.powi(3);
+    let count = p.len() as f64;
+    println!("{count} particles, expected {expected:.0}");
+    assert!((count - expected).abs() < 0.05 * expected);
+    let mean_radius = p.radii.iter().sum::<f64>() / count;
+    assert!((mean_radius - 0.3 * dx).abs() < 0.01 * dx);
+}
+
+/// A particle at depth d with radius r is released in the step during which
+/// the boundary, eroding at speed v, reaches phi = r there: the level set
+/// interpolated at the particle exceeds its radius at release and did not the
+/// step before (exact bookkeeping), and the release time is (d + r) / v within
+/// the step and the discretisation error of the erosion.
+#[test]
+fn particles_are_released_when_the_boundary_passes_them_by_their_radius() {
+    let ball = Sphere::new([0.5; 3], 0.3).unwrap();
+    let resolution = Resolution {
+        spacing: 0.125,
+        levels: 2,
+        band: 1.5,
+    };
+    let mut body = MaterialBody::from_shape(&ball, resolution).unwrap();
+    body.seed_particles(seeding(3));
+    let initial = body.particles().clone();
+    assert!(initial.len() > 1000);
+    let (v, dt) = (0.05, 0.05);
+    let key = |x: [f64; 3]| x.map(f64::to_bits);
+    let mut last_phi: HashMap<[u64; 3], f64> = (0..initial.len())
+        .map(|i| (key(initial.positions[i]), initial.phi(body.mesh().phi(), i)))
+        .collect();
+    let mut released_at: HashMap<[u64; 3], f64> = HashMap::new();
+    let steps = 24;
+    for step in 1..=steps {
+        let erosion = body.erode(&|_| v, dt);
+        let released = &erosion.released;
+        for i in 0..released.len() {
+            let x = released.positions[i];
+            let phi = released.phi(body.mesh().phi(), i);
+            assert!(
+                phi > released.radii[i],
+                "released with phi {phi} below its radius"
+            );
+            let before = last_phi[&key(x)];
+            assert!(
+                before <= released.radii[i] + 1e-3 / 32.0,
+                "released a step late"
+            );
+            released_at.insert(key(x), step as f64 * dt);
+        }
+        let kept = body.particles();
+        for i in 0..kept.len() {
+            last_phi.insert(key(kept.positions[i]), kept.phi(body.mesh().phi(), i));
+        }
+    }
+    let dx = 1.0 / 32.0;
+    let tolerance = 0.3 * dx;
+    let mut checked = 0;
+    for i in 0..initial.len() {
+        let x = initial.positions[i];
+        let (d, r) = (-ball.signed_distance(x), initial.radii[i]);
+        let exact = (d + r) / v;
+        match released_at.get(&key(x)) {
+            Some(&t) => {
+                assert!(v * t - d > r - tolerance, "released early: {t} vs {exact}");
+                assert!(
+                    v * (t - dt) - d <= r + tolerance,
+                    "released late: {t} vs {exact}"
+                );
+                checked += 1;
+            }
+            None => assert!(
+                v * steps as f64 * dt - d <= r + tolerance,
+                "never released, due at {exact}"
+            ),
+        }
+    }
+    println!("{checked} of {} particles released on time", initial.len());
+    assert!(checked > initial.len() / 2);
 }

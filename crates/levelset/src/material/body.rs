@@ -1,7 +1,7 @@
 //! A solid's material space: its red-green mesh with the embedded boundary, the
 //! matched tree, and the erosion step that moves the boundary and remeshes.
 
-use super::{MaterialTree, erode, reinitialize};
+use super::{MaterialParticles, MaterialTree, Seeding, erode, reinitialize};
 use crate::shapes::SignedDistance;
 use meltburn_mesh::{Lattice, MeshError, NewValues, RedGreenMesh, Remesh, near_boundary};
 use thiserror::Error;
@@ -73,6 +73,18 @@ pub struct MaterialBody<const D: usize> {
     mesh: RedGreenMesh<D>,
     tree: MaterialTree<D>,
     resolution: Resolution,
+    particles: MaterialParticles<D>,
+}
+
+/// What one erosion step changed.
+#[derive(Clone, Debug, Default)]
+pub struct Erosion<const D: usize> {
+    /// Vertices created and released by remeshing.
+    pub remesh: Remesh,
+    /// Particles the boundary passed by their radius, embedded in the mesh as it
+    /// was before remeshing (interpolate their world state before applying
+    /// `remesh`).
+    pub released: MaterialParticles<D>,
 }
 
 impl<const D: usize> MaterialBody<D> {
@@ -106,6 +118,7 @@ impl<const D: usize> MaterialBody<D> {
             mesh,
             tree,
             resolution,
+            particles: MaterialParticles::default(),
         })
     }
 
@@ -124,6 +137,17 @@ impl<const D: usize> MaterialBody<D> {
         self.resolution
     }
 
+    /// The particles still in the material.
+    pub fn particles(&self) -> &MaterialParticles<D> {
+        &self.particles
+    }
+
+    /// Seeds particles in the material near its boundary (replacing any).
+    pub fn seed_particles(&mut self, seeding: Seeding) {
+        let phi = self.tree_phi();
+        self.particles = MaterialParticles::seed(&self.mesh, &self.tree, &phi, seeding);
+    }
+
     /// The level set on the tree nodes.
     pub fn tree_phi(&self) -> Vec<f64> {
         self.tree.from_mesh(self.mesh.phi())
@@ -132,9 +156,10 @@ impl<const D: usize> MaterialBody<D> {
     /// Erodes the material for `dt` seconds at the normal speed `speed(x)` (m/s,
     /// at material position `x`; negative values count as zero), on the tree:
     /// motion in the normal direction, reinitialisation in a band of three cells,
-    /// copy back onto the vertices, red-green refinement toward the new boundary
-    /// with new vertices sampled from the tree, and a new matched tree.
-    pub fn erode(&mut self, speed: &(dyn Fn([f64; D]) -> f64 + Sync), dt: f64) -> Remesh {
+    /// copy back onto the vertices, release of the particles passed by their
+    /// radius, red-green refinement toward the new boundary with new vertices
+    /// sampled from the tree, and a new matched tree.
+    pub fn erode(&mut self, speed: &(dyn Fn([f64; D]) -> f64 + Sync), dt: f64) -> Erosion<D> {
         let mut phi = self.tree.from_mesh(self.mesh.phi());
         let speeds: Vec<f64> = (0..self.tree.node_count())
             .map(|i| speed(self.tree.node_position(i)))
@@ -142,6 +167,7 @@ impl<const D: usize> MaterialBody<D> {
         erode(&self.tree, &mut phi, &speeds, dt);
         reinitialize(&self.tree, &mut phi, 3);
         self.tree.to_mesh(&phi, self.mesh.phi_mut());
+        let released = self.particles.release(self.mesh.phi());
         let tree = &self.tree;
         let sample = |x: [f64; D]| tree.sample(&phi, x);
         let remesh = self.mesh.adapt(
@@ -149,6 +175,9 @@ impl<const D: usize> MaterialBody<D> {
             NewValues::Exact(&sample),
         );
         self.tree = MaterialTree::new(&self.mesh);
-        remesh
+        if !self.particles.is_empty() {
+            self.particles.embed(&self.mesh);
+        }
+        Erosion { remesh, released }
     }
 }

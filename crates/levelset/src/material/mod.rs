@@ -4,8 +4,10 @@
 
 mod body;
 mod evolve;
+mod particles;
 mod tree;
 
-pub use body::{MaterialBody, MaterialError, Resolution};
+pub use body::{Erosion, MaterialBody, MaterialError, Resolution};
 pub use evolve::{erode, extrapolate, reinitialize};
+pub use particles::{MaterialParticles, Seeding};
 pub use tree::MaterialTree;
