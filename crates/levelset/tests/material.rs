@@ -330,3 +330,51 @@ fn particles_are_released_when_the_boundary_passes_them_by_their_radius() {
     println!("{checked} of {} particles released on time", initial.len());
     assert!(checked > initial.len() / 2);
 }
+
+/// A shell outline (2D) with a prescore: the prescore is exact at every vertex
+/// and the mesh is refined along its zero isocontour too.
+#[test]
+fn a_shell_outline_carries_its_prescore_level_set() {
+    use meltburn_levelset::shapes::{Cuboid, Polygon};
+    use std::sync::Arc;
+    let outline = Polygon::new(vec![
+        [0.0, 0.0],
+        [1.0, 0.0],
+        [1.0, 0.6],
+        [0.5, 1.0],
+        [0.0, 0.6],
+    ])
+    .unwrap();
+    let strip: Arc<dyn SignedDistance<2>> =
+        Arc::new(Cuboid::new([0.3, -1.0], [0.45, 2.0]).unwrap());
+    let resolution = Resolution {
+        spacing: 0.1,
+        levels: 3,
+        band: 0.75,
+    };
+    let body = MaterialBody::from_shape_with_prescore(&outline, resolution, strip.clone()).unwrap();
+    let mesh = body.mesh();
+    let prescore = body.prescore().unwrap();
+    let finest = mesh.lattice().max_level();
+    let mut fine_on_strip = 0;
+    for v in mesh.vertex_ids() {
+        assert_eq!(
+            prescore[v as usize],
+            strip.signed_distance(mesh.position(v))
+        );
+    }
+    for (e, s) in mesh.elements().iter().enumerate() {
+        let x = mesh.position(s[0]);
+        if (x[0] - 0.3).abs() < 0.005 && x[1] > 0.2 && x[1] < 0.5 {
+            assert_eq!(
+                mesh.element_level(e),
+                finest,
+                "coarse element on the prescore edge"
+            );
+            fine_on_strip += 1;
+        }
+    }
+    assert!(fine_on_strip > 0);
+    let area = material_measure(mesh);
+    assert!((area - 0.8).abs() < 1e-9, "{area}");
+}

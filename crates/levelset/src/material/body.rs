@@ -3,7 +3,10 @@
 
 use super::{MaterialParticles, MaterialTree, Seeding, erode, reinitialize};
 use crate::shapes::SignedDistance;
-use meltburn_mesh::{Lattice, MeshError, NewValues, RedGreenMesh, Remesh, near_boundary};
+use meltburn_mesh::{
+    Candidate, Lattice, MeshError, NewValues, RedGreenMesh, Remesh, near_boundary,
+};
+use std::sync::Arc;
 use thiserror::Error;
 
 /// Why a material body cannot be built.
@@ -74,6 +77,25 @@ pub struct MaterialBody<const D: usize> {
     tree: MaterialTree<D>,
     resolution: Resolution,
     particles: MaterialParticles<D>,
+    prescore: Option<Prescore<D>>,
+}
+
+/// A second level set carried on the vertices, exact at every vertex: for
+/// shells, the prescore that marks which parts of the sheet can burn (Losasso et
+/// al. 2006, section VII).
+#[derive(Clone, Debug)]
+struct Prescore<const D: usize> {
+    shape: Arc<dyn SignedDistance<D>>,
+    values: Vec<f64>,
+}
+
+impl<const D: usize> Prescore<D> {
+    fn update(&mut self, mesh: &RedGreenMesh<D>, remesh: &Remesh) {
+        self.values.resize(mesh.vertex_capacity(), 0.0);
+        for &(v, _) in &remesh.born {
+            self.values[v as usize] = self.shape.signed_distance(mesh.position(v));
+        }
+    }
 }
 
 /// What one erosion step changed.
@@ -96,6 +118,25 @@ impl<const D: usize> MaterialBody<D> {
         shape: &dyn SignedDistance<D>,
         resolution: Resolution,
     ) -> Result<Self, MaterialError> {
+        Self::build(shape, resolution, None)
+    }
+
+    /// As [`Self::from_shape`], carrying also the level set `prescore` on the
+    /// vertices, with the mesh refined toward its zero isocontour as toward the
+    /// boundary.
+    pub fn from_shape_with_prescore(
+        shape: &dyn SignedDistance<D>,
+        resolution: Resolution,
+        prescore: Arc<dyn SignedDistance<D>>,
+    ) -> Result<Self, MaterialError> {
+        Self::build(shape, resolution, Some(prescore))
+    }
+
+    fn build(
+        shape: &dyn SignedDistance<D>,
+        resolution: Resolution,
+        prescore: Option<Arc<dyn SignedDistance<D>>>,
+    ) -> Result<Self, MaterialError> {
         resolution.validate()?;
         let bounds = shape.bounds();
         if (0..D).any(|a| !(bounds.min[a].is_finite() && bounds.max[a].is_finite())) {
@@ -112,14 +153,30 @@ impl<const D: usize> MaterialBody<D> {
         let lattice = Lattice::new(origin, h, cells, resolution.levels)?;
         let phi = |x: [f64; D]| shape.signed_distance(x);
         let mut mesh = RedGreenMesh::new(lattice, &phi);
-        mesh.adapt(&near_boundary::<D>(resolution.band), NewValues::Exact(&phi));
+        let mut prescore = prescore.map(|shape| Prescore {
+            values: (0..mesh.vertex_capacity() as u32)
+                .map(|v| shape.signed_distance(mesh.position(v)))
+                .collect(),
+            shape,
+        });
+        let refine = refinement(resolution.band, prescore.as_ref().map(|p| p.shape.clone()));
+        let remesh = mesh.adapt(&refine, NewValues::Exact(&phi));
+        if let Some(p) = &mut prescore {
+            p.update(&mesh, &remesh);
+        }
         let tree = MaterialTree::new(&mesh);
         Ok(Self {
             mesh,
             tree,
             resolution,
             particles: MaterialParticles::default(),
+            prescore,
         })
+    }
+
+    /// The prescore level set on the vertices, by vertex id, if the body has one.
+    pub fn prescore(&self) -> Option<&[f64]> {
+        self.prescore.as_ref().map(|p| p.values.as_slice())
     }
 
     /// The red-green mesh with the level set on its vertices.
@@ -170,14 +227,39 @@ impl<const D: usize> MaterialBody<D> {
         let released = self.particles.release(self.mesh.phi());
         let tree = &self.tree;
         let sample = |x: [f64; D]| tree.sample(&phi, x);
-        let remesh = self.mesh.adapt(
-            &near_boundary::<D>(self.resolution.band),
-            NewValues::Exact(&sample),
+        let refine = refinement(
+            self.resolution.band,
+            self.prescore.as_ref().map(|p| p.shape.clone()),
         );
+        let remesh = self.mesh.adapt(&refine, NewValues::Exact(&sample));
+        if let Some(p) = &mut self.prescore {
+            p.update(&self.mesh, &remesh);
+        }
         self.tree = MaterialTree::new(&self.mesh);
         if !self.particles.is_empty() {
             self.particles.embed(&self.mesh);
         }
         Erosion { remesh, released }
+    }
+}
+
+/// Refinement within `band` element spacings of the boundary, and of the
+/// prescore's zero isocontour when there is one.
+fn refinement<const D: usize>(
+    band: f64,
+    prescore: Option<Arc<dyn SignedDistance<D>>>,
+) -> impl Fn(&Candidate<D>) -> bool + Sync {
+    let near = near_boundary::<D>(band);
+    move |c: &Candidate<D>| {
+        near(c)
+            || prescore.as_ref().is_some_and(|shape| {
+                let values: Vec<f64> = c.positions[..=D]
+                    .iter()
+                    .map(|&x| shape.signed_distance(x))
+                    .collect();
+                let low = values.iter().copied().fold(f64::INFINITY, f64::min);
+                let high = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+                low <= band * c.spacing && high >= -band * c.spacing
+            })
     }
 }

@@ -56,6 +56,17 @@ pub enum MeshError {
         /// One of them.
         example: [usize; 2],
     },
+    /// Triangles pass through one another.
+    #[error(
+        "the mesh intersects itself: {count} pairs of triangles cross (for example triangles \
+         {example:?}); a volume needs a surface that does not pass through itself"
+    )]
+    SelfIntersecting {
+        /// Crossing pairs found.
+        count: usize,
+        /// One of them (indices into the triangles given).
+        example: [usize; 2],
+    },
     /// parry refused the mesh.
     #[error("the collision library refused the mesh: {0}")]
     Collision(String),
@@ -110,6 +121,7 @@ impl TriangleMeshShape {
             return Err(MeshError::Degenerate(degenerate.len(), first));
         }
         check_closed_and_oriented(&tris, &original)?;
+        check_not_self_intersecting(&positions, &tris)?;
         let mut volume = enclosed_volume(&positions, &tris);
         if volume < 0.0 {
             for t in &mut tris {
@@ -224,6 +236,109 @@ fn check_closed_and_oriented(tris: &[[usize; 3]], original: &[usize]) -> Result<
     Ok(())
 }
 
+/// Fails if two triangles cross: an edge of one passes strictly through the
+/// interior of the other (touching along shared edges and vertices is allowed).
+/// Candidate pairs come from a uniform grid over the triangles' boxes.
+fn check_not_self_intersecting(p: &[[f64; 3]], tris: &[[usize; 3]]) -> Result<(), MeshError> {
+    let boxes: Vec<([f64; 3], [f64; 3])> = tris
+        .iter()
+        .map(|t| {
+            let mut lo = [f64::INFINITY; 3];
+            let mut hi = [f64::NEG_INFINITY; 3];
+            for &v in t {
+                for a in 0..3 {
+                    lo[a] = lo[a].min(p[v][a]);
+                    hi[a] = hi[a].max(p[v][a]);
+                }
+            }
+            (lo, hi)
+        })
+        .collect();
+    let mean: f64 = boxes
+        .iter()
+        .map(|(lo, hi)| (0..3).map(|a| hi[a] - lo[a]).fold(0.0, f64::max))
+        .sum::<f64>()
+        / boxes.len() as f64;
+    let cell = (2.0 * mean).max(f64::MIN_POSITIVE);
+    let key = |x: f64| (x / cell).floor() as i64;
+    let mut grid: HashMap<[i64; 3], Vec<u32>> = HashMap::new();
+    for (t, (lo, hi)) in boxes.iter().enumerate() {
+        let (a, b) = (lo.map(key), hi.map(key));
+        for i in a[0]..=b[0] {
+            for j in a[1]..=b[1] {
+                for k in a[2]..=b[2] {
+                    grid.entry([i, j, k]).or_default().push(t as u32);
+                }
+            }
+        }
+    }
+    let overlap = |s: usize, t: usize| {
+        let ((l1, h1), (l2, h2)) = (boxes[s], boxes[t]);
+        (0..3).all(|a| l1[a] <= h2[a] && l2[a] <= h1[a])
+    };
+    let mut count = 0;
+    let mut example = [0, 0];
+    for (cell_key, members) in &grid {
+        for (x, &s) in members.iter().enumerate() {
+            for &t in &members[x + 1..] {
+                let (s, t) = (s as usize, t as usize);
+                if !overlap(s, t) {
+                    continue;
+                }
+                // Test each pair once: in the cell holding the lower corner of
+                // the overlap of their boxes.
+                let corner: [i64; 3] =
+                    std::array::from_fn(|a| key(boxes[s].0[a].max(boxes[t].0[a])));
+                if corner != *cell_key {
+                    continue;
+                }
+                if triangles_cross(p, &tris[s], &tris[t]) {
+                    if count == 0 {
+                        example = [s.min(t), s.max(t)];
+                    }
+                    count += 1;
+                }
+            }
+        }
+    }
+    if count > 0 {
+        return Err(MeshError::SelfIntersecting { count, example });
+    }
+    Ok(())
+}
+
+fn orient3(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3]) -> f64 {
+    let u = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+    let v = [c[0] - a[0], c[1] - a[1], c[2] - a[2]];
+    let w = [d[0] - a[0], d[1] - a[1], d[2] - a[2]];
+    let n = cross(u, v);
+    n[0] * w[0] + n[1] * w[1] + n[2] * w[2]
+}
+
+/// Whether segment `q r` passes strictly through the interior of triangle `t`.
+fn segment_crosses(q: [f64; 3], r: [f64; 3], t: [[f64; 3]; 3]) -> bool {
+    let (sq, sr) = (orient3(t[0], t[1], t[2], q), orient3(t[0], t[1], t[2], r));
+    if sq * sr >= 0.0 {
+        return false;
+    }
+    let s0 = orient3(q, r, t[0], t[1]);
+    let s1 = orient3(q, r, t[1], t[2]);
+    let s2 = orient3(q, r, t[2], t[0]);
+    (s0 > 0.0 && s1 > 0.0 && s2 > 0.0) || (s0 < 0.0 && s1 < 0.0 && s2 < 0.0)
+}
+
+fn triangles_cross(p: &[[f64; 3]], a: &[usize; 3], b: &[usize; 3]) -> bool {
+    let ta = a.map(|v| p[v]);
+    let tb = b.map(|v| p[v]);
+    (0..3).any(|k| {
+        let (i, j) = (a[k], a[(k + 1) % 3]);
+        !b.contains(&i) && !b.contains(&j) && segment_crosses(p[i], p[j], tb)
+    }) || (0..3).any(|k| {
+        let (i, j) = (b[k], b[(k + 1) % 3]);
+        !a.contains(&i) && !a.contains(&j) && segment_crosses(p[i], p[j], ta)
+    })
+}
+
 fn enclosed_volume(p: &[[f64; 3]], tris: &[[usize; 3]]) -> f64 {
     tris.iter()
         .map(|t| {
@@ -319,6 +434,28 @@ mod tests {
             TriangleMeshShape::new(&v, &[[0, 1, 9]]),
             Err(MeshError::IndexOutOfRange { vertex: 9, .. })
         ));
+    }
+
+    /// Two cubes that overlap, given as one closed mesh, pass through each other.
+    #[test]
+    fn self_intersecting_meshes_are_refused() {
+        let (v, t) = cube();
+        let mut vertices = v.clone();
+        let mut triangles = t.clone();
+        let offset = vertices.len();
+        vertices.extend(v.iter().map(|p| [p[0] + 0.5, p[1] + 0.3, p[2] + 0.2]));
+        triangles.extend(t.iter().map(|tri| tri.map(|i| i + offset)));
+        match TriangleMeshShape::new(&vertices, &triangles) {
+            Err(MeshError::SelfIntersecting { count, .. }) => assert!(count > 0),
+            other => panic!("expected a self-intersection, got {other:?}"),
+        }
+        // Apart, the same two cubes are fine.
+        let apart: Vec<[f64; 3]> = v
+            .iter()
+            .copied()
+            .chain(v.iter().map(|p| [p[0] + 3.0, p[1], p[2]]))
+            .collect();
+        assert!(TriangleMeshShape::new(&apart, &triangles).is_ok());
     }
 
     #[test]

@@ -8,10 +8,12 @@
 
 mod csg;
 mod mesh;
+mod polygon;
 mod primitives;
 
 pub use csg::{Difference, Intersection, Union};
 pub use mesh::{MeshError, TriangleMeshShape};
+pub use polygon::Polygon;
 pub use primitives::{Capsule, Cuboid, Cylinder, Sphere, Torus};
 
 use std::fmt::Debug;
