@@ -12,7 +12,7 @@ A scene is built in Python and simulated by a compiled Rust core::
 then ``meltburn preview out/plume`` renders the frames to PNG and MP4.
 """
 
-from . import pressure, shapes
+from . import mesh, pressure, shapes
 from ._core import __version__
 from .errors import SceneError, SolverError
 from .scene import Fire, Gas, Liquid, Scene
@@ -28,6 +28,7 @@ __all__ = [
     "Simulation",
     "SolverError",
     "__version__",
+    "mesh",
     "pressure",
     "shapes",
 ]

@@ -202,6 +202,24 @@ class Capsule(Shape):
 
 
 @dataclass(frozen=True)
+class Polygon(Shape):
+    """A simple polygon: a 2D outline (for shells)."""
+
+    vertices: tuple[tuple[float, float], ...]
+
+    @property
+    def dimension(self) -> int:
+        return 2
+
+    def spec(self, meshes: list[MeshData]) -> dict:
+        return {"type": "polygon", "vertices": [list(v) for v in self.vertices]}
+
+    def to_mesh(self) -> trimesh.Trimesh:
+        self._require_3d("a mesh")
+        raise AssertionError("unreachable")
+
+
+@dataclass(frozen=True)
 class Mesh(Shape):
     """A closed triangle mesh, as a solid."""
 
@@ -347,6 +365,31 @@ def mesh(
     if faces.ndim != 2 or faces.shape[1] != 3 or len(faces) == 0:
         raise ValueError(f"mesh triangles must have shape (m, 3) with m > 0, got {faces.shape}")
     return Mesh(MeshData(points, faces, name))
+
+
+def rectangle(lower: Sequence[float], upper: Sequence[float]) -> Box:
+    """The 2D outline between corners ``lower`` and ``upper``."""
+    return box(vector("rectangle lower", lower, 2), vector("rectangle upper", upper, 2))
+
+
+def disk(center: Sequence[float], radius: float) -> Sphere:
+    """The 2D outline of a disk of ``radius`` around ``center``."""
+    return sphere(vector("disk center", center, 2), radius)
+
+
+def polygon(vertices: Sequence[Sequence[float]]) -> Polygon:
+    """The 2D outline through ``vertices`` in order (either way round). It must be
+    a simple polygon: at least three vertices, no crossing edges; a crossing is
+    refused when the shape is built."""
+    try:
+        points = np.asarray(vertices, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ValueError(f"polygon vertices must be (x, y) pairs, got {vertices!r}") from None
+    if points.ndim != 2 or points.shape[1] != 2 or len(points) < 3:
+        raise ValueError(f"polygon vertices must have shape (n, 2) with n >= 3, got {points.shape}")
+    if not np.isfinite(points).all():
+        raise ValueError("polygon vertices hold values that are not finite numbers")
+    return Polygon(tuple((float(x), float(y)) for x, y in points))
 
 
 def union(*shapes: Shape) -> Union:

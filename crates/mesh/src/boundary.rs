@@ -113,50 +113,56 @@ pub fn extract<const D: usize>(mesh: &RedGreenMesh<D>) -> EmbeddedBoundary<D> {
                 (out.vertices.len() - 1) as u32
             })
         };
+        // Orientation follows from the element's (positive) orientation and which
+        // vertices are inside, not from geometry, so it holds even for facets of
+        // zero size where a vertex value is exactly zero.
         let ins: Vec<usize> = (0..=D).filter(|&k| inside(phi[s[k] as usize])).collect();
-        let outs: Vec<usize> = (0..=D).filter(|&k| !inside(phi[s[k] as usize])).collect();
-        let deepest = ins
-            .iter()
-            .copied()
-            .min_by(|&a, &b| phi[s[a] as usize].total_cmp(&phi[s[b] as usize]))
-            .unwrap_or(0);
-        let inner = mesh.position(s[deepest]);
+        let mut outs: Vec<usize> = (0..=D).filter(|&k| !inside(phi[s[k] as usize])).collect();
         if D == 2 {
-            let (p, q) = if ins.len() == 1 {
-                (
-                    crossing(ins[0], outs[0], &mut out),
-                    crossing(ins[0], outs[1], &mut out),
-                )
+            let f = if ins.len() == 1 {
+                // (a, b, c) counter-clockwise with a inside: p_ab then p_ac.
+                let (b, c) = ((ins[0] + 1) % 3, (ins[0] + 2) % 3);
+                [crossing(ins[0], b, &mut out), crossing(ins[0], c, &mut out)]
             } else {
-                (
-                    crossing(ins[0], outs[0], &mut out),
-                    crossing(ins[1], outs[0], &mut out),
-                )
+                // (a, b, c) counter-clockwise with c outside: p_bc then p_ac.
+                let (a, b) = ((outs[0] + 1) % 3, (outs[0] + 2) % 3);
+                [
+                    crossing(b, outs[0], &mut out),
+                    crossing(a, outs[0], &mut out),
+                ]
             };
-            out.faces
-                .push(orient_facet::<D>(&out, mesh, [p, q, 0], inner));
+            out.faces.push(std::array::from_fn(|k| f[k]));
         } else {
-            let triangle = |t: [u32; 3], out: &mut EmbeddedBoundary<D>| {
-                let f = orient_facet::<D>(out, mesh, t, inner);
-                out.faces.push(f);
+            // For an even permutation (i, j, k, l) of the element's vertices,
+            // the triangle p_ij, p_ik, p_il faces away from i.
+            const EVEN: [[usize; 3]; 4] = [[1, 2, 3], [0, 3, 2], [0, 1, 3], [0, 2, 1]];
+            let push = |t: [u32; 3], out: &mut EmbeddedBoundary<D>| {
+                out.faces.push(std::array::from_fn(|k| t[k]));
             };
             match ins.len() {
                 1 => {
-                    let t = [0, 1, 2].map(|k| crossing(ins[0], outs[k], &mut out));
-                    triangle(t, &mut out);
+                    let i = ins[0];
+                    let t = EVEN[i].map(|j| crossing(i, j, &mut out));
+                    push(t, &mut out);
                 }
                 3 => {
-                    let t = [0, 1, 2].map(|k| crossing(ins[k], outs[0], &mut out));
-                    triangle(t, &mut out);
+                    let o = outs[0];
+                    let [j, k, l] = EVEN[o];
+                    let t = [j, l, k].map(|j| crossing(j, o, &mut out));
+                    push(t, &mut out);
                 }
                 _ => {
-                    let (a, b, c, d) = (ins[0], ins[1], outs[0], outs[1]);
+                    let (a, b) = (ins[0], ins[1]);
+                    if !is_even([a, b, outs[0], outs[1]]) {
+                        outs.swap(0, 1);
+                    }
+                    let (c, d) = (outs[0], outs[1]);
                     let ac = crossing(a, c, &mut out);
                     let ad = crossing(a, d, &mut out);
                     let bd = crossing(b, d, &mut out);
                     let bc = crossing(b, c, &mut out);
-                    triangle([ac, ad, bd], &mut out);
-                    triangle([ac, bd, bc], &mut out);
+                    push([ac, ad, bd], &mut out);
+                    push([ac, bd, bc], &mut out);
                 }
             }
         }
@@ -164,46 +170,17 @@ pub fn extract<const D: usize>(mesh: &RedGreenMesh<D>) -> EmbeddedBoundary<D> {
     out
 }
 
-/// Orders facet `f` so that its normal points away from the inside point `inner`.
-fn orient_facet<const D: usize>(
-    boundary: &EmbeddedBoundary<D>,
-    mesh: &RedGreenMesh<D>,
-    f: [u32; 3],
-    inner: [f64; D],
-) -> [u32; D] {
-    let x = |k: usize| -> [f64; 3] {
-        let v = boundary.vertices[f[k] as usize];
-        let a = mesh.position(v.ends[0]);
-        let b = mesh.position(v.ends[1]);
-        std::array::from_fn(|d| {
-            if d < D {
-                (1.0 - v.t) * a[..][d] + v.t * b[..][d]
-            } else {
-                0.0
+/// Whether `p` is an even permutation of `0..4`.
+fn is_even(p: [usize; 4]) -> bool {
+    let mut inversions = 0;
+    for i in 0..4 {
+        for j in i + 1..4 {
+            if p[i] > p[j] {
+                inversions += 1;
             }
-        })
-    };
-    let p = x(0);
-    let to_inner: [f64; 3] = std::array::from_fn(|d| if d < D { inner[..][d] - p[d] } else { 0.0 });
-    let q = x(1);
-    let e1 = [q[0] - p[0], q[1] - p[1], q[2] - p[2]];
-    let normal = if D == 2 {
-        [e1[1], -e1[0], 0.0]
-    } else {
-        let r = x(2);
-        let e2 = [r[0] - p[0], r[1] - p[1], r[2] - p[2]];
-        [
-            e1[1] * e2[2] - e1[2] * e2[1],
-            e1[2] * e2[0] - e1[0] * e2[2],
-            e1[0] * e2[1] - e1[1] * e2[0],
-        ]
-    };
-    let facing = normal[0] * to_inner[0] + normal[1] * to_inner[1] + normal[2] * to_inner[2];
-    let mut out: [u32; D] = std::array::from_fn(|k| f[k]);
-    if facing > 0.0 {
-        out.swap(0, 1);
+        }
     }
-    out
+    inversions % 2 == 0
 }
 
 /// The measure (area in 2D, volume in 3D) of the part of simplex `c` where the

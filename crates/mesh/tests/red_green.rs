@@ -271,13 +271,20 @@ fn sphere_and_torus_volumes_converge_at_second_order() {
     }
 }
 
-/// The embedded surface of a sphere is closed and oriented outward: every edge
+/// The embedded surface of a torus is closed and oriented outward: every edge
 /// bounds two triangles traversed in opposite directions, and the divergence
-/// theorem gives the volume of the marched region.
+/// theorem gives the volume of the marched region. The second torus passes
+/// exactly through lattice vertices (zero level set values there).
 #[test]
 fn the_embedded_surface_is_closed_and_oriented_outward() {
+    for (major, minor) in [(0.25, 0.1), (0.25, 0.125)] {
+        closed_and_oriented(major, minor);
+    }
+}
+
+fn closed_and_oriented(major: f64, minor: f64) {
     let lattice = Lattice::<3>::new([0.0; 3], 0.125, [8; 3], 2).unwrap();
-    let shape = torus(0.25, 0.1);
+    let shape = torus(major, minor);
     let mut mesh = RedGreenMesh::new(lattice, &shape);
     mesh.adapt(&near_boundary::<3>(0.75), NewValues::Exact(&shape));
     let surface = extract(&mesh);

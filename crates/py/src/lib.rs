@@ -5,6 +5,7 @@
 
 mod conv;
 mod errors;
+mod material;
 mod pressure;
 mod render;
 mod world;
@@ -21,5 +22,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<world::StepReport>()?;
     m.add_function(wrap_pyfunction!(render::render_volume, m)?)?;
     m.add_function(wrap_pyfunction!(pressure::project, m)?)?;
+    m.add_class::<material::MaterialMesh>()?;
+    m.add_function(wrap_pyfunction!(material::lattice, m)?)?;
     Ok(())
 }

@@ -108,7 +108,7 @@ impl StepReport {
     }
 }
 
-fn mesh_from_numpy(
+pub(crate) fn mesh_from_numpy(
     index: usize,
     vertices: &PyReadonlyArray2<'_, f64>,
     triangles: &PyReadonlyArray2<'_, i64>,
@@ -142,7 +142,7 @@ fn mesh_from_numpy(
 }
 
 /// `(n, D)` float64 array of points.
-fn points_to_numpy<'py, const D: usize>(
+pub(crate) fn points_to_numpy<'py, const D: usize>(
     py: Python<'py>,
     points: &[[f64; D]],
 ) -> PyResult<Bound<'py, PyAny>> {

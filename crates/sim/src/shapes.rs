@@ -2,8 +2,8 @@
 
 use crate::{SceneError, ShapeSpec};
 use meltburn_levelset::shapes::{
-    Aabb, Capsule, Cuboid, Cylinder, Difference, Intersection, SignedDistance, Sphere, Torus,
-    TriangleMeshShape, Union,
+    Aabb, Capsule, Cuboid, Cylinder, Difference, Intersection, Polygon, SignedDistance, Sphere,
+    Torus, TriangleMeshShape, Union,
 };
 use std::sync::Arc;
 
@@ -88,6 +88,27 @@ pub fn build_shape<const D: usize>(
                 .map_err(parameter)?,
             ))
         }
+        ShapeSpec::Polygon { vertices } => {
+            if D != 2 {
+                return Err(SceneError::invalid(
+                    &at_kind,
+                    format!("polygons are 2D outlines; this scene is {D}D"),
+                ));
+            }
+            let points = vertices
+                .iter()
+                .map(|v| {
+                    <[f64; 2]>::try_from(v.as_slice()).map_err(|_| {
+                        SceneError::invalid(
+                            &at_kind,
+                            format!("a vertex has {} coordinates, a polygon's have 2", v.len()),
+                        )
+                    })
+                })
+                .collect::<Result<Vec<_>, _>>()?;
+            let polygon = Polygon::new(points).map_err(parameter)?;
+            embed2(Box::new(polygon))
+        }
         ShapeSpec::Mesh { mesh, name } => {
             if D != 3 {
                 return Err(three_d("triangle meshes"));
@@ -140,16 +161,22 @@ pub(crate) fn shared<const D: usize>(
     Arc::from(shape)
 }
 
-/// A 3D shape seen as a `D`-dimensional one; only built when `D == 3`.
+/// An `E`-dimensional shape seen as a `D`-dimensional one; only built when
+/// `D == E`.
 #[derive(Debug)]
-struct Embedded3<const D: usize>(Box<dyn SignedDistance<3>>);
+struct Embedded<const E: usize, const D: usize>(Box<dyn SignedDistance<E>>);
 
 fn embed<const D: usize>(shape: Box<dyn SignedDistance<3>>) -> Box<dyn SignedDistance<D>> {
     assert_eq!(D, 3, "3D shapes are only embedded in 3D scenes");
-    Box::new(Embedded3::<D>(shape))
+    Box::new(Embedded::<3, D>(shape))
 }
 
-impl<const D: usize> SignedDistance<D> for Embedded3<D> {
+fn embed2<const D: usize>(shape: Box<dyn SignedDistance<2>>) -> Box<dyn SignedDistance<D>> {
+    assert_eq!(D, 2, "2D outlines are only embedded in 2D scenes");
+    Box::new(Embedded::<2, D>(shape))
+}
+
+impl<const E: usize, const D: usize> SignedDistance<D> for Embedded<E, D> {
     fn signed_distance(&self, p: [f64; D]) -> f64 {
         self.0.signed_distance(std::array::from_fn(|i| p[i]))
     }

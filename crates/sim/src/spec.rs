@@ -196,6 +196,11 @@ pub enum ShapeSpec {
         /// Radius, m.
         radius: f64,
     },
+    /// A simple polygon (2D), its vertices in order.
+    Polygon {
+        /// Vertices, m.
+        vertices: Vec<Vec<f64>>,
+    },
     /// A closed triangle mesh (3D), by index into the meshes passed with the scene.
     Mesh {
         /// Which mesh.
@@ -232,6 +237,7 @@ impl ShapeSpec {
             Self::Cylinder { .. } => "cylinder",
             Self::Torus { .. } => "torus",
             Self::Capsule { .. } => "capsule",
+            Self::Polygon { .. } => "polygon",
             Self::Mesh { .. } => "mesh",
             Self::Union { .. } => "union",
             Self::Intersection { .. } => "intersection",

@@ -32,6 +32,19 @@ pub enum MaterialError {
         /// Its upper corner.
         max: Vec<f64>,
     },
+    /// The mesh would be too large to hold.
+    #[error(
+        "meshing would make about {estimate:.2e} elements (the lattice alone has {roots:.2e}), \
+         more than the {limit:.0e} this build handles: use a larger spacing or fewer levels"
+    )]
+    TooLarge {
+        /// Elements estimated.
+        estimate: f64,
+        /// Elements of the unrefined lattice.
+        roots: f64,
+        /// The most allowed.
+        limit: f64,
+    },
     /// The lattice cannot be built.
     #[error(transparent)]
     Lattice(#[from] MeshError),
@@ -151,6 +164,7 @@ impl<const D: usize> MaterialBody<D> {
             ((bounds.max[a] - bounds.min[a]) / h).ceil().max(0.0) as usize + 2
         });
         let lattice = Lattice::new(origin, h, cells, resolution.levels)?;
+        estimate_size(&bounds, &cells, resolution)?;
         let phi = |x: [f64; D]| shape.signed_distance(x);
         let mut mesh = RedGreenMesh::new(lattice, &phi);
         let mut prescore = prescore.map(|shape| Prescore {
@@ -217,11 +231,22 @@ impl<const D: usize> MaterialBody<D> {
     /// radius, red-green refinement toward the new boundary with new vertices
     /// sampled from the tree, and a new matched tree.
     pub fn erode(&mut self, speed: &(dyn Fn([f64; D]) -> f64 + Sync), dt: f64) -> Erosion<D> {
-        let mut phi = self.tree.from_mesh(self.mesh.phi());
         let speeds: Vec<f64> = (0..self.tree.node_count())
             .map(|i| speed(self.tree.node_position(i)))
             .collect();
-        erode(&self.tree, &mut phi, &speeds, dt);
+        self.erode_at_nodes(&speeds, dt)
+    }
+
+    /// [`Self::erode`] with the speed given at every tree node (m/s), as melting
+    /// computes it from the temperature.
+    pub fn erode_at_nodes(&mut self, speeds: &[f64], dt: f64) -> Erosion<D> {
+        assert_eq!(
+            speeds.len(),
+            self.tree.node_count(),
+            "one speed per tree node"
+        );
+        let mut phi = self.tree.from_mesh(self.mesh.phi());
+        erode(&self.tree, &mut phi, speeds, dt);
         reinitialize(&self.tree, &mut phi, 3);
         self.tree.to_mesh(&phi, self.mesh.phi_mut());
         let released = self.particles.release(self.mesh.phi());
@@ -241,6 +266,40 @@ impl<const D: usize> MaterialBody<D> {
         }
         Erosion { remesh, released }
     }
+}
+
+/// The most elements a body may have: about 2 GB of mesh and tree.
+const MAX_ELEMENTS: f64 = 2e7;
+
+/// Refuses a mesh that would not fit: the lattice's own elements plus those of
+/// a refined band around the bounding box's boundary (an upper estimate for a
+/// convex shape: each finer level doubles its elements per unit of boundary
+/// in 2D and quadruples them in 3D).
+fn estimate_size<const D: usize>(
+    bounds: &crate::shapes::Aabb<D>,
+    cells: &[usize; D],
+    resolution: Resolution,
+) -> Result<(), MaterialError> {
+    let per_cell = if D == 3 { 12.0 } else { 4.0 };
+    let roots = per_cell * cells.iter().map(|&c| c as f64).product::<f64>();
+    let size: [f64; D] = std::array::from_fn(|a| bounds.max[a] - bounds.min[a]);
+    let boundary = if D == 3 {
+        2.0 * (size[0] * size[1] + size[1] * size[2] + size[2] * size[0])
+    } else {
+        2.0 * (size[0] + size[1])
+    };
+    let finest = resolution.spacing / f64::from(1u32 << resolution.levels.min(30));
+    let band = 2.0 * resolution.band + 1.0;
+    let refined = per_cell * boundary / finest.powi(D as i32 - 1) * band * 2.0;
+    let estimate = roots + if resolution.levels > 0 { refined } else { 0.0 };
+    if estimate > MAX_ELEMENTS || roots > MAX_ELEMENTS {
+        return Err(MaterialError::TooLarge {
+            estimate,
+            roots,
+            limit: MAX_ELEMENTS,
+        });
+    }
+    Ok(())
 }
 
 /// Refinement within `band` element spacings of the boundary, and of the

@@ -31,15 +31,6 @@ impl Polygon {
             require_finite("polygon", "vertices", v)?;
         }
         let n = vertices.len();
-        let area: f64 = (0..n)
-            .map(|i| {
-                let (p, q) = (vertices[i], vertices[(i + 1) % n]);
-                0.5 * (p[0] * q[1] - p[1] * q[0])
-            })
-            .sum();
-        if area.abs() <= f64::EPSILON * bounds_of(&vertices).max_extent().powi(2) {
-            return Err(invalid(area, "the polygon encloses no area"));
-        }
         for i in 0..n {
             for j in i + 1..n {
                 let adjacent = j == i + 1 || (i == 0 && j == n - 1);
@@ -53,6 +44,15 @@ impl Polygon {
                     ));
                 }
             }
+        }
+        let area: f64 = (0..n)
+            .map(|i| {
+                let (p, q) = (vertices[i], vertices[(i + 1) % n]);
+                0.5 * (p[0] * q[1] - p[1] * q[0])
+            })
+            .sum();
+        if area.abs() <= f64::EPSILON * bounds_of(&vertices).max_extent().powi(2) {
+            return Err(invalid(area, "the polygon encloses no area"));
         }
         let bounds = bounds_of(&vertices);
         Ok(Self { vertices, bounds })
