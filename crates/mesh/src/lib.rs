@@ -23,4 +23,4 @@ pub mod simplex;
 
 pub use error::MeshError;
 pub use lattice::Lattice;
-pub use red_green::{Candidate, NewValues, RedGreenMesh, Remesh, near_boundary};
+pub use red_green::{Candidate, NewValues, RedGreenMesh, Remesh, inside_boundary, near_boundary};

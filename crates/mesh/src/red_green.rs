@@ -82,6 +82,20 @@ pub fn near_boundary<const D: usize>(band: f64) -> impl Fn(&Candidate<D>) -> boo
     }
 }
 
+/// The predicate that refines the red simplices holding material within `band`
+/// spacings (of their own level) of the boundary: `min phi < 0` and
+/// `max phi >= -band h_l`. Nothing wholly outside is refined for its own sake,
+/// only as the closure grades the mesh, so the simulated elements keep the
+/// resolution at half the cost of [`near_boundary`].
+pub fn inside_boundary<const D: usize>(band: f64) -> impl Fn(&Candidate<D>) -> bool + Sync {
+    move |c: &Candidate<D>| {
+        let phi = c.vertex_phi();
+        let low = phi.iter().copied().fold(f64::INFINITY, f64::min);
+        let high = phi.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        low < 0.0 && high >= -band * c.spacing
+    }
+}
+
 /// What [`RedGreenMesh::adapt`] changed among the vertices.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Remesh {

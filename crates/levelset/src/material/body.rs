@@ -4,7 +4,7 @@
 use super::{MaterialParticles, MaterialTree, Seeding, erode, reinitialize};
 use crate::shapes::SignedDistance;
 use meltburn_mesh::{
-    Candidate, Lattice, MeshError, NewValues, RedGreenMesh, Remesh, near_boundary,
+    Candidate, Lattice, MeshError, NewValues, RedGreenMesh, Remesh, inside_boundary,
 };
 use std::sync::Arc;
 use thiserror::Error;
@@ -58,8 +58,8 @@ pub struct Resolution {
     /// Red refinement levels toward the boundary: the finest side is
     /// `spacing / 2^levels`.
     pub levels: u8,
-    /// Elements within this many of their own spacings of the boundary are
-    /// refined.
+    /// Elements holding material within this many of their own spacings of
+    /// the boundary are refined.
     pub band: f64,
 }
 
@@ -116,9 +116,9 @@ impl<const D: usize> Prescore<D> {
 pub struct Erosion<const D: usize> {
     /// Vertices created and released by remeshing.
     pub remesh: Remesh,
-    /// Particles the boundary passed by their radius, embedded in the mesh as it
-    /// was before remeshing (interpolate their world state before applying
-    /// `remesh`).
+    /// Particles the boundary passed by their radius, embedded in the remeshed
+    /// mesh (apply `remesh` to the vertex data, then interpolate their world
+    /// state).
     pub released: MaterialParticles<D>,
 }
 
@@ -227,9 +227,9 @@ impl<const D: usize> MaterialBody<D> {
     /// Erodes the material for `dt` seconds at the normal speed `speed(x)` (m/s,
     /// at material position `x`; negative values count as zero), on the tree:
     /// motion in the normal direction, reinitialisation in a band of three cells,
-    /// copy back onto the vertices, release of the particles passed by their
-    /// radius, red-green refinement toward the new boundary with new vertices
-    /// sampled from the tree, and a new matched tree.
+    /// copy back onto the vertices, red-green refinement toward the new boundary
+    /// with new vertices sampled from the tree, a new matched tree, and the
+    /// release of the particles the new level set passes by their radius.
     pub fn erode(&mut self, speed: &(dyn Fn([f64; D]) -> f64 + Sync), dt: f64) -> Erosion<D> {
         let speeds: Vec<f64> = (0..self.tree.node_count())
             .map(|i| speed(self.tree.node_position(i)))
@@ -249,7 +249,6 @@ impl<const D: usize> MaterialBody<D> {
         erode(&self.tree, &mut phi, speeds, dt);
         reinitialize(&self.tree, &mut phi, 3);
         self.tree.to_mesh(&phi, self.mesh.phi_mut());
-        let released = self.particles.release(self.mesh.phi());
         let tree = &self.tree;
         let sample = |x: [f64; D]| tree.sample(&phi, x);
         let refine = refinement(
@@ -260,10 +259,14 @@ impl<const D: usize> MaterialBody<D> {
         if let Some(p) = &mut self.prescore {
             p.update(&self.mesh, &remesh);
         }
+        // The old tree goes before the new one is built: one tree in memory.
+        drop(phi);
+        self.tree = MaterialTree::default();
         self.tree = MaterialTree::new(&self.mesh);
         if !self.particles.is_empty() {
             self.particles.embed(&self.mesh);
         }
+        let released = self.particles.release(self.mesh.phi());
         Erosion { remesh, released }
     }
 }
@@ -302,13 +305,13 @@ fn estimate_size<const D: usize>(
     Ok(())
 }
 
-/// Refinement within `band` element spacings of the boundary, and of the
-/// prescore's zero isocontour when there is one.
+/// Refinement of the material within `band` element spacings of the boundary,
+/// and near the prescore's zero isocontour when there is one.
 fn refinement<const D: usize>(
     band: f64,
     prescore: Option<Arc<dyn SignedDistance<D>>>,
 ) -> impl Fn(&Candidate<D>) -> bool + Sync {
-    let near = near_boundary::<D>(band);
+    let near = inside_boundary::<D>(band);
     move |c: &Candidate<D>| {
         near(c)
             || prescore.as_ref().is_some_and(|shape| {

@@ -21,22 +21,45 @@ use meltburn_mesh::{Lattice, RedGreenMesh, simplex::NONE};
 use rayon::prelude::*;
 use rustc_hash::{FxHashMap, FxHashSet};
 
-/// Mesh vertices and weights that give a node's value (unused slots `NONE`).
-type Fill = ([u32; 4], [f64; 4]);
+/// Lattice coordinates fit in 40 bits per axis (see [`meltburn_mesh::Lattice`]).
+const BITS: u32 = 40;
+
+/// `p` packed into one integer, `level` in the top byte.
+#[inline]
+fn pack<const D: usize>(level: u8, p: [i64; D]) -> u128 {
+    let mut key = u128::from(level) << (3 * BITS);
+    for (a, &c) in p.iter().enumerate() {
+        key |= (c as u128) << (BITS * a as u32);
+    }
+    key
+}
+
+/// Nodes per parallel work item when building stencils.
+const CHUNK: usize = 4096;
+
+/// Entries per (node, direction) of a run of nodes, and the entries.
+type StencilChunk = (Vec<u32>, Vec<(u32, f32)>);
+
+/// An element's vertices and barycentric weights.
+type Embedding = ([u32; 4], [f64; 4]);
 
 /// A material-space tree matched to a red-green mesh.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Default)]
 pub struct MaterialTree<const D: usize> {
-    lattice: Lattice<D>,
-    internal: FxHashSet<(u8, [i64; D])>,
+    lattice: Option<Lattice<D>>,
+    internal: FxHashSet<u128>,
     leaves: Vec<(u8, [i64; D])>,
     nodes: Vec<[i64; D]>,
-    node_of: FxHashMap<[i64; D], u32>,
-    spacing: Vec<i64>,
+    node_of: FxHashMap<u128, u32>,
+    finest: Vec<u8>,
+    unit: f64,
+    root_side: i64,
     stencil_start: Vec<u32>,
-    stencil: Vec<(u32, f64)>,
+    stencil: Vec<(u32, f32)>,
     mesh_vertex: Vec<u32>,
-    fill: Vec<Fill>,
+    fill_start: Vec<u32>,
+    fill_vertex: Vec<u32>,
+    fill_weight: Vec<f64>,
     unfilled: Vec<u32>,
 }
 
@@ -48,7 +71,7 @@ impl<const D: usize> MaterialTree<D> {
         let extent = lattice.extent();
         let deepest = lattice.max_level() + 1;
         let side_at = |m: u8| root_side >> m;
-        let mut internal: FxHashSet<(u8, [i64; D])> = FxHashSet::default();
+        let mut internal: FxHashSet<u128> = FxHashSet::default();
         for v in mesh.vertex_ids() {
             let p = mesh.lattice_point(v);
             let mut m = 0u8;
@@ -67,8 +90,7 @@ impl<const D: usize> MaterialTree<D> {
                 }
                 for k in (0..m).rev() {
                     let s = side_at(k);
-                    let key = (k, std::array::from_fn(|a| lower[a].div_euclid(s) * s));
-                    if !internal.insert(key) {
+                    if !internal.insert(pack(k, lower.map(|c| c.div_euclid(s) * s))) {
                         break;
                     }
                 }
@@ -89,7 +111,7 @@ impl<const D: usize> MaterialTree<D> {
             })
             .collect();
         while let Some((m, lower)) = stack.pop() {
-            if internal.contains(&(m, lower)) {
+            if internal.contains(&pack(m, lower)) {
                 let half = side_at(m + 1);
                 for child in 0..1usize << D {
                     stack.push((
@@ -104,141 +126,171 @@ impl<const D: usize> MaterialTree<D> {
             }
         }
         let mut nodes = Vec::new();
-        let mut node_of: FxHashMap<[i64; D], u32> = FxHashMap::default();
-        let mut spacing: Vec<i64> = Vec::new();
+        let mut node_of: FxHashMap<u128, u32> = FxHashMap::default();
+        let mut finest: Vec<u8> = Vec::new();
         for &(m, lower) in &leaves {
             let side = side_at(m);
             for corner in 0..1usize << D {
                 let p: [i64; D] =
                     std::array::from_fn(|a| lower[a] + if corner >> a & 1 == 1 { side } else { 0 });
-                let id = *node_of.entry(p).or_insert_with(|| {
+                let id = *node_of.entry(pack(0, p)).or_insert_with(|| {
                     nodes.push(p);
-                    spacing.push(side);
+                    finest.push(m);
                     (nodes.len() - 1) as u32
                 });
-                spacing[id as usize] = spacing[id as usize].min(side);
+                finest[id as usize] = finest[id as usize].max(m);
             }
         }
         let mut tree = Self {
-            lattice,
+            unit: lattice.unit(),
+            root_side,
+            lattice: Some(lattice),
             internal,
             leaves,
             nodes,
             node_of,
-            spacing,
-            stencil_start: Vec::new(),
-            stencil: Vec::new(),
-            mesh_vertex: Vec::new(),
-            fill: Vec::new(),
-            unfilled: Vec::new(),
+            finest,
+            ..Self::default()
         };
         tree.build_stencils();
         tree.match_mesh(mesh);
         tree
     }
 
+    fn lattice_ref(&self) -> &Lattice<D> {
+        self.lattice
+            .as_ref()
+            .expect("a tree is built from a mesh before use")
+    }
+
     fn build_stencils(&mut self) {
-        let extent = self.lattice.extent();
-        let per_node: Vec<Vec<Vec<(u32, f64)>>> = (0..self.nodes.len())
+        let extent = self.lattice_ref().extent();
+        let n = self.nodes.len();
+        let parts: Vec<StencilChunk> = (0..n.div_ceil(CHUNK))
             .into_par_iter()
-            .map(|i| {
-                let p = self.nodes[i];
-                let h = self.spacing[i];
-                (0..2 * D)
-                    .map(|dir| {
+            .map(|chunk| {
+                let range = chunk * CHUNK..((chunk + 1) * CHUNK).min(n);
+                let mut counts = Vec::with_capacity(range.len() * 2 * D);
+                let mut entries = Vec::with_capacity(range.len() * 2 * D * 2);
+                for i in range {
+                    let p = self.nodes[i];
+                    let h = self.side(self.finest[i]);
+                    for dir in 0..2 * D {
+                        let before = entries.len();
                         let (a, sign) = (dir / 2, if dir % 2 == 0 { -1 } else { 1 });
                         let mut q = p;
                         q[a] += sign * h;
-                        if q[a] < 0 || q[a] > extent[a] {
-                            return Vec::new();
+                        if q[a] >= 0 && q[a] <= extent[a] {
+                            if let Some(&node) = self.node_of.get(&pack(0, q)) {
+                                entries.push((node, 1.0));
+                            } else {
+                                self.weights(q.map(|c| c as f64), &mut |node, w| {
+                                    entries.push((node, w as f32));
+                                });
+                            }
                         }
-                        if let Some(&n) = self.node_of.get(&q) {
-                            return vec![(n, 1.0)];
-                        }
-                        self.weights(q.map(|c| c as f64))
-                    })
-                    .collect()
+                        counts.push((entries.len() - before) as u32);
+                    }
+                }
+                (counts, entries)
             })
             .collect();
-        self.stencil_start = Vec::with_capacity(self.nodes.len() * 2 * D + 1);
-        self.stencil.clear();
-        for node in per_node {
-            for dir in node {
-                self.stencil_start.push(self.stencil.len() as u32);
-                self.stencil.extend(dir);
+        self.stencil_start = Vec::with_capacity(n * 2 * D + 1);
+        self.stencil = Vec::with_capacity(parts.iter().map(|p| p.1.len()).sum());
+        let mut at = 0u32;
+        for (counts, entries) in parts {
+            for c in counts {
+                self.stencil_start.push(at);
+                at += c;
             }
+            self.stencil.extend(entries);
         }
-        self.stencil_start.push(self.stencil.len() as u32);
+        self.stencil_start.push(at);
     }
 
     fn match_mesh(&mut self, mesh: &RedGreenMesh<D>) {
         let n = self.nodes.len();
-        let empty = ([NONE; 4], [0.0; 4]);
         self.mesh_vertex = self
             .nodes
             .par_iter()
             .map(|&p| mesh.vertex_at(p).unwrap_or(NONE))
             .collect();
-        self.fill = vec![empty; n];
-        for (i, &v) in self.mesh_vertex.iter().enumerate() {
-            if v != NONE {
-                self.fill[i] = ([v, NONE, NONE, NONE], [1.0, 0.0, 0.0, 0.0]);
-            }
-        }
         // Most other nodes are midpoints of mesh edges (the centres of BCC faces
         // and the midpoints of cube edges).
-        let midpoints: Vec<(u32, u32, u32)> = mesh
+        let found: Vec<(u32, u32, u32)> = mesh
             .elements()
             .par_iter()
-            .flat_map_iter(|s| {
-                meltburn_mesh::simplex::edges::<D>()
-                    .iter()
-                    .filter_map(|&[i, j]| {
-                        let (a, b) = (s[i], s[j]);
-                        let (pa, pb) = (mesh.lattice_point(a), mesh.lattice_point(b));
-                        // Edges of the finest level have no lattice midpoint.
-                        if (0..D).any(|d| (pa[d] + pb[d]) % 2 != 0) {
-                            return None;
-                        }
-                        let m = meltburn_mesh::simplex::midpoint(pa, pb);
-                        let node = self.node_of.get(&m).copied()?;
-                        (self.mesh_vertex[node as usize] == NONE).then_some((node, a, b))
-                    })
-                    .collect::<Vec<_>>()
+            .fold(Vec::new, |mut found, s| {
+                for &[i, j] in meltburn_mesh::simplex::edges::<D>() {
+                    let (a, b) = (s[i], s[j]);
+                    let (pa, pb) = (mesh.lattice_point(a), mesh.lattice_point(b));
+                    // Edges of the finest level have no lattice midpoint.
+                    if (0..D).any(|d| (pa[d] + pb[d]) % 2 != 0) {
+                        continue;
+                    }
+                    let m = meltburn_mesh::simplex::midpoint(pa, pb);
+                    if let Some(&node) = self.node_of.get(&pack(0, m))
+                        && self.mesh_vertex[node as usize] == NONE
+                    {
+                        found.push((node, a, b));
+                    }
+                }
+                found
             })
-            .collect();
-        for (node, a, b) in midpoints {
-            self.fill[node as usize] = ([a, b, NONE, NONE], [0.5, 0.5, 0.0, 0.0]);
+            .reduce(Vec::new, |mut a, b| {
+                a.extend(b);
+                a
+            });
+        let mut midpoint_of = vec![[NONE; 2]; n];
+        for (node, a, b) in found {
+            midpoint_of[node as usize] = [a, b];
         }
-        let located: Vec<(usize, Option<Fill>)> = (0..n)
+        let located: Vec<(u32, Option<Embedding>)> = (0..n as u32)
             .into_par_iter()
-            .filter(|&i| self.fill[i].0[0] == NONE)
+            .filter(|&i| self.mesh_vertex[i as usize] == NONE && midpoint_of[i as usize][0] == NONE)
             .map(|i| {
+                let position = self.lattice_ref().position(self.nodes[i as usize]);
                 let found = mesh
-                    .locate(self.lattice.position(self.nodes[i]))
-                    .map(|(e, w)| {
-                        let s = mesh.elements()[e as usize];
-                        let mut vertices = [NONE; 4];
-                        let mut weights = [0.0; 4];
-                        vertices[..=D].copy_from_slice(&s[..=D]);
-                        weights[..=D].copy_from_slice(&w[..=D]);
-                        (vertices, weights)
-                    });
+                    .locate(position)
+                    .map(|(e, w)| (mesh.elements()[e as usize], w));
                 (i, found)
             })
             .collect();
+        let mut located = located.into_iter().peekable();
+        self.fill_start = Vec::with_capacity(n + 1);
+        self.fill_vertex = Vec::with_capacity(2 * n);
+        self.fill_weight = Vec::with_capacity(2 * n);
         self.unfilled.clear();
-        for (i, found) in located {
-            match found {
-                Some(f) => self.fill[i] = f,
-                None => self.unfilled.push(i as u32),
+        for i in 0..n {
+            self.fill_start.push(self.fill_vertex.len() as u32);
+            let mut push = |v: u32, w: f64| {
+                self.fill_vertex.push(v);
+                self.fill_weight.push(w);
+            };
+            if self.mesh_vertex[i] != NONE {
+                push(self.mesh_vertex[i], 1.0);
+            } else if midpoint_of[i][0] != NONE {
+                push(midpoint_of[i][0], 0.5);
+                push(midpoint_of[i][1], 0.5);
+            } else if let Some((_, found)) = located.next_if(|l| l.0 as usize == i) {
+                match found {
+                    Some((s, w)) => {
+                        for k in 0..=D {
+                            if w[k].abs() > 1e-12 {
+                                push(s[k], w[k]);
+                            }
+                        }
+                    }
+                    None => self.unfilled.push(i as u32),
+                }
             }
         }
+        self.fill_start.push(self.fill_vertex.len() as u32);
     }
 
     /// The lattice the tree refines.
     pub fn lattice(&self) -> &Lattice<D> {
-        &self.lattice
+        self.lattice_ref()
     }
 
     /// How many nodes the tree has.
@@ -258,7 +310,7 @@ impl<const D: usize> MaterialTree<D> {
 
     /// The side of a level-`level` cell, in lattice units.
     pub fn side(&self, level: u8) -> i64 {
-        self.lattice.side(0) >> level
+        self.root_side >> level
     }
 
     /// The integer lattice coordinates of node `i`.
@@ -268,12 +320,12 @@ impl<const D: usize> MaterialTree<D> {
 
     /// The material position of node `i`.
     pub fn node_position(&self, i: usize) -> [f64; D] {
-        self.lattice.position(self.nodes[i])
+        self.lattice_ref().position(self.nodes[i])
     }
 
     /// The node at integer coordinates `p`, if any.
     pub fn node_at(&self, p: [i64; D]) -> Option<u32> {
-        self.node_of.get(&p).copied()
+        self.node_of.get(&pack(0, p)).copied()
     }
 
     /// The mesh vertex at node `i` (`NONE` when the node is not a mesh vertex).
@@ -282,13 +334,14 @@ impl<const D: usize> MaterialTree<D> {
     }
 
     /// The finite-difference spacing `h_i` at node `i`, metres.
+    #[inline]
     pub fn spacing(&self, i: usize) -> f64 {
-        self.spacing[i] as f64 * self.lattice.unit()
+        self.side(self.finest[i]) as f64 * self.unit
     }
 
     /// The smallest leaf side, metres.
     pub fn finest_spacing(&self) -> f64 {
-        self.spacing.iter().copied().min().unwrap_or(1) as f64 * self.lattice.unit()
+        self.side(self.finest.iter().copied().max().unwrap_or(0)) as f64 * self.unit
     }
 
     /// The value of `values` at `p_i + sign h_i e_axis` (`dir = 2 axis` for the
@@ -303,7 +356,7 @@ impl<const D: usize> MaterialTree<D> {
         Some(
             self.stencil[range]
                 .iter()
-                .map(|&(n, w)| w * values[n as usize])
+                .map(|&(n, w)| f64::from(w) * values[n as usize])
                 .sum(),
         )
     }
@@ -317,7 +370,7 @@ impl<const D: usize> MaterialTree<D> {
 
     /// The leaf holding the point `u` (lattice units), as (level, lower corner).
     pub fn leaf_at(&self, u: [f64; D]) -> (u8, [i64; D]) {
-        let extent = self.lattice.extent();
+        let extent = self.lattice_ref().extent();
         let mut level = 0u8;
         loop {
             let side = self.side(level);
@@ -332,12 +385,12 @@ impl<const D: usize> MaterialTree<D> {
                 let exists = level == 0 || {
                     let s = self.side(level - 1);
                     self.internal
-                        .contains(&(level - 1, lower.map(|c| c.div_euclid(s) * s)))
+                        .contains(&pack(level - 1, lower.map(|c| c.div_euclid(s) * s)))
                 };
                 if !exists {
                     continue;
                 }
-                if self.internal.contains(&(level, lower)) {
+                if self.internal.contains(&pack(level, lower)) {
                     inner = Some(lower);
                     break;
                 }
@@ -351,14 +404,16 @@ impl<const D: usize> MaterialTree<D> {
         }
     }
 
-    /// Multilinear weights of the corners of the leaf holding `u` (lattice
-    /// units); corners with zero weight are left out.
-    fn weights(&self, u: [f64; D]) -> Vec<(u32, f64)> {
+    /// Calls `each(node, weight)` for the corners of the leaf holding `u`
+    /// (lattice units) with their multilinear weights; zero weights are left out.
+    fn weights(&self, u: [f64; D], each: &mut dyn FnMut(u32, f64)) {
         let (level, lower) = self.leaf_at(u);
         let side = self.side(level);
         let t: [f64; D] =
             std::array::from_fn(|a| ((u[a] - lower[a] as f64) / side as f64).clamp(0.0, 1.0));
-        let mut out = Vec::with_capacity(1 << D);
+        let mut found = [(0u32, 0.0f64); 8];
+        let mut count = 0;
+        let mut total = 0.0;
         for corner in 0..1usize << D {
             let mut w = 1.0;
             let mut p = lower;
@@ -371,35 +426,37 @@ impl<const D: usize> MaterialTree<D> {
                 }
             }
             if w > 1e-14
-                && let Some(&n) = self.node_of.get(&p)
+                && let Some(&n) = self.node_of.get(&pack(0, p))
             {
-                out.push((n, w));
+                found[count] = (n, w);
+                count += 1;
+                total += w;
             }
         }
-        let total: f64 = out.iter().map(|x| x.1).sum();
-        out.iter_mut().for_each(|x| x.1 /= total);
-        out
+        for &(n, w) in &found[..count] {
+            each(n, w / total);
+        }
     }
 
     /// `values` (one per node) interpolated at material position `x`.
     pub fn sample(&self, values: &[f64], x: [f64; D]) -> f64 {
-        self.weights(self.lattice.to_units(x))
-            .iter()
-            .map(|&(n, w)| w * values[n as usize])
-            .sum()
+        let mut sum = 0.0;
+        self.weights(self.lattice_ref().to_units(x), &mut |n, w| {
+            sum += w * values[n as usize];
+        });
+        sum
     }
 
     /// Node values from mesh vertex values: copied at mesh vertices,
     /// interpolated inside elements elsewhere, extrapolated where no element is.
     pub fn from_mesh(&self, mesh_values: &[f64]) -> Vec<f64> {
-        let mut out: Vec<f64> = self
-            .fill
-            .par_iter()
-            .map(|(vertices, weights)| {
-                vertices
+        let mut out: Vec<f64> = (0..self.nodes.len())
+            .into_par_iter()
+            .map(|i| {
+                let range = self.fill_start[i] as usize..self.fill_start[i + 1] as usize;
+                self.fill_vertex[range.clone()]
                     .iter()
-                    .zip(weights)
-                    .take_while(|(v, _)| **v != NONE)
+                    .zip(&self.fill_weight[range])
                     .map(|(&v, &w)| w * mesh_values[v as usize])
                     .sum()
             })
