@@ -48,6 +48,7 @@ bench: $(STAMP)
 	$(PY) benches/pressure.py
 	$(PY) benches/dam_break.py
 	$(PY) benches/fire.py
+	$(PY) benches/material.py
 
 lint: $(STAMP)
 	cargo fmt --all -- --check

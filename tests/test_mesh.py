@@ -4,6 +4,9 @@ embedded boundary, the matched tree, erosion, particles, output and errors."""
 from __future__ import annotations
 
 import math
+import subprocess
+import sys
+from pathlib import Path
 
 import meshio
 import numpy as np
@@ -12,6 +15,8 @@ import trimesh
 
 import meltburn as mb
 from meltburn.material_figure import material_figure
+
+EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 
 
 def dihedral_angles(tet: np.ndarray) -> list[float]:
@@ -177,3 +182,16 @@ def test_bad_input_is_refused_with_a_clear_message(shared_mesh):
         mesh.erode(0.1, 0.0)
     with pytest.raises(ValueError, match="the tree has"):
         mesh.erode(np.zeros(3), 0.1)
+
+
+def test_the_material_space_example_writes_its_files(tmp_path):
+    run = subprocess.run(
+        [sys.executable, str(EXAMPLES / "material_space.py"), str(tmp_path)],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    assert run.returncode == 0, run.stderr
+    names = {p.name for p in tmp_path.iterdir()}
+    assert {"figure4.png", "sheet.vtu", "torus_00.vtu", "torus_04_surface.ply"} <= names
+    assert "conforming True" in run.stdout

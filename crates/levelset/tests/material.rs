@@ -378,3 +378,31 @@ fn a_shell_outline_carries_its_prescore_level_set() {
     let area = material_measure(mesh);
     assert!((area - 0.8).abs() < 1e-9, "{area}");
 }
+
+/// Without adaptivity (no refinement levels) the same algorithms run on the
+/// unrefined lattice: the tree is the lattice's cubes split once (their centres
+/// are vertices), and erosion still shrinks a ball to R - v t.
+#[test]
+fn erosion_runs_on_the_unrefined_lattice_too() {
+    let ball = Sphere::new([0.5; 3], 0.3).unwrap();
+    let resolution = Resolution {
+        spacing: 1.0 / 32.0,
+        levels: 0,
+        band: 1.0,
+    };
+    let mut body = MaterialBody::from_shape(&ball, resolution).unwrap();
+    let (_, roots) = body.mesh().lattice().simplices();
+    assert_eq!(body.mesh().elements().len(), roots.len());
+    assert!((body.tree().finest_spacing() - 1.0 / 64.0).abs() < 1e-15);
+    let h = 1.0 / 32.0;
+    for _ in 0..10 {
+        body.erode(&|_| 0.1, 0.1);
+    }
+    let r = equivalent_radius(&body);
+    println!(
+        "unrefined lattice: radius {r:.5}, exact 0.2, error {:.3} h",
+        (r - 0.2).abs() / h
+    );
+    assert!((r - 0.2).abs() < 0.25 * h, "{r}");
+    assert_eq!(body.mesh().elements().len(), roots.len());
+}
