@@ -130,7 +130,7 @@ fn a_sphere_eroded_at_constant_speed_shrinks_to_r_minus_vt() {
     let surface = extract(body.mesh());
     for x in surface.positions(&positions) {
         let r = ((x[0] - 0.5).powi(2) + (x[1] - 0.5).powi(2) + (x[2] - 0.5).powi(2)).sqrt();
-        assert!((r - 0.2).abs() < 0.5 * h, "surface vertex at radius {r}");
+        assert!((r - 0.2).abs() < 0.35 * h, "surface vertex at radius {r}");
     }
 }
 
@@ -192,7 +192,7 @@ fn extrapolation_on_the_tree_is_constant_along_normals() {
             }
         })
         .collect();
-    extrapolate(tree, &phi, &mut values, &mut known);
+    extrapolate(tree, phi, &mut values, &mut known);
     let h = tree.finest_spacing();
     let mut worst: f64 = 0.0;
     for i in 0..tree.node_count() {
@@ -201,8 +201,10 @@ fn extrapolation_on_the_tree_is_constant_along_normals() {
             worst = worst.max((values[i] - along(tree.node_position(i))).abs());
         }
     }
+    // First-order upwinding carries the value from up to a cell off the exact
+    // normal: an error of about |grad_tangential q| h per cell travelled.
     println!("worst extrapolation error: {worst:.4}");
-    assert!(worst < 0.15, "{worst}");
+    assert!(worst < 0.2, "{worst}");
 }
 
 fn seeding(seed: u64) -> Seeding {
@@ -306,7 +308,7 @@ fn particles_are_released_when_the_boundary_passes_them_by_their_radius() {
         }
     }
     let dx = 1.0 / 32.0;
-    let tolerance = 0.3 * dx;
+    let tolerance = 0.15 * dx;
     let mut checked = 0;
     for i in 0..initial.len() {
         let x = initial.positions[i];
@@ -403,6 +405,6 @@ fn erosion_runs_on_the_unrefined_lattice_too() {
         "unrefined lattice: radius {r:.5}, exact 0.2, error {:.3} h",
         (r - 0.2).abs() / h
     );
-    assert!((r - 0.2).abs() < 0.25 * h, "{r}");
+    assert!((r - 0.2).abs() < 0.1 * h, "{r}");
     assert_eq!(body.mesh().elements().len(), roots.len());
 }

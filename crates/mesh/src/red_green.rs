@@ -641,8 +641,22 @@ impl<const D: usize> RedGreenMesh<D> {
         }
         while self.red[t as usize].children != NONE {
             let first = self.red[t as usize].children;
+            // In 3D the first four children are the corner tetrahedra: child
+            // `i` is where the parent's barycentric weight `i` is at least 1/2.
+            if D == 3 {
+                let w = self.barycentric(&self.red[t as usize].vertices, u);
+                if let Some(corner) = (0..4).find(|&k| w[k] >= 0.5) {
+                    t = first + corner as u32;
+                    continue;
+                }
+            }
+            let candidates = if D == 3 {
+                first + 4..first + 8
+            } else {
+                first..first + 4
+            };
             let mut best = (first, f64::NEG_INFINITY);
-            for c in first..first + (1 << D) {
+            for c in candidates {
                 let w = self.min_weight(&self.red[c as usize].vertices, u);
                 if w > best.1 {
                     best = (c, w);

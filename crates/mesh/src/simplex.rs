@@ -116,14 +116,36 @@ pub fn length2<const D: usize>(a: [i64; D], b: [i64; D]) -> i64 {
 }
 
 /// Barycentric weights of point `x` in the simplex with corners `c[0..=D]`
-/// (entries past `D` are zero).
+/// (entries past `D` are zero), by Cramer's rule on the edge vectors.
 pub fn barycentric<const D: usize>(c: &[[f64; D]; 4], x: [f64; D]) -> [f64; 4] {
-    let whole = simplex_measure::<D>(c);
-    let mut w = [0.0; 4];
-    for k in 0..=D {
-        let mut with = *c;
-        with[k] = x;
-        w[k] = simplex_measure::<D>(&with) / whole;
+    let e = |k: usize| -> [f64; 3] {
+        std::array::from_fn(|a| {
+            if a < D {
+                c[k][..][a] - c[0][..][a]
+            } else {
+                0.0
+            }
+        })
+    };
+    let r: [f64; 3] = std::array::from_fn(|a| if a < D { x[..][a] - c[0][..][a] } else { 0.0 });
+    if D == 2 {
+        let (e1, e2) = (e(1), e(2));
+        let det = e1[0] * e2[1] - e1[1] * e2[0];
+        let w1 = (r[0] * e2[1] - r[1] * e2[0]) / det;
+        let w2 = (e1[0] * r[1] - e1[1] * r[0]) / det;
+        return [1.0 - w1 - w2, w1, w2, 0.0];
     }
-    w
+    let (e1, e2, e3) = (e(1), e(2), e(3));
+    let cross = |a: [f64; 3], b: [f64; 3]| {
+        [
+            a[1] * b[2] - a[2] * b[1],
+            a[2] * b[0] - a[0] * b[2],
+            a[0] * b[1] - a[1] * b[0],
+        ]
+    };
+    let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    let (c23, c31, c12) = (cross(e2, e3), cross(e3, e1), cross(e1, e2));
+    let det = dot(e1, c23);
+    let (w1, w2, w3) = (dot(r, c23) / det, dot(r, c31) / det, dot(r, c12) / det);
+    [1.0 - w1 - w2 - w3, w1, w2, w3]
 }

@@ -359,7 +359,7 @@ impl MaterialMesh {
                 "leaf_side",
                 PyArray1::from_vec(py, tree.leaves().iter().map(|&(l, _)| tree.side(l) as f64 * unit).collect()),
             )?;
-            out.set_item("phi", PyArray1::from_vec(py, b.tree_phi()))?;
+            out.set_item("phi", PyArray1::from_vec(py, b.tree_phi().to_vec()))?;
         });
         Ok(out)
     }

@@ -91,6 +91,7 @@ pub struct MaterialBody<const D: usize> {
     resolution: Resolution,
     particles: MaterialParticles<D>,
     prescore: Option<Prescore<D>>,
+    tree_phi: Vec<f64>,
 }
 
 /// A second level set carried on the vertices, exact at every vertex: for
@@ -179,12 +180,17 @@ impl<const D: usize> MaterialBody<D> {
             p.update(&mesh, &remesh);
         }
         let tree = MaterialTree::new(&mesh);
+        // The shape is known exactly at every tree node, not only at vertices.
+        let tree_phi = (0..tree.node_count())
+            .map(|i| shape.signed_distance(tree.node_position(i)))
+            .collect();
         Ok(Self {
             mesh,
             tree,
             resolution,
             particles: MaterialParticles::default(),
             prescore,
+            tree_phi,
         })
     }
 
@@ -215,21 +221,22 @@ impl<const D: usize> MaterialBody<D> {
 
     /// Seeds particles in the material near its boundary (replacing any).
     pub fn seed_particles(&mut self, seeding: Seeding) {
-        let phi = self.tree_phi();
-        self.particles = MaterialParticles::seed(&self.mesh, &self.tree, &phi, seeding);
+        self.particles = MaterialParticles::seed(&self.mesh, &self.tree, &self.tree_phi, seeding);
     }
 
-    /// The level set on the tree nodes.
-    pub fn tree_phi(&self) -> Vec<f64> {
-        self.tree.from_mesh(self.mesh.phi())
+    /// The level set on the tree nodes; at mesh vertices, the same values as
+    /// the mesh's.
+    pub fn tree_phi(&self) -> &[f64] {
+        &self.tree_phi
     }
 
     /// Erodes the material for `dt` seconds at the normal speed `speed(x)` (m/s,
     /// at material position `x`; negative values count as zero), on the tree:
     /// motion in the normal direction, reinitialisation in a band of three cells,
     /// copy back onto the vertices, red-green refinement toward the new boundary
-    /// with new vertices sampled from the tree, a new matched tree, and the
-    /// release of the particles the new level set passes by their radius.
+    /// with new vertices sampled from the tree, a new matched tree that keeps the
+    /// values of the nodes it shares with the old one, and the release of the
+    /// particles the new level set passes by their radius.
     pub fn erode(&mut self, speed: &(dyn Fn([f64; D]) -> f64 + Sync), dt: f64) -> Erosion<D> {
         let speeds: Vec<f64> = (0..self.tree.node_count())
             .map(|i| speed(self.tree.node_position(i)))
@@ -245,7 +252,7 @@ impl<const D: usize> MaterialBody<D> {
             self.tree.node_count(),
             "one speed per tree node"
         );
-        let mut phi = self.tree.from_mesh(self.mesh.phi());
+        let mut phi = std::mem::take(&mut self.tree_phi);
         erode(&self.tree, &mut phi, speeds, dt);
         reinitialize(&self.tree, &mut phi, 3);
         self.tree.to_mesh(&phi, self.mesh.phi_mut());
@@ -259,10 +266,17 @@ impl<const D: usize> MaterialBody<D> {
         if let Some(p) = &mut self.prescore {
             p.update(&self.mesh, &remesh);
         }
-        // The old tree goes before the new one is built: one tree in memory.
+        // Tree values carry over where the new tree has the same nodes: mesh
+        // elements interpolate a convex level set from above, which would
+        // otherwise bias every step near the boundary. The old tree goes before the new one is
+        // built: one tree in memory.
+        // Near the boundary, where the level set equations need it.
+        let kept = self.tree.keep(&phi, &|value, h| value.abs() < 4.0 * h);
         drop(phi);
         self.tree = MaterialTree::default();
         self.tree = MaterialTree::new(&self.mesh);
+        self.tree_phi = self.tree.from_kept(&kept, self.mesh.phi());
+        drop(kept);
         if !self.particles.is_empty() {
             self.particles.embed(&self.mesh);
         }

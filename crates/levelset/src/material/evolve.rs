@@ -1,7 +1,10 @@
 //! Level set equations on the material tree: motion in the normal direction
-//! (erosion by melting or burning), reinitialisation and extrapolation, with the
-//! first-order Godunov upwind scheme (Osher and Fedkiw, *Level Set Methods and
+//! (erosion by melting or burning), reinitialisation and extrapolation, with
+//! the Godunov upwind Hamiltonian (Osher and Fedkiw, *Level Set Methods and
 //! Dynamic Implicit Surfaces*, sections 6.4 and 7.4) on the tree's stencils.
+//! Erosion uses second-order ENO differences (Osher and Shu 1991) where the
+//! tree is locally uniform and first-order ones elsewhere, with Heun's
+//! (TVD Runge-Kutta 2) time step.
 
 use super::MaterialTree;
 use rayon::prelude::*;
@@ -50,11 +53,71 @@ fn godunov_gradient<const D: usize>(
     sum.sqrt()
 }
 
+/// The smaller in magnitude of `a` and `b` when they agree in sign, else zero.
+#[inline]
+fn minmod(a: f64, b: f64) -> f64 {
+    if a * b <= 0.0 {
+        0.0
+    } else if a.abs() < b.abs() {
+        a
+    } else {
+        b
+    }
+}
+
+/// Undivided second differences `phi_- - 2 phi + phi_+` per node and axis
+/// (zero at the box).
+fn second_differences<const D: usize>(tree: &MaterialTree<D>, phi: &[f64]) -> Vec<[f64; D]> {
+    (0..tree.node_count())
+        .into_par_iter()
+        .map(|i| {
+            std::array::from_fn(|axis| {
+                match (
+                    tree.neighbour(phi, i, 2 * axis),
+                    tree.neighbour(phi, i, 2 * axis + 1),
+                ) {
+                    (Some(m), Some(p)) => m - 2.0 * phi[i] + p,
+                    _ => 0.0,
+                }
+            })
+        })
+        .collect()
+}
+
+/// The Godunov `|grad phi|` for a front moving into the negative side, from
+/// second-order ENO one-sided differences: `D+- = (first difference) -+
+/// minmod(second differences at i and at the neighbour) / (2 h)`, first order
+/// where the neighbour is not a node at the same spacing.
+#[inline]
+fn eno_gradient_inward<const D: usize>(
+    tree: &MaterialTree<D>,
+    phi: &[f64],
+    second: &[[f64; D]],
+    i: usize,
+) -> f64 {
+    let h = tree.spacing(i);
+    let mut sum = 0.0;
+    for axis in 0..D {
+        let (m1, p1) = differences(tree, phi, i, axis);
+        let here = second[i][axis];
+        let curve = |dir: usize| {
+            tree.neighbour_node(i, dir)
+                .map_or(0.0, |j| minmod(here, second[j as usize][axis]))
+        };
+        let minus = m1 + curve(2 * axis) / (2.0 * h);
+        let plus = p1 - curve(2 * axis + 1) / (2.0 * h);
+        let (a, b) = (minus.min(0.0), plus.max(0.0));
+        sum += (a * a).max(b * b);
+    }
+    sum.sqrt()
+}
+
 /// Erodes the material (negative `phi`) for `dt` seconds: the boundary moves
 /// into the material along its normal at `speed[i] >= 0` (m/s, per node), by
 /// `phi_t = speed |grad phi|`. The level set only increases (material never
-/// comes back): `phi <- max(phi, phi + dt speed |grad phi|)`. Substeps keep
-/// `speed dt <= h_i / 2` at every node. Returns the number of substeps.
+/// comes back): each substep ends with `phi <- max(phi_old, phi_new)`.
+/// Substeps keep `speed dt <= h_i / 2` at every node. Returns the number of
+/// substeps.
 pub fn erode<const D: usize>(
     tree: &MaterialTree<D>,
     phi: &mut [f64],
@@ -66,17 +129,25 @@ pub fn erode<const D: usize>(
         .fold(0.0, f64::max);
     let steps = (courant.ceil() as usize).max(1);
     let step = dt / steps as f64;
-    let mut next = phi.to_vec();
-    for _ in 0..steps {
-        next.par_iter_mut().enumerate().for_each(|(i, out)| {
+    let euler = |from: &[f64], out: &mut [f64]| {
+        let second = second_differences(tree, from);
+        out.par_iter_mut().enumerate().for_each(|(i, out)| {
             let v = speed[i].max(0.0);
             *out = if v > 0.0 {
-                phi[i] + step * v * godunov_gradient(tree, phi, i, false)
+                from[i] + step * v * eno_gradient_inward(tree, from, &second, i)
             } else {
-                phi[i]
+                from[i]
             };
         });
-        phi.iter_mut().zip(&next).for_each(|(p, &n)| *p = p.max(n));
+    };
+    let mut first = phi.to_vec();
+    let mut second = phi.to_vec();
+    for _ in 0..steps {
+        euler(phi, &mut first);
+        euler(&first, &mut second);
+        phi.par_iter_mut()
+            .zip(&second)
+            .for_each(|(p, &s)| *p = p.max(0.5 * (*p + s)));
     }
     steps
 }
@@ -84,8 +155,9 @@ pub fn erode<const D: usize>(
 /// Reinitialises `phi` to a signed distance within about `band` cells of the
 /// zero level set (Sussman, Smereka and Osher 1994), keeping the zero level set
 /// where it is: nodes next to a sign change take `phi0 / |grad phi0|` (the
-/// subcell estimate of Russo and Smereka 2000) and stay fixed; the others follow
-/// `phi_t + S(phi0) (|grad phi| - 1) = 0` with the local step `h_i / 2`.
+/// subcell estimate of Russo and Smereka 2000) and stay fixed; the others within
+/// `band + 1` of their spacings follow `phi_t + S(phi0) (|grad phi| - 1) = 0`
+/// with the local step `h_i / 2`; farther ones keep their values.
 pub fn reinitialize<const D: usize>(tree: &MaterialTree<D>, phi: &mut [f64], band: usize) {
     let n = tree.node_count();
     let original = phi.to_vec();
@@ -121,10 +193,15 @@ pub fn reinitialize<const D: usize>(tree: &MaterialTree<D>, phi: &mut [f64], ban
             *p = *v;
         }
     }
+    // Only the band moves: farther nodes keep their values.
+    let active: Vec<bool> = (0..n)
+        .into_par_iter()
+        .map(|i| fixed[i].is_none() && original[i].abs() < (band as f64 + 1.0) * tree.spacing(i))
+        .collect();
     let mut next = phi.to_vec();
     for _ in 0..2 * band.max(1) {
         next.par_iter_mut().enumerate().for_each(|(i, out)| {
-            if fixed[i].is_some() {
+            if !active[i] {
                 *out = phi[i];
                 return;
             }

@@ -10,4 +10,4 @@ mod tree;
 pub use body::{Erosion, MaterialBody, MaterialError, Resolution};
 pub use evolve::{erode, extrapolate, reinitialize};
 pub use particles::{MaterialParticles, Seeding};
-pub use tree::MaterialTree;
+pub use tree::{KeptValues, MaterialTree};

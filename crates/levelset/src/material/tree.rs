@@ -43,6 +43,10 @@ type StencilChunk = (Vec<u32>, Vec<(u32, f32)>);
 /// An element's vertices and barycentric weights.
 type Embedding = ([u32; 4], [f64; 4]);
 
+/// Values of a tree's nodes by position (see [`MaterialTree::keep`]).
+#[derive(Clone, Debug, Default)]
+pub struct KeptValues(FxHashMap<u128, f64>);
+
 /// A material-space tree matched to a red-green mesh.
 #[derive(Clone, Debug, Default)]
 pub struct MaterialTree<const D: usize> {
@@ -361,6 +365,19 @@ impl<const D: usize> MaterialTree<D> {
         )
     }
 
+    /// The node `neighbour(_, i, dir)` reads when it reads a single node at the
+    /// same spacing as node `i` (the uniform parts of the tree), for wider
+    /// stencils.
+    #[inline]
+    pub fn neighbour_node(&self, i: usize, dir: usize) -> Option<u32> {
+        let k = i * 2 * D + dir;
+        let range = self.stencil_start[k] as usize..self.stencil_start[k + 1] as usize;
+        match self.stencil[range] {
+            [(n, w)] if w == 1.0 && self.finest[n as usize] == self.finest[i] => Some(n),
+            _ => None,
+        }
+    }
+
     /// Whether every node `neighbour(_, i, dir)` reads satisfies `known`.
     pub fn neighbour_known(&self, known: &[bool], i: usize, dir: usize) -> bool {
         let k = i * 2 * D + dir;
@@ -496,6 +513,34 @@ impl<const D: usize> MaterialTree<D> {
                 break;
             }
         }
+        out
+    }
+
+    /// Node values kept by position, to carry them onto the tree of a changed
+    /// mesh: those of the nodes that are not mesh vertices (the mesh keeps
+    /// those) where `keep(value, spacing)` holds.
+    pub fn keep(&self, values: &[f64], keep: &(dyn Fn(f64, f64) -> bool + Sync)) -> KeptValues {
+        KeptValues(
+            (0..self.nodes.len())
+                .into_par_iter()
+                .filter(|&i| self.mesh_vertex[i] == NONE && keep(values[i], self.spacing(i)))
+                .map(|i| (pack(0, self.nodes[i]), values[i]))
+                .collect::<Vec<_>>()
+                .into_iter()
+                .collect(),
+        )
+    }
+
+    /// Node values for a new tree: those `kept` from the previous tree where it
+    /// had a node at the same place (values the level set equations produced
+    /// there), the mesh's elsewhere (see [`Self::from_mesh`]).
+    pub fn from_kept(&self, kept: &KeptValues, mesh_values: &[f64]) -> Vec<f64> {
+        let mut out = self.from_mesh(mesh_values);
+        out.par_iter_mut().enumerate().for_each(|(i, v)| {
+            if let Some(&old) = kept.0.get(&pack(0, self.nodes[i])) {
+                *v = old;
+            }
+        });
         out
     }
 
