@@ -1,0 +1,16 @@
+//! Solids for meltburn: deformable volumes (tetrahedral finite elements), and,
+//! to come, shells, cloth and rigid bodies, with collisions through parry.
+//!
+//! * [`Elastic`]: isotropic elastic materials with Rayleigh damping;
+//! * [`corotated`]: the invertible corotated constitutive model;
+//! * [`Deformable`]: tetrahedral bodies, backward Euler with Newton and sparse
+//!   Cholesky.
+
+pub mod corotated;
+mod deformable;
+mod error;
+mod material;
+
+pub use deformable::{Deformable, SolveReport};
+pub use error::SolidError;
+pub use material::Elastic;

@@ -1,0 +1,119 @@
+//! Elastic materials.
+
+use crate::SolidError;
+
+/// An isotropic elastic material with Rayleigh damping.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Elastic {
+    /// Young's modulus `E`, Pa.
+    pub youngs_modulus: f64,
+    /// Poisson's ratio `nu`, in `(-1, 0.5)`.
+    pub poisson_ratio: f64,
+    /// Density, kg/m^3.
+    pub density: f64,
+    /// Mass-proportional Rayleigh damping `alpha`, 1/s.
+    pub mass_damping: f64,
+    /// Stiffness-proportional Rayleigh damping `beta`, s.
+    pub stiffness_damping: f64,
+}
+
+impl Elastic {
+    /// Checks every parameter.
+    pub fn validate(&self) -> Result<(), SolidError> {
+        let check = |parameter: &'static str, value: f64, ok: bool, requirement: &'static str| {
+            if ok && value.is_finite() {
+                Ok(())
+            } else {
+                Err(SolidError::Parameter {
+                    parameter,
+                    value,
+                    requirement,
+                })
+            }
+        };
+        check(
+            "youngs_modulus",
+            self.youngs_modulus,
+            self.youngs_modulus > 0.0,
+            "Young's modulus must be a positive stiffness in pascals",
+        )?;
+        check(
+            "poisson_ratio",
+            self.poisson_ratio,
+            self.poisson_ratio > -1.0 && self.poisson_ratio < 0.5,
+            "Poisson's ratio must lie in (-1, 0.5); 0.5 is incompressible, which linear \
+             tetrahedra cannot represent",
+        )?;
+        check(
+            "density",
+            self.density,
+            self.density > 0.0,
+            "density must be positive, in kg/m^3",
+        )?;
+        check(
+            "mass_damping",
+            self.mass_damping,
+            self.mass_damping >= 0.0,
+            "damping must be zero or positive",
+        )?;
+        check(
+            "stiffness_damping",
+            self.stiffness_damping,
+            self.stiffness_damping >= 0.0,
+            "damping must be zero or positive",
+        )
+    }
+
+    /// The Lamé parameters `(mu, lambda)`:
+    /// `mu = E / (2 (1 + nu))`, `lambda = E nu / ((1 + nu) (1 - 2 nu))`.
+    pub fn lame(&self) -> (f64, f64) {
+        let (e, nu) = (self.youngs_modulus, self.poisson_ratio);
+        (
+            e / (2.0 * (1.0 + nu)),
+            e * nu / ((1.0 + nu) * (1.0 - 2.0 * nu)),
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn rubber() -> Elastic {
+        Elastic {
+            youngs_modulus: 1e6,
+            poisson_ratio: 0.45,
+            density: 1100.0,
+            mass_damping: 0.0,
+            stiffness_damping: 0.0,
+        }
+    }
+
+    #[test]
+    fn lame_parameters_follow_e_and_nu() {
+        let (mu, lambda) = rubber().lame();
+        assert!((mu - 1e6 / 2.9).abs() < 1e-6);
+        assert!((lambda - 1e6 * 0.45 / (1.45 * 0.1)).abs() < 1e-3);
+    }
+
+    #[test]
+    fn bad_materials_are_refused() {
+        for bad in [
+            Elastic {
+                poisson_ratio: 0.5,
+                ..rubber()
+            },
+            Elastic {
+                youngs_modulus: -1.0,
+                ..rubber()
+            },
+            Elastic {
+                density: f64::NAN,
+                ..rubber()
+            },
+        ] {
+            assert!(matches!(bad.validate(), Err(SolidError::Parameter { .. })));
+        }
+        assert!(rubber().validate().is_ok());
+    }
+}

@@ -1,0 +1,225 @@
+//! Tetrahedral elastic bodies against analytic answers.
+
+#![allow(clippy::unwrap_used)] // a failed unwrap is a failed test
+
+use meltburn_solid::{Deformable, Elastic, SolidError};
+use nalgebra::{Matrix3, Rotation3, Vector3};
+
+/// A box of `n` cubes of side `h`, six tetrahedra per cube along the six paths
+/// from corner (0,0,0) to (1,1,1) (Kuhn's subdivision, conforming across cubes).
+fn box_mesh(n: [usize; 3], h: f64) -> (Vec<[f64; 3]>, Vec<[u32; 4]>) {
+    let id = |i: usize, j: usize, k: usize| ((i * (n[1] + 1) + j) * (n[2] + 1) + k) as u32;
+    let mut vertices = Vec::new();
+    for i in 0..=n[0] {
+        for j in 0..=n[1] {
+            for k in 0..=n[2] {
+                vertices.push([i as f64 * h, j as f64 * h, k as f64 * h]);
+            }
+        }
+    }
+    let mut elements = Vec::new();
+    let orders = [
+        [0, 1, 2],
+        [0, 2, 1],
+        [1, 0, 2],
+        [1, 2, 0],
+        [2, 0, 1],
+        [2, 1, 0],
+    ];
+    for i in 0..n[0] {
+        for j in 0..n[1] {
+            for k in 0..n[2] {
+                for order in orders {
+                    let mut c = [0usize; 3];
+                    let mut tet = [id(i, j, k); 4];
+                    for (slot, &axis) in order.iter().enumerate() {
+                        c[axis] = 1;
+                        tet[slot + 1] = id(i + c[0], j + c[1], k + c[2]);
+                    }
+                    let p = |v: u32| Vector3::from(vertices[v as usize]);
+                    let volume = (p(tet[1]) - p(tet[0]))
+                        .cross(&(p(tet[2]) - p(tet[0])))
+                        .dot(&(p(tet[3]) - p(tet[0])));
+                    if volume < 0.0 {
+                        tet.swap(2, 3);
+                    }
+                    elements.push(tet);
+                }
+            }
+        }
+    }
+    (vertices, elements)
+}
+
+fn steel_like(e: f64, nu: f64) -> Elastic {
+    Elastic {
+        youngs_modulus: e,
+        poisson_ratio: nu,
+        density: 1000.0,
+        mass_damping: 0.0,
+        stiffness_damping: 0.0,
+    }
+}
+
+/// The patch test (Irons): with the boundary displaced by an affine map, the
+/// interior at equilibrium follows the same map exactly, for any homogeneous
+/// material, here a large stretch and shear of the corotated model.
+#[test]
+fn the_patch_test_holds_exactly() {
+    let (rest, elements) = box_mesh([3, 3, 3], 1.0 / 3.0);
+    let mut body = Deformable::new(rest.clone(), elements, steel_like(1e5, 0.3)).unwrap();
+    let a = Matrix3::new(1.3, 0.2, 0.0, -0.1, 0.9, 0.15, 0.05, 0.0, 1.1);
+    let b = Vector3::new(0.1, -0.2, 0.3);
+    let map = |x: [f64; 3]| -> [f64; 3] { (a * Vector3::from(x) + b).into() };
+    let boundary: Vec<usize> = (0..rest.len())
+        .filter(|&v| {
+            rest[v]
+                .iter()
+                .any(|&c| c.abs() < 1e-12 || (c - 1.0).abs() < 1e-12)
+        })
+        .collect();
+    for &v in &boundary {
+        body.positions[v] = map(rest[v]);
+    }
+    body.pin(&boundary).unwrap();
+    let report = body.solve_static([0.0; 3]).unwrap();
+    let mut worst: f64 = 0.0;
+    for v in 0..rest.len() {
+        let exact = map(rest[v]);
+        for d in 0..3 {
+            worst = worst.max((body.positions[v][d] - exact[d]).abs());
+        }
+    }
+    println!(
+        "patch test: {} Newton iterations, worst error {worst:e}",
+        report.iterations
+    );
+    assert!(worst < 1e-9);
+}
+
+/// A rigid motion stores no energy and makes no force.
+#[test]
+fn rigid_rotation_makes_no_elastic_force() {
+    let (rest, elements) = box_mesh([2, 2, 2], 0.5);
+    let body = Deformable::new(rest.clone(), elements, steel_like(1e6, 0.4)).unwrap();
+    let r = Rotation3::from_euler_angles(0.7, -0.4, 2.2);
+    let moved: Vec<[f64; 3]> = rest
+        .iter()
+        .map(|&x| (r * Vector3::from(x) + Vector3::new(3.0, -1.0, 2.0)).into())
+        .collect();
+    assert!(body.elastic_energy(&moved).abs() < 1e-6);
+    let forces = body.elastic_forces(&moved);
+    let worst = forces.iter().flatten().fold(0.0f64, |m, f| m.max(f.abs()));
+    assert!(worst < 1e-7, "{worst}");
+}
+
+/// An element turned inside out is pushed back (Irving, Teran and Fedkiw 2004):
+/// after a few implicit steps every element has positive volume again.
+#[test]
+fn an_inverted_element_recovers() {
+    let (rest, elements) = box_mesh([1, 1, 1], 1.0);
+    let mut material = steel_like(1e4, 0.3);
+    material.mass_damping = 10.0;
+    let mut body = Deformable::new(rest.clone(), elements.clone(), material).unwrap();
+    // Push the far corner through the body to the opposite side.
+    body.positions[7] = [-0.3, -0.2, -0.4];
+    let volume = |x: &[[f64; 3]], s: &[u32; 4]| {
+        let p = |v: u32| Vector3::from(x[v as usize]);
+        (p(s[1]) - p(s[0]))
+            .cross(&(p(s[2]) - p(s[0])))
+            .dot(&(p(s[3]) - p(s[0])))
+            / 6.0
+    };
+    let inverted = elements
+        .iter()
+        .filter(|s| volume(&body.positions, s) < 0.0)
+        .count();
+    assert!(inverted > 0);
+    let initial = body.elastic_energy(&body.positions);
+    for _ in 0..100 {
+        body.step(0.01, [0.0; 3]).unwrap();
+    }
+    for s in &elements {
+        assert!(volume(&body.positions, s) > 0.0, "still inverted");
+    }
+    // On its way back to (a rigid motion of) the rest shape.
+    let last = body.elastic_energy(&body.positions);
+    println!("elastic energy {initial:.3e} J inverted, {last:.3e} J after 1 s");
+    assert!(last < 1e-2 * initial);
+}
+
+fn cantilever_tip(cells_across: usize) -> (f64, f64) {
+    let (length, side) = (1.0, 0.1);
+    let h = side / cells_across as f64;
+    let along = (length / h).round() as usize;
+    let (rest, elements) = box_mesh([along, cells_across, cells_across], h);
+    let material = steel_like(1e8, 0.3);
+    let mut body = Deformable::new(rest.clone(), elements, material).unwrap();
+    let clamped: Vec<usize> = (0..rest.len()).filter(|&v| rest[v][0] < 1e-12).collect();
+    body.pin(&clamped).unwrap();
+    let g = 9.81;
+    body.solve_static([0.0, -g, 0.0]).unwrap();
+    let tip: Vec<usize> = (0..rest.len())
+        .filter(|&v| (rest[v][0] - length).abs() < 1e-9)
+        .collect();
+    let deflection = -tip
+        .iter()
+        .map(|&v| body.positions[v][1] - rest[v][1])
+        .sum::<f64>()
+        / tip.len() as f64;
+    // Euler-Bernoulli: a uniform load q = rho g A gives delta = q L^4 / (8 E I).
+    let q = material.density * g * side * side;
+    let inertia = side.powi(4) / 12.0;
+    let exact = q * length.powi(4) / (8.0 * material.youngs_modulus * inertia);
+    (deflection, exact)
+}
+
+/// A cantilever under its own weight deflects as Euler-Bernoulli beam theory
+/// says, within 15% at moderate resolution, converging as the mesh is refined
+/// (linear tetrahedra are too stiff in bending at coarse resolution).
+#[test]
+fn a_cantilever_deflects_as_euler_bernoulli_predicts() {
+    let mut errors = Vec::new();
+    for cells in [2, 4, 6] {
+        let (deflection, exact) = cantilever_tip(cells);
+        let error = (deflection - exact).abs() / exact;
+        println!(
+            "{cells} cells across: tip {deflection:.5e} m, Euler-Bernoulli {exact:.5e}, error {:.1}%",
+            100.0 * error
+        );
+        errors.push(error);
+    }
+    assert!(errors[2] < 0.15, "{errors:?}");
+    assert!(errors[2] < errors[1] && errors[1] < errors[0], "{errors:?}");
+}
+
+#[test]
+fn bad_bodies_are_refused() {
+    let (rest, mut elements) = box_mesh([1, 1, 1], 1.0);
+    assert!(matches!(
+        Deformable::new(rest.clone(), elements.clone(), steel_like(1e5, 0.5)),
+        Err(SolidError::Parameter { .. })
+    ));
+    assert!(matches!(
+        Deformable::new(rest.clone(), elements.clone(), steel_like(-1e5, 0.3)),
+        Err(SolidError::Parameter { .. })
+    ));
+    let mut flat = rest.clone();
+    for p in &mut flat {
+        p[2] = 0.0;
+    }
+    assert!(matches!(
+        Deformable::new(flat, elements.clone(), steel_like(1e5, 0.3)),
+        Err(SolidError::Degenerate { .. })
+    ));
+    let mut body = Deformable::new(rest.clone(), elements.clone(), steel_like(1e5, 0.3)).unwrap();
+    assert!(matches!(
+        body.pin(&[99]),
+        Err(SolidError::Pin { vertex: 99, .. })
+    ));
+    elements[0][1] = 42;
+    assert!(matches!(
+        Deformable::new(rest, elements, steel_like(1e5, 0.3)),
+        Err(SolidError::Index { vertex: 42, .. })
+    ));
+}
