@@ -64,6 +64,48 @@ fn vector(p: [f64; 3]) -> Vector3<f64> {
     Vector3::new(p[0], p[1], p[2])
 }
 
+type ElementData = (Vec<Matrix3<f64>>, Vec<f64>, Vec<f64>);
+
+/// Inverse rest edge matrices, rest volumes and lumped vertex masses
+/// (`density V / 4` to each corner).
+fn element_data(
+    rest: &[[f64; 3]],
+    elements: &[[u32; 4]],
+    density: f64,
+) -> Result<ElementData, SolidError> {
+    let edges = |s: &[u32; 4]| {
+        let x0 = vector(rest[s[0] as usize]);
+        Matrix3::from_columns(&[
+            vector(rest[s[1] as usize]) - x0,
+            vector(rest[s[2] as usize]) - x0,
+            vector(rest[s[3] as usize]) - x0,
+        ])
+    };
+    let volumes: Vec<f64> = elements
+        .iter()
+        .map(|s| edges(s).determinant() / 6.0)
+        .collect();
+    let typical = volumes.iter().map(|v| v.abs()).sum::<f64>() / volumes.len().max(1) as f64;
+    if let Some(e) = volumes.iter().position(|&v| v <= 1e-9 * typical) {
+        return Err(SolidError::Degenerate {
+            element: e,
+            volume: volumes[e],
+            typical,
+        });
+    }
+    let inverses = elements
+        .iter()
+        .map(|s| edges(s).try_inverse().unwrap_or_else(Matrix3::zeros))
+        .collect();
+    let mut mass = vec![0.0; rest.len()];
+    for (s, v) in elements.iter().zip(&volumes) {
+        for &k in s {
+            mass[k as usize] += density * v / 4.0;
+        }
+    }
+    Ok((inverses, volumes, mass))
+}
+
 impl Deformable {
     /// The body with rest positions `rest` and tetrahedra `elements`
     /// (positively oriented), at rest.
@@ -90,36 +132,7 @@ impl Deformable {
                 requirement: "every rest coordinate must be finite (value: the vertex)",
             });
         }
-        let edges = |s: &[u32; 4]| {
-            let x0 = vector(rest[s[0] as usize]);
-            Matrix3::from_columns(&[
-                vector(rest[s[1] as usize]) - x0,
-                vector(rest[s[2] as usize]) - x0,
-                vector(rest[s[3] as usize]) - x0,
-            ])
-        };
-        let volumes: Vec<f64> = elements
-            .iter()
-            .map(|s| edges(s).determinant() / 6.0)
-            .collect();
-        let typical = volumes.iter().map(|v| v.abs()).sum::<f64>() / volumes.len().max(1) as f64;
-        if let Some(e) = volumes.iter().position(|&v| v <= 1e-9 * typical) {
-            return Err(SolidError::Degenerate {
-                element: e,
-                volume: volumes[e],
-                typical,
-            });
-        }
-        let rest_inverse = elements
-            .iter()
-            .map(|s| edges(s).try_inverse().unwrap_or_else(Matrix3::zeros))
-            .collect();
-        let mut mass = vec![0.0; n];
-        for (s, v) in elements.iter().zip(&volumes) {
-            for &k in s {
-                mass[k as usize] += material.density * v / 4.0;
-            }
-        }
+        let (rest_inverse, rest_volume, mass) = element_data(&rest, &elements, material.density)?;
         let (mu, lambda) = material.lame();
         Ok(Self {
             material,
@@ -127,13 +140,43 @@ impl Deformable {
             lambda,
             elements,
             rest_inverse,
-            rest_volume: volumes,
+            rest_volume,
             mass,
             velocities: vec![[0.0; 3]; n],
             positions: rest,
             pinned: vec![false; n],
             factor: None,
         })
+    }
+
+    /// Replaces the elements (after the mesh changed), with rest positions
+    /// `rest` for every vertex id; vertices no element uses carry no mass and
+    /// stay out of the solve.
+    pub(crate) fn set_elements(
+        &mut self,
+        rest: &[[f64; 3]],
+        elements: Vec<[u32; 4]>,
+    ) -> Result<(), SolidError> {
+        let (rest_inverse, rest_volume, mass) =
+            element_data(rest, &elements, self.material.density)?;
+        self.elements = elements;
+        self.rest_inverse = rest_inverse;
+        self.rest_volume = rest_volume;
+        self.mass = mass;
+        self.factor = None;
+        Ok(())
+    }
+
+    /// Releases vertex `v` from its pin.
+    pub(crate) fn unpin(&mut self, v: usize) {
+        self.pinned[v] = false;
+    }
+
+    /// Grows the per-vertex arrays to `count` vertices.
+    pub(crate) fn resize(&mut self, count: usize) {
+        self.positions.resize(count, [0.0; 3]);
+        self.velocities.resize(count, [0.0; 3]);
+        self.pinned.resize(count, false);
     }
 
     /// The tetrahedra.
@@ -294,7 +337,7 @@ impl Deformable {
         let mut compact = vec![u32::MAX; n];
         let mut free = 0u32;
         for i in 0..n {
-            if !self.pinned[i] {
+            if !self.pinned[i] && self.mass[i] > 0.0 {
                 compact[i] = free;
                 free += 1;
             }
@@ -459,7 +502,7 @@ impl Deformable {
         let alpha = self.material.mass_damping;
         let mut total = self.elastic_energy(x);
         for i in 0..x.len() {
-            if self.pinned[i] {
+            if self.pinned[i] || self.mass[i] == 0.0 {
                 continue;
             }
             for a in 0..3 {

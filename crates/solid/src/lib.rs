@@ -4,10 +4,11 @@
 //! * [`Elastic`]: isotropic elastic materials with Rayleigh damping;
 //! * [`corotated`]: the invertible corotated constitutive model;
 //! * [`Deformable`]: tetrahedral bodies, backward Euler with Newton and sparse
-//!   Cholesky.
+//!   Cholesky, built from a material-space mesh and following it as it changes.
 
 pub mod corotated;
 mod deformable;
+mod embedded;
 mod error;
 mod material;
 

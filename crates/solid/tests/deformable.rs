@@ -223,3 +223,53 @@ fn bad_bodies_are_refused() {
         Err(SolidError::Index { vertex: 42, .. })
     ));
 }
+
+/// A body on a material-space mesh follows the mesh as it is refined: the
+/// vertices created take the interpolated motion (exact for an affine motion),
+/// the others keep theirs, and the body simulates on.
+#[test]
+fn a_body_follows_its_material_mesh_through_refinement() {
+    use meltburn_mesh::{Lattice, NewValues, RedGreenMesh, inside_boundary};
+    let ball = |x: [f64; 3]| {
+        ((x[0] - 0.5).powi(2) + (x[1] - 0.5).powi(2) + (x[2] - 0.5).powi(2)).sqrt() - 0.3
+    };
+    let lattice = Lattice::new([0.0; 3], 0.125, [8; 3], 2).unwrap();
+    let mut mesh = RedGreenMesh::new(lattice, &ball);
+    mesh.adapt(&inside_boundary::<3>(0.5), NewValues::Exact(&ball));
+    let mut body = Deformable::from_material(&mesh, steel_like(1e5, 0.3)).unwrap();
+    let a = Matrix3::new(1.1, 0.1, 0.0, 0.0, 0.95, 0.05, -0.05, 0.0, 1.0);
+    let motion = |x: [f64; 3]| -> [f64; 3] { (a * Vector3::from(x)).into() };
+    for v in mesh.vertex_ids() {
+        body.positions[v as usize] = motion(mesh.position(v));
+        body.velocities[v as usize] = [0.0, -1.0, 0.0];
+    }
+    let before: Vec<(u32, [f64; 3])> = mesh
+        .vertex_ids()
+        .map(|v| (v, body.positions[v as usize]))
+        .collect();
+    let remesh = mesh.adapt(&inside_boundary::<3>(1.5), NewValues::Exact(&ball));
+    assert!(!remesh.born.is_empty());
+    body.follow_remesh(&mesh, &remesh).unwrap();
+    for &(v, _) in &remesh.born {
+        let expected = motion(mesh.position(v));
+        let got = body.positions[v as usize];
+        assert!((0..3).all(|d| (got[d] - expected[d]).abs() < 1e-12));
+        assert_eq!(body.velocities[v as usize], [0.0, -1.0, 0.0]);
+    }
+    for (v, x) in before {
+        if mesh.is_vertex(v) {
+            assert_eq!(body.positions[v as usize], x);
+        }
+    }
+    let elements = body.elements().len();
+    assert_eq!(
+        elements,
+        meltburn_mesh::boundary::material_elements(&mesh).len()
+    );
+    body.step(1e-3, [0.0, -9.81, 0.0]).unwrap();
+    assert!(
+        body.positions
+            .iter()
+            .all(|p| p.iter().all(|c| c.is_finite()))
+    );
+}

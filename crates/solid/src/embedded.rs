@@ -1,0 +1,58 @@
+//! Deformable bodies on a material-space red-green mesh (Losasso et al. 2006,
+//! sections III and IV): the elements holding material are simulated, with the
+//! lattice positions as the rest shape, and the body follows the mesh as it is
+//! refined, coarsened or eroded.
+//!
+//! Vertex data are indexed by the mesh's own (stable) vertex ids. Every vertex
+//! remeshing creates is the midpoint of an edge in material space, so its world
+//! position and velocity are the means of the edge's ends: exact for any affine
+//! motion of the edge. Vertices no material element uses carry no mass.
+
+use crate::{Deformable, Elastic, SolidError};
+use meltburn_mesh::boundary::material_elements;
+use meltburn_mesh::{RedGreenMesh, Remesh};
+
+fn rest_positions(mesh: &RedGreenMesh<3>) -> Vec<[f64; 3]> {
+    (0..mesh.vertex_capacity() as u32)
+        .map(|v| mesh.position(v))
+        .collect()
+}
+
+fn simulated_elements(mesh: &RedGreenMesh<3>) -> Vec<[u32; 4]> {
+    material_elements(mesh)
+        .into_iter()
+        .map(|e| mesh.elements()[e as usize])
+        .collect()
+}
+
+impl Deformable {
+    /// The body of the material of `mesh`, at rest in its material shape.
+    pub fn from_material(mesh: &RedGreenMesh<3>, material: Elastic) -> Result<Self, SolidError> {
+        Self::new(rest_positions(mesh), simulated_elements(mesh), material)
+    }
+
+    /// Follows `mesh` after it changed by `remesh`: new vertices take the mean
+    /// position and velocity of the edge they bisect (in creation order, so new
+    /// ends come first), and the elements holding material are taken afresh.
+    /// Everything already simulated at vertices that remain is kept.
+    pub fn follow_remesh(
+        &mut self,
+        mesh: &RedGreenMesh<3>,
+        remesh: &Remesh,
+    ) -> Result<(), SolidError> {
+        self.resize(mesh.vertex_capacity());
+        for &(v, [a, b]) in &remesh.born {
+            let (v, a, b) = (v as usize, a as usize, b as usize);
+            self.positions[v] =
+                std::array::from_fn(|d| 0.5 * (self.positions[a][d] + self.positions[b][d]));
+            self.velocities[v] =
+                std::array::from_fn(|d| 0.5 * (self.velocities[a][d] + self.velocities[b][d]));
+            self.unpin(v);
+        }
+        for &v in &remesh.freed {
+            self.velocities[v as usize] = [0.0; 3];
+            self.unpin(v as usize);
+        }
+        self.set_elements(&rest_positions(mesh), simulated_elements(mesh))
+    }
+}
