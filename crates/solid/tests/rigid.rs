@@ -1,0 +1,176 @@
+//! Rigid bodies against analytic answers.
+
+#![allow(clippy::unwrap_used)] // a failed unwrap is a failed test
+
+use meltburn_solid::{Ground, RigidBody};
+use nalgebra::{Rotation3, Vector3};
+
+fn cube(side: f64) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
+    let mut v = Vec::new();
+    for i in 0..8u32 {
+        v.push([
+            f64::from(i & 1) * side,
+            f64::from(i >> 1 & 1) * side,
+            f64::from(i >> 2 & 1) * side,
+        ]);
+    }
+    let quads = [
+        [0, 2, 3, 1],
+        [4, 5, 7, 6],
+        [0, 1, 5, 4],
+        [2, 6, 7, 3],
+        [0, 4, 6, 2],
+        [1, 3, 7, 5],
+    ];
+    let t = quads
+        .iter()
+        .flat_map(|q| [[q[0], q[1], q[2]], [q[0], q[2], q[3]]])
+        .collect();
+    (v, t)
+}
+
+/// An octahedron subdivided `levels` times and pushed onto the sphere.
+fn ball(radius: f64, levels: usize) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
+    let mut v: Vec<Vector3<f64>> = [
+        [1.0, 0.0, 0.0],
+        [-1.0, 0.0, 0.0],
+        [0.0, 1.0, 0.0],
+        [0.0, -1.0, 0.0],
+        [0.0, 0.0, 1.0],
+        [0.0, 0.0, -1.0],
+    ]
+    .map(Vector3::from)
+    .to_vec();
+    let mut t: Vec<[u32; 3]> = vec![
+        [0, 2, 4],
+        [2, 1, 4],
+        [1, 3, 4],
+        [3, 0, 4],
+        [2, 0, 5],
+        [1, 2, 5],
+        [3, 1, 5],
+        [0, 3, 5],
+    ];
+    for _ in 0..levels {
+        let mut mids = std::collections::HashMap::new();
+        let mut mid = |a: u32, b: u32, v: &mut Vec<Vector3<f64>>| -> u32 {
+            *mids.entry((a.min(b), a.max(b))).or_insert_with(|| {
+                v.push(((v[a as usize] + v[b as usize]) / 2.0).normalize());
+                (v.len() - 1) as u32
+            })
+        };
+        let mut next = Vec::new();
+        for [a, b, c] in t {
+            let (ab, bc, ca) = (mid(a, b, &mut v), mid(b, c, &mut v), mid(c, a, &mut v));
+            next.extend([[a, ab, ca], [ab, b, bc], [ca, bc, c], [ab, bc, ca]]);
+        }
+        t = next;
+    }
+    (v.iter().map(|p| (p * radius).into()).collect(), t)
+}
+
+#[test]
+fn mass_and_inertia_of_a_cube_are_exact() {
+    let (v, t) = cube(0.5);
+    let body = RigidBody::from_mesh(&v, &t, 800.0).unwrap();
+    let mass = 800.0 * 0.125;
+    assert!((body.mass() - mass).abs() < 1e-12);
+    let expected = mass * 0.25 / 6.0;
+    let inertia = body.inertia();
+    for i in 0..3 {
+        for j in 0..3 {
+            let e = if i == j { expected } else { 0.0 };
+            assert!((inertia[(i, j)] - e).abs() < 1e-12, "{inertia}");
+        }
+    }
+    assert!((body.position - Vector3::new(0.25, 0.25, 0.25)).norm() < 1e-12);
+}
+
+/// A ball dropped from height h with restitution e rebounds to e^2 h.
+#[test]
+fn a_dropped_ball_rebounds_to_e_squared_of_its_height() {
+    let (v, t) = ball(0.1, 3);
+    let mut body = RigidBody::from_mesh(&v, &t, 1000.0).unwrap();
+    let height = 1.0;
+    body.position = Vector3::new(0.0, height + 0.1, 0.0);
+    let e = 0.6;
+    let ground = Ground {
+        normal: Vector3::y(),
+        offset: 0.0,
+        restitution: e,
+        friction: 0.3,
+    };
+    let g = Vector3::new(0.0, -9.81, 0.0);
+    let dt = 2e-4;
+    let mut bounced = false;
+    let mut peak: f64 = 0.0;
+    for _ in 0..(1.2 / dt) as usize {
+        body.step(dt, g, &ground);
+        if body.velocity.y > 0.0 {
+            bounced = true;
+        }
+        if bounced {
+            peak = peak.max(body.position.y - 0.1);
+        }
+    }
+    println!("rebound {peak:.4} m, e^2 h = {:.4} m", e * e * height);
+    assert!(bounced);
+    assert!(
+        (peak - e * e * height).abs() < 0.02 * e * e * height,
+        "{peak}"
+    );
+    assert!(body.angular_velocity.norm() < 1e-9);
+}
+
+/// Coulomb friction on an incline (slope theta, friction mu): a box stays put
+/// when tan(theta) < mu and otherwise slides with acceleration
+/// g (sin theta - mu cos theta).
+#[test]
+fn a_box_on_an_incline_sticks_or_slides_as_coulomb_says() {
+    let mu = 0.5;
+    for degrees in [20.0f64, 35.0] {
+        let theta = degrees.to_radians();
+        let (v, t) = cube(0.2);
+        let mut body = RigidBody::from_mesh(&v, &t, 500.0).unwrap();
+        // Rest the box on the slope: rotate it by theta about z, its bottom on
+        // the plane through the origin.
+        let r = Rotation3::from_axis_angle(&Vector3::z_axis(), theta);
+        let normal = r * Vector3::y();
+        body.orientation = r.into();
+        body.position = normal * 0.1 + 1e-9 * normal;
+        let ground = Ground {
+            normal,
+            offset: 0.0,
+            restitution: 0.0,
+            friction: mu,
+        };
+        let g = Vector3::new(0.0, -9.81, 0.0);
+        let dt = 1e-3;
+        let start = body.position;
+        let steps = 1000;
+        for _ in 0..steps {
+            body.step(dt, g, &ground);
+        }
+        let downhill = -(r * Vector3::x());
+        let travelled = (body.position - start).dot(&downhill);
+        let time = steps as f64 * dt;
+        if theta.tan() < mu {
+            println!("{degrees} degrees: moved {travelled:.2e} m");
+            assert!(travelled.abs() < 1e-6, "{travelled}");
+        } else {
+            let a = 9.81 * (theta.sin() - mu * theta.cos());
+            let measured = 2.0 * travelled / (time * time);
+            println!("{degrees} degrees: acceleration {measured:.4}, Coulomb {a:.4}");
+            assert!((measured - a).abs() < 0.03 * a, "{measured} vs {a}");
+        }
+        assert!(body.angular_velocity.norm() < 1e-6, "the box tumbles");
+    }
+}
+
+#[test]
+fn bad_rigid_bodies_are_refused() {
+    let (v, t) = cube(1.0);
+    assert!(RigidBody::from_mesh(&v, &t, -1.0).is_err());
+    let inside_out: Vec<[u32; 3]> = t.iter().map(|&[a, b, c]| [a, c, b]).collect();
+    assert!(RigidBody::from_mesh(&v, &inside_out, 1000.0).is_err());
+}
