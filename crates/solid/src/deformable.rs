@@ -42,6 +42,17 @@ pub struct SolveReport {
     pub residual: f64,
 }
 
+/// A plane the body rests on: `normal . x >= offset` outside it. Contact is a
+/// stiff penalty in the implicit solve (`k / 2 d^2` for a vertex at depth `d`,
+/// `k = 100 E h` for the typical element size `h`); friction is not modelled yet.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Floor {
+    /// Unit normal, out of the floor.
+    pub normal: [f64; 3],
+    /// `normal . x` on the plane, m.
+    pub offset: f64,
+}
+
 /// A tetrahedral elastic body.
 #[derive(Debug)]
 pub struct Deformable {
@@ -57,6 +68,7 @@ pub struct Deformable {
     /// Velocities, m/s.
     pub velocities: Vec<[f64; 3]>,
     pinned: Vec<bool>,
+    floor: Option<Floor>,
     factor: Option<CachedFactor>,
 }
 
@@ -145,6 +157,7 @@ impl Deformable {
             velocities: vec![[0.0; 3]; n],
             positions: rest,
             pinned: vec![false; n],
+            floor: None,
             factor: None,
         })
     }
@@ -165,6 +178,22 @@ impl Deformable {
         self.mass = mass;
         self.factor = None;
         Ok(())
+    }
+
+    /// Sets (or removes) the floor the body meets.
+    pub fn set_floor(&mut self, floor: Option<Floor>) {
+        self.floor = floor;
+    }
+
+    /// Depth of vertex position `x` below the floor (zero above it), with the
+    /// floor's normal and penalty stiffness.
+    fn floor_depth(&self, x: [f64; 3]) -> Option<(f64, [f64; 3], f64)> {
+        let floor = self.floor?;
+        let n = floor.normal;
+        let depth = floor.offset - (n[0] * x[0] + n[1] * x[1] + n[2] * x[2]);
+        let typical = self.rest_volume.iter().sum::<f64>() / self.rest_volume.len().max(1) as f64;
+        let k = 100.0 * self.material.youngs_modulus * typical.cbrt();
+        (depth > 0.0).then_some((depth, n, k))
     }
 
     /// Releases vertex `v` from its pin.
@@ -369,11 +398,15 @@ impl Deformable {
                 if row == u32::MAX {
                     continue;
                 }
+                let contact = self.floor_depth(x[i]);
                 for a in 0..3 {
                     let mut value = -forces[i][a] - self.mass[i] * gravity[a];
                     if let Some(Increment { h, start, inertia }) = dynamic {
                         value += self.mass[i] * (x[i][a] - inertia[i][a]) / (h * h)
                             + alpha * self.mass[i] * (x[i][a] - start[i][a]) / h;
+                    }
+                    if let Some((depth, n, k)) = contact {
+                        value -= k * depth * n[a];
                     }
                     g[3 * row as usize + a] = value;
                 }
@@ -442,6 +475,18 @@ impl Deformable {
                             + 1e-12 * self.material.youngs_modulus * typical_volume.cbrt();
                         triplets.push(Triplet::new(d, d, shift));
                     }
+                    if let Some((_, normal, k)) = self.floor_depth(x[i]) {
+                        let base = 3 * compact[i] as usize;
+                        for a in 0..3 {
+                            for b in 0..=a {
+                                triplets.push(Triplet::new(
+                                    base + a,
+                                    base + b,
+                                    k * normal[a] * normal[b],
+                                ));
+                            }
+                        }
+                    }
                 }
             }
             let step = match self.solve_linear(size, &triplets, &g) {
@@ -504,6 +549,9 @@ impl Deformable {
         for i in 0..x.len() {
             if self.pinned[i] || self.mass[i] == 0.0 {
                 continue;
+            }
+            if let Some((depth, _, k)) = self.floor_depth(x[i]) {
+                total += 0.5 * k * depth * depth;
             }
             for a in 0..3 {
                 total -= self.mass[i] * gravity[a] * x[i][a];

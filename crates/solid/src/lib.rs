@@ -15,7 +15,7 @@ mod error;
 mod material;
 mod rigid;
 
-pub use deformable::{Deformable, SolveReport};
+pub use deformable::{Deformable, Floor, SolveReport};
 pub use error::SolidError;
 pub use material::Elastic;
 pub use rigid::{Ground, RigidBody};

@@ -273,3 +273,45 @@ fn a_body_follows_its_material_mesh_through_refinement() {
             .all(|p| p.iter().all(|c| c.is_finite()))
     );
 }
+
+/// An elastic cube dropped on the floor lands and comes to rest on it, without
+/// passing through: the implicit contact penalty holds it within a small
+/// fraction of its size.
+#[test]
+fn a_dropped_elastic_cube_comes_to_rest_on_the_floor() {
+    use meltburn_solid::Floor;
+    let (rest, elements) = box_mesh([2, 2, 2], 0.1);
+    let mut material = steel_like(1e5, 0.3);
+    material.mass_damping = 5.0;
+    let mut body = Deformable::new(rest, elements, material).unwrap();
+    for p in &mut body.positions {
+        p[1] += 0.3;
+    }
+    body.set_floor(Some(Floor {
+        normal: [0.0, 1.0, 0.0],
+        offset: 0.0,
+    }));
+    let mut lowest = f64::INFINITY;
+    for _ in 0..150 {
+        body.step(1.0 / 100.0, [0.0, -9.81, 0.0]).unwrap();
+        let low = body
+            .positions
+            .iter()
+            .map(|p| p[1])
+            .fold(f64::INFINITY, f64::min);
+        lowest = lowest.min(low);
+    }
+    let speed = body
+        .velocities
+        .iter()
+        .map(|v| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt())
+        .fold(0.0, f64::max);
+    let bottom = body
+        .positions
+        .iter()
+        .map(|p| p[1])
+        .fold(f64::INFINITY, f64::min);
+    println!("lowest point {lowest:.2e} m, resting bottom {bottom:.2e} m, speed {speed:.2e} m/s");
+    assert!(lowest > -0.01 * 0.2, "passed {lowest} m into the floor");
+    assert!(bottom.abs() < 0.002 && speed < 0.01);
+}
