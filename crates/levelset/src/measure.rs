@@ -9,6 +9,7 @@
 //! extension), so a liquid touching a wall is measured up to the wall.
 
 use crate::{Array, Grid};
+use meltburn_mesh::boundary::negative_fraction;
 
 /// The six tetrahedra of Kuhn's triangulation of the unit cube, as corner numbers
 /// (bit `a` set: the upper corner along axis `a`); they share the diagonal 0-7.
@@ -23,92 +24,6 @@ pub(crate) const KUHN_TETRAHEDRA: [[usize; 4]; 6] = [
 
 /// The two triangles of a square, as corner numbers.
 pub(crate) const SQUARE_TRIANGLES: [[usize; 3]; 2] = [[0, 1, 3], [0, 3, 2]];
-
-/// Fraction along the edge from a negative `a` to a non-negative `b` at which the
-/// linear interpolant vanishes.
-#[inline]
-fn crossing(a: f64, b: f64) -> f64 {
-    a / (a - b)
-}
-
-/// The measure of `{f < 0}` in a triangle of area `area` with vertex values `f`.
-fn triangle_fraction(f: [f64; 3]) -> f64 {
-    let negative = f.iter().filter(|v| **v < 0.0).count();
-    match negative {
-        0 => 0.0,
-        3 => 1.0,
-        1 => {
-            let i = f.iter().position(|v| *v < 0.0).unwrap_or(0);
-            let (j, k) = ((i + 1) % 3, (i + 2) % 3);
-            crossing(f[i], f[j]) * crossing(f[i], f[k])
-        }
-        _ => {
-            let i = f.iter().position(|v| *v >= 0.0).unwrap_or(0);
-            let (j, k) = ((i + 1) % 3, (i + 2) % 3);
-            1.0 - crossing(-f[i], -f[j]) * crossing(-f[i], -f[k])
-        }
-    }
-}
-
-fn tet_volume(p: [[f64; 3]; 4]) -> f64 {
-    let e: [[f64; 3]; 3] = std::array::from_fn(|i| std::array::from_fn(|a| p[i + 1][a] - p[0][a]));
-    let det = e[0][0] * (e[1][1] * e[2][2] - e[1][2] * e[2][1])
-        - e[0][1] * (e[1][0] * e[2][2] - e[1][2] * e[2][0])
-        + e[0][2] * (e[1][0] * e[2][1] - e[1][1] * e[2][0]);
-    det.abs() / 6.0
-}
-
-/// The fraction of a tetrahedron where the linear function with vertex values `f`
-/// is negative.
-fn tetrahedron_fraction(f: [f64; 4]) -> f64 {
-    let negative: Vec<usize> = (0..4).filter(|&i| f[i] < 0.0).collect();
-    let positive: Vec<usize> = (0..4).filter(|&i| f[i] >= 0.0).collect();
-    match negative.len() {
-        0 => 0.0,
-        4 => 1.0,
-        1 => {
-            let i = negative[0];
-            positive.iter().map(|&j| crossing(f[i], f[j])).product()
-        }
-        3 => {
-            let i = positive[0];
-            1.0 - negative
-                .iter()
-                .map(|&j| crossing(-f[i], -f[j]))
-                .product::<f64>()
-        }
-        _ => {
-            // A prism between the negative edge and the four crossing points, in
-            // the unit tetrahedron's barycentric frame (volume 1/6 there).
-            let corner = |i: usize| -> [f64; 3] {
-                let mut p = [0.0; 3];
-                if i > 0 {
-                    p[i - 1] = 1.0;
-                }
-                p
-            };
-            let point = |i: usize, j: usize| -> [f64; 3] {
-                let t = crossing(f[i], f[j]);
-                let (a, b) = (corner(i), corner(j));
-                std::array::from_fn(|k| a[k] + t * (b[k] - a[k]))
-            };
-            let (a0, b0) = (negative[0], negative[1]);
-            let (c, d) = (positive[0], positive[1]);
-            let prism = [
-                corner(a0),
-                point(a0, c),
-                point(a0, d),
-                corner(b0),
-                point(b0, c),
-                point(b0, d),
-            ];
-            let v = tet_volume([prism[0], prism[1], prism[2], prism[3]])
-                + tet_volume([prism[1], prism[2], prism[3], prism[4]])
-                + tet_volume([prism[2], prism[3], prism[4], prism[5]]);
-            v * 6.0
-        }
-    }
-}
 
 /// The area (2D) or volume (3D) of `{phi < 0}`, in m^2 or m^3.
 pub fn negative_measure<const D: usize>(phi: &Array<f32, D>, grid: &Grid<D>) -> f64 {
@@ -149,11 +64,12 @@ pub fn negative_measure<const D: usize>(phi: &Array<f32, D>, grid: &Grid<D>) -> 
             // negative does not change when the box is stretched along an axis.
             if D == 2 {
                 for t in SQUARE_TRIANGLES {
-                    total += 0.5 * size * triangle_fraction(t.map(|c| corners[c]));
+                    let [p, q, r] = t.map(|c| corners[c]);
+                    total += 0.5 * size * negative_fraction::<2>(&[p, q, r, 0.0]);
                 }
             } else {
                 for t in KUHN_TETRAHEDRA {
-                    total += size / 6.0 * tetrahedron_fraction(t.map(|c| corners[c]));
+                    total += size / 6.0 * negative_fraction::<3>(&t.map(|c| corners[c]));
                 }
             }
         }

@@ -183,44 +183,71 @@ fn is_even(p: [usize; 4]) -> bool {
     inversions % 2 == 0
 }
 
+/// Fraction along the edge from a negative `a` to a non-negative `b` at which the
+/// linear interpolant vanishes.
+#[inline]
+fn crossing(a: f64, b: f64) -> f64 {
+    a / (a - b)
+}
+
+/// The fraction of a triangle (2D) or tetrahedron (3D) where the linear
+/// function with vertex values `phi[0..=D]` is negative. It depends on the
+/// values only: an affine map of the simplex leaves it unchanged.
+pub fn negative_fraction<const D: usize>(phi: &[f64; 4]) -> f64 {
+    let f = &phi[..=D];
+    let negative: Vec<usize> = (0..=D).filter(|&i| inside(f[i])).collect();
+    let positive: Vec<usize> = (0..=D).filter(|&i| !inside(f[i])).collect();
+    match negative.len() {
+        0 => 0.0,
+        n if n == D + 1 => 1.0,
+        1 => {
+            let i = negative[0];
+            positive.iter().map(|&j| crossing(f[i], f[j])).product()
+        }
+        n if n == D => {
+            let i = positive[0];
+            1.0 - negative
+                .iter()
+                .map(|&j| crossing(-f[i], -f[j]))
+                .product::<f64>()
+        }
+        _ => {
+            // Two inside, two outside (3D): the prism between the inside edge and
+            // the four crossings, in the unit tetrahedron's frame (volume 1/6).
+            let corner = |i: usize| -> [f64; 3] {
+                let mut p = [0.0; 3];
+                if i > 0 {
+                    p[i - 1] = 1.0;
+                }
+                p
+            };
+            let point = |i: usize, j: usize| -> [f64; 3] {
+                let t = crossing(f[i], f[j]);
+                let (a, b) = (corner(i), corner(j));
+                std::array::from_fn(|k| a[k] + t * (b[k] - a[k]))
+            };
+            let (a, b) = (negative[0], negative[1]);
+            let (c, d) = (positive[0], positive[1]);
+            let prism = [
+                corner(a),
+                point(a, c),
+                point(a, d),
+                corner(b),
+                point(b, c),
+                point(b, d),
+            ];
+            let tet = |w: [[f64; 3]; 4]| simplex_measure::<3>(&w).abs();
+            6.0 * (tet([prism[0], prism[1], prism[2], prism[3]])
+                + tet([prism[1], prism[2], prism[3], prism[4]])
+                + tet([prism[2], prism[3], prism[4], prism[5]]))
+        }
+    }
+}
+
 /// The measure (area in 2D, volume in 3D) of the part of simplex `c` where the
 /// linear interpolant of `phi` is negative.
 pub fn inside_measure<const D: usize>(c: &[[f64; D]; 4], phi: &[f64; 4]) -> f64 {
-    let whole = simplex_measure::<D>(c).abs();
-    let ins: Vec<usize> = (0..=D).filter(|&k| inside(phi[k])).collect();
-    let outs: Vec<usize> = (0..=D).filter(|&k| !inside(phi[k])).collect();
-    let fraction = |i: usize, j: usize| phi[i] / (phi[i] - phi[j]);
-    let at = |i: usize, j: usize| -> [f64; D] {
-        let t = fraction(i, j);
-        std::array::from_fn(|d| (1.0 - t) * c[i][d] + t * c[j][d])
-    };
-    match (D, ins.len()) {
-        (_, 0) => 0.0,
-        (2, 3) | (3, 4) => whole,
-        (2, 1) => whole * fraction(ins[0], outs[0]) * fraction(ins[0], outs[1]),
-        (2, _) => whole * (1.0 - fraction(outs[0], ins[0]) * fraction(outs[0], ins[1])),
-        (_, 1) => {
-            whole
-                * fraction(ins[0], outs[0])
-                * fraction(ins[0], outs[1])
-                * fraction(ins[0], outs[2])
-        }
-        (_, 3) => {
-            whole
-                * (1.0
-                    - fraction(outs[0], ins[0])
-                        * fraction(outs[0], ins[1])
-                        * fraction(outs[0], ins[2]))
-        }
-        _ => {
-            // Inside vertices a, b and the four crossings bound a prism; three
-            // tetrahedra fill it.
-            let (a, b, p, q) = (ins[0], ins[1], outs[0], outs[1]);
-            let (ap, aq, bp, bq) = (at(a, p), at(a, q), at(b, p), at(b, q));
-            let tet = |w: [[f64; D]; 4]| simplex_measure::<D>(&w).abs();
-            tet([c[a], ap, aq, c[b]]) + tet([ap, aq, c[b], bp]) + tet([aq, c[b], bp, bq])
-        }
-    }
+    simplex_measure::<D>(c).abs() * negative_fraction::<D>(phi)
 }
 
 /// The measure of the material of `mesh`: its area (2D) or volume (3D), exact

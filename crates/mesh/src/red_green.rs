@@ -669,12 +669,12 @@ impl<const D: usize> RedGreenMesh<D> {
         }
         let (start, count) = self.red_elements[t as usize];
         (start..start + u32::from(count))
-            .map(|e| (e, self.barycentric(&self.elements[e as usize], u)))
-            .max_by(|a, b| {
-                let fa = a.1[..=D].iter().copied().fold(f64::INFINITY, f64::min);
-                let fb = b.1[..=D].iter().copied().fold(f64::INFINITY, f64::min);
-                fa.total_cmp(&fb)
+            .max_by(|&a, &b| {
+                let wa = self.min_weight(&self.elements[a as usize], u);
+                let wb = self.min_weight(&self.elements[b as usize], u);
+                wa.total_cmp(&wb)
             })
+            .map(|e| (e, self.barycentric(&self.elements[e as usize], u)))
     }
 
     fn min_weight(&self, s: &[u32; 4], u: [f64; D]) -> f64 {
