@@ -7,9 +7,10 @@
 //! remeshing creates is the midpoint of an edge in material space, so its world
 //! position and velocity are the means of the edge's ends: exact for any affine
 //! motion of the edge. Vertices no material element uses carry no mass.
+//! Collision uses the embedded boundary: its vertices lie on mesh edges.
 
-use crate::{Deformable, Elastic, SolidError};
-use meltburn_mesh::boundary::material_elements;
+use crate::{Deformable, Elastic, SolidError, SurfacePoint};
+use meltburn_mesh::boundary::{extract, material_elements};
 use meltburn_mesh::{RedGreenMesh, Remesh};
 
 fn rest_positions(mesh: &RedGreenMesh<3>) -> Vec<[f64; 3]> {
@@ -25,10 +26,26 @@ fn simulated_elements(mesh: &RedGreenMesh<3>) -> Vec<[u32; 4]> {
         .collect()
 }
 
+/// The embedded boundary's vertices as collision points, and its triangles.
+fn embedded_surface(mesh: &RedGreenMesh<3>) -> (Vec<SurfacePoint>, Vec<[u32; 3]>) {
+    let boundary = extract(mesh);
+    (
+        boundary
+            .vertices
+            .iter()
+            .map(|v| SurfacePoint::on_edge(v.ends[0], v.ends[1], v.t))
+            .collect(),
+        boundary.faces,
+    )
+}
+
 impl Deformable {
     /// The body of the material of `mesh`, at rest in its material shape.
     pub fn from_material(mesh: &RedGreenMesh<3>, material: Elastic) -> Result<Self, SolidError> {
-        Self::new(rest_positions(mesh), simulated_elements(mesh), material)
+        let rest = rest_positions(mesh);
+        let mut body = Self::new(rest.clone(), simulated_elements(mesh), material)?;
+        body.set_elements(&rest, simulated_elements(mesh), embedded_surface(mesh))?;
+        Ok(body)
     }
 
     /// Follows `mesh` after it changed by `remesh`: new vertices take the mean
@@ -53,6 +70,10 @@ impl Deformable {
             self.velocities[v as usize] = [0.0; 3];
             self.unpin(v as usize);
         }
-        self.set_elements(&rest_positions(mesh), simulated_elements(mesh))
+        self.set_elements(
+            &rest_positions(mesh),
+            simulated_elements(mesh),
+            embedded_surface(mesh),
+        )
     }
 }

@@ -46,6 +46,9 @@ pub enum SolidError {
         /// How many vertices there are.
         count: usize,
     },
+    /// The collision library refused a shape.
+    #[error("the collision library refused the shape: {0}")]
+    Collision(String),
     /// The implicit solve failed.
     #[error("the implicit solve failed: {0}")]
     Solver(String),

@@ -1,21 +1,34 @@
-//! Solids for meltburn: deformable volumes (tetrahedral finite elements), and,
-//! to come, shells, cloth and rigid bodies, with collisions through parry.
+//! Solids for meltburn: deformable volumes (tetrahedral finite elements),
+//! sheets (cloth and shells) and rigid bodies, with collisions through parry.
 //!
-//! * [`Elastic`]: isotropic elastic materials with Rayleigh damping;
+//! * [`Elastic`] and [`Cloth`]: isotropic elastic materials with Rayleigh
+//!   damping, for volumes and for thin sheets;
 //! * [`corotated`]: the invertible corotated constitutive model;
-//! * [`Deformable`]: tetrahedral bodies, backward Euler with Newton and sparse
-//!   Cholesky, built from a material-space mesh and following it as it changes;
+//! * [`Deformable`]: tetrahedral volumes and triangle sheets, backward Euler
+//!   with Newton and sparse Cholesky, contact and friction in the same solve;
+//!   built from a material-space mesh, a body follows it as it changes;
+//! * [`Collider`]: planes, balls, boxes and closed meshes through parry;
 //! * [`RigidBody`]: rigid bodies from closed meshes, with restitution and
 //!   friction against the ground.
 
+mod bending;
+mod collider;
+mod contact;
 pub mod corotated;
 mod deformable;
+mod elements;
 mod embedded;
 mod error;
+mod implicit;
 mod material;
+mod membrane;
 mod rigid;
+mod tetrahedra;
 
-pub use deformable::{Deformable, Floor, SolveReport};
+pub use collider::Collider;
+pub use contact::SurfacePoint;
+pub use deformable::Deformable;
 pub use error::SolidError;
-pub use material::Elastic;
+pub use implicit::SolveReport;
+pub use material::{Cloth, Elastic};
 pub use rigid::{Ground, RigidBody};

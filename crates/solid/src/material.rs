@@ -75,6 +75,112 @@ impl Elastic {
     }
 }
 
+fn check(
+    parameter: &'static str,
+    value: f64,
+    ok: bool,
+    requirement: &'static str,
+) -> Result<(), SolidError> {
+    if ok && value.is_finite() {
+        Ok(())
+    } else {
+        Err(SolidError::Parameter {
+            parameter,
+            value,
+            requirement,
+        })
+    }
+}
+
+/// A thin elastic sheet (cloth, paper, a shell): its membrane, bending and
+/// mass, with Rayleigh damping.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Cloth {
+    /// Young's modulus of the sheet's material `E`, Pa.
+    pub youngs_modulus: f64,
+    /// Poisson's ratio `nu`, in `(-1, 0.5]` (plane stress allows 0.5).
+    pub poisson_ratio: f64,
+    /// Thickness `t`, m.
+    pub thickness: f64,
+    /// Density of the sheet's material, kg/m^3 (areal density `density t`).
+    pub density: f64,
+    /// Flexural rigidity `D`, N m; `None`: the plate's `E t^3 / (12 (1 - nu^2))`.
+    pub bending_stiffness: Option<f64>,
+    /// Mass-proportional Rayleigh damping `alpha`, 1/s.
+    pub mass_damping: f64,
+    /// Stiffness-proportional Rayleigh damping `beta`, s.
+    pub stiffness_damping: f64,
+}
+
+impl Cloth {
+    /// Checks every parameter.
+    pub fn validate(&self) -> Result<(), SolidError> {
+        check(
+            "youngs_modulus",
+            self.youngs_modulus,
+            self.youngs_modulus > 0.0,
+            "Young's modulus must be a positive stiffness in pascals",
+        )?;
+        check(
+            "poisson_ratio",
+            self.poisson_ratio,
+            self.poisson_ratio > -1.0 && self.poisson_ratio <= 0.5,
+            "a sheet's Poisson's ratio must lie in (-1, 0.5]",
+        )?;
+        check(
+            "thickness",
+            self.thickness,
+            self.thickness > 0.0,
+            "the sheet's thickness must be positive, in metres",
+        )?;
+        check(
+            "density",
+            self.density,
+            self.density > 0.0,
+            "density must be positive, in kg/m^3",
+        )?;
+        if let Some(d) = self.bending_stiffness {
+            check(
+                "bending_stiffness",
+                d,
+                d >= 0.0,
+                "the bending stiffness must be zero or positive, in N m",
+            )?;
+        }
+        check(
+            "mass_damping",
+            self.mass_damping,
+            self.mass_damping >= 0.0,
+            "damping must be zero or positive",
+        )?;
+        check(
+            "stiffness_damping",
+            self.stiffness_damping,
+            self.stiffness_damping >= 0.0,
+            "damping must be zero or positive",
+        )
+    }
+
+    /// The plane-stress Lamé parameters `(mu, lambda)`:
+    /// `mu = E / (2 (1 + nu))`, `lambda = E nu / (1 - nu^2)`.
+    pub fn lame(&self) -> (f64, f64) {
+        let (e, nu) = (self.youngs_modulus, self.poisson_ratio);
+        (e / (2.0 * (1.0 + nu)), e * nu / (1.0 - nu * nu))
+    }
+
+    /// The flexural rigidity `D`, N m.
+    pub fn rigidity(&self) -> f64 {
+        let (e, nu, t) = (self.youngs_modulus, self.poisson_ratio, self.thickness);
+        self.bending_stiffness
+            .unwrap_or(e * t.powi(3) / (12.0 * (1.0 - nu * nu)))
+    }
+
+    /// Mass per unit area, kg/m^2.
+    pub fn areal_density(&self) -> f64 {
+        self.density * self.thickness
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

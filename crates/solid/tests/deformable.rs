@@ -279,7 +279,7 @@ fn a_body_follows_its_material_mesh_through_refinement() {
 /// fraction of its size.
 #[test]
 fn a_dropped_elastic_cube_comes_to_rest_on_the_floor() {
-    use meltburn_solid::Floor;
+    use meltburn_solid::Collider;
     let (rest, elements) = box_mesh([2, 2, 2], 0.1);
     let mut material = steel_like(1e5, 0.3);
     material.mass_damping = 5.0;
@@ -287,10 +287,7 @@ fn a_dropped_elastic_cube_comes_to_rest_on_the_floor() {
     for p in &mut body.positions {
         p[1] += 0.3;
     }
-    body.set_floor(Some(Floor {
-        normal: [0.0, 1.0, 0.0],
-        offset: 0.0,
-    }));
+    body.set_colliders(vec![Collider::plane([0.0, 1.0, 0.0], 0.0).unwrap()]);
     let mut lowest = f64::INFINITY;
     for _ in 0..150 {
         body.step(1.0 / 100.0, [0.0, -9.81, 0.0]).unwrap();

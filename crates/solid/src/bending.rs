@@ -1,0 +1,169 @@
+//! Bending of thin sheets: the discrete shell energy of Grinspun, Hirani,
+//! Desbrun and Schröder (2003), one hinge per interior edge.
+//!
+//! A hinge is the edge `x1 x2` with `x0` opposite in one triangle and `x3` in
+//! the other; its signed dihedral angle `theta` is zero when the two are flat.
+//! The energy is `k (theta - theta_rest)^2` with `k = D |e|^2 / (A1 + A2)`
+//! (rest edge length and areas) and the plate's flexural rigidity
+//! `D = E t^3 / (12 (1 - nu^2))`. On a mesh of equilateral triangles bent to a
+//! cylinder of curvature `kappa` this sums to `D kappa^2 / 2` per unit area,
+//! Kirchhoff's plate energy (the test `a_cylinder_bends_like_a_plate` checks it).
+//!
+//! The angle's gradient is the classical one (Bridson, Marino and Fedkiw
+//! 2003): `-|e| n0 / |n0|^2` at `x0`, `-|e| n3 / |n3|^2` at `x3` with the
+//! triangles' unnormalised normals, and for the edge's ends the mixtures that
+//! make it invariant under translation and rotation. The Hessian kept is the
+//! Gauss-Newton `2 k grad(theta) grad(theta)^T`, positive semidefinite.
+
+use crate::elements::{ElementSet, Gradient, Local, Stencil};
+use std::collections::HashMap;
+
+use nalgebra::Vector3;
+
+fn vector(p: [f64; 3]) -> Vector3<f64> {
+    Vector3::new(p[0], p[1], p[2])
+}
+
+/// The bending hinges of one sheet.
+#[derive(Clone, Debug)]
+pub(crate) struct Hinges {
+    /// `[x0, x1, x2, x3]` per hinge.
+    hinges: Vec<[u32; 4]>,
+    stiffness: Vec<f64>,
+    rest_angle: Vec<f64>,
+}
+
+/// The signed dihedral angle of hinge `h` at `x` and its gradient.
+fn angle_and_gradient(h: &[u32; 4], x: &[[f64; 3]]) -> (f64, [Vector3<f64>; 4]) {
+    let [p0, p1, p2, p3] = h.map(|v| vector(x[v as usize]));
+    let e = p2 - p1;
+    let n0 = (p1 - p0).cross(&(p2 - p0));
+    let n3 = (p2 - p3).cross(&(p1 - p3));
+    let length = e.norm();
+    let (s0, s3) = (n0.norm_squared(), n3.norm_squared());
+    if !(length > 0.0 && s0 > 0.0 && s3 > 0.0) {
+        return (0.0, [Vector3::zeros(); 4]);
+    }
+    let (u0, u3) = (n0 / s0.sqrt(), n3 / s3.sqrt());
+    let theta = (u0.cross(&u3).dot(&e) / length).atan2(u0.dot(&u3));
+    let g0 = -length * n0 / s0;
+    let g3 = -length * n3 / s3;
+    let a0 = (p0 - p1).dot(&e) / (length * length);
+    let a3 = (p3 - p1).dot(&e) / (length * length);
+    let g1 = -(1.0 - a0) * g0 - (1.0 - a3) * g3;
+    let g2 = -a0 * g0 - a3 * g3;
+    (theta, [g0, g1, g2, g3])
+}
+
+impl Hinges {
+    /// The hinges of `triangles` (consistently oriented) at rest positions
+    /// `rest`, with flexural rigidity `rigidity` (N m); `areas` are the rest
+    /// triangle areas.
+    pub(crate) fn new(
+        rest: &[[f64; 3]],
+        triangles: &[[u32; 3]],
+        areas: &[f64],
+        rigidity: f64,
+    ) -> Self {
+        let mut by_edge: HashMap<(u32, u32), (usize, u32)> = HashMap::new();
+        let mut hinges = Vec::new();
+        let mut stiffness = Vec::new();
+        let mut rest_angle = Vec::new();
+        for (t, tri) in triangles.iter().enumerate() {
+            for k in 0..3 {
+                let (a, b, opposite) = (tri[k], tri[(k + 1) % 3], tri[(k + 2) % 3]);
+                let key = (a.min(b), a.max(b));
+                match by_edge.remove(&key) {
+                    Some((other, other_opposite)) => {
+                        // This triangle runs a -> b, so with x1 = a, x2 = b its
+                        // opposite vertex is x0 and the neighbour's is x3.
+                        let hinge = [opposite, a, b, other_opposite];
+                        let e2 = (0..3)
+                            .map(|d| (rest[b as usize][d] - rest[a as usize][d]).powi(2))
+                            .sum::<f64>();
+                        hinges.push(hinge);
+                        stiffness.push(rigidity * e2 / (areas[t] + areas[other]));
+                        rest_angle.push(angle_and_gradient(&hinge, rest).0);
+                    }
+                    None => {
+                        by_edge.insert(key, (t, opposite));
+                    }
+                }
+            }
+        }
+        Self {
+            hinges,
+            stiffness,
+            rest_angle,
+        }
+    }
+}
+
+impl ElementSet for Hinges {
+    fn count(&self) -> usize {
+        self.hinges.len()
+    }
+
+    fn stencil(&self, e: usize) -> Stencil {
+        self.hinges[e]
+    }
+
+    fn energy(&self, e: usize, x: &[[f64; 3]]) -> f64 {
+        let (theta, _) = angle_and_gradient(&self.hinges[e], x);
+        self.stiffness[e] * (theta - self.rest_angle[e]).powi(2)
+    }
+
+    fn gradient(&self, e: usize, x: &[[f64; 3]]) -> Gradient {
+        let (theta, g) = angle_and_gradient(&self.hinges[e], x);
+        let scale = 2.0 * self.stiffness[e] * (theta - self.rest_angle[e]);
+        g.map(|v| [scale * v.x, scale * v.y, scale * v.z])
+    }
+
+    fn hessian(&self, e: usize, x: &[[f64; 3]], _exact: bool) -> Local {
+        let (_, g) = angle_and_gradient(&self.hinges[e], x);
+        let scale = 2.0 * self.stiffness[e];
+        let mut k = [[0.0; 12]; 12];
+        for r in 0..12 {
+            for c in 0..12 {
+                k[r][c] = scale * g[r / 3][r % 3] * g[c / 3][c % 3];
+            }
+        }
+        k
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The angle's gradient matches central differences of the angle.
+    #[test]
+    fn the_angle_gradient_matches_finite_differences() {
+        let x = vec![
+            [-1.0, 0.1, 0.4],
+            [0.05, 0.0, -0.1],
+            [0.0, 0.1, 1.0],
+            [0.9, 0.5, 0.6],
+        ];
+        let hinge = [0, 1, 2, 3];
+        let (theta, g) = angle_and_gradient(&hinge, &x);
+        assert!(theta.abs() > 0.1);
+        let h = 1e-6;
+        for v in 0..4 {
+            for a in 0..3 {
+                let mut plus = x.clone();
+                plus[v][a] += h;
+                let mut minus = x.clone();
+                minus[v][a] -= h;
+                let numeric = (angle_and_gradient(&hinge, &plus).0
+                    - angle_and_gradient(&hinge, &minus).0)
+                    / (2.0 * h);
+                assert!(
+                    (numeric - g[v][a]).abs() < 1e-6,
+                    "d theta / d x{v}[{a}] = {} but finite differences give {numeric}",
+                    g[v][a]
+                );
+            }
+        }
+    }
+}

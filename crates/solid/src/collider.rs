@@ -1,0 +1,202 @@
+//! Collision objects through parry: planes, balls, boxes and closed triangle
+//! meshes, static or moving rigidly (kinematic), as a signed distance with its
+//! normal at any point. nalgebra is the crate's math; parry's vectors appear
+//! only here.
+
+use crate::SolidError;
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use parry3d_f64::math::Vector;
+use parry3d_f64::shape::{SharedShape, TriMeshFlags};
+
+/// A rigid collision object: its shape in its own frame, where that frame is
+/// and how it moves, and the friction it offers.
+#[derive(Clone)]
+pub struct Collider {
+    shape: SharedShape,
+    /// The shape's frame in the world.
+    pub pose: Isometry3<f64>,
+    /// Velocity of the frame's origin, m/s.
+    pub velocity: Vector3<f64>,
+    /// Angular velocity, rad/s (world frame).
+    pub angular_velocity: Vector3<f64>,
+    /// Coulomb friction coefficient against it.
+    pub friction: f64,
+}
+
+impl std::fmt::Debug for Collider {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Collider")
+            .field("shape", &self.shape.shape_type())
+            .field("pose", &self.pose)
+            .field("velocity", &self.velocity)
+            .field("angular_velocity", &self.angular_velocity)
+            .field("friction", &self.friction)
+            .finish()
+    }
+}
+
+fn finite(parameter: &'static str, values: &[f64]) -> Result<(), SolidError> {
+    match values.iter().find(|v| !v.is_finite()) {
+        Some(&value) => Err(SolidError::Parameter {
+            parameter,
+            value,
+            requirement: "must be a finite number",
+        }),
+        None => Ok(()),
+    }
+}
+
+fn positive(parameter: &'static str, value: f64) -> Result<(), SolidError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(SolidError::Parameter {
+            parameter,
+            value,
+            requirement: "must be a positive length in metres",
+        })
+    }
+}
+
+impl Collider {
+    fn at(shape: SharedShape, pose: Isometry3<f64>) -> Self {
+        Self {
+            shape,
+            pose,
+            velocity: Vector3::zeros(),
+            angular_velocity: Vector3::zeros(),
+            friction: 0.0,
+        }
+    }
+
+    /// The half-space `normal . x <= offset` (the ground, a wall).
+    pub fn plane(normal: [f64; 3], offset: f64) -> Result<Self, SolidError> {
+        finite("plane normal", &normal)?;
+        finite("plane offset", &[offset])?;
+        let n = Vector3::from(normal);
+        let length = n.norm();
+        if length == 0.0 {
+            return Err(SolidError::Parameter {
+                parameter: "plane normal",
+                value: 0.0,
+                requirement: "must not be the zero vector",
+            });
+        }
+        let n = n / length;
+        Ok(Self::at(
+            SharedShape::halfspace(Vector::new(n.x, n.y, n.z)),
+            Isometry3::from_parts(Translation3::from(n * offset), UnitQuaternion::identity()),
+        ))
+    }
+
+    /// A ball of `radius` around `center`.
+    pub fn ball(center: [f64; 3], radius: f64) -> Result<Self, SolidError> {
+        finite("ball centre", &center)?;
+        positive("ball radius", radius)?;
+        Ok(Self::at(
+            SharedShape::ball(radius),
+            Isometry3::translation(center[0], center[1], center[2]),
+        ))
+    }
+
+    /// A box with half-extents `half` around `center`, axis-aligned.
+    pub fn cuboid(center: [f64; 3], half: [f64; 3]) -> Result<Self, SolidError> {
+        finite("box centre", &center)?;
+        for h in half {
+            positive("box half-extent", h)?;
+        }
+        Ok(Self::at(
+            SharedShape::cuboid(half[0], half[1], half[2]),
+            Isometry3::translation(center[0], center[1], center[2]),
+        ))
+    }
+
+    /// The solid bounded by a closed, outward-oriented triangle mesh, given in
+    /// its own frame (`pose` places it).
+    pub fn mesh(
+        vertices: &[[f64; 3]],
+        triangles: &[[u32; 3]],
+        pose: Isometry3<f64>,
+    ) -> Result<Self, SolidError> {
+        let points = vertices
+            .iter()
+            .map(|p| Vector::new(p[0], p[1], p[2]))
+            .collect();
+        let shape = SharedShape::trimesh_with_flags(
+            points,
+            triangles.to_vec(),
+            TriMeshFlags::ORIENTED | TriMeshFlags::MERGE_DUPLICATE_VERTICES,
+        )
+        .map_err(|e| SolidError::Collision(e.to_string()))?;
+        Ok(Self::at(shape, pose))
+    }
+
+    /// With friction coefficient `mu`.
+    pub fn with_friction(mut self, mu: f64) -> Result<Self, SolidError> {
+        if !(mu.is_finite() && mu >= 0.0) {
+            return Err(SolidError::Parameter {
+                parameter: "friction",
+                value: mu,
+                requirement: "the friction coefficient must be zero or positive",
+            });
+        }
+        self.friction = mu;
+        Ok(self)
+    }
+
+    /// Signed distance from `p` to the surface (negative inside) and the
+    /// outward unit normal of the nearest surface point.
+    pub fn signed_distance(&self, p: &Vector3<f64>) -> (f64, Vector3<f64>) {
+        let local = self.pose.inverse_transform_point(&(*p).into());
+        let query = Vector::new(local.x, local.y, local.z);
+        let projection = self.shape.project_local_point(query, false);
+        let offset = query - projection.point;
+        let distance = offset.length();
+        let sign = if projection.is_inside { -1.0 } else { 1.0 };
+        let local_normal = if distance > 1e-12 {
+            Vector3::new(offset.x, offset.y, offset.z) * (sign / distance)
+        } else {
+            self.surface_normal(query)
+        };
+        (sign * distance, self.pose.rotation * local_normal)
+    }
+
+    /// The outward normal at a point on the surface (local frame), from the
+    /// distance at points just off it.
+    fn surface_normal(&self, q: Vector) -> Vector3<f64> {
+        let scale = self
+            .shape
+            .compute_local_aabb()
+            .half_extents()
+            .length()
+            .max(1e-6);
+        let h = 1e-7 * scale;
+        let distance = |p: Vector| {
+            let projection = self.shape.project_local_point(p, false);
+            let d = (p - projection.point).length();
+            if projection.is_inside { -d } else { d }
+        };
+        let mut n = Vector3::zeros();
+        for a in 0..3 {
+            let mut step = Vector::ZERO;
+            step[a] = h;
+            n[a] = distance(q + step) - distance(q - step);
+        }
+        n.try_normalize(0.0).unwrap_or_else(Vector3::y)
+    }
+
+    /// Velocity of the collider's material at world point `p`, m/s.
+    pub fn velocity_at(&self, p: &Vector3<f64>) -> Vector3<f64> {
+        self.velocity
+            + self
+                .angular_velocity
+                .cross(&(p - self.pose.translation.vector))
+    }
+
+    /// Moves the collider on by its velocities for `dt` seconds.
+    pub fn advance(&mut self, dt: f64) {
+        self.pose.translation.vector += self.velocity * dt;
+        self.pose.rotation =
+            UnitQuaternion::from_scaled_axis(self.angular_velocity * dt) * self.pose.rotation;
+    }
+}

@@ -1,0 +1,33 @@
+//! Sets of elements whose energies a body's implicit step minimises.
+//!
+//! Every element couples at most four vertices (a tetrahedron, a triangle, a
+//! bending hinge, a contact point embedded in an element), so each set reports
+//! per element its vertex stencil, its energy, the energy's gradient and a
+//! 12 x 12 Hessian, and the Newton solver needs nothing else about it.
+
+/// An unused stencil slot.
+pub(crate) const NONE: u32 = u32::MAX;
+
+/// The vertices of one element (unused slots hold [`NONE`]).
+pub(crate) type Stencil = [u32; 4];
+
+/// `dE/dx` for each stencil vertex.
+pub(crate) type Gradient = [[f64; 3]; 4];
+
+/// `d^2E/dx^2`, row and column `3 k + a` for stencil slot `k`, axis `a`.
+pub(crate) type Local = [[f64; 12]; 12];
+
+/// A set of elements, each a potential energy of the positions of its stencil.
+pub(crate) trait ElementSet: Sync {
+    /// How many elements.
+    fn count(&self) -> usize;
+    /// The vertices of element `e`.
+    fn stencil(&self, e: usize) -> Stencil;
+    /// The energy of element `e` at positions `x`, J.
+    fn energy(&self, e: usize, x: &[[f64; 3]]) -> f64;
+    /// Its gradient, N.
+    fn gradient(&self, e: usize, x: &[[f64; 3]]) -> Gradient;
+    /// Its Hessian: exact where `exact` and the model has one, otherwise a
+    /// positive semidefinite approximation.
+    fn hessian(&self, e: usize, x: &[[f64; 3]], exact: bool) -> Local;
+}

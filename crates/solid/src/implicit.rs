@@ -1,0 +1,402 @@
+//! Backward Euler by Newton's method on the incremental potential (Baraff and
+//! Witkin 1998; Martin et al. 2011's variational form), shared by every
+//! deformable body: volumes, sheets and the contacts and friction they feel.
+//!
+//! A step of length `h` finds the positions `x` minimising
+//! `|x - x_n - h v_n|^2_M / (2 h^2) + alpha |x - x_n|^2_M / (2 h) + E(x) - M g . x`
+//! (`E` the sum of the element energies), with the stiffness-proportional
+//! damping force `-beta K (x - x_n) / h` of the elastic elements added to the
+//! residual. Each Newton step solves the sparse system of the Hessian with
+//! faer's Cholesky factorisation; the sparsity pattern and its symbolic
+//! analysis are built once per mesh and reused, and every element's entries
+//! go straight to their slots in the matrix.
+
+use crate::SolidError;
+use crate::elements::{ElementSet, Gradient, Local, NONE};
+use faer::linalg::solvers::Solve;
+use faer::sparse::linalg::solvers::{Llt, SymbolicLlt};
+use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
+use faer::{MatMut, Side};
+use rayon::prelude::*;
+
+/// A backward Euler step being solved: its length, the start positions and
+/// `x_n + h v_n`.
+#[derive(Clone, Copy)]
+pub(crate) struct Increment<'a> {
+    pub h: f64,
+    pub start: &'a [[f64; 3]],
+    pub inertia: &'a [[f64; 3]],
+}
+
+/// What one implicit solve did.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SolveReport {
+    /// Newton iterations taken.
+    pub iterations: usize,
+    /// The final residual force, largest over the vertices, N.
+    pub residual: f64,
+}
+
+/// One implicit solve: the lumped masses, the free vertices, the energies.
+pub(crate) struct Problem<'a> {
+    pub mass: &'a [f64],
+    /// The elastic elements (damped by `beta`); their stencils fix the pattern.
+    pub elastic: &'a [&'a dyn ElementSet],
+    /// Contacts and friction: stencils inside those of the elastic elements.
+    pub constraints: &'a [&'a dyn ElementSet],
+    pub gravity: [f64; 3],
+    pub dynamic: Option<Increment<'a>>,
+    pub alpha: f64,
+    pub beta: f64,
+    /// The force scale residuals are judged against, N.
+    pub scale: f64,
+    /// A tiny diagonal shift that keeps a floppy static system solvable.
+    pub regularisation: f64,
+}
+
+/// The sparsity pattern of the lower triangle of the Hessian over the free
+/// vertices, its symbolic factorisation, and each elastic element's slots.
+pub(crate) struct Pattern {
+    compact: Vec<u32>,
+    free: usize,
+    col_ptr: Vec<usize>,
+    row_idx: Vec<usize>,
+    symbolic: SymbolicLlt<usize>,
+    slots: Vec<Vec<[u32; 144]>>,
+}
+
+impl std::fmt::Debug for Pattern {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Pattern")
+            .field("free", &self.free)
+            .field("nonzeros", &self.row_idx.len())
+            .finish()
+    }
+}
+
+fn failed(e: &dyn std::fmt::Debug) -> SolidError {
+    SolidError::Solver(format!("{e:?}"))
+}
+
+impl Pattern {
+    /// The pattern of `elastic` over the vertices with `free[v]`.
+    pub(crate) fn new(free: &[bool], elastic: &[&dyn ElementSet]) -> Result<Self, SolidError> {
+        let mut compact = vec![NONE; free.len()];
+        let mut count = 0u32;
+        for (v, &f) in free.iter().enumerate() {
+            if f {
+                compact[v] = count;
+                count += 1;
+            }
+        }
+        let n = count as usize;
+        let mut below: Vec<Vec<u32>> = (0..n as u32).map(|v| vec![v]).collect();
+        for set in elastic {
+            for e in 0..set.count() {
+                let s = set
+                    .stencil(e)
+                    .map(|v| if v == NONE { NONE } else { compact[v as usize] });
+                for &a in &s {
+                    for &b in &s {
+                        if a != NONE && b != NONE && a > b {
+                            below[b as usize].push(a);
+                        }
+                    }
+                }
+            }
+        }
+        let mut col_ptr = Vec::with_capacity(3 * n + 1);
+        let mut row_idx = Vec::new();
+        col_ptr.push(0);
+        for (j, rows) in below.iter_mut().enumerate() {
+            rows.sort_unstable();
+            rows.dedup();
+            for b in 0..3 {
+                for &i in rows.iter() {
+                    let first = if i as usize == j { b } else { 0 };
+                    for a in first..3 {
+                        row_idx.push(3 * i as usize + a);
+                    }
+                }
+                col_ptr.push(row_idx.len());
+            }
+        }
+        let structure =
+            SymbolicSparseColMatRef::new_checked(3 * n, 3 * n, &col_ptr, None, &row_idx);
+        let symbolic = SymbolicLlt::try_new(structure, Side::Lower).map_err(|e| failed(&e))?;
+        let mut pattern = Self {
+            compact,
+            free: n,
+            col_ptr,
+            row_idx,
+            symbolic,
+            slots: Vec::new(),
+        };
+        pattern.slots = elastic
+            .iter()
+            .map(|set| {
+                (0..set.count())
+                    .into_par_iter()
+                    .map(|e| pattern.element_slots(&set.stencil(e)))
+                    .collect()
+            })
+            .collect();
+        Ok(pattern)
+    }
+
+    /// The compact index of vertex `v` ([`NONE`] if it is not free).
+    pub(crate) fn compact(&self, v: u32) -> u32 {
+        if v == NONE {
+            NONE
+        } else {
+            self.compact[v as usize]
+        }
+    }
+
+    /// Where entry `(row, col)` of the lower triangle lives, if it is in the
+    /// pattern.
+    fn slot(&self, row: usize, col: usize) -> Option<usize> {
+        let (start, end) = (self.col_ptr[col], self.col_ptr[col + 1]);
+        self.row_idx[start..end]
+            .binary_search(&row)
+            .ok()
+            .map(|k| start + k)
+    }
+
+    fn element_slots(&self, stencil: &[u32; 4]) -> [u32; 144] {
+        let mut slots = [NONE; 144];
+        for r in 0..12 {
+            let a = self.compact(stencil[r / 3]);
+            if a == NONE {
+                continue;
+            }
+            for c in 0..12 {
+                let b = self.compact(stencil[c / 3]);
+                if b == NONE {
+                    continue;
+                }
+                let (i, j) = (3 * a as usize + r % 3, 3 * b as usize + c % 3);
+                if i >= j {
+                    slots[12 * r + c] = self.slot(i, j).map_or(NONE, |s| s as u32);
+                }
+            }
+        }
+        slots
+    }
+}
+
+/// Adds `scale` times an element gradient to the compact residual.
+fn scatter_gradient(
+    pattern: &Pattern,
+    stencil: &[u32; 4],
+    g: &Gradient,
+    scale: f64,
+    out: &mut [f64],
+) {
+    for k in 0..4 {
+        let row = pattern.compact(stencil[k]);
+        if row != NONE {
+            for a in 0..3 {
+                out[3 * row as usize + a] += scale * g[k][a];
+            }
+        }
+    }
+}
+
+impl Problem<'_> {
+    /// The incremental potential at `x`.
+    pub(crate) fn merit(&self, x: &[[f64; 3]], pattern: &Pattern) -> f64 {
+        let sets = self.elastic.iter().chain(self.constraints);
+        let mut total: f64 = sets
+            .map(|set| {
+                (0..set.count())
+                    .into_par_iter()
+                    .map(|e| set.energy(e, x))
+                    .sum::<f64>()
+            })
+            .sum();
+        for (i, p) in x.iter().enumerate() {
+            if pattern.compact[i] == NONE {
+                continue;
+            }
+            let m = self.mass[i];
+            for a in 0..3 {
+                total -= m * self.gravity[a] * p[a];
+                if let Some(Increment { h, start, inertia }) = self.dynamic {
+                    total += m * (p[a] - inertia[i][a]).powi(2) / (2.0 * h * h)
+                        + self.alpha * m * (p[a] - start[i][a]).powi(2) / (2.0 * h);
+                }
+            }
+        }
+        total
+    }
+
+    /// The residual (gradient plus damping force) over the free vertices, and
+    /// the Hessian's values in the pattern's slots.
+    fn linearise(&self, x: &[[f64; 3]], pattern: &Pattern, exact: bool) -> (Vec<f64>, Vec<f64>) {
+        let size = 3 * pattern.free;
+        let mut g = vec![0.0; size];
+        let mut values = vec![0.0; pattern.row_idx.len()];
+        let (stiffness_scale, mass_scale) = match self.dynamic {
+            Some(Increment { h, .. }) => (1.0 + self.beta / h, 1.0 / (h * h) + self.alpha / h),
+            None => (1.0, 0.0),
+        };
+        for (i, p) in x.iter().enumerate() {
+            let row = pattern.compact[i];
+            if row == NONE {
+                continue;
+            }
+            let m = self.mass[i];
+            for a in 0..3 {
+                let mut value = -m * self.gravity[a];
+                if let Some(Increment { h, start, inertia }) = self.dynamic {
+                    value += m * (p[a] - inertia[i][a]) / (h * h)
+                        + self.alpha * m * (p[a] - start[i][a]) / h;
+                }
+                let d = 3 * row as usize + a;
+                g[d] = value;
+                if let Some(s) = pattern.slot(d, d) {
+                    values[s] += mass_scale * m + self.regularisation;
+                }
+            }
+        }
+        for (set, slots) in self.elastic.iter().zip(&pattern.slots) {
+            let local: Vec<(Gradient, Local)> = (0..set.count())
+                .into_par_iter()
+                .map(|e| (set.gradient(e, x), set.hessian(e, x, exact)))
+                .collect();
+            for (e, (grad, k)) in local.iter().enumerate() {
+                let stencil = set.stencil(e);
+                scatter_gradient(pattern, &stencil, grad, 1.0, &mut g);
+                if let (Some(Increment { h, start, .. }), true) = (self.dynamic, self.beta > 0.0) {
+                    let mut damping = [[0.0; 3]; 4];
+                    for r in 0..12 {
+                        for c in 0..12 {
+                            let v = stencil[c / 3];
+                            if v != NONE {
+                                let v = v as usize;
+                                damping[r / 3][r % 3] += k[r][c] * (x[v][c % 3] - start[v][c % 3]);
+                            }
+                        }
+                    }
+                    scatter_gradient(pattern, &stencil, &damping, self.beta / h, &mut g);
+                }
+                for (slot, entry) in slots[e].iter().zip(k.iter().flatten()) {
+                    if *slot != NONE {
+                        values[*slot as usize] += stiffness_scale * entry;
+                    }
+                }
+            }
+        }
+        for set in self.constraints {
+            let local: Vec<(Gradient, Local)> = (0..set.count())
+                .into_par_iter()
+                .map(|e| (set.gradient(e, x), set.hessian(e, x, exact)))
+                .collect();
+            for (e, (grad, k)) in local.iter().enumerate() {
+                let stencil = set.stencil(e);
+                scatter_gradient(pattern, &stencil, grad, 1.0, &mut g);
+                for (s, entry) in pattern
+                    .element_slots(&stencil)
+                    .iter()
+                    .zip(k.iter().flatten())
+                {
+                    if *s != NONE {
+                        values[*s as usize] += entry;
+                    }
+                }
+            }
+        }
+        (g, values)
+    }
+
+    /// Minimises the potential from `x`, in place.
+    pub(crate) fn solve(
+        &self,
+        x: &mut Vec<[f64; 3]>,
+        pattern: &Pattern,
+    ) -> Result<SolveReport, SolidError> {
+        let tolerance = 1e-8 * self.scale;
+        let mut report = SolveReport {
+            iterations: 0,
+            residual: f64::INFINITY,
+        };
+        // The exact Hessian converges quadratically; where it is not positive
+        // definite (far from rest) the projected one takes over.
+        let mut exact = true;
+        for iteration in 0..100 {
+            let (g, values) = self.linearise(x, pattern, exact);
+            let residual = g
+                .chunks_exact(3)
+                .map(|v| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt())
+                .fold(0.0, f64::max);
+            report = SolveReport {
+                iterations: iteration,
+                residual,
+            };
+            if residual <= tolerance {
+                return Ok(report);
+            }
+            let step = match solve_linear(pattern, &values, &g) {
+                Ok(step) => step,
+                Err(_) if exact => {
+                    exact = false;
+                    continue;
+                }
+                Err(e) => return Err(e),
+            };
+            // Backtracking on the incremental potential (the residual's norm
+            // is no guide: a bent beam's linear solution leaves large axial
+            // residuals that the next step removes).
+            let energy = self.merit(x, pattern);
+            let mut fraction = 1.0;
+            let mut accepted = false;
+            for _ in 0..12 {
+                let mut trial = x.clone();
+                for (i, p) in trial.iter_mut().enumerate() {
+                    let row = pattern.compact[i];
+                    if row != NONE {
+                        for a in 0..3 {
+                            p[a] -= fraction * step[3 * row as usize + a];
+                        }
+                    }
+                }
+                let trial_energy = self.merit(&trial, pattern);
+                if trial_energy <= energy + 1e-12 * energy.abs() || fraction < 1e-3 {
+                    *x = trial;
+                    accepted = true;
+                    break;
+                }
+                fraction *= 0.5;
+            }
+            if !accepted {
+                if exact {
+                    exact = false;
+                    continue;
+                }
+                break;
+            }
+        }
+        // The definiteness projection makes Newton's method converge linearly
+        // near rest; a residual a millionth of the load is an equilibrium.
+        if report.residual.is_finite() && report.residual <= 1e-6 * self.scale {
+            return Ok(report);
+        }
+        Err(SolidError::Solver(format!(
+            "Newton's method left a residual force of {:e} N after {} iterations",
+            report.residual, report.iterations
+        )))
+    }
+}
+
+fn solve_linear(pattern: &Pattern, values: &[f64], rhs: &[f64]) -> Result<Vec<f64>, SolidError> {
+    let size = rhs.len();
+    let structure =
+        SymbolicSparseColMatRef::new_checked(size, size, &pattern.col_ptr, None, &pattern.row_idx);
+    let matrix = SparseColMatRef::new(structure, values);
+    let numeric = Llt::try_new_with_symbolic(pattern.symbolic.clone(), matrix, Side::Lower)
+        .map_err(|e| failed(&e))?;
+    let mut x = rhs.to_vec();
+    numeric.solve_in_place(MatMut::from_column_major_slice_mut(&mut x, size, 1));
+    Ok(x)
+}

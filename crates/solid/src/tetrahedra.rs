@@ -1,0 +1,158 @@
+//! Linear tetrahedra with the invertible corotated model.
+//!
+//! Per element, with rest edge matrix `Dm = [X1 - X0, X2 - X0, X3 - X0]` and
+//! rest volume `V = det(Dm) / 6`: `F = Ds Dm^-1`, energy `V psi(F)`, nodal
+//! forces `[f1 f2 f3] = -V P(F) Dm^-T`, `f0 = -(f1 + f2 + f3)`.
+
+use crate::SolidError;
+use crate::corotated::CorotatedState;
+use crate::elements::{ElementSet, Gradient, Local, Stencil};
+use crate::material::Elastic;
+use nalgebra::{Matrix3, Vector3};
+
+fn vector(p: [f64; 3]) -> Vector3<f64> {
+    Vector3::new(p[0], p[1], p[2])
+}
+
+/// Tetrahedral elements of one material.
+#[derive(Clone, Debug)]
+pub(crate) struct Tetrahedra {
+    mu: f64,
+    lambda: f64,
+    pub(crate) elements: Vec<[u32; 4]>,
+    rest_inverse: Vec<Matrix3<f64>>,
+    pub(crate) rest_volume: Vec<f64>,
+}
+
+impl Tetrahedra {
+    /// The elements at rest positions `rest`; refuses elements of (nearly) no
+    /// or negative volume.
+    pub(crate) fn new(
+        rest: &[[f64; 3]],
+        elements: Vec<[u32; 4]>,
+        material: &Elastic,
+    ) -> Result<Self, SolidError> {
+        let edges = |s: &[u32; 4]| {
+            let x0 = vector(rest[s[0] as usize]);
+            Matrix3::from_columns(&[
+                vector(rest[s[1] as usize]) - x0,
+                vector(rest[s[2] as usize]) - x0,
+                vector(rest[s[3] as usize]) - x0,
+            ])
+        };
+        let volumes: Vec<f64> = elements
+            .iter()
+            .map(|s| edges(s).determinant() / 6.0)
+            .collect();
+        let typical = volumes.iter().map(|v| v.abs()).sum::<f64>() / volumes.len().max(1) as f64;
+        if let Some(e) = volumes.iter().position(|&v| v <= 1e-9 * typical) {
+            return Err(SolidError::Degenerate {
+                element: e,
+                volume: volumes[e],
+                typical,
+            });
+        }
+        let rest_inverse = elements
+            .iter()
+            .map(|s| edges(s).try_inverse().unwrap_or_else(Matrix3::zeros))
+            .collect();
+        let (mu, lambda) = material.lame();
+        Ok(Self {
+            mu,
+            lambda,
+            elements,
+            rest_inverse,
+            rest_volume: volumes,
+        })
+    }
+
+    /// Adds the lumped masses, `density V / 4` to each corner.
+    pub(crate) fn add_mass(&self, density: f64, mass: &mut [f64]) {
+        for (s, v) in self.elements.iter().zip(&self.rest_volume) {
+            for &k in s {
+                mass[k as usize] += density * v / 4.0;
+            }
+        }
+    }
+
+    /// The mean rest volume, m^3.
+    pub(crate) fn typical_volume(&self) -> f64 {
+        self.rest_volume.iter().sum::<f64>() / self.rest_volume.len().max(1) as f64
+    }
+
+    fn deformation(&self, e: usize, x: &[[f64; 3]]) -> Matrix3<f64> {
+        let s = self.elements[e];
+        let x0 = vector(x[s[0] as usize]);
+        let ds = Matrix3::from_columns(&[
+            vector(x[s[1] as usize]) - x0,
+            vector(x[s[2] as usize]) - x0,
+            vector(x[s[3] as usize]) - x0,
+        ]);
+        ds * self.rest_inverse[e]
+    }
+}
+
+impl ElementSet for Tetrahedra {
+    fn count(&self) -> usize {
+        self.elements.len()
+    }
+
+    fn stencil(&self, e: usize) -> Stencil {
+        self.elements[e]
+    }
+
+    fn energy(&self, e: usize, x: &[[f64; 3]]) -> f64 {
+        let f = self.deformation(e, x);
+        self.rest_volume[e] * CorotatedState::new(&f, self.mu, self.lambda).energy()
+    }
+
+    fn gradient(&self, e: usize, x: &[[f64; 3]]) -> Gradient {
+        let f = self.deformation(e, x);
+        let p = CorotatedState::new(&f, self.mu, self.lambda).stress();
+        let h = self.rest_volume[e] * p * self.rest_inverse[e].transpose();
+        let mut g = [[0.0; 3]; 4];
+        for a in 0..3 {
+            for k in 1..4 {
+                g[k][a] = h[(a, k - 1)];
+                g[0][a] -= h[(a, k - 1)];
+            }
+        }
+        g
+    }
+
+    fn hessian(&self, e: usize, x: &[[f64; 3]], exact: bool) -> Local {
+        let f = self.deformation(e, x);
+        let state = CorotatedState::new(&f, self.mu, self.lambda);
+        let dm_inv = self.rest_inverse[e];
+        let volume = self.rest_volume[e];
+        let mut k = [[0.0; 12]; 12];
+        for node in 0..4 {
+            for axis in 0..3 {
+                let mut dds = Matrix3::zeros();
+                if node == 0 {
+                    for c in 0..3 {
+                        dds[(axis, c)] = -1.0;
+                    }
+                } else {
+                    dds[(axis, node - 1)] = 1.0;
+                }
+                let df = dds * dm_inv;
+                let dp = if exact {
+                    state.exact_stress_differential(&df)
+                } else {
+                    state.stress_differential(&df)
+                };
+                let dh = volume * dp * dm_inv.transpose();
+                let column = 3 * node + axis;
+                for a in 0..3 {
+                    let (d1, d2, d3) = (dh[(a, 0)], dh[(a, 1)], dh[(a, 2)]);
+                    k[a][column] = -(d1 + d2 + d3);
+                    k[3 + a][column] = d1;
+                    k[6 + a][column] = d2;
+                    k[9 + a][column] = d3;
+                }
+            }
+        }
+        k
+    }
+}
