@@ -3,7 +3,7 @@
 //!
 //! A hinge is the edge `x1 x2` with `x0` opposite in one triangle and `x3` in
 //! the other; its signed dihedral angle `theta` is zero when the two are flat.
-//! The energy is `k (theta - theta_rest)^2` with `k = D |e|^2 / (A1 + A2)`
+//! The energy is `k (theta - theta_rest)^2` with `k = D |e|^2 / (2 (A1 + A2))`
 //! (rest edge length and areas) and the plate's flexural rigidity
 //! `D = E t^3 / (12 (1 - nu^2))`. On a mesh of equilateral triangles bent to a
 //! cylinder of curvature `kappa` this sums to `D kappa^2 / 2` per unit area,
@@ -82,7 +82,7 @@ impl Hinges {
                             .map(|d| (rest[b as usize][d] - rest[a as usize][d]).powi(2))
                             .sum::<f64>();
                         hinges.push(hinge);
-                        stiffness.push(rigidity * e2 / (areas[t] + areas[other]));
+                        stiffness.push(0.5 * rigidity * e2 / (areas[t] + areas[other]));
                         rest_angle.push(angle_and_gradient(&hinge, rest).0);
                     }
                     None => {
@@ -135,6 +135,77 @@ impl ElementSet for Hinges {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A sheet of equilateral triangles (side `a`, `columns x rows`) in the
+    /// plane `y = 0`, each counter-clockwise in `(x, z)`.
+    fn equilateral(columns: usize, rows: usize, a: f64) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
+        let id = |i: usize, j: usize| (j * (columns + 1) + i) as u32;
+        let h = a * 3f64.sqrt() / 2.0;
+        let mut x = Vec::new();
+        for j in 0..=rows {
+            for i in 0..=columns {
+                let shift = if j % 2 == 1 { 0.5 * a } else { 0.0 };
+                x.push([i as f64 * a + shift, 0.0, j as f64 * h]);
+            }
+        }
+        let mut t = Vec::new();
+        for j in 0..rows {
+            for i in 0..columns {
+                if j % 2 == 0 {
+                    t.push([id(i, j), id(i + 1, j), id(i, j + 1)]);
+                    t.push([id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)]);
+                } else {
+                    t.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
+                    t.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
+                }
+            }
+        }
+        (x, t)
+    }
+
+    /// Bent isometrically onto a cylinder of curvature `kappa`, the interior
+    /// hinges hold Kirchhoff's plate energy `D kappa^2 / 2` per unit area
+    /// (each edge of the lattice stands for 2/3 of a triangle's area).
+    #[test]
+    fn a_cylinder_bends_like_a_plate() {
+        let a = 0.02;
+        let (rest, triangles) = equilateral(40, 40, a);
+        let areas: Vec<f64> = triangles
+            .iter()
+            .map(|_| a * a * 3f64.sqrt() / 4.0)
+            .collect();
+        let rigidity = 2.0e-3;
+        let hinges = Hinges::new(&rest, &triangles, &areas, rigidity);
+        let radius = 0.25;
+        let bent: Vec<[f64; 3]> = rest
+            .iter()
+            .map(|p| {
+                let angle = p[0] / radius;
+                [radius * angle.sin(), radius * (1.0 - angle.cos()), p[2]]
+            })
+            .collect();
+        let (width, depth) = (40.0 * a, 40.0 * a * 3f64.sqrt() / 2.0);
+        let mut energy = 0.0;
+        let mut count = 0;
+        for (e, hinge) in hinges.hinges.iter().enumerate() {
+            let mid = |k: usize| rest[hinge[k] as usize];
+            let (mx, mz) = (0.5 * (mid(1)[0] + mid(2)[0]), 0.5 * (mid(1)[2] + mid(2)[2]));
+            if (0.25 * width..0.75 * width).contains(&mx)
+                && (0.25 * depth..0.75 * depth).contains(&mz)
+            {
+                energy += hinges.energy(e, &bent);
+                count += 1;
+            }
+        }
+        let area = count as f64 * areas[0] / 1.5;
+        let expected = 0.5 * rigidity / (radius * radius) * area;
+        let error = (energy - expected).abs() / expected;
+        println!(
+            "bending energy {energy:.6e} J against the plate's {expected:.6e} J: {:.2}%",
+            100.0 * error
+        );
+        assert!(error < 0.03, "relative error {error}");
+    }
 
     /// The angle's gradient matches central differences of the angle.
     #[test]

@@ -19,6 +19,7 @@ use crate::elements::ElementSet;
 use crate::implicit::{Increment, Pattern, Problem, SolveReport};
 use crate::material::{Cloth, Elastic};
 use crate::membrane::Membrane;
+use crate::self_collision::SelfCollision;
 use crate::tetrahedra::Tetrahedra;
 use std::collections::HashMap;
 
@@ -33,6 +34,7 @@ enum Body {
         material: Cloth,
         membrane: Membrane,
         hinges: Hinges,
+        self_collision: SelfCollision,
     },
 }
 
@@ -177,6 +179,7 @@ impl Deformable {
             &membrane.rest_area,
             material.rigidity(),
         );
+        let self_collision = SelfCollision::new(&membrane.triangles);
         let points = (0..rest.len() as u32).map(SurfacePoint::vertex).collect();
         let surface = (points, membrane.triangles.clone());
         let mut body = Self::with_body(
@@ -185,6 +188,7 @@ impl Deformable {
                 material,
                 membrane,
                 hinges,
+                self_collision,
             },
             surface,
         );
@@ -483,7 +487,7 @@ impl Deformable {
             self.positions[v as usize] = *target;
         }
         let (pairs, terms) = self.contacts(dt);
-        let report = self.solve(
+        let mut report = self.solve(
             Some(Increment {
                 h: dt,
                 start: &start,
@@ -504,6 +508,27 @@ impl Deformable {
             }
         }
         self.targets.clear();
+        if let Body::Sheet { self_collision, .. } = &self.body {
+            let inverse_mass: Vec<f64> = (0..start.len())
+                .map(|i| {
+                    if self.pinned[i] || self.mass[i] <= 0.0 {
+                        0.0
+                    } else {
+                        1.0 / self.mass[i]
+                    }
+                })
+                .collect();
+            let delta = self.thickness;
+            let collisions = self_collision.resolve(
+                &start,
+                &mut self.positions,
+                &mut self.velocities,
+                &inverse_mass,
+                dt,
+                delta,
+            );
+            report.self_collisions = collisions.collisions;
+        }
         Ok(report)
     }
 
@@ -549,6 +574,7 @@ impl Deformable {
             beta,
             scale,
             regularisation: 1e-12 * self.stiffness() * length,
+            position_tolerance: 1e-7 * length,
         };
         let mut x = self.positions.clone();
         let pattern = self

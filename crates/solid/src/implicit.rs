@@ -35,6 +35,8 @@ pub struct SolveReport {
     pub iterations: usize,
     /// The final residual force, largest over the vertices, N.
     pub residual: f64,
+    /// Self-collisions of a sheet found (and resolved) after the solve.
+    pub self_collisions: usize,
 }
 
 /// One implicit solve: the lumped masses, the free vertices, the energies.
@@ -52,6 +54,9 @@ pub(crate) struct Problem<'a> {
     pub scale: f64,
     /// A tiny diagonal shift that keeps a floppy static system solvable.
     pub regularisation: f64,
+    /// A full Newton step that moves no vertex farther than this has
+    /// converged, m.
+    pub position_tolerance: f64,
 }
 
 /// The sparsity pattern of the lower triangle of the Hessian over the free
@@ -320,11 +325,16 @@ impl Problem<'_> {
         let mut report = SolveReport {
             iterations: 0,
             residual: f64::INFINITY,
+            self_collisions: 0,
         };
         // The exact Hessian converges quadratically; where it is not positive
-        // definite (far from rest) the projected one takes over.
-        let mut exact = true;
+        // definite (far from rest, a compressed sheet) the projected one takes
+        // one step and the exact one is tried again, up to a few failures.
+        let mut failures = 0;
+        let mut retry_projected = false;
         for iteration in 0..100 {
+            let exact = failures < 3 && !retry_projected;
+            retry_projected = false;
             let (g, values) = self.linearise(x, pattern, exact);
             let residual = g
                 .chunks_exact(3)
@@ -333,6 +343,7 @@ impl Problem<'_> {
             report = SolveReport {
                 iterations: iteration,
                 residual,
+                self_collisions: 0,
             };
             if residual <= tolerance {
                 return Ok(report);
@@ -340,7 +351,8 @@ impl Problem<'_> {
             let step = match solve_linear(pattern, &values, &g) {
                 Ok(step) => step,
                 Err(_) if exact => {
-                    exact = false;
+                    failures += 1;
+                    retry_projected = true;
                     continue;
                 }
                 Err(e) => return Err(e),
@@ -367,11 +379,20 @@ impl Problem<'_> {
                     accepted = true;
                     break;
                 }
+                if fraction == 1.0 && largest_move(&step) <= self.position_tolerance {
+                    // Converged to round-off in the energy.
+                    *x = trial;
+                    return Ok(report);
+                }
                 fraction *= 0.5;
+            }
+            if accepted && fraction == 1.0 && largest_move(&step) <= self.position_tolerance {
+                return Ok(report);
             }
             if !accepted {
                 if exact {
-                    exact = false;
+                    failures += 1;
+                    retry_projected = true;
                     continue;
                 }
                 break;
@@ -387,6 +408,13 @@ impl Problem<'_> {
             report.residual, report.iterations
         )))
     }
+}
+
+/// The largest vertex displacement of a Newton step.
+fn largest_move(step: &[f64]) -> f64 {
+    step.chunks_exact(3)
+        .map(|v| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt())
+        .fold(0.0, f64::max)
 }
 
 fn solve_linear(pattern: &Pattern, values: &[f64], rhs: &[f64]) -> Result<Vec<f64>, SolidError> {

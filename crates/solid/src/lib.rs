@@ -23,6 +23,7 @@ mod implicit;
 mod material;
 mod membrane;
 mod rigid;
+mod self_collision;
 mod tetrahedra;
 
 pub use collider::Collider;

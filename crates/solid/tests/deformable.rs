@@ -312,3 +312,65 @@ fn a_dropped_elastic_cube_comes_to_rest_on_the_floor() {
     assert!(lowest > -0.01 * 0.2, "passed {lowest} m into the floor");
     assert!(bottom.abs() < 0.002 && speed < 0.01);
 }
+
+/// An elastic block on an incline with Coulomb friction `mu = 0.5` (through
+/// the lagged friction potential): it stays put where `tan(theta) < mu` and
+/// otherwise slides at `g (sin(theta) - mu cos(theta))`.
+#[test]
+fn an_elastic_block_on_an_incline_sticks_or_slides_as_coulomb_says() {
+    use meltburn_solid::Collider;
+    let g = 9.81;
+    let mu = 0.5;
+    for degrees in [20.0f64, 35.0] {
+        let theta = degrees.to_radians();
+        let (rest, elements) = box_mesh([2, 2, 2], 0.05);
+        let material = steel_like(1e6, 0.3);
+        let mut body = Deformable::new(rest, elements, material).unwrap();
+        let (s, c) = theta.sin_cos();
+        // Rotate the block onto the incline through the origin (normal
+        // (-sin, cos, 0)), its bottom face on it.
+        for p in &mut body.positions {
+            let (x, y) = (p[0], p[1]);
+            *p = [c * x - s * y, s * x + c * y, p[2]];
+        }
+        body.set_colliders(vec![
+            Collider::plane([-s, c, 0.0], 0.0)
+                .unwrap()
+                .with_friction(mu)
+                .unwrap(),
+        ]);
+        let dt = 1.0 / 200.0;
+        let down_slope = Vector3::new(-c, -s, 0.0);
+        let centre = |body: &Deformable| {
+            let m: f64 = body.masses().iter().sum();
+            body.positions
+                .iter()
+                .zip(body.masses())
+                .map(|(p, &w)| Vector3::from(*p) * w)
+                .sum::<Vector3<f64>>()
+                / m
+        };
+        let start = centre(&body);
+        let mut travelled = Vec::new();
+        for _ in 0..200 {
+            body.step(dt, [0.0, -g, 0.0]).unwrap();
+            travelled.push((centre(&body) - start).dot(&down_slope));
+        }
+        if theta.tan() < mu {
+            println!("{degrees} degrees: moved {:.2e} m in 1 s", travelled[199]);
+            // Sticking friction lets a point creep below IPC's eps_v = 1 mm/s.
+            assert!(travelled[199].abs() < 1e-3, "slid {} m", travelled[199]);
+        } else {
+            // s(t) = a t^2 / 2 fitted between 0.5 s and 1 s.
+            let (t1, t2) = (0.5, 1.0);
+            let (s1, s2) = (travelled[99], travelled[199]);
+            let accel = 2.0 * (s2 / t2 - s1 / t1) / (t2 - t1);
+            let expected = g * (theta.sin() - mu * theta.cos());
+            println!("{degrees} degrees: {accel:.4} m/s^2 against Coulomb's {expected:.4}");
+            assert!(
+                (accel - expected).abs() < 0.05 * expected,
+                "{accel} vs {expected}"
+            );
+        }
+    }
+}

@@ -1,0 +1,594 @@
+//! Self-collision of sheets: continuous collision detection along each step's
+//! straight-line motion, resolved by impulses and, where they do not settle,
+//! by rigid impact zones (Provot 1997; Bridson, Fedkiw and Anderson 2002).
+//!
+//! A vertex and a triangle, or two edges, can only pass through one another
+//! at a time `t` in the step when their four points are coplanar: a root of
+//! the cubic `(x1(t) - x0(t)) x (x2(t) - x0(t)) . (x3(t) - x0(t))`. Each root
+//! in `[0, 1]` is checked for proximity (the vertex within `delta` of the
+//! triangle, or the edges' closest points within `delta`). A collision gets an
+//! inelastic impulse along the normal at its time, shared between the four
+//! points by mass and barycentric weight, so their relative normal motion
+//! stops; points already within `delta` at the end of the step and closing
+//! are stopped the same way. Collisions that keep reappearing are gathered
+//! into impact zones that move rigidly, conserving linear and angular
+//! momentum; as a last resort a zone keeps its start positions, which never
+//! intersect. So a sheet that starts free of self-intersection stays free.
+
+use crate::elements::NONE;
+use nalgebra::{Matrix3, Vector3};
+use rayon::prelude::*;
+use rustc_hash::FxHashMap;
+
+fn v3(p: [f64; 3]) -> Vector3<f64> {
+    Vector3::new(p[0], p[1], p[2])
+}
+
+/// The combinatorics of a sheet that self-collision needs.
+#[derive(Clone, Debug)]
+pub(crate) struct SelfCollision {
+    triangles: Vec<[u32; 3]>,
+    edges: Vec<[u32; 2]>,
+}
+
+/// A collision between four points: vertices and weights with
+/// `sum w_k x_k` the separation along `normal`.
+#[derive(Clone, Copy, Debug)]
+struct Impact {
+    vertices: [u32; 4],
+    weights: [f64; 4],
+    normal: Vector3<f64>,
+}
+
+/// What resolving one step did.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct SelfCollisionReport {
+    /// Collisions found over all passes.
+    pub collisions: usize,
+    /// Impact zones formed.
+    pub zones: usize,
+}
+
+/// The real roots in `[0, 1]` of the cubic through `f(0), f(1/3), f(2/3), f(1)`.
+fn roots_in_unit_interval(f: [f64; 4]) -> Vec<f64> {
+    // Power-basis coefficients of the interpolating cubic.
+    let d = f[0];
+    let a = 4.5 * (-f[0] + 3.0 * f[1] - 3.0 * f[2] + f[3]);
+    let b = 4.5 * (2.0 * f[0] - 5.0 * f[1] + 4.0 * f[2] - f[3]);
+    let c = -5.5 * f[0] + 9.0 * f[1] - 4.5 * f[2] + f[3];
+    let eval = |t: f64| ((a * t + b) * t + c) * t + d;
+    // Split [0, 1] at the critical points, where the cubic is monotone.
+    let mut breaks = vec![0.0];
+    let (qa, qb, qc) = (3.0 * a, 2.0 * b, c);
+    if qa.abs() > 1e-300 {
+        let disc = qb * qb - 4.0 * qa * qc;
+        if disc >= 0.0 {
+            let s = disc.sqrt();
+            let mut r = [(-qb - s) / (2.0 * qa), (-qb + s) / (2.0 * qa)];
+            r.sort_by(f64::total_cmp);
+            breaks.extend(r.into_iter().filter(|&t| t > 0.0 && t < 1.0));
+        }
+    } else if qb.abs() > 1e-300 {
+        let t = -qc / qb;
+        if t > 0.0 && t < 1.0 {
+            breaks.push(t);
+        }
+    }
+    breaks.push(1.0);
+    let scale = f.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let tiny = 1e-12 * scale;
+    let mut roots = Vec::new();
+    for w in breaks.windows(2) {
+        let (mut lo, mut hi) = (w[0], w[1]);
+        let (mut flo, fhi) = (eval(lo), eval(hi));
+        if flo.abs() <= tiny {
+            roots.push(lo);
+            continue;
+        }
+        if fhi.abs() <= tiny {
+            roots.push(hi);
+            continue;
+        }
+        if flo.signum() == fhi.signum() {
+            continue;
+        }
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            let fm = eval(mid);
+            if fm.signum() == flo.signum() {
+                lo = mid;
+                flo = fm;
+            } else {
+                hi = mid;
+            }
+        }
+        roots.push(0.5 * (lo + hi));
+    }
+    roots.dedup_by(|x, y| (*x - *y).abs() < 1e-12);
+    roots
+}
+
+/// Barycentric coordinates of the point of triangle `abc` nearest `p`.
+fn closest_on_triangle(
+    p: &Vector3<f64>,
+    a: &Vector3<f64>,
+    b: &Vector3<f64>,
+    c: &Vector3<f64>,
+) -> [f64; 3] {
+    // Ericson, Real-Time Collision Detection, section 5.1.5.
+    let (ab, ac, ap) = (b - a, c - a, p - a);
+    let (d1, d2) = (ab.dot(&ap), ac.dot(&ap));
+    if d1 <= 0.0 && d2 <= 0.0 {
+        return [1.0, 0.0, 0.0];
+    }
+    let bp = p - b;
+    let (d3, d4) = (ab.dot(&bp), ac.dot(&bp));
+    if d3 >= 0.0 && d4 <= d3 {
+        return [0.0, 1.0, 0.0];
+    }
+    let vc = d1 * d4 - d3 * d2;
+    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
+        let v = d1 / (d1 - d3);
+        return [1.0 - v, v, 0.0];
+    }
+    let cp = p - c;
+    let (d5, d6) = (ab.dot(&cp), ac.dot(&cp));
+    if d6 >= 0.0 && d5 <= d6 {
+        return [0.0, 0.0, 1.0];
+    }
+    let vb = d5 * d2 - d1 * d6;
+    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
+        let w = d2 / (d2 - d6);
+        return [1.0 - w, 0.0, w];
+    }
+    let va = d3 * d6 - d5 * d4;
+    if va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0 {
+        let w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+        return [0.0, 1.0 - w, w];
+    }
+    let denom = 1.0 / (va + vb + vc);
+    let (v, w) = (vb * denom, vc * denom);
+    [1.0 - v - w, v, w]
+}
+
+/// Parameters `(s, u)` of the closest points of segments `p0 p1` and `q0 q1`.
+fn closest_on_segments(
+    p0: &Vector3<f64>,
+    p1: &Vector3<f64>,
+    q0: &Vector3<f64>,
+    q1: &Vector3<f64>,
+) -> (f64, f64) {
+    // Ericson, section 5.1.9.
+    let (d1, d2, r) = (p1 - p0, q1 - q0, p0 - q0);
+    let (a, e, f) = (d1.norm_squared(), d2.norm_squared(), d2.dot(&r));
+    if a <= 1e-300 && e <= 1e-300 {
+        return (0.0, 0.0);
+    }
+    if a <= 1e-300 {
+        return (0.0, (f / e).clamp(0.0, 1.0));
+    }
+    let c = d1.dot(&r);
+    if e <= 1e-300 {
+        return ((-c / a).clamp(0.0, 1.0), 0.0);
+    }
+    let b = d1.dot(&d2);
+    let denom = a * e - b * b;
+    let mut s = if denom > 1e-14 * a * e {
+        ((b * f - c * e) / denom).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    let mut u = (b * s + f) / e;
+    if u < 0.0 {
+        u = 0.0;
+        s = (-c / a).clamp(0.0, 1.0);
+    } else if u > 1.0 {
+        u = 1.0;
+        s = ((b - c) / a).clamp(0.0, 1.0);
+    }
+    (s, u)
+}
+
+/// Four points of a collision candidate.
+type Points = [Vector3<f64>; 4];
+
+/// Weights with `sum w_k x_k` the separation of two features, and its direction.
+type Separation = ([f64; 4], Vector3<f64>);
+
+/// The separation normal and weights of a vertex-triangle pair at positions
+/// `x` (vertex first), if within `delta`.
+fn vertex_triangle(x: &Points, delta: f64) -> Option<Separation> {
+    let w = closest_on_triangle(&x[0], &x[1], &x[2], &x[3]);
+    let q = w[0] * x[1] + w[1] * x[2] + w[2] * x[3];
+    let offset = x[0] - q;
+    let distance = offset.norm();
+    if distance > delta {
+        return None;
+    }
+    let face = (x[2] - x[1]).cross(&(x[3] - x[1]));
+    let normal = if distance > 1e-9 * delta {
+        offset / distance
+    } else {
+        face.try_normalize(0.0)?
+    };
+    Some(([1.0, -w[0], -w[1], -w[2]], normal))
+}
+
+/// The same for two edges `x0 x1` and `x2 x3`.
+fn edge_edge(x: &Points, delta: f64) -> Option<Separation> {
+    let (s, u) = closest_on_segments(&x[0], &x[1], &x[2], &x[3]);
+    let offset = (1.0 - s) * x[0] + s * x[1] - (1.0 - u) * x[2] - u * x[3];
+    let distance = offset.norm();
+    if distance > delta {
+        return None;
+    }
+    let normal = if distance > 1e-9 * delta {
+        offset / distance
+    } else {
+        (x[1] - x[0]).cross(&(x[3] - x[2])).try_normalize(0.0)?
+    };
+    Some(([1.0 - s, s, -(1.0 - u), -u], normal))
+}
+
+/// The first collision of four moving points within `delta` along the step,
+/// by the coplanarity cubic, or proximity at its end.
+fn first_contact(
+    start: &[Vector3<f64>; 4],
+    end: &[Vector3<f64>; 4],
+    delta: f64,
+    proximity: fn(&Points, f64) -> Option<Separation>,
+) -> Option<Separation> {
+    let at = |t: f64| -> [Vector3<f64>; 4] {
+        std::array::from_fn(|k| start[k] + t * (end[k] - start[k]))
+    };
+    let volume = |x: &[Vector3<f64>; 4]| (x[1] - x[0]).cross(&(x[2] - x[0])).dot(&(x[3] - x[0]));
+    let f = [0.0, 1.0 / 3.0, 2.0 / 3.0, 1.0].map(|t| volume(&at(t)));
+    for t in roots_in_unit_interval(f) {
+        if let Some(hit) = proximity(&at(t), delta) {
+            return Some(hit);
+        }
+    }
+    let last = at(1.0);
+    let (weights, normal) = proximity(&last, delta)?;
+    // Close at the end: a collision only if the points are closing.
+    let closing: f64 = (0..4)
+        .map(|k| weights[k] * normal.dot(&(end[k] - start[k])))
+        .sum();
+    (closing < 0.0).then_some((weights, normal))
+}
+
+type Cell = (i64, i64, i64);
+
+impl SelfCollision {
+    /// The self-collision structure of a sheet of `triangles`.
+    pub(crate) fn new(triangles: &[[u32; 3]]) -> Self {
+        let mut edges: Vec<[u32; 2]> = triangles
+            .iter()
+            .flat_map(|t| (0..3).map(move |k| [t[k].min(t[(k + 1) % 3]), t[k].max(t[(k + 1) % 3])]))
+            .collect();
+        edges.sort_unstable();
+        edges.dedup();
+        Self {
+            triangles: triangles.to_vec(),
+            edges,
+        }
+    }
+
+    /// All collisions of the motion `start -> end`.
+    fn detect(&self, start: &[[f64; 3]], end: &[[f64; 3]], delta: f64) -> Vec<Impact> {
+        let n = start.len();
+        let bounds = |ids: &[u32]| {
+            let mut lo = [f64::INFINITY; 3];
+            let mut hi = [f64::NEG_INFINITY; 3];
+            for &v in ids {
+                for p in [start[v as usize], end[v as usize]] {
+                    for a in 0..3 {
+                        lo[a] = lo[a].min(p[a] - delta);
+                        hi[a] = hi[a].max(p[a] + delta);
+                    }
+                }
+            }
+            (lo, hi)
+        };
+        // Cells of about the mean edge length.
+        let mean_edge = self
+            .edges
+            .iter()
+            .map(|e| (v3(start[e[0] as usize]) - v3(start[e[1] as usize])).norm())
+            .sum::<f64>()
+            / self.edges.len().max(1) as f64;
+        let cell = (mean_edge + 2.0 * delta).max(1e-9);
+        let key = |p: f64| (p / cell).floor() as i64;
+        let cells = |lo: [f64; 3], hi: [f64; 3]| {
+            let (a, b) = (lo.map(key), hi.map(key));
+            let mut out = Vec::new();
+            for i in a[0]..=b[0] {
+                for j in a[1]..=b[1] {
+                    for k in a[2]..=b[2] {
+                        out.push((i, j, k));
+                    }
+                }
+            }
+            out
+        };
+        let boxes_meet = |a: &([f64; 3], [f64; 3]), b: &([f64; 3], [f64; 3])| {
+            (0..3).all(|d| a.0[d] <= b.1[d] && b.0[d] <= a.1[d])
+        };
+        let triangle_boxes: Vec<_> = self.triangles.iter().map(|t| bounds(t)).collect();
+        let edge_boxes: Vec<_> = self.edges.iter().map(|e| bounds(e)).collect();
+        let mut triangle_grid: FxHashMap<Cell, Vec<u32>> = FxHashMap::default();
+        for (t, b) in triangle_boxes.iter().enumerate() {
+            for c in cells(b.0, b.1) {
+                triangle_grid.entry(c).or_default().push(t as u32);
+            }
+        }
+        let mut edge_grid: FxHashMap<Cell, Vec<u32>> = FxHashMap::default();
+        for (e, b) in edge_boxes.iter().enumerate() {
+            for c in cells(b.0, b.1) {
+                edge_grid.entry(c).or_default().push(e as u32);
+            }
+        }
+        let point = |v: u32| (v3(start[v as usize]), v3(end[v as usize]));
+        let vertex_hits = (0..n as u32).into_par_iter().flat_map_iter(|v| {
+            let vb = bounds(&[v]);
+            let mut candidates: Vec<u32> = cells(vb.0, vb.1)
+                .iter()
+                .filter_map(|c| triangle_grid.get(c))
+                .flatten()
+                .copied()
+                .filter(|&t| {
+                    !self.triangles[t as usize].contains(&v)
+                        && boxes_meet(&vb, &triangle_boxes[t as usize])
+                })
+                .collect();
+            candidates.sort_unstable();
+            candidates.dedup();
+            candidates.into_iter().filter_map(move |t| {
+                let tri = self.triangles[t as usize];
+                let ids = [v, tri[0], tri[1], tri[2]];
+                let s = ids.map(|k| point(k).0);
+                let e = ids.map(|k| point(k).1);
+                first_contact(&s, &e, delta, vertex_triangle).map(|(weights, normal)| Impact {
+                    vertices: ids,
+                    weights,
+                    normal,
+                })
+            })
+        });
+        let edge_hits = (0..self.edges.len()).into_par_iter().flat_map_iter(|a| {
+            let ea = self.edges[a];
+            let mut candidates: Vec<u32> = cells(edge_boxes[a].0, edge_boxes[a].1)
+                .iter()
+                .filter_map(|c| edge_grid.get(c))
+                .flatten()
+                .copied()
+                .filter(|&b| {
+                    let eb = self.edges[b as usize];
+                    b as usize > a
+                        && !eb.contains(&ea[0])
+                        && !eb.contains(&ea[1])
+                        && boxes_meet(&edge_boxes[a], &edge_boxes[b as usize])
+                })
+                .collect();
+            candidates.sort_unstable();
+            candidates.dedup();
+            candidates.into_iter().filter_map(move |b| {
+                let eb = self.edges[b as usize];
+                let ids = [ea[0], ea[1], eb[0], eb[1]];
+                let s = ids.map(|k| point(k).0);
+                let e = ids.map(|k| point(k).1);
+                first_contact(&s, &e, delta, edge_edge).map(|(weights, normal)| Impact {
+                    vertices: ids,
+                    weights,
+                    normal,
+                })
+            })
+        });
+        let mut hits: Vec<Impact> = vertex_hits.collect();
+        hits.extend(edge_hits.collect::<Vec<_>>());
+        hits
+    }
+
+    /// Makes the step `start -> start + dt velocities` free of collisions
+    /// within `delta`, changing `velocities` (and `end` to match); `inverse_mass`
+    /// is zero for pinned vertices.
+    pub(crate) fn resolve(
+        &self,
+        start: &[[f64; 3]],
+        end: &mut [[f64; 3]],
+        velocities: &mut [[f64; 3]],
+        inverse_mass: &[f64],
+        dt: f64,
+        delta: f64,
+    ) -> SelfCollisionReport {
+        let mut report = SelfCollisionReport::default();
+        let update_end = |end: &mut [[f64; 3]], velocities: &[[f64; 3]]| {
+            for (i, e) in end.iter_mut().enumerate() {
+                *e = std::array::from_fn(|a| start[i][a] + dt * velocities[i][a]);
+            }
+        };
+        for _pass in 0..16 {
+            let hits = self.detect(start, end, delta);
+            if hits.is_empty() {
+                return report;
+            }
+            report.collisions += hits.len();
+            for hit in &hits {
+                apply_impulse(hit, start, velocities, inverse_mass);
+            }
+            update_end(end, velocities);
+        }
+        // Impact zones: union-find over the vertices of persistent collisions.
+        let mut parent: Vec<u32> = (0..start.len() as u32).collect();
+        fn root(parent: &mut [u32], mut v: u32) -> u32 {
+            while parent[v as usize] != v {
+                parent[v as usize] = parent[parent[v as usize] as usize];
+                v = parent[v as usize];
+            }
+            v
+        }
+        let mut in_zone = vec![false; start.len()];
+        for pass in 0..64 {
+            let hits = self.detect(start, end, delta);
+            if hits.is_empty() {
+                break;
+            }
+            report.collisions += hits.len();
+            for hit in &hits {
+                let first = root(&mut parent, hit.vertices[0]);
+                for &v in &hit.vertices {
+                    in_zone[v as usize] = true;
+                    let r = root(&mut parent, v);
+                    parent[r as usize] = first;
+                }
+            }
+            let mut zones: FxHashMap<u32, Vec<u32>> = FxHashMap::default();
+            for v in 0..start.len() as u32 {
+                if in_zone[v as usize] {
+                    zones.entry(root(&mut parent, v)).or_default().push(v);
+                }
+            }
+            report.zones = zones.len();
+            for members in zones.values() {
+                if pass == 63 {
+                    for &v in members {
+                        velocities[v as usize] = [0.0; 3];
+                    }
+                } else {
+                    rigidify(members, start, velocities, inverse_mass);
+                }
+            }
+            update_end(end, velocities);
+        }
+        report
+    }
+}
+
+/// The inelastic impulse that stops the relative normal motion of a collision.
+fn apply_impulse(
+    hit: &Impact,
+    start: &[[f64; 3]],
+    velocities: &mut [[f64; 3]],
+    inverse_mass: &[f64],
+) {
+    let n = hit.normal;
+    let mut separation = 0.0;
+    let mut approach = 0.0;
+    let mut denominator = 0.0;
+    for k in 0..4 {
+        let v = hit.vertices[k];
+        if v == NONE {
+            continue;
+        }
+        let w = hit.weights[k];
+        separation += w * n.dot(&v3(start[v as usize]));
+        approach += w * n.dot(&v3(velocities[v as usize]));
+        denominator += w * w * inverse_mass[v as usize];
+    }
+    if denominator <= 0.0 {
+        return;
+    }
+    // The normal points from the triangle (second edge) to the vertex (first
+    // edge) as they were at the start of the step.
+    let (n, approach) = if separation < 0.0 {
+        (-n, -approach)
+    } else {
+        (n, approach)
+    };
+    if approach >= 0.0 {
+        return;
+    }
+    let impulse = -approach / denominator;
+    for k in 0..4 {
+        let v = hit.vertices[k] as usize;
+        let change = hit.weights[k] * impulse * inverse_mass[v];
+        for a in 0..3 {
+            velocities[v][a] += change * n[a];
+        }
+    }
+}
+
+/// Replaces the velocities of `members` by the rigid motion with their
+/// linear and angular momentum (a pinned member holds the zone still).
+fn rigidify(
+    members: &[u32],
+    start: &[[f64; 3]],
+    velocities: &mut [[f64; 3]],
+    inverse_mass: &[f64],
+) {
+    if members.iter().any(|&v| inverse_mass[v as usize] == 0.0) {
+        for &v in members {
+            velocities[v as usize] = [0.0; 3];
+        }
+        return;
+    }
+    let mut mass = 0.0;
+    let mut centre = Vector3::zeros();
+    let mut momentum = Vector3::zeros();
+    for &v in members {
+        let m = 1.0 / inverse_mass[v as usize];
+        mass += m;
+        centre += m * v3(start[v as usize]);
+        momentum += m * v3(velocities[v as usize]);
+    }
+    centre /= mass;
+    let linear = momentum / mass;
+    let mut angular = Vector3::zeros();
+    let mut inertia = Matrix3::zeros();
+    for &v in members {
+        let m = 1.0 / inverse_mass[v as usize];
+        let r = v3(start[v as usize]) - centre;
+        angular += m * r.cross(&(v3(velocities[v as usize]) - linear));
+        inertia += m * (Matrix3::identity() * r.norm_squared() - r * r.transpose());
+    }
+    let omega = inertia
+        .try_inverse()
+        .map_or_else(Vector3::zeros, |inverse| inverse * angular);
+    for &v in members {
+        let r = v3(start[v as usize]) - centre;
+        velocities[v as usize] = (linear + omega.cross(&r)).into();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cubic_roots_are_found_in_the_unit_interval() {
+        // (t - 0.2)(t - 0.5)(t - 0.9)
+        let f = [0.0, 1.0 / 3.0, 2.0 / 3.0, 1.0].map(|t: f64| (t - 0.2) * (t - 0.5) * (t - 0.9));
+        let roots = roots_in_unit_interval(f);
+        assert_eq!(roots.len(), 3, "{roots:?}");
+        for (r, want) in roots.iter().zip([0.2, 0.5, 0.9]) {
+            assert!((r - want).abs() < 1e-12, "{r} vs {want}");
+        }
+    }
+
+    /// A vertex thrown through a fixed triangle is stopped at it.
+    #[test]
+    fn a_vertex_does_not_pass_through_a_triangle() {
+        let sheet = SelfCollision::new(&[[1, 2, 3]]);
+        let start = [
+            [0.2, 0.5, 0.2],
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [0.0, 0.0, 1.0],
+        ];
+        let mut velocities = [[0.0, -10.0, 0.0], [0.0; 3], [0.0; 3], [0.0; 3]];
+        let dt = 0.1;
+        let mut end: Vec<[f64; 3]> = (0..4)
+            .map(|i| std::array::from_fn(|a| start[i][a] + dt * velocities[i][a]))
+            .collect();
+        let report = sheet.resolve(
+            &start,
+            &mut end,
+            &mut velocities,
+            &[1.0, 0.0, 0.0, 0.0],
+            dt,
+            1e-3,
+        );
+        assert!(report.collisions > 0);
+        assert!(end[0][1] > 0.0, "the vertex went through: {:?}", end[0]);
+    }
+}

@@ -1,0 +1,190 @@
+//! Cloth against the behaviour it must show: it hangs, drapes and folds
+//! without passing through itself or what it lands on.
+
+#![allow(clippy::unwrap_used)] // a failed unwrap is a failed test
+
+use meltburn_solid::{Cloth, Collider, Deformable};
+use nalgebra::Vector3;
+
+/// A square sheet of `n x n` cells of side `size` in the plane `y = height`,
+/// each cell split into two triangles (alternating diagonals), normals up.
+fn square(n: usize, size: f64, height: f64) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
+    let id = |i: usize, j: usize| (i * (n + 1) + j) as u32;
+    let h = size / n as f64;
+    let mut vertices = Vec::new();
+    for i in 0..=n {
+        for j in 0..=n {
+            vertices.push([i as f64 * h - 0.5 * size, height, j as f64 * h - 0.5 * size]);
+        }
+    }
+    let mut triangles = Vec::new();
+    for i in 0..n {
+        for j in 0..n {
+            let (a, b, c, d) = (id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1));
+            if (i + j) % 2 == 0 {
+                triangles.push([a, c, b]);
+                triangles.push([a, d, c]);
+            } else {
+                triangles.push([a, d, b]);
+                triangles.push([b, d, c]);
+            }
+        }
+    }
+    (vertices, triangles)
+}
+
+fn cotton() -> Cloth {
+    Cloth {
+        youngs_modulus: 5e5,
+        poisson_ratio: 0.3,
+        thickness: 1e-3,
+        density: 300.0,
+        bending_stiffness: Some(1e-5),
+        mass_damping: 3.0,
+        stiffness_damping: 0.0,
+    }
+}
+
+fn v(p: [f64; 3]) -> Vector3<f64> {
+    Vector3::from(p)
+}
+
+/// Whether segment `pq` crosses triangle `abc` (Möller-Trumbore, open ranges).
+fn segment_crosses(p: Vector3<f64>, q: Vector3<f64>, t: [Vector3<f64>; 3]) -> bool {
+    let d = q - p;
+    let (e1, e2) = (t[1] - t[0], t[2] - t[0]);
+    let h = d.cross(&e2);
+    let det = e1.dot(&h);
+    if det.abs() < 1e-15 {
+        return false;
+    }
+    let s = p - t[0];
+    let u = s.dot(&h) / det;
+    let w = d.dot(&s.cross(&e1)) / det;
+    let along = e2.dot(&s.cross(&e1)) / det;
+    u > 0.0 && w > 0.0 && u + w < 1.0 && along > 0.0 && along < 1.0
+}
+
+/// Pairs of an edge and a triangle sharing no vertex that cross.
+fn self_intersections(x: &[[f64; 3]], triangles: &[[u32; 3]]) -> usize {
+    let mut edges: Vec<[u32; 2]> = triangles
+        .iter()
+        .flat_map(|t| (0..3).map(move |k| [t[k].min(t[(k + 1) % 3]), t[k].max(t[(k + 1) % 3])]))
+        .collect();
+    edges.sort_unstable();
+    edges.dedup();
+    let mut count = 0;
+    for e in &edges {
+        for t in triangles {
+            if t.contains(&e[0]) || t.contains(&e[1]) {
+                continue;
+            }
+            let tri = t.map(|k| v(x[k as usize]));
+            if segment_crosses(v(x[e[0] as usize]), v(x[e[1] as usize]), tri) {
+                count += 1;
+            }
+        }
+    }
+    count
+}
+
+fn max_speed(body: &Deformable) -> f64 {
+    body.velocities
+        .iter()
+        .map(|u| v(*u).norm())
+        .fold(0.0, f64::max)
+}
+
+/// A square pinned at two corners of one side falls, swings and folds onto
+/// itself (Bridson et al. 2002's pinned-cloth test): it settles, and no edge
+/// ever passes through a triangle.
+#[test]
+fn a_pinned_cloth_square_settles_without_self_intersection() {
+    let n = 16;
+    let (rest, triangles) = square(n, 1.0, 1.0);
+    let mut body = Deformable::sheet(rest, triangles.clone(), cotton()).unwrap();
+    body.pin(&[0, n]).unwrap();
+    let mut collisions = 0;
+    for step in 0..400 {
+        let report = body.step(1.0 / 100.0, [0.0, -9.81, 0.0]).unwrap();
+        collisions += report.self_collisions;
+        if step % 25 == 24 {
+            assert_eq!(
+                self_intersections(&body.positions, &triangles),
+                0,
+                "the cloth passed through itself by step {step}"
+            );
+        }
+    }
+    let lowest = body
+        .positions
+        .iter()
+        .map(|p| p[1])
+        .fold(f64::INFINITY, f64::min);
+    println!(
+        "self-collisions resolved {collisions}, lowest point {lowest:.3} m, speed {:.3e} m/s",
+        max_speed(&body)
+    );
+    // It hangs about its own length below the pins, and has come to rest.
+    assert!(lowest < 0.1 && lowest > -0.2, "lowest point {lowest}");
+    assert!(
+        max_speed(&body) < 0.05,
+        "still moving at {}",
+        max_speed(&body)
+    );
+}
+
+/// Cloth dropped on a ball drapes over it and never passes into it, nor
+/// through itself (Bridson et al. 2002, figure 1's sphere).
+#[test]
+fn cloth_dropped_on_a_sphere_does_not_pass_through_it() {
+    let n = 20;
+    let (rest, triangles) = square(n, 1.2, 0.6);
+    let mut body = Deformable::sheet(rest, triangles.clone(), cotton()).unwrap();
+    let radius = 0.3;
+    let centre = [0.0, 0.25, 0.0];
+    body.set_colliders(vec![
+        Collider::ball(centre, radius)
+            .unwrap()
+            .with_friction(0.3)
+            .unwrap(),
+        Collider::plane([0.0, 1.0, 0.0], -0.2)
+            .unwrap()
+            .with_friction(0.5)
+            .unwrap(),
+    ]);
+    let mut deepest = f64::INFINITY;
+    for _ in 0..150 {
+        body.step(1.0 / 100.0, [0.0, -9.81, 0.0]).unwrap();
+        for p in &body.positions {
+            deepest = deepest.min((v(*p) - v(centre)).norm() - radius);
+        }
+    }
+    let top = body
+        .positions
+        .iter()
+        .map(|p| p[1])
+        .fold(f64::NEG_INFINITY, f64::max);
+    println!("closest approach to the ball {deepest:.2e} m, top {top:.3} m");
+    assert!(deepest > -1e-4, "the cloth went {deepest} m into the ball");
+    assert!(
+        (top - (centre[1] + radius)).abs() < 0.02,
+        "the cloth is not on the ball (top {top})"
+    );
+    assert_eq!(self_intersections(&body.positions, &triangles), 0);
+}
+
+/// Bad sheets are refused with what to fix.
+#[test]
+fn bad_sheets_are_refused() {
+    let (rest, triangles) = square(2, 1.0, 0.0);
+    let mut material = cotton();
+    material.thickness = -1.0;
+    assert!(Deformable::sheet(rest.clone(), triangles.clone(), material).is_err());
+    let mut collapsed = rest.clone();
+    collapsed[4] = collapsed[0];
+    assert!(Deformable::sheet(collapsed, triangles.clone(), cotton()).is_err());
+    let mut body = Deformable::sheet(rest, triangles, cotton()).unwrap();
+    let error = body.pin(&[100]).unwrap_err().to_string();
+    assert!(error.contains("100"), "{error}");
+}
