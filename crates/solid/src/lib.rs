@@ -8,8 +8,9 @@
 //!   with Newton and sparse Cholesky, contact and friction in the same solve;
 //!   built from a material-space mesh, a body follows it as it changes;
 //! * [`Collider`]: planes, balls, boxes and closed meshes through parry;
-//! * [`RigidBody`]: rigid bodies from closed meshes, with restitution and
-//!   friction against the ground.
+//! * [`RigidBody`] and [`RigidWorld`]: rigid bodies from closed meshes, with
+//!   restitution, friction and stacking against the ground, kinematic
+//!   colliders and each other (Guendelman et al. 2003, shock propagation).
 
 mod bending;
 mod collider;
@@ -23,6 +24,7 @@ mod implicit;
 mod material;
 mod membrane;
 mod rigid;
+mod rigid_world;
 mod self_collision;
 mod tetrahedra;
 
@@ -33,3 +35,4 @@ pub use error::SolidError;
 pub use implicit::SolveReport;
 pub use material::{Cloth, Elastic};
 pub use rigid::{Ground, RigidBody};
+pub use rigid_world::RigidWorld;

@@ -1,9 +1,5 @@
-//! Rigid bodies with contact and friction against a ground plane, after
-//! Guendelman, Bridson and Fedkiw 2003: each step resolves collisions with
-//! restitution on the predicted positions, adds gravity to the velocities,
-//! then resolves contact (restitution zero) on the positions the new velocities
-//! would reach, and only then moves the body. Impulses act at the surface
-//! vertices, with Coulomb friction clamped to `mu` times the normal impulse.
+//! Rigid bodies: mass properties from a closed surface mesh, and the state
+//! the contact solver of [`crate::RigidWorld`] advances.
 //!
 //! Mass, centre of mass and inertia come from the closed surface mesh and the
 //! density by the divergence theorem (Mirtich 1996, over the tetrahedra that
@@ -30,7 +26,12 @@ pub struct Ground {
 pub struct RigidBody {
     mass: f64,
     inertia: Matrix3<f64>,
-    points: Vec<Vector3<f64>>,
+    pub(crate) points: Vec<Vector3<f64>>,
+    pub(crate) triangles: Vec<[u32; 3]>,
+    /// Coefficient of restitution against other bodies, in `[0, 1]`.
+    pub restitution: f64,
+    /// Coefficient of friction against other bodies.
+    pub friction: f64,
     /// Centre of mass, m.
     pub position: Vector3<f64>,
     /// Orientation.
@@ -55,6 +56,15 @@ impl RigidBody {
                 value: density,
                 requirement: "density must be positive, in kg/m^3",
             });
+        }
+        for (t, tri) in triangles.iter().enumerate() {
+            if let Some(&v) = tri.iter().find(|&&v| v as usize >= vertices.len()) {
+                return Err(SolidError::Index {
+                    element: t,
+                    vertex: v as usize,
+                    count: vertices.len(),
+                });
+            }
         }
         let p = |v: u32| Vector3::from(vertices[v as usize]);
         let mut volume = 0.0;
@@ -88,6 +98,9 @@ impl RigidBody {
                 .iter()
                 .map(|&x| Vector3::from(x) - centre)
                 .collect(),
+            triangles: triangles.to_vec(),
+            restitution: 0.0,
+            friction: 0.5,
             position: centre,
             orientation: UnitQuaternion::identity(),
             velocity: Vector3::zeros(),
@@ -105,7 +118,7 @@ impl RigidBody {
         self.inertia
     }
 
-    fn inverse_inertia_world(&self, orientation: &UnitQuaternion<f64>) -> Matrix3<f64> {
+    pub(crate) fn inverse_inertia_world(&self, orientation: &UnitQuaternion<f64>) -> Matrix3<f64> {
         let r = orientation.to_rotation_matrix().into_inner();
         r * self.inertia.try_inverse().unwrap_or_else(Matrix3::zeros) * r.transpose()
     }
@@ -118,79 +131,11 @@ impl RigidBody {
             .collect()
     }
 
-    /// Impulses at the vertices that the positions after `dt` would push into
-    /// the ground, with restitution `e`, by sequential impulses over the
-    /// vertices: each vertex's normal impulse is accumulated and kept
-    /// non-negative, its friction impulse accumulated and kept within `mu`
-    /// times the normal one (Coulomb's cone), so that resting contact sticks.
-    fn resolve(&mut self, ground: &Ground, dt: f64, e: f64) {
-        let inverse = self.inverse_inertia_world(&self.orientation);
-        let n = ground.normal;
-        let spin = UnitQuaternion::from_scaled_axis(self.angular_velocity * dt);
-        let predicted_orientation = spin * self.orientation;
-        let predicted_centre = self.position + self.velocity * dt;
-        let touching: Vec<usize> = (0..self.points.len())
-            .filter(|&k| {
-                n.dot(&(predicted_centre + predicted_orientation * self.points[k])) < ground.offset
-            })
-            .collect();
-        if touching.is_empty() {
-            return;
-        }
-        let arms: Vec<Vector3<f64>> = touching
-            .iter()
-            .map(|&k| self.orientation * self.points[k])
-            .collect();
-        // The normal velocity each contact must reach: -e times its approach.
-        let targets: Vec<f64> = arms
-            .iter()
-            .map(|r| {
-                let vn = (self.velocity + self.angular_velocity.cross(r)).dot(&n);
-                if vn < 0.0 { -e * vn } else { 0.0 }
-            })
-            .collect();
-        let mut normal_impulse = vec![0.0f64; arms.len()];
-        let mut friction_impulse = vec![Vector3::zeros(); arms.len()];
-        for _sweep in 0..30 {
-            let mut largest = 0.0f64;
-            for (c, r) in arms.iter().enumerate() {
-                let k =
-                    |d: Vector3<f64>| 1.0 / self.mass + d.dot(&(inverse * r.cross(&d)).cross(r));
-                let v = self.velocity + self.angular_velocity.cross(r);
-                let vn = v.dot(&n);
-                let total = (normal_impulse[c] + (targets[c] - vn) / k(n)).max(0.0);
-                let dn = total - normal_impulse[c];
-                normal_impulse[c] = total;
-                let mut impulse = dn * n;
-                let vt = v - vn * n;
-                let speed = vt.norm();
-                let mut wanted = friction_impulse[c];
-                if speed > 1e-14 {
-                    wanted -= vt / k(vt / speed);
-                }
-                let limit = ground.friction * normal_impulse[c];
-                if wanted.norm() > limit {
-                    wanted *= limit / wanted.norm();
-                }
-                impulse += wanted - friction_impulse[c];
-                friction_impulse[c] = wanted;
-                self.velocity += impulse / self.mass;
-                self.angular_velocity += inverse * r.cross(&impulse);
-                largest = largest.max(impulse.norm());
-            }
-            if largest < 1e-12 * self.mass {
-                break;
-            }
-        }
-    }
-
-    /// Advances `dt` seconds under `gravity` above `ground`.
+    /// Advances `dt` seconds under `gravity` above `ground`, alone.
     pub fn step(&mut self, dt: f64, gravity: Vector3<f64>, ground: &Ground) {
-        self.resolve(ground, dt, ground.restitution);
-        self.velocity += gravity * dt;
-        self.resolve(ground, dt, 0.0);
-        self.position += self.velocity * dt;
-        self.orientation =
-            UnitQuaternion::from_scaled_axis(self.angular_velocity * dt) * self.orientation;
+        let mut world = crate::RigidWorld::new(Some(*ground));
+        world.add(self.clone());
+        world.step(dt, gravity);
+        *self = world.bodies()[0].clone();
     }
 }

@@ -2,7 +2,7 @@
 
 #![allow(clippy::unwrap_used)] // a failed unwrap is a failed test
 
-use meltburn_solid::{Ground, RigidBody};
+use meltburn_solid::{Collider, Ground, RigidBody, RigidWorld};
 use nalgebra::{Rotation3, Vector3};
 
 fn cube(side: f64) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
@@ -173,4 +173,81 @@ fn bad_rigid_bodies_are_refused() {
     assert!(RigidBody::from_mesh(&v, &t, -1.0).is_err());
     let inside_out: Vec<[u32; 3]> = t.iter().map(|&[a, b, c]| [a, c, b]).collect();
     assert!(RigidBody::from_mesh(&v, &inside_out, 1000.0).is_err());
+}
+
+fn floor(friction: f64) -> Ground {
+    Ground {
+        normal: Vector3::y(),
+        offset: 0.0,
+        restitution: 0.0,
+        friction,
+    }
+}
+
+/// A ball thrown sliding along the ground without spin skids until friction
+/// makes it roll, at 5/7 of its speed (a solid sphere: I = 2/5 m r^2; here
+/// the faceted ball's own inertia). Once rolling, a polyhedron loses a little
+/// speed at each facet it rolls over, so the speed is taken as skidding ends.
+#[test]
+fn a_sliding_ball_starts_rolling_at_five_sevenths_of_its_speed() {
+    let radius = 0.1;
+    let (v, t) = ball(radius, 5);
+    let mut world = RigidWorld::new(Some(floor(0.4)));
+    let mut body = RigidBody::from_mesh(&v, &t, 1000.0).unwrap();
+    let lowest = v.iter().map(|p| p[1]).fold(f64::INFINITY, f64::min);
+    body.position = Vector3::new(0.0, -lowest, 0.0);
+    let v0 = 2.0;
+    body.velocity = Vector3::new(v0, 0.0, 0.0);
+    world.add(body);
+    let g = Vector3::new(0.0, -9.81, 0.0);
+    let dt = 5e-4;
+    let mut rolling_speed = None;
+    for _ in 0..1000 {
+        world.step(dt, g);
+        let b = &world.bodies()[0];
+        if b.velocity.x + b.angular_velocity.z * radius < 1e-3 * v0 {
+            rolling_speed = Some(b.velocity.x);
+            break;
+        }
+    }
+    let body = &world.bodies()[0];
+    let ratio = body.inertia()[(2, 2)] / (body.mass() * radius * radius);
+    let expected = v0 / (1.0 + ratio);
+    let speed = rolling_speed.expect("the ball never rolled");
+    println!(
+        "rolling at {speed:.4} m/s (5/7 v0 = {:.4}, with the polyhedron's inertia {expected:.4})",
+        5.0 / 7.0 * v0
+    );
+    assert!(
+        (speed - expected).abs() < 0.03 * expected,
+        "{speed} vs {expected}"
+    );
+}
+
+/// A kinematic paddle sweeping across the ground pushes a box ahead of it at
+/// its own speed.
+#[test]
+fn a_kinematic_object_pushes_a_box() {
+    let side = 0.2;
+    let mut world = RigidWorld::new(Some(floor(0.2)));
+    let (v, t) = cube(side);
+    let mut body = RigidBody::from_mesh(&v, &t, 500.0).unwrap();
+    body.position = Vector3::new(0.0, 0.5 * side, 0.0);
+    world.add(body);
+    let mut paddle = Collider::cuboid([-0.25, 0.15, 0.0], [0.05, 0.15, 0.3]).unwrap();
+    paddle.velocity = Vector3::new(0.5, 0.0, 0.0);
+    world.colliders.push(paddle);
+    let g = Vector3::new(0.0, -9.81, 0.0);
+    let dt = 1.0 / 500.0;
+    for _ in 0..1000 {
+        world.step(dt, g);
+    }
+    let body = &world.bodies()[0];
+    let paddle_front = world.colliders[0].pose.translation.x + 0.05;
+    println!(
+        "box at {:.4} m moving {:.4} m/s; paddle front at {paddle_front:.4} m",
+        body.position.x, body.velocity.x
+    );
+    assert!((body.velocity.x - 0.5).abs() < 0.05, "{}", body.velocity.x);
+    assert!(body.position.x - 0.5 * side >= paddle_front - 0.01);
 }
