@@ -20,23 +20,6 @@ pub struct Elastic {
 impl Elastic {
     /// Checks every parameter.
     pub fn validate(&self) -> Result<(), SolidError> {
-        let check = |parameter: &'static str, value: f64, ok: bool, requirement: &'static str| {
-            if ok && value.is_finite() {
-                Ok(())
-            } else {
-                Err(SolidError::Parameter {
-                    parameter,
-                    value,
-                    requirement,
-                })
-            }
-        };
-        check(
-            "youngs_modulus",
-            self.youngs_modulus,
-            self.youngs_modulus > 0.0,
-            "Young's modulus must be a positive stiffness in pascals",
-        )?;
         check(
             "poisson_ratio",
             self.poisson_ratio,
@@ -44,23 +27,11 @@ impl Elastic {
             "Poisson's ratio must lie in (-1, 0.5); 0.5 is incompressible, which linear \
              tetrahedra cannot represent",
         )?;
-        check(
-            "density",
+        check_common(
+            self.youngs_modulus,
             self.density,
-            self.density > 0.0,
-            "density must be positive, in kg/m^3",
-        )?;
-        check(
-            "mass_damping",
             self.mass_damping,
-            self.mass_damping >= 0.0,
-            "damping must be zero or positive",
-        )?;
-        check(
-            "stiffness_damping",
             self.stiffness_damping,
-            self.stiffness_damping >= 0.0,
-            "damping must be zero or positive",
         )
     }
 
@@ -92,6 +63,39 @@ fn check(
     }
 }
 
+/// The checks volumes and sheets share: stiffness, density and damping.
+fn check_common(
+    youngs_modulus: f64,
+    density: f64,
+    mass_damping: f64,
+    stiffness_damping: f64,
+) -> Result<(), SolidError> {
+    check(
+        "youngs_modulus",
+        youngs_modulus,
+        youngs_modulus > 0.0,
+        "Young's modulus must be a positive stiffness in pascals",
+    )?;
+    check(
+        "density",
+        density,
+        density > 0.0,
+        "density must be positive, in kg/m^3",
+    )?;
+    check(
+        "mass_damping",
+        mass_damping,
+        mass_damping >= 0.0,
+        "damping must be zero or positive",
+    )?;
+    check(
+        "stiffness_damping",
+        stiffness_damping,
+        stiffness_damping >= 0.0,
+        "damping must be zero or positive",
+    )
+}
+
 /// A thin elastic sheet (cloth, paper, a shell): its membrane, bending and
 /// mass, with Rayleigh damping.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -116,12 +120,6 @@ impl Cloth {
     /// Checks every parameter.
     pub fn validate(&self) -> Result<(), SolidError> {
         check(
-            "youngs_modulus",
-            self.youngs_modulus,
-            self.youngs_modulus > 0.0,
-            "Young's modulus must be a positive stiffness in pascals",
-        )?;
-        check(
             "poisson_ratio",
             self.poisson_ratio,
             self.poisson_ratio > -1.0 && self.poisson_ratio <= 0.5,
@@ -133,12 +131,6 @@ impl Cloth {
             self.thickness > 0.0,
             "the sheet's thickness must be positive, in metres",
         )?;
-        check(
-            "density",
-            self.density,
-            self.density > 0.0,
-            "density must be positive, in kg/m^3",
-        )?;
         if let Some(d) = self.bending_stiffness {
             check(
                 "bending_stiffness",
@@ -147,17 +139,11 @@ impl Cloth {
                 "the bending stiffness must be zero or positive, in N m",
             )?;
         }
-        check(
-            "mass_damping",
+        check_common(
+            self.youngs_modulus,
+            self.density,
             self.mass_damping,
-            self.mass_damping >= 0.0,
-            "damping must be zero or positive",
-        )?;
-        check(
-            "stiffness_damping",
             self.stiffness_damping,
-            self.stiffness_damping >= 0.0,
-            "damping must be zero or positive",
         )
     }
 
