@@ -125,6 +125,15 @@ impl RigidWorld {
                 )
             })
             .collect();
+        let moved: Vec<Collider> = self
+            .colliders
+            .iter()
+            .map(|c| {
+                let mut c = c.clone();
+                c.advance(dt);
+                c
+            })
+            .collect();
         let mut out = Vec::new();
         for (i, body) in self.bodies.iter().enumerate() {
             let (centre, orientation) = predicted[i];
@@ -143,9 +152,7 @@ impl RigidWorld {
                         friction: g.friction,
                     });
                 }
-                for (c, collider) in self.colliders.iter().enumerate() {
-                    let mut moved = collider.clone();
-                    moved.advance(dt);
+                for (c, (collider, moved)) in self.colliders.iter().zip(&moved).enumerate() {
                     let (d, n) = moved.signed_distance(&p);
                     if d < 0.0 {
                         out.push(Contact {
