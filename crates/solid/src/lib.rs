@@ -15,6 +15,7 @@
 mod bending;
 mod collider;
 mod contact;
+mod convex;
 pub mod corotated;
 mod deformable;
 mod elements;

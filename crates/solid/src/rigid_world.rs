@@ -5,20 +5,26 @@
 //! 1. resolves collisions with restitution, at the positions the current
 //!    velocities would reach;
 //! 2. adds gravity to the velocities;
-//! 3. resolves contact (restitution zero) at the positions the new velocities
-//!    would reach, by sequential impulses with accumulated, non-negative
-//!    normal impulses and Coulomb friction within `mu` times them;
+//! 3. resolves contact (restitution zero) by sequential impulses with
+//!    accumulated, non-negative normal impulses and Coulomb friction within
+//!    `mu` times them; contacts may close their gap within the step and push
+//!    out a fifth of any penetration beyond a small allowance (Baumgarte);
 //! 4. propagates shocks: bodies are taken from the bottom of the stack up
 //!    (along gravity), and each level's contacts with the levels below are
-//!    resolved again with the lower bodies held still (infinite mass), so the
-//!    weight of a stack reaches the ground in one pass and stacks rest;
+//!    resolved again with the lower bodies held still (infinite mass),
+//!    going on from the impulses of step 3, so the weight of a stack reaches
+//!    the ground in one pass and still holds each body by friction;
 //! 5. moves the bodies.
 //!
-//! Contacts are the surface vertices and face centroids of one body inside
-//! another body's closed mesh (parry's signed distance), inside a collider, or below the
-//! ground, each with the normal of the surface it is in.
+//! Contacts are points sampled over one body's surface (vertices, edges and
+//! faces) that the step would take inside another body's closed mesh
+//! (parry's signed distance), a collider or the ground, or that already
+//! touch it. Their normal is that of the surface they are in, except between
+//! two convex bodies, where every point takes the pair's separating axis
+//! (GJK and EPA): flush sides make the nearest face ambiguous.
 
 use crate::collider::Collider;
+use crate::convex::ConvexShape;
 use crate::rigid::{Ground, RigidBody};
 use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
 
@@ -41,6 +47,74 @@ struct Contact {
     normal: Vector3<f64>,
     restitution: f64,
     friction: f64,
+    /// Distance of the point from `other` now along the normal, m
+    /// (negative: inside).
+    gap: f64,
+}
+
+/// Fraction of a contact's penetration removed per step (Baumgarte's
+/// stabilisation): without it, what drifts in stays in.
+const PENETRATION_RECOVERY: f64 = 0.2;
+
+/// Penetration left alone, and the distance at which points count as
+/// touching, as a fraction of the body's size: resting contacts stay in the
+/// contact set from step to step rather than chattering on and off.
+const ALLOWED_PENETRATION: f64 = 1e-3;
+
+/// Largest spacing of the contact samples on a body's surface, as a fraction
+/// of its size.
+const SAMPLE_SPACING: f64 = 0.25;
+
+/// Points on the surface (`points`, `triangles`) tested for contact: the
+/// vertices, and on each edge and triangle a lattice no coarser than
+/// `spacing`, so that a large flat face resting on another meets it at points
+/// spread over their common area, not only at its corners (where two boxes
+/// turned on each other touch only along edges crossing).
+fn surface_samples(
+    points: &[Vector3<f64>],
+    triangles: &[[u32; 3]],
+    spacing: f64,
+) -> Vec<Vector3<f64>> {
+    let mut samples = points.to_vec();
+    let divisions =
+        |a: &Vector3<f64>, b: &Vector3<f64>| ((a - b).norm() / spacing).ceil().max(1.0) as usize;
+    let mut edges = rustc_hash::FxHashSet::default();
+    for t in triangles {
+        let [a, b, c] = t.map(|v| points[v as usize]);
+        for k in 0..3 {
+            let (u, v) = (t[k], t[(k + 1) % 3]);
+            if edges.insert((u.min(v), u.max(v))) {
+                let (p, q) = (points[u as usize], points[v as usize]);
+                let n = divisions(&p, &q);
+                samples.extend((1..n).map(|i| p + (q - p) * (i as f64 / n as f64)));
+            }
+        }
+        let n = divisions(&a, &b)
+            .max(divisions(&b, &c))
+            .max(divisions(&c, &a))
+            .max(3);
+        for i in 1..n {
+            for j in 1..n - i {
+                let (u, v) = (i as f64 / n as f64, j as f64 / n as f64);
+                samples.push(a + (b - a) * u + (c - a) * v);
+            }
+        }
+    }
+    samples
+}
+
+/// Sweeps of sequential impulses over the contacts, at most.
+const SWEEPS: usize = 30;
+
+/// A separating axis (unit, out of the other body) and the distance along it.
+type Separation = (Vector3<f64>, f64);
+
+/// Accumulated impulses of a list of contacts: along each normal (never
+/// negative) and tangential friction (within the cone).
+#[derive(Default)]
+struct Impulses {
+    normal: Vec<f64>,
+    friction: Vec<Vector3<f64>>,
 }
 
 /// Rigid bodies, the ground and kinematic colliders.
@@ -48,9 +122,12 @@ struct Contact {
 pub struct RigidWorld {
     bodies: Vec<RigidBody>,
     shapes: Vec<Option<Collider>>,
-    /// Points of each body's surface tested for contact (body frame): its
-    /// vertices and its triangles' centroids, so that flat faces resting on
-    /// flat faces meet at points inside both.
+    /// Each body's shape if it is convex.
+    convex: Vec<Option<ConvexShape>>,
+    /// Each body's size (its largest distance from its centre of mass), m.
+    sizes: Vec<f64>,
+    /// Points of each body's surface tested for contact (body frame): see
+    /// [`surface_samples`].
     samples: Vec<Vec<Vector3<f64>>>,
     ground: Option<Ground>,
     /// Kinematic objects: they move at their own velocities, unaffected.
@@ -80,11 +157,11 @@ impl RigidWorld {
         // A mesh parry refuses (it was validated as closed) only loses
         // body-body contact for this body; ground and colliders still work.
         let shape = Collider::mesh(&local, &body.triangles, Isometry3::identity()).ok();
-        let mut samples = body.points.clone();
-        samples.extend(body.triangles.iter().map(|t| {
-            (body.points[t[0] as usize] + body.points[t[1] as usize] + body.points[t[2] as usize])
-                / 3.0
-        }));
+        let size = body.points.iter().map(|p| p.norm()).fold(0.0, f64::max);
+        self.sizes.push(size);
+        let samples = surface_samples(&body.points, &body.triangles, SAMPLE_SPACING * size);
+        self.convex
+            .push(ConvexShape::of_mesh(&body.points, &body.triangles));
         self.samples.push(samples);
         self.bodies.push(body);
         self.shapes.push(shape);
@@ -113,14 +190,25 @@ impl RigidWorld {
         Some(c)
     }
 
-    /// Contacts at the poses a step of `dt` with the current velocities reaches.
+    /// Where each body is now.
+    fn poses(&self) -> Vec<Isometry3<f64>> {
+        self.bodies
+            .iter()
+            .map(|b| Isometry3::from_parts(Translation3::from(b.position), b.orientation))
+            .collect()
+    }
+
+    /// Contacts: the sample points a step of `dt` at the current velocities
+    /// takes inside something, and those already within touching distance
+    /// ([`ALLOWED_PENETRATION`] of the body's size) of it.
     fn contacts(&self, dt: f64) -> Vec<Contact> {
-        let predicted: Vec<(Vector3<f64>, UnitQuaternion<f64>)> = self
+        let now = self.poses();
+        let predicted: Vec<Isometry3<f64>> = self
             .bodies
             .iter()
             .map(|b| {
-                (
-                    b.position + b.velocity * dt,
+                Isometry3::from_parts(
+                    Translation3::from(b.position + b.velocity * dt),
                     UnitQuaternion::from_scaled_axis(b.angular_velocity * dt) * b.orientation,
                 )
             })
@@ -136,40 +224,43 @@ impl RigidWorld {
             .collect();
         let mut out = Vec::new();
         for (i, body) in self.bodies.iter().enumerate() {
-            let (centre, orientation) = predicted[i];
+            let touching = ALLOWED_PENETRATION * self.sizes[i];
+            // The separating axis against each convex body, when this one is
+            // convex too, found once per pair.
+            let mut pair_axes: Vec<Option<Option<Separation>>> = vec![None; self.bodies.len()];
             for q in &self.samples[i] {
-                let p = centre + orientation * q;
-                let now = body.position + body.orientation * q;
-                if let Some(g) = &self.ground
-                    && g.normal.dot(&p) < g.offset
-                {
-                    out.push(Contact {
-                        body: i,
-                        other: Other::Ground,
-                        point: now,
-                        normal: g.normal,
-                        restitution: g.restitution,
-                        friction: g.friction,
-                    });
-                }
-                for (c, (collider, moved)) in self.colliders.iter().zip(&moved).enumerate() {
-                    let (d, n) = moved.signed_distance(&p);
-                    if d < 0.0 {
+                let p = predicted[i] * nalgebra::Point3::from(*q);
+                let point = now[i] * nalgebra::Point3::from(*q);
+                let (p, point) = (p.coords, point.coords);
+                if let Some(g) = &self.ground {
+                    let gap = g.normal.dot(&point) - g.offset;
+                    if g.normal.dot(&p) < g.offset || gap < touching {
                         out.push(Contact {
                             body: i,
-                            other: Other::Collider(c),
-                            point: now,
-                            normal: n,
-                            restitution: 0.0,
-                            friction: collider.friction,
+                            other: Other::Ground,
+                            point,
+                            normal: g.normal,
+                            restitution: g.restitution,
+                            friction: g.friction,
+                            gap,
                         });
                     }
                 }
-                // Against other bodies the point is drawn 1% toward the
-                // centre of mass: a corner level with a neighbour's side
-                // (boxes stacked flush) would otherwise sit on that side, and
-                // take its normal. Bodies rest that much into each other.
-                let inset = centre + orientation * (0.99 * q);
+                for (c, (collider, moved)) in self.colliders.iter().zip(&moved).enumerate() {
+                    let (gap, normal) = collider.signed_distance(&point);
+                    let (ahead, ahead_normal) = moved.signed_distance(&p);
+                    if ahead < 0.0 || gap < touching {
+                        out.push(Contact {
+                            body: i,
+                            other: Other::Collider(c),
+                            point,
+                            normal: if gap < touching { normal } else { ahead_normal },
+                            restitution: 0.0,
+                            friction: collider.friction,
+                            gap,
+                        });
+                    }
+                }
                 for (j, other) in self.bodies.iter().enumerate() {
                     let Some(shape) = &self.shapes[j] else {
                         continue;
@@ -177,18 +268,39 @@ impl RigidWorld {
                     if j == i {
                         continue;
                     }
-                    let (oc, oo) = predicted[j];
-                    let (d, n) = shape.signed_distance(&(oo.inverse() * (inset - oc)));
-                    if d < 0.0 {
-                        out.push(Contact {
-                            body: i,
-                            other: Other::Body(j),
-                            point: now,
-                            normal: oo * n,
-                            restitution: body.restitution.max(other.restitution),
-                            friction: (body.friction * other.friction).sqrt(),
-                        });
+                    let (gap, normal) = shape.signed_distance(
+                        &now[j].inverse_transform_vector(&(point - other.position)),
+                    );
+                    let (ahead, ahead_normal) = shape.signed_distance(
+                        &predicted[j]
+                            .inverse_transform_point(&nalgebra::Point3::from(p))
+                            .coords,
+                    );
+                    if !(ahead < 0.0 || gap < touching) {
+                        continue;
                     }
+                    let axis = *pair_axes[j].get_or_insert_with(|| {
+                        match (&self.convex[i], &self.convex[j]) {
+                            (Some(a), Some(b)) => a.separation(&now[i], b, &now[j]),
+                            _ => None,
+                        }
+                    });
+                    let (normal, gap) = match (axis, &self.convex[j]) {
+                        (Some((axis, _)), Some(convex)) => {
+                            (axis, -convex.depth_along(&now[j], &axis, &point))
+                        }
+                        _ if gap < touching => (now[j].rotation * normal, gap),
+                        _ => (predicted[j].rotation * ahead_normal, gap),
+                    };
+                    out.push(Contact {
+                        body: i,
+                        other: Other::Body(j),
+                        point,
+                        normal,
+                        restitution: body.restitution.max(other.restitution),
+                        friction: (body.friction * other.friction).sqrt(),
+                        gap,
+                    });
                 }
             }
         }
@@ -218,16 +330,24 @@ impl RigidWorld {
         }
     }
 
-    /// Sequential impulses over `contacts` until they settle: each contact's
-    /// normal velocity reaches `-e` times its approach at the start (zero for
-    /// contact), friction within its cone. Bodies with `frozen[b]` do not move.
+    /// Sequential impulses over `contacts` until they settle, friction within
+    /// its cone; bodies with `frozen[b]` do not move. Collisions
+    /// (`contact = false`) leave at `e` times their speed of approach, or,
+    /// with `e = 0`, just reach the surface within the step `dt`. Contacts may
+    /// close their gap within the step, and separate fast enough to remove
+    /// [`PENETRATION_RECOVERY`] of a penetration beyond the allowed one.
+    /// `applied` are the impulses the contacts have already given this step,
+    /// which the passes go on from (and may take back). Returns the impulses
+    /// given in all.
     fn resolve(
         &mut self,
         contacts: &[Contact],
         motions: &[Motion],
         frozen: &[bool],
-        sweeps: usize,
-    ) {
+        dt: f64,
+        contact: bool,
+        applied: Option<Impulses>,
+    ) -> Impulses {
         let targets: Vec<f64> = contacts
             .iter()
             .map(|c| {
@@ -235,13 +355,31 @@ impl RigidWorld {
                 let v = b.velocity + b.angular_velocity.cross(&(c.point - b.position))
                     - self.other_velocity(c.other, &c.point);
                 let vn = v.dot(&c.normal);
-                if vn < 0.0 { -c.restitution * vn } else { 0.0 }
+                let excess = -c.gap - ALLOWED_PENETRATION * self.sizes[c.body];
+                if c.gap > 0.0 {
+                    if !contact && c.restitution > 0.0 && vn < 0.0 {
+                        -c.restitution * vn
+                    } else {
+                        -c.gap / dt
+                    }
+                } else if !contact && vn < 0.0 {
+                    -c.restitution * vn
+                } else if contact && excess > 0.0 {
+                    PENETRATION_RECOVERY * excess / dt
+                } else {
+                    0.0
+                }
             })
             .collect();
-        let mut normal_impulse = vec![0.0f64; contacts.len()];
-        let mut friction_impulse = vec![Vector3::zeros(); contacts.len()];
+        let Impulses {
+            normal: mut normal_impulse,
+            friction: mut friction_impulse,
+        } = applied.unwrap_or_else(|| Impulses {
+            normal: vec![0.0; contacts.len()],
+            friction: vec![Vector3::zeros(); contacts.len()],
+        });
         let scale = self.bodies.iter().map(|b| b.mass()).fold(0.0f64, f64::max);
-        for sweep in 0..sweeps {
+        for sweep in 0..SWEEPS {
             let mut largest = 0.0f64;
             // Alternate the direction of the sweeps, so no contact is favoured.
             for step in 0..contacts.len() {
@@ -310,6 +448,10 @@ impl RigidWorld {
                 break;
             }
         }
+        Impulses {
+            normal: normal_impulse,
+            friction: friction_impulse,
+        }
     }
 
     /// Advances `dt` seconds under `gravity`.
@@ -318,7 +460,7 @@ impl RigidWorld {
         let none = vec![false; self.bodies.len()];
         let collisions = self.contacts(dt);
         if !collisions.is_empty() {
-            self.resolve(&collisions, &motions, &none, 30);
+            self.resolve(&collisions, &motions, &none, dt, false, None);
         }
         for b in &mut self.bodies {
             b.velocity += gravity * dt;
@@ -328,8 +470,8 @@ impl RigidWorld {
             c.restitution = 0.0;
         }
         if !contacts.is_empty() {
-            self.resolve(&contacts, &motions, &none, 30);
-            self.propagate_shocks(&contacts, &motions, gravity);
+            let pressed = self.resolve(&contacts, &motions, &none, dt, true, None);
+            self.propagate_shocks(&contacts, &pressed, &motions, gravity, dt);
         }
         for c in &mut self.colliders {
             c.advance(dt);
@@ -347,8 +489,10 @@ impl RigidWorld {
     fn propagate_shocks(
         &mut self,
         contacts: &[Contact],
+        pressed: &Impulses,
         motions: &[Motion],
         gravity: Vector3<f64>,
+        dt: f64,
     ) {
         let up = -gravity.try_normalize(0.0).unwrap_or_else(Vector3::y);
         let mut order: Vec<usize> = (0..self.bodies.len()).collect();
@@ -358,32 +502,43 @@ impl RigidWorld {
         });
         let mut done = vec![false; self.bodies.len()];
         for &b in &order {
+            let mut applied = Impulses::default();
             let below: Vec<Contact> = contacts
                 .iter()
-                .filter_map(|c| {
+                .enumerate()
+                .filter_map(|(k, c)| {
                     if c.body == b {
                         match c.other {
                             Other::Body(j) if !done[j] => None,
-                            _ => Some(*c),
+                            _ => {
+                                applied.normal.push(pressed.normal[k]);
+                                applied.friction.push(pressed.friction[k]);
+                                Some(*c)
+                            }
                         }
                     } else if c.other == Other::Body(b) && done[c.body] {
                         // Seen from `b`: the same point, the normal reversed.
-                        Some(Contact {
+                        let reversed = Contact {
                             body: b,
                             other: Other::Body(c.body),
                             normal: -c.normal,
                             ..*c
-                        })
+                        };
+                        applied.normal.push(pressed.normal[k]);
+                        applied.friction.push(-pressed.friction[k]);
+                        Some(reversed)
                     } else {
                         None
                     }
                 })
                 .collect();
             if !below.is_empty() {
-                // The bodies below are held still: they take no impulse.
+                // The bodies below are held still: they take no impulse. The
+                // weight they carry, pressed into them in the contact pass,
+                // still holds them by friction.
                 let mut frozen = done.clone();
                 frozen[b] = false;
-                self.resolve(&below, motions, &frozen, 30);
+                self.resolve(&below, motions, &frozen, dt, true, Some(applied));
             }
             done[b] = true;
         }

@@ -251,3 +251,64 @@ fn a_kinematic_object_pushes_a_box() {
     assert!((body.velocity.x - 0.5).abs() < 0.05, "{}", body.velocity.x);
     assert!(body.position.x - 0.5 * side >= paddle_front - 0.01);
 }
+
+/// `boxes` cubes dropped onto one another, `offset` apart sideways and each
+/// turned `yaw` about the vertical from the one below; the world after 3 s.
+fn drop_stack(boxes: usize, offset: f64, yaw: f64) -> (f64, RigidWorld) {
+    let side = 0.2;
+    let mut world = RigidWorld::new(Some(floor(0.5)));
+    for level in 0..boxes {
+        let (v, t) = cube(side);
+        let mut body = RigidBody::from_mesh(&v, &t, 500.0).unwrap();
+        body.position = Vector3::new(
+            offset * (level % 2) as f64,
+            side * (level as f64 + 0.5) + 0.002 * (level + 1) as f64,
+            0.0,
+        );
+        body.orientation =
+            nalgebra::UnitQuaternion::from_scaled_axis(Vector3::y() * yaw * level as f64);
+        world.add(body);
+    }
+    let g = Vector3::new(0.0, -9.81, 0.0);
+    for _ in 0..600 {
+        world.step(1.0 / 200.0, g);
+    }
+    (side, world)
+}
+
+/// A stack of boxes comes to rest, each on the one below (Guendelman,
+/// Bridson and Fedkiw 2003, section 7: contact with shock propagation):
+/// flush sides (where a corner lies on the side of the box below as much as
+/// on its top), and boxes turned on each other.
+#[test]
+fn a_stack_of_boxes_comes_to_rest() {
+    for (offset, yaw) in [(0.002, 0.0), (0.01, 0.3)] {
+        let (side, world) = drop_stack(5, offset, yaw);
+        for (level, body) in world.bodies().iter().enumerate() {
+            let expected = side * (level as f64 + 0.5);
+            println!(
+                "offset {offset}, yaw {yaw}: box {level} at {:.4?} m (expected height {expected:.4}), speed {:.2e} m/s, spin {:.2e} rad/s",
+                body.position.as_slice(),
+                body.velocity.norm(),
+                body.angular_velocity.norm()
+            );
+            assert!(
+                (body.position.y - expected).abs() < 1e-3 * side,
+                "box {level} at {}",
+                body.position.y
+            );
+            assert!((body.position.x - offset * (level % 2) as f64).abs() < 1e-3);
+            assert!(body.velocity.norm() < 1e-4 && body.angular_velocity.norm() < 1e-3);
+        }
+    }
+}
+
+/// A box resting with its centre of mass beyond the edge of the box below
+/// tips over and falls: the contacts stay within the area the boxes share.
+#[test]
+fn an_overhanging_box_tips_over() {
+    let (side, world) = drop_stack(2, 0.6 * 0.2, 0.0);
+    let top = &world.bodies()[1];
+    println!("top box at {:.4?}", top.position.as_slice());
+    assert!(top.position.y < 0.5 * side + 0.01, "{}", top.position.y);
+}
