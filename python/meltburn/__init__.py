@@ -17,11 +17,15 @@ from ._core import __version__
 from .errors import SceneError, SolverError
 from .scene import Fire, Gas, Liquid, Scene
 from .simulation import RunSummary, Simulation
+from .solids import Cloth, Elastic, Rigid
 
 __all__ = [
+    "Cloth",
+    "Elastic",
     "Fire",
     "Gas",
     "Liquid",
+    "Rigid",
     "RunSummary",
     "Scene",
     "SceneError",

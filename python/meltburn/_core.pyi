@@ -27,6 +27,9 @@ class StepReport:
     max_speed: float
     seconds: float
     projection_seconds: float
+    solid_iterations: int
+    solid_substeps: int
+    solid_seconds: float
 
 class World:
     """A scene being simulated."""
@@ -72,6 +75,9 @@ class World:
         rate: npt.NDArray[np.float32] | None = None,
     ) -> None: ...
     def spec_json(self) -> str: ...
+    def solids(self) -> list[dict[str, Any]]: ...
+    @property
+    def fluid_active(self) -> bool: ...
 
 def render_volume(
     density: npt.NDArray[np.float32],
@@ -86,6 +92,7 @@ def render_volume(
     droplets: tuple[npt.NDArray[np.float64], npt.NDArray[np.float32]] | None = None,
     flame: tuple[npt.NDArray[np.float32], npt.NDArray[np.float32], npt.NDArray[np.float32] | None]
     | None = None,
+    surfaces: list[tuple[npt.NDArray[np.float64], npt.NDArray[np.int64], list[float]]] = ...,
     vertical_fov: float = 35.0,
     extinction: float = 15.0,
     to_light: list[float] = ...,

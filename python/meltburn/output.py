@@ -169,6 +169,22 @@ def write_points(path: Path, positions: np.ndarray, attributes: Mapping[str, np.
         meshio.write(str(temporary), mesh, file_format="ply", binary=True)
 
 
+def write_tetrahedra(
+    path: Path, points: np.ndarray, tetrahedra: np.ndarray, point_data: Mapping[str, np.ndarray]
+) -> None:
+    """Writes a tetrahedral mesh as VTK unstructured grid (``.vtu``) through
+    meshio, with per-point arrays, atomically."""
+    import meshio
+
+    mesh = meshio.Mesh(
+        np.asarray(points, dtype=np.float64),
+        [("tetra", np.asarray(tetrahedra, dtype=np.int64))],
+        point_data={k: np.asarray(v) for k, v in point_data.items()},
+    )
+    with atomic_path(path, suffix=".vtu") as temporary:
+        meshio.write(str(temporary), mesh, file_format="vtu")
+
+
 def read_points(path: Path) -> tuple[np.ndarray, dict[str, np.ndarray]]:
     """The positions (n, 3) and per-point attributes of a PLY point cloud."""
     import meshio

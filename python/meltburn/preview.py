@@ -1,4 +1,5 @@
-"""Previews of a run: each frame's smoke, fire or liquid rendered to PNG, and an MP4.
+"""Previews of a run: each frame's smoke, fire, liquid and solids rendered to PNG,
+and an MP4.
 
 Frames are ray marched by the compiled core (emission-absorption with single
 scattering of a directional light and shadows through smoke and obstacles; see
@@ -21,14 +22,67 @@ VIEW_DIRECTION = np.array([0.45, 0.3, 1.0])
 FIELD_OF_VIEW = 35.0
 
 
-def frame_volumes(root: Path) -> list[Path]:
-    """The per-frame volume files of the run in ``root``, in frame order."""
+def frame_numbers(root: Path) -> list[int]:
+    """The frames of the run in ``root`` (those with a volume or a solid), in order."""
     if not root.is_dir():
         raise SceneError(f"{root} is not a folder of meltburn frames")
-    volumes = sorted(p for p in root.iterdir() if FRAME_FILE.match(p.name) and p.suffix == ".vti")
-    if not volumes:
-        raise SceneError(f"{root} holds no frame_NNNN.vti files to preview; run a scene first")
-    return volumes
+    frames = set()
+    for path in root.iterdir():
+        match = FRAME_FILE.match(path.name)
+        if match and (
+            path.suffix == ".vti" or (path.suffix == ".ply" and path.stem.count("_solid_") == 1)
+        ):
+            frames.add(int(match.group(1)))
+    if not frames:
+        raise SceneError(
+            f"{root} holds no frame_NNNN.vti or frame_NNNN_solid_*.ply files to preview; "
+            "run a scene first"
+        )
+    return sorted(frames)
+
+
+# Diffuse colours of solids in previews, linear RGB, taken in turn.
+SOLID_COLORS = (
+    (0.60, 0.12, 0.10),
+    (0.12, 0.30, 0.60),
+    (0.55, 0.45, 0.10),
+    (0.15, 0.45, 0.20),
+    (0.45, 0.20, 0.50),
+)
+OBSTACLE_COLOR = (0.35, 0.35, 0.35)
+
+
+def _surfaces(root: Path, frame: int) -> list[tuple[np.ndarray, np.ndarray, list[float]]]:
+    """The solids' (and, without a volume, the obstacles') surfaces of a frame."""
+    import trimesh
+
+    name = f"frame_{frame:04d}"
+    paths = sorted(root.glob(f"{name}_solid_*.ply"))
+    colors = [list(SOLID_COLORS[k % len(SOLID_COLORS)]) for k in range(len(paths))]
+    obstacles = root / f"{name}_obstacles.ply"
+    if obstacles.is_file() and not (root / f"{name}.vti").is_file():
+        paths.append(obstacles)
+        colors.append(list(OBSTACLE_COLOR))
+    out = []
+    for path, color in zip(paths, colors, strict=True):
+        mesh = trimesh.load(path, force="mesh", process=False)
+        vertices = np.ascontiguousarray(mesh.vertices, dtype=np.float64)
+        triangles = np.ascontiguousarray(mesh.faces, dtype=np.int64)
+        if len(triangles):
+            out.append((vertices, triangles, color))
+    return out
+
+
+def _recorded_domain(root: Path) -> tuple[np.ndarray, np.ndarray]:
+    import json
+
+    try:
+        scene = json.loads((root / "scene.json").read_text(encoding="utf-8"))["scene"]
+        return np.array(scene["lower"], dtype=float), np.array(scene["upper"], dtype=float)
+    except (OSError, ValueError, KeyError, TypeError) as error:
+        raise SceneError(
+            f"{root}: frames without volumes need the run's scene.json for the domain ({error})"
+        ) from None
 
 
 def camera_for(lower: np.ndarray, upper: np.ndarray, width: int) -> tuple[dict, int]:
@@ -59,12 +113,23 @@ def camera_for(lower: np.ndarray, upper: np.ndarray, width: int) -> tuple[dict, 
     return camera, height
 
 
-def render_frame(volume: Path, width: int = 640) -> np.ndarray:
-    """The preview image (height, width, 3) uint8 of one ``.vti`` frame: smoke
-    (and a fire's glow, in the colour of a blackbody at the gas's temperature,
-    with its blue core), or a liquid's surface with its droplets (from
-    ``frame_NNNN_droplets.ply``)."""
-    arrays, origin, dx = read_vti(volume)
+def render_frame(root: Path, frame: int, width: int = 640) -> np.ndarray:
+    """The preview image (height, width, 3) uint8 of frame ``frame`` of the run in
+    ``root``: smoke (and a fire's glow, in the colour of a blackbody at the gas's
+    temperature, with its blue core), or a liquid's surface with its droplets
+    (from ``frame_NNNN_droplets.ply``), and the solids' surfaces
+    (``frame_NNNN_solid_*.ply``)."""
+    volume = root / f"frame_{frame:04d}.vti"
+    surfaces = _surfaces(root, frame)
+    if volume.is_file():
+        arrays, origin, dx = read_vti(volume)
+    else:
+        # Solids in still air: an empty volume over the domain, for the floor
+        # and the framing.
+        lower, upper = _recorded_domain(root)
+        dx = float((upper - lower).max()) / 64
+        shape = tuple(max(1, int(np.ceil(n))) for n in (upper - lower) / dx)
+        arrays, origin = {"density": np.zeros(shape, dtype=np.float32)}, tuple(lower)
     liquid = arrays.get("liquid_phi")
     if liquid is not None:
         liquid = np.ascontiguousarray(liquid, dtype=np.float32)
@@ -109,6 +174,7 @@ def render_frame(volume: Path, width: int = 640) -> np.ndarray:
         liquid_distance=liquid,
         droplets=droplets,
         flame=flame,
+        surfaces=surfaces,
         vertical_fov=camera["vertical_fov"],
     )
 
@@ -150,14 +216,14 @@ def preview(root: str | Path, width: int = 640, fps: float | None = None) -> dic
     ``fps`` defaults to the run's frame rate (24 if it is not recorded).
     """
     root = Path(root)
-    volumes = frame_volumes(root)
+    frames = frame_numbers(root)
     if fps is None:
         fps = _recorded_fps(root)
     folder = root / "preview"
     images = []
-    for volume in volumes:
-        image = render_frame(volume, width)
-        write_png(folder / f"{volume.stem}.png", image)
+    for frame in frames:
+        image = render_frame(root, frame, width)
+        write_png(folder / f"frame_{frame:04d}.png", image)
         images.append(image)
     write_png(root / "preview.png", images[-1])
     write_mp4(root / "preview.mp4", images, fps)

@@ -11,7 +11,7 @@ from pathlib import Path
 
 from .errors import SceneError
 
-FRAME_FILE = re.compile(r"^frame_(\d{4,})(_[a-z]+)?\.(vti|vdb|ply|obj|png)$")
+FRAME_FILE = re.compile(r"^frame_(\d{4,})(_[A-Za-z0-9_-]+)?\.(vti|vdb|ply|obj|png|vtu)$")
 MADE_HERE = ("scene.json", "smoke.pvd", "preview.mp4", "preview.png")
 # What output.atomic_path and checkpoint.save stage under before renaming.
 TEMPORARY = re.compile(r"^\.(frame_\d{4,}|scene\.json|smoke\.pvd|preview)[^/]*\.[A-Za-z0-9_]+$")

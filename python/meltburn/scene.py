@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass
 
@@ -11,7 +12,10 @@ import numpy as np
 
 from ._validate import finite, non_negative, positive, vector
 from .errors import SceneError
-from .shapes import MeshData, Shape
+from .shapes import Box, Mesh, MeshData, Shape, Sphere
+from .solids import Cloth, Elastic, Rigid, Surface
+
+_NAME = re.compile(r"^[A-Za-z0-9_-]+$")
 
 ADVECTION_SCHEMES = ("maccormack", "semi-lagrangian")
 PRESSURE_SOLVERS = ("mgpcg", "pcg", "cholesky")
@@ -164,6 +168,46 @@ class LiquidSource:
 
 
 @dataclass(frozen=True)
+class DeformableBody:
+    """An elastic volume in a scene (``Scene.add_deformable``)."""
+
+    shape: Shape
+    material: Elastic
+    spacing: float
+    levels: int
+    velocity: tuple[float, ...]
+    angular_velocity: tuple[float, ...]
+    max_step: float
+    name: str
+
+
+@dataclass(frozen=True)
+class RigidBody:
+    """A rigid body in a scene (``Scene.add_rigid``)."""
+
+    shape: Shape
+    material: Rigid
+    velocity: tuple[float, ...]
+    angular_velocity: tuple[float, ...]
+    max_step: float
+    name: str
+
+
+@dataclass(frozen=True)
+class ShellBody:
+    """Cloth or a thin shell in a scene (``Scene.add_shell``)."""
+
+    surface: Surface
+    material: Cloth
+    pinned: tuple[int, ...]
+    pinned_region: Shape | None
+    velocity: tuple[float, ...]
+    self_collision: bool
+    max_step: float
+    name: str
+
+
+@dataclass(frozen=True)
 class SmokeSource:
     """A region that holds smoke at ``density`` and heat at ``temperature`` (K),
     and optionally blows at ``velocity`` (m/s)."""
@@ -251,6 +295,7 @@ class Scene:
         gravity: Sequence[float] | None = None,
         cfl: float = 1.0,
         max_time_step: float = 0.05,
+        wall_friction: float = 0.5,
     ) -> None:
         self.lower = vector("lower", lower)
         self.dimension = len(self.lower)
@@ -274,6 +319,10 @@ class Scene:
         self.fuels: list[Shape] = []
         self.ignitions: list[Shape] = []
         self.fuel_sources: list[FuelSource] = []
+        self.wall_friction = non_negative("wall_friction", wall_friction)
+        self.deformables: list[DeformableBody] = []
+        self.rigids: list[RigidBody] = []
+        self.shells: list[ShellBody] = []
 
     @property
     def dx(self) -> float:
@@ -375,6 +424,213 @@ class Scene:
         self.smoke_sources.append(source)
         return source
 
+    @property
+    def has_solids(self) -> bool:
+        """Whether the scene holds deformable, rigid or shell solids."""
+        return bool(self.deformables or self.rigids or self.shells)
+
+    def _solid_name(self, kind: str, name: str | None) -> str:
+        if self.dimension != 3:
+            raise SceneError(f"{kind} solids live in 3D scenes; this one is {self.dimension}D")
+        taken = {b.name for b in [*self.deformables, *self.rigids, *self.shells]}
+        if name is None:
+            count = sum(1 for t in taken if t.startswith(kind))
+            name = f"{kind}{count}"
+            while name in taken:
+                count += 1
+                name = f"{kind}{count}"
+        if not isinstance(name, str) or not _NAME.match(name):
+            raise ValueError(
+                f"solid name {name!r} must be letters, digits, '_' and '-' (it names files)"
+            )
+        if name in taken:
+            raise ValueError(f"a solid named {name!r} is already in the scene")
+        return name
+
+    def add_deformable(
+        self,
+        shape: Shape,
+        material: Elastic | None = None,
+        spacing: float | None = None,
+        levels: int = 0,
+        velocity: Sequence[float] = (0.0, 0.0, 0.0),
+        angular_velocity: Sequence[float] = (0.0, 0.0, 0.0),
+        max_step: float = 1.0 / 96.0,
+        name: str | None = None,
+    ) -> DeformableBody:
+        """Adds an elastic volume filling ``shape`` at rest; returns it.
+
+        It is meshed in material space: a body-centred cubic lattice of cubes of
+        side ``spacing`` (default: the grid's cell), red refined ``levels`` times
+        toward its surface, the elements holding material simulated. It starts
+        moving at ``velocity`` (m/s), spinning at ``angular_velocity`` (rad/s)
+        about its centre of mass, and its backward Euler solver takes steps of
+        at most ``max_step`` seconds.
+        """
+        self._check_shape("deformable shape", shape)
+        name = self._solid_name("deformable", name)
+        material = Elastic() if material is None else material
+        if not isinstance(material, Elastic):
+            raise TypeError(f"a deformable's material is a meltburn.Elastic, got {material!r}")
+        if isinstance(levels, bool) or not isinstance(levels, int) or not 0 <= levels <= 4:
+            raise ValueError(f"levels must be an integer from 0 to 4, got {levels!r}")
+        body = DeformableBody(
+            shape,
+            material,
+            positive("spacing", self.dx if spacing is None else spacing, " (metres)"),
+            levels,
+            vector("velocity", velocity, 3),
+            vector("angular_velocity", angular_velocity, 3),
+            positive("max_step", max_step, " (seconds)"),
+            name,
+        )
+        self.deformables.append(body)
+        return body
+
+    def add_rigid(
+        self,
+        shape: Shape,
+        material: Rigid | None = None,
+        velocity: Sequence[float] = (0.0, 0.0, 0.0),
+        angular_velocity: Sequence[float] = (0.0, 0.0, 0.0),
+        max_step: float = 1.0 / 240.0,
+        name: str | None = None,
+    ) -> RigidBody:
+        """Adds a rigid body filling ``shape`` (its surface from ``shape.to_mesh()``,
+        which must be closed), moving at ``velocity`` (m/s) and spinning at
+        ``angular_velocity`` (rad/s); returns it. The rigid bodies of a scene step
+        together, at most ``max_step`` seconds at a time (the smallest asked)."""
+        self._check_shape("rigid shape", shape)
+        name = self._solid_name("rigid", name)
+        material = Rigid() if material is None else material
+        if not isinstance(material, Rigid):
+            raise TypeError(f"a rigid body's material is a meltburn.Rigid, got {material!r}")
+        body = RigidBody(
+            shape,
+            material,
+            vector("velocity", velocity, 3),
+            vector("angular_velocity", angular_velocity, 3),
+            positive("max_step", max_step, " (seconds)"),
+            name,
+        )
+        self.rigids.append(body)
+        return body
+
+    def add_shell(
+        self,
+        surface: Surface,
+        material: Cloth | None = None,
+        pinned: Sequence[int] | Shape | None = None,
+        velocity: Sequence[float] = (0.0, 0.0, 0.0),
+        self_collision: bool = True,
+        max_step: float = 1.0 / 120.0,
+        name: str | None = None,
+    ) -> ShellBody:
+        """Adds a sheet of cloth, or a shell when its rest shape is curved, with the
+        triangles of ``surface`` (``mb.shapes.sheet`` or ``mb.shapes.surface``);
+        returns it. ``pinned`` holds vertices where they are: their indices, or a
+        shape holding them. It starts moving at ``velocity`` (m/s), collides with
+        itself unless ``self_collision`` is False, and its solver takes steps of at
+        most ``max_step`` seconds."""
+        if not isinstance(surface, Surface):
+            raise TypeError(
+                "a shell's surface is a meltburn.solids.Surface (mb.shapes.sheet or "
+                f"mb.shapes.surface), got {type(surface).__name__}"
+            )
+        name = self._solid_name("shell", name)
+        material = Cloth() if material is None else material
+        if not isinstance(material, Cloth):
+            raise TypeError(f"a shell's material is a meltburn.Cloth, got {material!r}")
+        region = None
+        indices: tuple[int, ...] = ()
+        if isinstance(pinned, Shape):
+            region = self._check_shape("pinned region", pinned)
+        elif pinned is not None:
+            array = np.asarray(pinned)
+            if array.size and (array.ndim != 1 or not np.issubdtype(array.dtype, np.integer)):
+                raise ValueError("pinned must be vertex indices (integers) or a shape")
+            indices = tuple(int(v) for v in array)
+            bad = [v for v in indices if not 0 <= v < len(surface.vertices)]
+            if bad:
+                raise ValueError(
+                    f"pinned vertex {bad[0]} does not exist: the surface has "
+                    f"{len(surface.vertices)} vertices"
+                )
+        body = ShellBody(
+            surface,
+            material,
+            indices,
+            region,
+            vector("velocity", velocity, 3),
+            bool(self_collision),
+            positive("max_step", max_step, " (seconds)"),
+            name,
+        )
+        self.shells.append(body)
+        return body
+
+    def _solid_specs(self, meshes: list[MeshData]) -> dict:
+        def mesh_index(data: MeshData) -> int:
+            meshes.append(data)
+            return len(meshes) - 1
+
+        def as_collider(shape: Shape) -> dict:
+            if isinstance(shape, Sphere | Box | Mesh):
+                return shape.spec(meshes)
+            mesh = shape.to_mesh()
+            index = mesh_index(MeshData(np.asarray(mesh.vertices), np.asarray(mesh.faces)))
+            return {"type": "mesh", "mesh": index, "name": type(shape).__name__.lower()}
+
+        def rigid_mesh(shape: Shape, name: str) -> int:
+            mesh = shape.to_mesh()
+            return mesh_index(MeshData(np.asarray(mesh.vertices), np.asarray(mesh.faces), name))
+
+        return {
+            "deformables": [
+                {
+                    "shape": d.shape.spec(meshes),
+                    "material": asdict(d.material),
+                    "spacing": d.spacing,
+                    "levels": d.levels,
+                    "velocity": list(d.velocity),
+                    "angular_velocity": list(d.angular_velocity),
+                    "max_step": d.max_step,
+                    "name": d.name,
+                }
+                for d in self.deformables
+            ],
+            "rigids": [
+                {
+                    "mesh": rigid_mesh(r.shape, r.name),
+                    "density": r.material.density,
+                    "restitution": r.material.restitution,
+                    "friction": r.material.friction,
+                    "velocity": list(r.velocity),
+                    "angular_velocity": list(r.angular_velocity),
+                    "max_step": r.max_step,
+                    "name": r.name,
+                }
+                for r in self.rigids
+            ],
+            "shells": [
+                {
+                    "mesh": mesh_index(MeshData(s.surface.vertices, s.surface.triangles, s.name)),
+                    "material": asdict(s.material),
+                    "pinned": list(s.pinned),
+                    "pinned_region": None
+                    if s.pinned_region is None
+                    else s.pinned_region.spec(meshes),
+                    "velocity": list(s.velocity),
+                    "self_collision": s.self_collision,
+                    "max_step": s.max_step,
+                    "name": s.name,
+                }
+                for s in self.shells
+            ],
+            "solid_obstacles": [as_collider(o) for o in self.obstacles],
+            "wall_friction": self.wall_friction,
+        }
+
     def spec(self) -> tuple[dict, list[MeshData]]:
         """The description the core reads, and the meshes it refers to."""
         meshes: list[MeshData] = []
@@ -418,6 +674,8 @@ class Scene:
             liquid = asdict(self.liquid)
             liquid["reinitialize_every"] = int(liquid["reinitialize_every"])
             spec["liquid"] = liquid
+        if self.has_solids:
+            spec.update(self._solid_specs(meshes))
         return spec, meshes
 
     def spec_json(self) -> tuple[str, list[MeshData]]:
@@ -430,7 +688,9 @@ class Scene:
             f"Scene(lower={self.lower}, upper={self.upper}, resolution={self.resolution}, "
             f"{len(self.obstacles)} obstacles, {len(self.smoke_sources)} smoke sources, "
             f"{len(self.liquids)} liquids, {len(self.liquid_sources)} liquid sources, "
-            f"{len(self.fuels)} fuels, {len(self.fuel_sources)} fuel sources)"
+            f"{len(self.fuels)} fuels, {len(self.fuel_sources)} fuel sources, "
+            f"{len(self.deformables)} deformables, {len(self.rigids)} rigid bodies, "
+            f"{len(self.shells)} shells)"
         )
 
 
@@ -447,4 +707,15 @@ def check_fps(fps: float) -> float:
     return value
 
 
-__all__ = ["Fire", "FuelSource", "Gas", "Liquid", "LiquidSource", "Scene", "SmokeSource"]
+__all__ = [
+    "DeformableBody",
+    "Fire",
+    "FuelSource",
+    "Gas",
+    "Liquid",
+    "LiquidSource",
+    "RigidBody",
+    "Scene",
+    "ShellBody",
+    "SmokeSource",
+]

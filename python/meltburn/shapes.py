@@ -21,6 +21,7 @@ import numpy as np
 import trimesh
 
 from ._validate import as_points, positive, vector
+from .solids import Surface
 
 _AXES = {"x": 0, "y": 1, "z": 2, 0: 0, 1: 1, 2: 2}
 
@@ -365,6 +366,77 @@ def mesh(
     if faces.ndim != 2 or faces.shape[1] != 3 or len(faces) == 0:
         raise ValueError(f"mesh triangles must have shape (m, 3) with m > 0, got {faces.shape}")
     return Mesh(MeshData(points, faces, name))
+
+
+def sheet(
+    center: Sequence[float],
+    size: Sequence[float],
+    spacing: float,
+    normal: str | int = "y",
+) -> Surface:
+    """A flat rectangular sheet of triangles (for ``Scene.add_shell``) centred on
+    ``center`` and facing along the axis ``normal``, ``size`` = (width, depth) along
+    the other two axes in order (x then z for a sheet facing y), with vertices
+    about ``spacing`` apart. The diagonals alternate from square to square, so the
+    sheet bends alike in every direction.
+    """
+    middle = np.asarray(vector("sheet center", center, 3))
+    extent = vector("sheet size", size)
+    if len(extent) != 2 or min(extent) <= 0:
+        raise ValueError(f"sheet size must be two positive lengths, got {size!r}")
+    step = positive("sheet spacing", spacing, " (metres)")
+    axis = _axis("sheet normal", normal)
+    across = [a for a in range(3) if a != axis]
+    counts = [max(1, round(length / step)) for length in extent]
+    if (counts[0] + 1) * (counts[1] + 1) > 4_000_000:
+        raise ValueError(f"a sheet of {counts} squares is too fine: raise the spacing")
+    i, j = np.meshgrid(np.arange(counts[0] + 1), np.arange(counts[1] + 1), indexing="ij")
+    vertices = np.tile(middle, (i.size, 1))
+    vertices[:, across[0]] += (i.ravel() / counts[0] - 0.5) * extent[0]
+    vertices[:, across[1]] += (j.ravel() / counts[1] - 0.5) * extent[1]
+    row = counts[1] + 1
+    triangles = []
+    for a in range(counts[0]):
+        for b in range(counts[1]):
+            p00, p10 = a * row + b, (a + 1) * row + b
+            p01, p11 = p00 + 1, p10 + 1
+            if (a + b) % 2 == 0:
+                triangles += [(p00, p10, p11), (p00, p11, p01)]
+            else:
+                triangles += [(p00, p10, p01), (p10, p11, p01)]
+    return Surface(vertices, np.array(triangles, dtype=np.int64), "sheet")
+
+
+def surface(
+    source: str | os.PathLike[str] | tuple[object, object] | trimesh.Trimesh,
+    scale: float = 1.0,
+    translate: Sequence[float] = (0.0, 0.0, 0.0),
+) -> Surface:
+    """A triangle mesh that need not be closed (for ``Scene.add_shell``): a file
+    (OBJ, PLY, STL, ...), a trimesh, or a ``(vertices, triangles)`` pair, scaled
+    about the origin then translated. Vertices at the same position are merged."""
+    name = "surface"
+    if isinstance(source, trimesh.Trimesh):
+        vertices, triangles = source.vertices, source.faces
+    elif isinstance(source, tuple):
+        vertices, triangles = source
+    else:
+        path = os.fspath(source)
+        if not os.path.isfile(path):
+            raise ValueError(f"surface file {path!r} does not exist")
+        try:
+            loaded = trimesh.load(path, force="mesh", process=False)
+        except Exception as error:
+            raise ValueError(f"cannot read surface file {path!r}: {error}") from error
+        vertices, triangles = loaded.vertices, loaded.faces
+        name = os.path.basename(path)
+    merged = trimesh.Trimesh(
+        as_points("surface vertices", vertices), np.asarray(triangles), process=False
+    )
+    merged.merge_vertices()
+    points = np.asarray(merged.vertices) * positive("surface scale", scale)
+    points = points + np.asarray(vector("surface translate", translate, 3))
+    return Surface(points, np.asarray(merged.faces, dtype=np.int64), name)
 
 
 def rectangle(lower: Sequence[float], upper: Sequence[float]) -> Box:

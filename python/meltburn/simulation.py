@@ -15,9 +15,17 @@ from tqdm import tqdm
 
 from . import _core, checkpoint, run_folder
 from .errors import SceneError
-from .output import write_json, write_mesh, write_points, write_pvd, write_vti
+from .output import (
+    write_json,
+    write_mesh,
+    write_points,
+    write_pvd,
+    write_tetrahedra,
+    write_vti,
+)
 from .scene import Scene, check_fps, frame_time
 from .shapes import MeshData
+from .solids import SolidView
 from .vdb import VdbWriter, openvdb_python
 
 log = logging.getLogger("meltburn")
@@ -142,6 +150,17 @@ class Simulation:
             np.ascontiguousarray(radii, dtype=np.float32),
         )
 
+    @property
+    def solids(self) -> list[SolidView]:
+        """The solids as they are now: elastic volumes, rigid bodies, then shells."""
+        return [SolidView(data) for data in self._world.solids()]
+
+    @property
+    def fluid_active(self) -> bool:
+        """Whether the fluid is simulated: a gas with no sources beside solids
+        stays at rest, and is skipped."""
+        return self._world.fluid_active
+
     def obstacle_mesh(self) -> trimesh.Trimesh | None:
         """One triangle mesh of all obstacles (3D scenes), or None."""
         if self.scene.dimension != 3 or not self.scene.obstacles:
@@ -166,13 +185,17 @@ class Simulation:
         velocity, pressure, obstacles),
         ``frame_NNNN_obstacles.ply``, for liquids ``frame_NNNN_liquid.ply`` (the
         surface) and ``frame_NNNN_droplets.ply`` (points with radius ``pscale``),
+        for each solid ``frame_NNNN_solid_NAME.ply`` (its surface; vertex ids
+        stay the same from frame to frame) and for elastic volumes
+        ``frame_NNNN_solid_NAME.vtu`` (the tetrahedra, with velocities),
         the ParaView index ``smoke.pvd``, ``scene.json`` and a checkpoint in
         ``checkpoint/``; and ``frame_NNNN.vdb`` (density and temperature, and
         for fire ``flame`` and the ``fuel`` level set, for Blender and Houdini)
         when ``vdb`` is True, or by default when OpenVDB's writer is installed
         (see ``meltburn.vdb``). A folder holding another run is refused unless
         ``resume`` (continue from its last checkpoint, giving the same frames as an
-        uninterrupted run) or ``overwrite``. Ctrl-C stops between steps; what was
+        uninterrupted run) or ``overwrite``. A scene of solids in still air
+        writes no volumes. Ctrl-C stops between steps; what was
         written stays consistent and the run can be resumed.
         """
         if isinstance(frames, bool) or not isinstance(frames, int) or frames < 1:
@@ -216,12 +239,12 @@ class Simulation:
                 while self.time < target:
                     self.last_step = self._world.step_toward(target)
                     report = self.last_step
-                    bar.set_postfix(
-                        t=f"{report.time:.3f}s",
-                        dt=f"{report.dt:.2e}",
-                        cg=report.iterations,
-                        refresh=False,
-                    )
+                    status = {"t": f"{report.time:.3f}s", "dt": f"{report.dt:.2e}"}
+                    if report.solver != "none":
+                        status["cg"] = report.iterations
+                    if report.solid_substeps:
+                        status["newton"] = report.solid_iterations
+                    bar.set_postfix(status, refresh=False)
                 if root is not None:
                     self._write_frame(root, frame, fps, obstacles, vdb_writer)
                     checkpoint.save(root, frame, self.state(), self._fingerprint, fps)
@@ -287,6 +310,20 @@ class Simulation:
         obstacles: trimesh.Trimesh | None,
         vdb_writer: VdbWriter | None,
     ) -> None:
+        name = f"frame_{frame:04d}"
+        for solid in self.solids:
+            write_mesh(root / f"{name}_solid_{solid.name}.ply", solid.surface())
+            if solid.kind == "deformable":
+                write_tetrahedra(
+                    root / f"{name}_solid_{solid.name}.vtu",
+                    solid.vertices(),
+                    solid.elements(),
+                    {"velocity": solid.velocities()},
+                )
+        if obstacles is not None:
+            write_mesh(root / f"{name}_obstacles.ply", obstacles)
+        if not self.fluid_active:
+            return
         fields = self._world.fields()
         dimension = self.scene.dimension
         components = [fields[f"velocity_{axis}"] for axis in "xyz"[:dimension]]
@@ -313,7 +350,6 @@ class Simulation:
         if fire:
             cells["fuel_phi"] = fields["fuel_phi"]
             cells["flame"] = fields["emission"]
-        name = f"frame_{frame:04d}"
         write_vti(root / f"{name}.vti", cells, self.scene.lower, self.scene.dx)
         if vdb_writer is not None:
             if liquid:
@@ -338,8 +374,6 @@ class Simulation:
             write_points(
                 root / f"{name}_droplets.ply", positions, {"pscale": radii, "v": velocities}
             )
-        if obstacles is not None:
-            write_mesh(root / f"{name}_obstacles.ply", obstacles)
         write_pvd(
             root / "smoke.pvd",
             [(frame_time(f, fps), f"frame_{f:04d}.vti") for f in range(1, frame + 1)],

@@ -35,5 +35,6 @@ pub fn to_py(error: CoreSceneError) -> PyErr {
                 SolverError::new_err(error.to_string())
             }
         },
+        CoreSceneError::SolidSolver(_) => SolverError::new_err(error.to_string()),
     }
 }

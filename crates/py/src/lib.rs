@@ -8,6 +8,7 @@ mod errors;
 mod material;
 mod pressure;
 mod render;
+mod solids;
 mod world;
 
 use pyo3::prelude::*;

@@ -26,7 +26,7 @@ fn triple(name: &str, v: Vec<f64>) -> PyResult<[f64; 3]> {
 /// seen from `eye` looking at `target`, as an sRGB image of shape
 /// (height, width, 3), uint8.
 #[pyfunction]
-#[pyo3(signature = (density, lower, dx, eye, target, width, height, obstacle_distance = None, liquid_distance = None, droplets = None, flame = None, vertical_fov = 35.0, extinction = 15.0, to_light = vec![-0.5, 1.0, 0.6]))]
+#[pyo3(signature = (density, lower, dx, eye, target, width, height, obstacle_distance = None, liquid_distance = None, droplets = None, flame = None, surfaces = Vec::new(), vertical_fov = 35.0, extinction = 15.0, to_light = vec![-0.5, 1.0, 0.6]))]
 #[allow(clippy::too_many_arguments)]
 pub fn render_volume<'py>(
     py: Python<'py>,
@@ -41,6 +41,11 @@ pub fn render_volume<'py>(
     liquid_distance: Option<&Bound<'py, PyAny>>,
     droplets: Option<(Bound<'py, PyAny>, Bound<'py, PyAny>)>,
     flame: Option<FlameArrays<'py>>,
+    surfaces: Vec<(
+        numpy::PyReadonlyArray2<'py, f64>,
+        numpy::PyReadonlyArray2<'py, i64>,
+        Vec<f64>,
+    )>,
     vertical_fov: f64,
     extinction: f64,
     to_light: Vec<f64>,
@@ -86,6 +91,13 @@ pub fn render_volume<'py>(
             ))
         })
         .transpose()?;
+    let mut meshes = meltburn_render::Surfaces::default();
+    for (k, (vertices, triangles, color)) in surfaces.iter().enumerate() {
+        let mesh = crate::world::mesh_from_numpy(k, vertices, triangles)?;
+        let color = triple("surface colour", color.clone())?;
+        let triangles: Vec<[u32; 3]> = mesh.triangles.iter().map(|t| t.map(|v| v as u32)).collect();
+        meshes.add(&mesh.vertices, &triangles, color);
+    }
     if width == 0 || height == 0 {
         return Err(PyValueError::new_err(format!(
             "the image must have pixels, got {width} x {height}"
@@ -110,6 +122,7 @@ pub fn render_volume<'py>(
         ..Lighting::default()
     };
     let bytes = py.detach(|| {
+        meshes.build();
         render(
             Volume {
                 grid: &grid,
@@ -121,6 +134,7 @@ pub fn render_volume<'py>(
                     emission,
                     fuel: fuel.as_ref(),
                 }),
+                surfaces: (!meshes.is_empty()).then_some(&meshes),
             },
             &camera,
             &lighting,

@@ -68,20 +68,30 @@ pub struct StepReport {
     seconds: f64,
     /// Wall-clock seconds of its pressure projection.
     projection_seconds: f64,
+    /// Newton iterations of the deformable solids and sheets.
+    solid_iterations: usize,
+    /// Steps the solids' solvers took.
+    solid_substeps: usize,
+    /// Wall-clock seconds of the solids.
+    solid_seconds: f64,
 }
 
 impl From<WorldStep> for StepReport {
     fn from(step: WorldStep) -> Self {
-        let p = &step.projection;
+        let p = step.projection.as_ref();
+        let solids = step.solids.clone().unwrap_or_default();
         Self {
             dt: step.dt,
             time: step.time,
-            solver: p.solve.solver,
-            iterations: p.solve.iterations,
-            residual: p.solve.residual,
-            relative_residual: p.solve.relative_residual,
-            divergence_before: p.divergence_before,
-            divergence_after: p.divergence_after,
+            solver: p.map_or("none", |p| p.solve.solver),
+            iterations: p.map_or(0, |p| p.solve.iterations),
+            residual: p.map_or(0.0, |p| p.solve.residual),
+            relative_residual: p.map_or(0.0, |p| p.solve.relative_residual),
+            divergence_before: p.map_or(0.0, |p| p.divergence_before),
+            divergence_after: p.map_or(0.0, |p| p.divergence_after),
+            solid_iterations: solids.iterations,
+            solid_substeps: solids.substeps,
+            solid_seconds: solids.seconds,
             max_speed: step.max_speed,
             particles: step.particles,
             droplets: step.droplets,
@@ -153,7 +163,7 @@ pub(crate) fn points_to_numpy<'py, const D: usize>(
 }
 
 /// Points from an `(n, D)` float array.
-fn points_from_numpy<const D: usize>(
+pub(crate) fn points_from_numpy<const D: usize>(
     array: &Bound<'_, PyAny>,
     name: &str,
 ) -> PyResult<Vec<[f64; D]>> {
@@ -259,6 +269,9 @@ fn state_of<'py, const D: usize>(
     let out = PyDict::new(py);
     out.set_item("time", state.time)?;
     out.set_item("steps", state.steps)?;
+    if let Some(solids) = &state.solids {
+        crate::solids::state_items(py, &out, solids)?;
+    }
     match state.fluid {
         FluidState::Gas(gas) => {
             out.set_item("fluid", "gas")?;
@@ -400,8 +413,18 @@ fn set_state_of<const D: usize>(
             reseeds: item(state, "reseeds")?.extract()?,
         })),
     };
+    let solids = world
+        .solids()
+        .is_some()
+        .then(|| crate::solids::state_from(state))
+        .transpose()?;
     world
-        .set_state(WorldState { time, steps, fluid })
+        .set_state(WorldState {
+            time,
+            steps,
+            fluid,
+            solids,
+        })
         .map_err(to_py)
 }
 
@@ -509,6 +532,26 @@ impl World {
     /// Continues from a state returned by `state()` for the same scene.
     fn set_state(&mut self, state: &Bound<'_, PyDict>) -> PyResult<()> {
         dispatch!(&mut self.inner, w => set_state_of(w, state))
+    }
+
+    /// Each solid: its `name`, `kind` (`"deformable"`, `"rigid"` or `"shell"`),
+    /// `vertices` and `velocities` (n, 3), tetrahedra `elements` (m, 4),
+    /// `surface_vertices` and `surface_triangles`, and `volume`.
+    fn solids<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
+        match &self.inner {
+            AnyWorld::Three(w) => match w.solids() {
+                Some(s) => crate::solids::solids_list(py, s),
+                None => Ok(Vec::new()),
+            },
+            AnyWorld::Two(_) => Ok(Vec::new()),
+        }
+    }
+
+    /// Whether the fluid is stepped (a gas with nothing to move it, beside
+    /// solids, is not).
+    #[getter]
+    fn fluid_active(&self) -> bool {
+        dispatch!(&self.inner, w => w.fluid_active())
     }
 
     /// `"gas"`, `"fire"` or `"liquid"`.

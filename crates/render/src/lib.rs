@@ -15,7 +15,9 @@
 //! surfaces at the half level of their occupancy, shaded with Lambert's law and
 //! the same shadows. A fire adds emission, `sum_k T_k E_k ds`, with `E` the
 //! colour of a blackbody at the gas's temperature ([`blackbody`]) scaled by its
-//! emission, and a blue glow at the fuel's surface. These are previews for a person to look at, not a
+//! emission, and a blue glow at the fuel's surface. Solids' surfaces are
+//! triangle meshes, ray traced exactly ([`Surfaces`]) and shaded the same way,
+//! with hard shadows on each other and the floor. These are previews for a person to look at, not a
 //! production renderer: a proper render goes through Blender or Houdini with the
 //! written volumes.
 
@@ -23,9 +25,11 @@ pub mod blackbody;
 mod camera;
 mod march;
 pub mod shadow;
+mod triangles;
 
 pub use camera::Camera;
 pub use march::{Flame, Image, Lighting, Volume, render};
+pub use triangles::{Hit, Surfaces};
 
 use meltburn_levelset::{Array, Grid};
 

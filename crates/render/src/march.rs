@@ -3,6 +3,7 @@
 use crate::blackbody::BlackbodyRamp;
 use crate::camera::{Camera, dot, normalize};
 use crate::shadow::light_transmittance;
+use crate::triangles::Surfaces;
 use meltburn_levelset::sample::{self, Boundary};
 use meltburn_levelset::{Array, Grid};
 use rayon::prelude::*;
@@ -21,6 +22,8 @@ pub struct Volume<'a> {
     pub liquid: Option<&'a Array<f32, 3>>,
     /// A fire's glow.
     pub flame: Option<Flame<'a>>,
+    /// Solids' surfaces, ray traced as triangles (built).
+    pub surfaces: Option<&'a Surfaces>,
 }
 
 /// What a fire emits: hot gas glowing with the colour of a blackbody at its
@@ -166,6 +169,22 @@ impl Sampler<'_> {
         glow
     }
 
+    /// 0 where a surface lies between `p` and the light, else 1.
+    fn unblocked(&self, p: [f64; 3], to_light: [f64; 3]) -> f64 {
+        match self.volume.surfaces {
+            Some(s) => {
+                let h = 1e-3 * self.volume.grid.dx();
+                let from = std::array::from_fn(|a| p[a] + h * to_light[a]);
+                if s.hit(from, to_light, f64::INFINITY).is_some() {
+                    0.0
+                } else {
+                    1.0
+                }
+            }
+            None => 1.0,
+        }
+    }
+
     fn solid_distance(&self, p: [f64; 3]) -> f64 {
         self.volume.solid.map_or(f64::INFINITY, |s| self.at(s, p))
     }
@@ -231,7 +250,8 @@ fn floor(
         * sampler.at(
             &sampler.shadow,
             [hit[0], lower[1] + 0.5 * grid.dx(), hit[2]],
-        );
+        )
+        * sampler.unblocked(hit, to_light);
     Some(std::array::from_fn(|c| {
         albedo[c] * (lighting.ambient[c] + lighting.light[c] * lit)
     }))
@@ -262,7 +282,11 @@ pub fn render(volume: Volume<'_>, camera: &Camera, lighting: &Lighting) -> Image
             let dir = camera.ray(x, y);
             let mut color = [0.0f64; 3];
             let mut transmittance = 1.0f64;
+            let surface = volume
+                .surfaces
+                .and_then(|s| s.hit(camera.eye, dir, f64::INFINITY));
             if let Some((near, far)) = clip(camera.eye, dir, lower, upper) {
+                let far = surface.map_or(far, |h| far.min(h.t));
                 let mut t = near + 0.5 * ds;
                 let mut previous = f64::INFINITY;
                 while t < far && transmittance > 1e-3 {
@@ -342,6 +366,22 @@ pub fn render(volume: Volume<'_>, camera: &Camera, lighting: &Lighting) -> Image
                     t += ds;
                 }
             }
+            if let Some(hit) = surface
+                && transmittance > 0.0
+            {
+                let p: [f64; 3] = std::array::from_fn(|a| camera.eye[a] + hit.t * dir[a]);
+                let n = hit.normal;
+                let off: [f64; 3] = std::array::from_fn(|a| p[a] + grid.dx() * n[a]);
+                let lit = dot(n, to_light).max(0.0)
+                    * sampler.at(&sampler.shadow, off)
+                    * sampler.unblocked(p, to_light);
+                for c in 0..3 {
+                    color[c] += transmittance
+                        * hit.color[c]
+                        * (lighting.ambient[c] + lighting.light[c] * lit);
+                }
+                transmittance = 0.0;
+            }
             let behind =
                 floor(&sampler, camera.eye, dir, lighting, to_light).unwrap_or_else(|| {
                     let h = y as f64 / (camera.height.max(2) - 1) as f64;
@@ -392,6 +432,7 @@ mod tests {
                 solid: None,
                 liquid: None,
                 flame: None,
+                surfaces: None,
             },
             &camera(8, 8),
             &lighting,
@@ -411,6 +452,7 @@ mod tests {
                 solid: None,
                 liquid: None,
                 flame: None,
+                surfaces: None,
             },
             &camera(8, 8),
             &lighting,
@@ -442,6 +484,7 @@ mod tests {
                 solid: Some(&solid),
                 liquid: None,
                 flame: None,
+                surfaces: None,
             },
             &camera(40, 40),
             &lighting,
@@ -477,6 +520,7 @@ mod tests {
                     emission: &emission,
                     fuel: None,
                 }),
+                surfaces: None,
             },
             &camera(8, 8),
             &lighting,

@@ -20,6 +20,9 @@ pub enum SceneError {
     /// A solver failed while stepping.
     #[error(transparent)]
     Solver(#[from] FluidError),
+    /// A solid's solver failed while stepping.
+    #[error("{0}")]
+    SolidSolver(String),
 }
 
 impl SceneError {
@@ -35,7 +38,7 @@ impl SceneError {
     pub fn is_solver_failure(&self) -> bool {
         matches!(
             self,
-            Self::Solver(FluidError::Pressure(_) | FluidError::Unstable(_))
+            Self::Solver(FluidError::Pressure(_) | FluidError::Unstable(_)) | Self::SolidSolver(_)
         )
     }
 }

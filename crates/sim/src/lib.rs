@@ -4,20 +4,24 @@
 //! A scene arrives as a [`SceneSpec`] (the JSON the Python API writes, also
 //! stored beside every run as `scene.json`) plus the triangle meshes it refers
 //! to. [`World`] validates it, builds the solvers and advances them. Today the
-//! world holds a fluid, gas (smoke), fire or liquid, around static obstacles; solids,
-//! phase change and coupling join the same step (DESIGN.md, "One time step").
+//! world holds a fluid, gas (smoke), fire or liquid, around static obstacles,
+//! and [`Solids`]: elastic volumes, cloth and rigid bodies, each step before
+//! the fluid; phase change and two-way coupling join the same step
+//! (DESIGN.md, "One time step").
 
 mod build;
 mod error;
 mod parameters;
 mod shapes;
+mod solids;
 mod spec;
 mod world;
 
 pub use error::SceneError;
 pub use shapes::{TriangleMesh, build_shape};
+pub use solids::{RigidState, SheetState, Solid, SolidKind, Solids, SolidsState, SolidsStep};
 pub use spec::{
-    FireSpec, FuelSourceSpec, GasSpec, LiquidSourceSpec, LiquidSpec, SceneSpec, ShapeSpec,
-    SmokeSourceSpec, WallSpec,
+    ClothSpec, DeformableSpec, ElasticSpec, FireSpec, FuelSourceSpec, GasSpec, LiquidSourceSpec,
+    LiquidSpec, RigidSpec, SceneSpec, ShapeSpec, ShellSpec, SmokeSourceSpec, WallSpec,
 };
 pub use world::{Fluid, FluidState, World, WorldState, WorldStep};

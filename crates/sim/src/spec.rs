@@ -49,6 +49,125 @@ pub struct SceneSpec {
     /// Kinematic objects injecting fuel through their surface.
     #[serde(default)]
     pub fuel_sources: Vec<FuelSourceSpec>,
+    /// Elastic volumes.
+    #[serde(default)]
+    pub deformables: Vec<DeformableSpec>,
+    /// Rigid bodies.
+    #[serde(default)]
+    pub rigids: Vec<RigidSpec>,
+    /// Cloth and thin shells.
+    #[serde(default)]
+    pub shells: Vec<ShellSpec>,
+    /// The obstacles as the solids meet them: spheres, boxes and closed meshes
+    /// (`obstacles` in the same order, other shapes given as their meshes).
+    #[serde(default)]
+    pub solid_obstacles: Vec<ShapeSpec>,
+    /// Coefficient of friction of the closed walls and the obstacles against
+    /// solids (`None`: 0.5).
+    #[serde(default)]
+    pub wall_friction: Option<f64>,
+}
+
+/// An isotropic elastic material with Rayleigh damping.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ElasticSpec {
+    /// Young's modulus, Pa.
+    pub youngs_modulus: f64,
+    /// Poisson's ratio, in (-1, 0.5).
+    pub poisson_ratio: f64,
+    /// Density, kg/m^3.
+    pub density: f64,
+    /// Mass-proportional damping, 1/s.
+    pub mass_damping: f64,
+    /// Stiffness-proportional damping, s.
+    pub stiffness_damping: f64,
+}
+
+/// An elastic volume, meshed in material space.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DeformableSpec {
+    /// Its shape at rest.
+    pub shape: ShapeSpec,
+    /// The material.
+    pub material: ElasticSpec,
+    /// Side of the material-space lattice's cubes, m.
+    pub spacing: f64,
+    /// Red refinement levels toward the boundary.
+    pub levels: i64,
+    /// Initial velocity, m/s.
+    pub velocity: Vec<f64>,
+    /// Initial angular velocity about its centre, rad/s.
+    pub angular_velocity: Vec<f64>,
+    /// Longest step of its solver, s.
+    pub max_step: f64,
+    /// Its name in the output.
+    pub name: String,
+}
+
+/// A rigid body.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RigidSpec {
+    /// Its closed surface, by index into the meshes passed with the scene.
+    pub mesh: i64,
+    /// Density, kg/m^3.
+    pub density: f64,
+    /// Coefficient of restitution, in [0, 1].
+    pub restitution: f64,
+    /// Coefficient of friction.
+    pub friction: f64,
+    /// Initial velocity, m/s.
+    pub velocity: Vec<f64>,
+    /// Initial angular velocity, rad/s.
+    pub angular_velocity: Vec<f64>,
+    /// Longest step of the rigid-body solver, s.
+    pub max_step: f64,
+    /// Its name in the output.
+    pub name: String,
+}
+
+/// A thin sheet's material.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ClothSpec {
+    /// Young's modulus, Pa.
+    pub youngs_modulus: f64,
+    /// Poisson's ratio.
+    pub poisson_ratio: f64,
+    /// Thickness, m.
+    pub thickness: f64,
+    /// Density, kg/m^3.
+    pub density: f64,
+    /// Bending stiffness, N m (`None`: that of a plate of this thickness).
+    pub bending_stiffness: Option<f64>,
+    /// Mass-proportional damping, 1/s.
+    pub mass_damping: f64,
+    /// Stiffness-proportional damping, s.
+    pub stiffness_damping: f64,
+}
+
+/// Cloth or a thin shell.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ShellSpec {
+    /// Its triangle mesh at rest, by index into the meshes passed with the scene.
+    pub mesh: i64,
+    /// The material.
+    pub material: ClothSpec,
+    /// Vertices held where they are.
+    pub pinned: Vec<i64>,
+    /// Vertices inside this shape are held too.
+    pub pinned_region: Option<ShapeSpec>,
+    /// Initial velocity, m/s.
+    pub velocity: Vec<f64>,
+    /// Whether the sheet collides with itself.
+    pub self_collision: bool,
+    /// Longest step of its solver, s.
+    pub max_step: f64,
+    /// Its name in the output.
+    pub name: String,
 }
 
 /// The fire's physics (Nguyen, Fedkiw and Jensen 2002).

@@ -2,6 +2,7 @@
 
 use crate::build;
 use crate::parameters::{array, domain_check, gas_parameters, non_negative, positive};
+use crate::solids::{Solids, SolidsState, SolidsStep};
 use crate::spec::WallSpec;
 use crate::{SceneError, SceneSpec, TriangleMesh, build_shape};
 use meltburn_fluid::{
@@ -19,8 +20,11 @@ pub struct WorldStep {
     pub time: f64,
     /// The step taken, s.
     pub dt: f64,
-    /// The fluid's pressure projection.
-    pub projection: ProjectionReport,
+    /// The fluid's pressure projection (`None`: the fluid was at rest with
+    /// nothing to move it, and was not stepped).
+    pub projection: Option<ProjectionReport>,
+    /// What the solids did (`None`: the scene has none).
+    pub solids: Option<SolidsStep>,
     /// Largest fluid speed after the step, m/s.
     pub max_speed: f64,
     /// Marker particles of a liquid's particle level set (0 for a gas or fire).
@@ -64,6 +68,8 @@ pub struct WorldState<const D: usize> {
     pub steps: u64,
     /// The fluid.
     pub fluid: FluidState<D>,
+    /// The solids, if the scene has any.
+    pub solids: Option<SolidsState>,
 }
 
 /// A scene being simulated.
@@ -74,6 +80,10 @@ pub struct World<const D: usize> {
     fluid: Fluid<D>,
     obstacles: Vec<Box<dyn SignedDistance<D>>>,
     obstacle_distance: Array<f32, D>,
+    solids: Option<Solids>,
+    /// The fluid is a gas with no sources and nothing moving it: it stays
+    /// at rest, and is not stepped.
+    fluid_idle: bool,
     time: f64,
     steps: u64,
 }
@@ -216,12 +226,39 @@ impl<const D: usize> World<D> {
                 "fill the whole domain: no cell is left for the fluid",
             ));
         }
+        let has_solids =
+            !(spec.deformables.is_empty() && spec.rigids.is_empty() && spec.shells.is_empty());
+        let solids = if !has_solids {
+            None
+        } else if D != 3 {
+            return Err(SceneError::invalid(
+                "solids",
+                format!("deformable, rigid and shell solids live in 3D scenes; this one is {D}D"),
+            ));
+        } else {
+            let g = array::<3>("gravity", &spec.gravity)?;
+            if spec.solid_obstacles.len() != spec.obstacles.len() {
+                return Err(SceneError::invalid(
+                    "solid_obstacles",
+                    format!(
+                        "has {} entries for {} obstacles: give each obstacle as the solids meet it",
+                        spec.solid_obstacles.len(),
+                        spec.obstacles.len()
+                    ),
+                ));
+            }
+            Solids::new(&spec, meshes, g)?
+        };
+        let fluid_idle =
+            solids.is_some() && matches!(fluid, Fluid::Gas(_)) && spec.smoke_sources.is_empty();
         Ok(Self {
             spec,
             grid,
             fluid,
             obstacles,
             obstacle_distance,
+            solids,
+            fluid_idle,
             time: 0.0,
             steps: 0,
         })
@@ -297,6 +334,17 @@ impl<const D: usize> World<D> {
         &self.obstacle_distance
     }
 
+    /// The solids, if the scene has any.
+    pub fn solids(&self) -> Option<&Solids> {
+        self.solids.as_ref()
+    }
+
+    /// Whether the fluid is stepped: `false` for a gas with nothing to move it
+    /// in a scene of solids.
+    pub fn fluid_active(&self) -> bool {
+        !self.fluid_idle
+    }
+
     /// Simulated time, s.
     pub fn time(&self) -> f64 {
         self.time
@@ -310,6 +358,9 @@ impl<const D: usize> World<D> {
     /// The step the CFL condition and `max_time_step` allow now, s.
     pub fn stable_dt(&self) -> f64 {
         let cfl = self.spec.cfl;
+        if self.fluid_idle {
+            return self.spec.max_time_step;
+        }
         let stable = match &self.fluid {
             Fluid::Gas(gas) => gas.max_stable_dt(cfl),
             Fluid::Fire(fire) => fire.max_stable_dt(cfl),
@@ -326,10 +377,13 @@ impl<const D: usize> World<D> {
                 format!("must be a positive number of seconds, got {dt}"),
             ));
         }
+        // DESIGN.md, "One time step": the solids first, then the fluid.
+        let solids = self.solids.as_mut().map(|s| s.step(dt)).transpose()?;
         let report = |projection, max_speed, seconds, projection_seconds| WorldStep {
             time: 0.0,
             dt,
-            projection,
+            projection: Some(projection),
+            solids: solids.clone(),
             max_speed,
             particles: 0,
             droplets: 0,
@@ -337,6 +391,17 @@ impl<const D: usize> World<D> {
             projection_seconds,
         };
         let mut step = match &mut self.fluid {
+            _ if self.fluid_idle => WorldStep {
+                time: 0.0,
+                dt,
+                projection: None,
+                solids: solids.clone(),
+                max_speed: 0.0,
+                particles: 0,
+                droplets: 0,
+                seconds: solids.as_ref().map_or(0.0, |s| s.seconds),
+                projection_seconds: 0.0,
+            },
             Fluid::Gas(gas) => {
                 let r = gas.step(dt)?;
                 report(r.projection, r.max_speed, r.seconds, r.projection_seconds)
@@ -397,6 +462,7 @@ impl<const D: usize> World<D> {
                 Fluid::Fire(fire) => FluidState::Fire(Box::new(fire.state())),
                 Fluid::Liquid(liquid) => FluidState::Liquid(Box::new(liquid.state())),
             },
+            solids: self.solids.as_ref().map(Solids::state),
         }
     }
 
@@ -416,6 +482,16 @@ impl<const D: usize> World<D> {
                 return Err(SceneError::invalid(
                     "state",
                     "belongs to a scene with another fluid (gas, fire and liquid differ)",
+                ));
+            }
+        }
+        match (&mut self.solids, state.solids) {
+            (Some(solids), Some(s)) => solids.set_state(s)?,
+            (None, None) => {}
+            _ => {
+                return Err(SceneError::invalid(
+                    "state",
+                    "belongs to a scene with other solids",
                 ));
             }
         }

@@ -164,12 +164,13 @@ impl Collider {
     /// The outward normal at a point on the surface (local frame), from the
     /// distance at points just off it.
     fn surface_normal(&self, q: Vector) -> Vector3<f64> {
-        let scale = self
-            .shape
-            .compute_local_aabb()
-            .half_extents()
-            .length()
-            .max(1e-6);
+        let scale = self.shape.compute_local_aabb().half_extents().length();
+        // A half-space is unbounded: its size says nothing of the scale.
+        let scale = if scale.is_finite() {
+            scale.max(1e-6)
+        } else {
+            1.0
+        };
         let h = 1e-7 * scale;
         let distance = |p: Vector| {
             let projection = self.shape.project_local_point(p, false);
@@ -243,6 +244,17 @@ mod tests {
         let (d, n) = ball.signed_distance(&Vector3::new(0.0, 0.0, 0.5));
         assert!(
             (d + 0.5).abs() < 1e-12 && (n - Vector3::z()).norm() < 1e-12,
+            "{d} {n}"
+        );
+    }
+
+    /// On the surface of an unbounded half-space the normal is still its own.
+    #[test]
+    fn a_point_on_a_plane_has_the_plane_normal() {
+        let floor = Collider::plane([0.0, 1.0, 0.0], 0.5).expect("plane");
+        let (d, n) = floor.signed_distance(&Vector3::new(3.0, 0.5, -2.0));
+        assert!(
+            d.abs() < 1e-12 && (n - Vector3::y()).norm() < 1e-9,
             "{d} {n}"
         );
     }

@@ -34,7 +34,8 @@ enum Body {
         material: Cloth,
         membrane: Membrane,
         hinges: Hinges,
-        self_collision: SelfCollision,
+        /// `None`: the sheet passes through itself.
+        self_collision: Option<SelfCollision>,
     },
 }
 
@@ -179,7 +180,7 @@ impl Deformable {
             &membrane.rest_area,
             material.rigidity(),
         );
-        let self_collision = SelfCollision::new(&membrane.triangles);
+        let self_collision = Some(SelfCollision::new(&membrane.triangles));
         let points = (0..rest.len() as u32).map(SurfacePoint::vertex).collect();
         let surface = (points, membrane.triangles.clone());
         let mut body = Self::with_body(
@@ -295,6 +296,19 @@ impl Deformable {
         self.velocities.resize(count, [0.0; 3]);
         self.pinned.resize(count, false);
         self.mass.resize(count, 0.0);
+    }
+
+    /// Turns a sheet's self-collision on (the default) or off; a volume has
+    /// none.
+    pub fn set_self_collision(&mut self, on: bool) {
+        if let Body::Sheet {
+            membrane,
+            self_collision,
+            ..
+        } = &mut self.body
+        {
+            *self_collision = on.then(|| SelfCollision::new(&membrane.triangles));
+        }
     }
 
     /// The tetrahedra (empty for a sheet).
@@ -508,7 +522,11 @@ impl Deformable {
             }
         }
         self.targets.clear();
-        if let Body::Sheet { self_collision, .. } = &self.body {
+        if let Body::Sheet {
+            self_collision: Some(self_collision),
+            ..
+        } = &self.body
+        {
             let inverse_mass: Vec<f64> = (0..start.len())
                 .map(|i| {
                     if self.pinned[i] || self.mass[i] <= 0.0 {

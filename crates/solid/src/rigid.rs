@@ -123,6 +123,11 @@ impl RigidBody {
         r * self.inertia.try_inverse().unwrap_or_else(Matrix3::zeros) * r.transpose()
     }
 
+    /// The surface's triangles, over [`RigidBody::world_points`].
+    pub fn triangles(&self) -> &[[u32; 3]] {
+        &self.triangles
+    }
+
     /// World positions of the surface vertices.
     pub fn world_points(&self) -> Vec<Vector3<f64>> {
         self.points

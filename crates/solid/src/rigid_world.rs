@@ -240,7 +240,7 @@ impl RigidWorld {
                             other: Other::Ground,
                             point,
                             normal: g.normal,
-                            restitution: g.restitution,
+                            restitution: g.restitution.max(body.restitution),
                             friction: g.friction,
                             gap,
                         });
@@ -255,7 +255,7 @@ impl RigidWorld {
                             other: Other::Collider(c),
                             point,
                             normal: if gap < touching { normal } else { ahead_normal },
-                            restitution: 0.0,
+                            restitution: body.restitution,
                             friction: collider.friction,
                             gap,
                         });

@@ -1,0 +1,706 @@
+//! The solids of a scene: elastic volumes meshed in material space, cloth and
+//! shells, and rigid bodies, among the domain's closed walls and the static
+//! obstacles (DESIGN.md, "One time step", step 1).
+//!
+//! Rigid bodies advance first, in steps of at most their `max_step`, with
+//! contact among themselves, the walls and the obstacles. Elastic volumes and
+//! sheets then advance, each in steps of at most its own `max_step`, meeting
+//! the walls, the obstacles and the rigid bodies as kinematic colliders (the
+//! rigid bodies feel no force back from them yet; two-way solid coupling, like
+//! the fluid's, comes with the coupling step).
+
+use crate::parameters::{non_negative, positive};
+use crate::spec::{ClothSpec, DeformableSpec, ElasticSpec, RigidSpec, ShellSpec};
+use crate::{SceneError, SceneSpec, ShapeSpec, TriangleMesh, build_shape};
+use meltburn_levelset::material::{MaterialBody, Resolution};
+use meltburn_levelset::shapes::{SignedDistance, TriangleMeshShape};
+use meltburn_solid::{Cloth, Collider, Deformable, Elastic, RigidBody, RigidWorld, SolidError};
+use nalgebra::{UnitQuaternion, Vector3};
+use std::time::Instant;
+
+/// Elements a red-refined material-space body is refined within, in its own
+/// spacings of the boundary.
+const REFINEMENT_BAND: f64 = 1.5;
+
+/// What kind of solid a [`Solid`] is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SolidKind {
+    /// An elastic volume of tetrahedra.
+    Deformable,
+    /// A rigid body.
+    Rigid,
+    /// Cloth or a thin shell of triangles.
+    Shell,
+}
+
+impl SolidKind {
+    /// The kind's name, as the Python API spells it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Deformable => "deformable",
+            Self::Rigid => "rigid",
+            Self::Shell => "shell",
+        }
+    }
+}
+
+/// One solid as the output sees it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Solid {
+    /// Its kind.
+    pub kind: SolidKind,
+    /// Its name.
+    pub name: String,
+    /// The simulation mesh's vertex positions (a rigid body's surface
+    /// vertices), m.
+    pub vertices: Vec<[f64; 3]>,
+    /// Their velocities, m/s.
+    pub velocities: Vec<[f64; 3]>,
+    /// Tetrahedra over `vertices` (empty for shells and rigid bodies).
+    pub elements: Vec<[u32; 4]>,
+    /// The surface: its vertices, m (stable ids while the topology stays).
+    pub surface_vertices: Vec<[f64; 3]>,
+    /// The surface's triangles, outward for closed solids.
+    pub surface_triangles: Vec<[u32; 3]>,
+}
+
+impl Solid {
+    /// The volume enclosed by the surface, m^3 (zero for a sheet).
+    pub fn volume(&self) -> f64 {
+        if self.kind == SolidKind::Shell {
+            return 0.0;
+        }
+        let p = |v: u32| Vector3::from(self.surface_vertices[v as usize]);
+        self.surface_triangles
+            .iter()
+            .map(|t| p(t[0]).dot(&p(t[1]).cross(&p(t[2]))) / 6.0)
+            .sum()
+    }
+}
+
+/// A deformable body's or sheet's state.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SheetState {
+    /// Vertex positions, m.
+    pub positions: Vec<[f64; 3]>,
+    /// Vertex velocities, m/s.
+    pub velocities: Vec<[f64; 3]>,
+}
+
+/// A rigid body's state.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RigidState {
+    /// Centre of mass, m.
+    pub position: [f64; 3],
+    /// Orientation as a unit quaternion `[w, x, y, z]`.
+    pub orientation: [f64; 4],
+    /// Velocity, m/s.
+    pub velocity: [f64; 3],
+    /// Angular velocity, rad/s.
+    pub angular_velocity: [f64; 3],
+}
+
+/// Everything about the solids that evolves.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct SolidsState {
+    /// The elastic volumes, then the sheets, in scene order.
+    pub bodies: Vec<SheetState>,
+    /// The rigid bodies, in scene order.
+    pub rigids: Vec<RigidState>,
+}
+
+/// What one step of the solids did.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct SolidsStep {
+    /// Newton iterations of the elastic volumes and sheets, in all.
+    pub iterations: usize,
+    /// Steps the solids' solvers took, in all.
+    pub substeps: usize,
+    /// Self-collisions of sheets found and resolved.
+    pub self_collisions: usize,
+    /// Wall-clock seconds.
+    pub seconds: f64,
+}
+
+/// A body with an implicit solver, and the longest step it takes.
+#[derive(Debug)]
+struct Elastic3 {
+    name: String,
+    body: Deformable,
+    max_step: f64,
+    /// The material-space body an elastic volume is meshed from (melting
+    /// erodes it; the deformable follows its mesh).
+    material: Option<Box<MaterialBody<3>>>,
+}
+
+/// The solids of a scene.
+#[derive(Debug)]
+pub struct Solids {
+    volumes: Vec<Elastic3>,
+    sheets: Vec<Elastic3>,
+    rigid: RigidWorld,
+    rigid_names: Vec<String>,
+    rigid_step: f64,
+    statics: Vec<Collider>,
+    gravity: [f64; 3],
+}
+
+fn vector3(at: &str, v: &[f64]) -> Result<[f64; 3], SceneError> {
+    let out: [f64; 3] = v
+        .try_into()
+        .map_err(|_| SceneError::invalid(at, format!("needs 3 components, got {}", v.len())))?;
+    if out.iter().any(|c| !c.is_finite()) {
+        return Err(SceneError::invalid(
+            at,
+            format!("must be finite, got {out:?}"),
+        ));
+    }
+    Ok(out)
+}
+
+fn solid_error(at: &str, error: SolidError) -> SceneError {
+    SceneError::invalid(at, error.to_string())
+}
+
+fn mesh_at<'a>(
+    at: &str,
+    index: i64,
+    meshes: &'a [TriangleMesh],
+) -> Result<&'a TriangleMesh, SceneError> {
+    usize::try_from(index)
+        .ok()
+        .and_then(|i| meshes.get(i))
+        .ok_or_else(|| {
+            SceneError::invalid(
+                at,
+                format!(
+                    "refers to mesh {index}, but {} meshes were given",
+                    meshes.len()
+                ),
+            )
+        })
+}
+
+fn triangles_u32(at: &str, mesh: &TriangleMesh) -> Result<Vec<[u32; 3]>, SceneError> {
+    mesh.triangles
+        .iter()
+        .map(|t| {
+            let ok = t.iter().all(|&v| v < mesh.vertices.len());
+            ok.then(|| t.map(|v| v as u32)).ok_or_else(|| {
+                SceneError::invalid(
+                    at,
+                    format!(
+                        "a triangle refers to vertex {}, but the mesh has {} vertices",
+                        t.iter().max().copied().unwrap_or(0),
+                        mesh.vertices.len()
+                    ),
+                )
+            })
+        })
+        .collect()
+}
+
+fn elastic(at: &str, m: &ElasticSpec) -> Result<Elastic, SceneError> {
+    let material = Elastic {
+        youngs_modulus: m.youngs_modulus,
+        poisson_ratio: m.poisson_ratio,
+        density: m.density,
+        mass_damping: m.mass_damping,
+        stiffness_damping: m.stiffness_damping,
+    };
+    material
+        .validate()
+        .map_err(|e| solid_error(&format!("{at}.material"), e))?;
+    Ok(material)
+}
+
+fn cloth(at: &str, m: &ClothSpec) -> Result<Cloth, SceneError> {
+    let material = Cloth {
+        youngs_modulus: m.youngs_modulus,
+        poisson_ratio: m.poisson_ratio,
+        thickness: m.thickness,
+        density: m.density,
+        bending_stiffness: m.bending_stiffness,
+        mass_damping: m.mass_damping,
+        stiffness_damping: m.stiffness_damping,
+    };
+    material
+        .validate()
+        .map_err(|e| solid_error(&format!("{at}.material"), e))?;
+    Ok(material)
+}
+
+/// The closed walls of the box `[lower, upper]` as half-spaces.
+fn walls(spec: &SceneSpec, friction: f64) -> Result<Vec<Collider>, SceneError> {
+    let mut out = Vec::new();
+    for (axis, sides) in spec.walls.iter().enumerate().take(3) {
+        for (side, wall) in sides.iter().enumerate() {
+            if *wall != crate::WallSpec::Closed {
+                continue;
+            }
+            let mut normal = [0.0; 3];
+            let (sign, at) = if side == 0 {
+                (1.0, spec.lower[axis])
+            } else {
+                (-1.0, spec.upper[axis])
+            };
+            normal[axis] = sign;
+            let plane = Collider::plane(normal, sign * at)
+                .and_then(|c| c.with_friction(friction))
+                .map_err(|e| solid_error("walls", e))?;
+            out.push(plane);
+        }
+    }
+    Ok(out)
+}
+
+/// An obstacle as a collider.
+fn obstacle(
+    at: &str,
+    shape: &ShapeSpec,
+    meshes: &[TriangleMesh],
+    friction: f64,
+) -> Result<Collider, SceneError> {
+    let collider = match shape {
+        ShapeSpec::Sphere { center, radius } => {
+            Collider::ball(vector3(&format!("{at}.center"), center)?, *radius)
+        }
+        ShapeSpec::Box { lower, upper } => {
+            let (lower, upper) = (
+                vector3(&format!("{at}.lower"), lower)?,
+                vector3(&format!("{at}.upper"), upper)?,
+            );
+            Collider::cuboid(
+                std::array::from_fn(|a| 0.5 * (lower[a] + upper[a])),
+                std::array::from_fn(|a| 0.5 * (upper[a] - lower[a])),
+            )
+        }
+        ShapeSpec::Mesh { mesh, .. } => {
+            let m = mesh_at(at, *mesh, meshes)?;
+            Collider::mesh(
+                &m.vertices,
+                &triangles_u32(at, m)?,
+                nalgebra::Isometry3::identity(),
+            )
+        }
+        other => {
+            return Err(SceneError::invalid(
+                at,
+                format!(
+                    "solids meet spheres, boxes and meshes; give the {} as its mesh",
+                    other.kind()
+                ),
+            ));
+        }
+    };
+    collider
+        .and_then(|c| c.with_friction(friction))
+        .map_err(|e| solid_error(at, e))
+}
+
+impl Solids {
+    /// The solids of `spec`, with `meshes` the triangle meshes it refers to
+    /// and `gravity` in m/s^2. `None` when the scene has none.
+    pub fn new(
+        spec: &SceneSpec,
+        meshes: &[TriangleMesh],
+        gravity: [f64; 3],
+    ) -> Result<Option<Self>, SceneError> {
+        if spec.deformables.is_empty() && spec.rigids.is_empty() && spec.shells.is_empty() {
+            return Ok(None);
+        }
+        let friction = non_negative("wall_friction", spec.wall_friction.unwrap_or(0.5))?;
+        let mut statics = walls(spec, friction)?;
+        for (i, shape) in spec.solid_obstacles.iter().enumerate() {
+            statics.push(obstacle(
+                &format!("solid_obstacles[{i}]"),
+                shape,
+                meshes,
+                friction,
+            )?);
+        }
+        let mut solids = Self {
+            volumes: Vec::new(),
+            sheets: Vec::new(),
+            rigid: RigidWorld::new(None),
+            rigid_names: Vec::new(),
+            rigid_step: f64::INFINITY,
+            statics,
+            gravity,
+        };
+        solids.rigid.colliders = solids.statics.clone();
+        for (i, d) in spec.deformables.iter().enumerate() {
+            let at = format!("deformables[{i}]");
+            solids.volumes.push(deformable(&at, d, spec, meshes)?);
+        }
+        for (i, r) in spec.rigids.iter().enumerate() {
+            let at = format!("rigids[{i}]");
+            let body = rigid(&at, r, spec, meshes)?;
+            solids.rigid_step = solids.rigid_step.min(positive(
+                &format!("{at}.max_step"),
+                r.max_step,
+                " (seconds)",
+            )?);
+            solids.rigid.add(body);
+            solids.rigid_names.push(r.name.clone());
+        }
+        for (i, s) in spec.shells.iter().enumerate() {
+            let at = format!("shells[{i}]");
+            solids.sheets.push(shell(&at, s, meshes)?);
+        }
+        Ok(Some(solids))
+    }
+
+    /// Advances every solid by `dt`, s.
+    pub fn step(&mut self, dt: f64) -> Result<SolidsStep, SceneError> {
+        let started = Instant::now();
+        let mut report = SolidsStep::default();
+        if !self.rigid.bodies().is_empty() {
+            let n = (dt / self.rigid_step).ceil().max(1.0) as usize;
+            let g = Vector3::from(self.gravity);
+            for _ in 0..n {
+                self.rigid.step(dt / n as f64, g);
+            }
+            report.substeps += n;
+            if let Some(b) = self
+                .rigid
+                .bodies()
+                .iter()
+                .position(|b| !(b.position.iter().all(|c| c.is_finite())))
+            {
+                return Err(SceneError::SolidSolver(format!(
+                    "rigid body {:?} left the finite numbers: lower its max_step",
+                    self.rigid_names[b]
+                )));
+            }
+        }
+        let mut colliders = self.statics.clone();
+        colliders.extend((0..self.rigid.bodies().len()).filter_map(|b| self.rigid.collider(b)));
+        for body in self.volumes.iter_mut().chain(self.sheets.iter_mut()) {
+            body.body.set_colliders(colliders.clone());
+            let n = (dt / body.max_step).ceil().max(1.0) as usize;
+            for _ in 0..n {
+                let solve = body
+                    .body
+                    .step(dt / n as f64, self.gravity)
+                    .map_err(|e| SceneError::SolidSolver(format!("solid {:?}: {e}", body.name)))?;
+                report.iterations += solve.iterations;
+                report.self_collisions += solve.self_collisions;
+            }
+            report.substeps += n;
+        }
+        report.seconds = started.elapsed().as_secs_f64();
+        Ok(report)
+    }
+
+    /// Every solid, for output: elastic volumes, rigid bodies, then sheets.
+    pub fn solids(&self) -> Vec<Solid> {
+        let elastic = |b: &Elastic3, kind| {
+            let (surface_vertices, faces) = b.body.surface();
+            Solid {
+                kind,
+                name: b.name.clone(),
+                vertices: b.body.positions.clone(),
+                velocities: b.body.velocities.clone(),
+                elements: b.body.elements().to_vec(),
+                surface_vertices,
+                surface_triangles: faces.to_vec(),
+            }
+        };
+        let mut out: Vec<Solid> = self
+            .volumes
+            .iter()
+            .map(|b| elastic(b, SolidKind::Deformable))
+            .collect();
+        for (body, name) in self.rigid.bodies().iter().zip(&self.rigid_names) {
+            let points: Vec<[f64; 3]> = body.world_points().iter().map(|p| (*p).into()).collect();
+            let velocities = body
+                .world_points()
+                .iter()
+                .map(|p| (body.velocity + body.angular_velocity.cross(&(p - body.position))).into())
+                .collect();
+            out.push(Solid {
+                kind: SolidKind::Rigid,
+                name: name.clone(),
+                vertices: points.clone(),
+                velocities,
+                elements: Vec::new(),
+                surface_vertices: points,
+                surface_triangles: body.triangles().to_vec(),
+            });
+        }
+        out.extend(self.sheets.iter().map(|b| elastic(b, SolidKind::Shell)));
+        out
+    }
+
+    /// The material-space body of elastic volume `i`.
+    pub fn material(&self, i: usize) -> Option<&MaterialBody<3>> {
+        self.volumes.get(i)?.material.as_deref()
+    }
+
+    /// A copy of the evolving state.
+    pub fn state(&self) -> SolidsState {
+        SolidsState {
+            bodies: self
+                .volumes
+                .iter()
+                .chain(&self.sheets)
+                .map(|b| SheetState {
+                    positions: b.body.positions.clone(),
+                    velocities: b.body.velocities.clone(),
+                })
+                .collect(),
+            rigids: self
+                .rigid
+                .bodies()
+                .iter()
+                .map(|b| {
+                    let q = b.orientation.quaternion();
+                    RigidState {
+                        position: b.position.into(),
+                        orientation: [q.w, q.i, q.j, q.k],
+                        velocity: b.velocity.into(),
+                        angular_velocity: b.angular_velocity.into(),
+                    }
+                })
+                .collect(),
+        }
+    }
+
+    /// Continues from `state`, as [`Solids::state`] gave it for the same scene.
+    pub fn set_state(&mut self, state: SolidsState) -> Result<(), SceneError> {
+        let bodies = self.volumes.len() + self.sheets.len();
+        if state.bodies.len() != bodies || state.rigids.len() != self.rigid.bodies().len() {
+            return Err(SceneError::invalid(
+                "state.solids",
+                format!(
+                    "holds {} deformable bodies and {} rigid ones; the scene has {bodies} and {}",
+                    state.bodies.len(),
+                    state.rigids.len(),
+                    self.rigid.bodies().len()
+                ),
+            ));
+        }
+        let finite = |v: &[[f64; 3]]| v.iter().flatten().all(|c| c.is_finite());
+        for (k, (b, s)) in self
+            .volumes
+            .iter()
+            .chain(&self.sheets)
+            .zip(&state.bodies)
+            .enumerate()
+        {
+            let n = b.body.positions.len();
+            if s.positions.len() != n || s.velocities.len() != n {
+                return Err(SceneError::invalid(
+                    format!("state.solids[{k}]"),
+                    format!(
+                        "has {} vertices, the body {:?} has {n}",
+                        s.positions.len(),
+                        b.name
+                    ),
+                ));
+            }
+            if !(finite(&s.positions) && finite(&s.velocities)) {
+                return Err(SceneError::invalid(
+                    format!("state.solids[{k}]"),
+                    "holds values that are not finite",
+                ));
+            }
+        }
+        for (k, r) in state.rigids.iter().enumerate() {
+            let values = r
+                .position
+                .iter()
+                .chain(&r.orientation)
+                .chain(&r.velocity)
+                .chain(&r.angular_velocity);
+            let norm = r.orientation.iter().map(|c| c * c).sum::<f64>().sqrt();
+            if values.clone().any(|c| !c.is_finite()) || (norm - 1.0).abs() > 1e-6 {
+                return Err(SceneError::invalid(
+                    format!("state.rigids[{k}]"),
+                    "needs finite values and a unit quaternion",
+                ));
+            }
+        }
+        let mut states = state.bodies.into_iter();
+        for b in self.volumes.iter_mut().chain(self.sheets.iter_mut()) {
+            if let Some(s) = states.next() {
+                b.body.positions = s.positions;
+                b.body.velocities = s.velocities;
+            }
+        }
+        for (body, r) in self.rigid.bodies_mut().iter_mut().zip(state.rigids) {
+            let [w, x, y, z] = r.orientation;
+            body.position = r.position.into();
+            body.orientation =
+                UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(w, x, y, z));
+            body.velocity = r.velocity.into();
+            body.angular_velocity = r.angular_velocity.into();
+        }
+        Ok(())
+    }
+}
+
+/// Sets each vertex's velocity to `v + w x (x - c)`, `c` the mean position.
+fn set_motion(body: &mut Deformable, velocity: [f64; 3], angular: [f64; 3]) {
+    let (v, w) = (Vector3::from(velocity), Vector3::from(angular));
+    let masses = body.masses().to_vec();
+    let total: f64 = masses.iter().sum();
+    let centre = body
+        .positions
+        .iter()
+        .zip(&masses)
+        .map(|(p, m)| Vector3::from(*p) * *m)
+        .sum::<Vector3<f64>>()
+        / total.max(f64::MIN_POSITIVE);
+    for (x, u) in body.positions.iter().zip(body.velocities.iter_mut()) {
+        *u = (v + w.cross(&(Vector3::from(*x) - centre))).into();
+    }
+}
+
+fn inside_domain(at: &str, spec: &SceneSpec, points: &[[f64; 3]]) -> Result<(), SceneError> {
+    let outside = points
+        .iter()
+        .find(|p| (0..3).any(|a| p[a] < spec.lower[a] || p[a] > spec.upper[a]));
+    match outside {
+        Some(p) => Err(SceneError::invalid(
+            at,
+            format!(
+                "reaches {p:.3?}, outside the domain {:?} to {:?}: move it inside or enlarge the domain",
+                spec.lower, spec.upper
+            ),
+        )),
+        None => Ok(()),
+    }
+}
+
+fn deformable(
+    at: &str,
+    d: &DeformableSpec,
+    spec: &SceneSpec,
+    meshes: &[TriangleMesh],
+) -> Result<Elastic3, SceneError> {
+    let material = elastic(at, &d.material)?;
+    let shape = build_shape::<3>(&d.shape, meshes, &format!("{at}.shape"))?;
+    let resolution = Resolution {
+        spacing: positive(&format!("{at}.spacing"), d.spacing, " (m)")?,
+        levels: u8::try_from(d.levels)
+            .ok()
+            .filter(|&l| l <= 4)
+            .ok_or_else(|| {
+                SceneError::invalid(format!("{at}.levels"), "must be 0 to 4 refinement levels")
+            })?,
+        band: REFINEMENT_BAND,
+    };
+    let material_body = MaterialBody::from_shape(shape.as_ref(), resolution)
+        .map_err(|e| SceneError::invalid(format!("{at}.shape"), e.to_string()))?;
+    let mut body = Deformable::from_material(material_body.mesh(), material).map_err(|e| {
+        SceneError::invalid(
+            format!("{at}.shape"),
+            format!(
+                "{e}; is the shape thinner than the spacing {} m?",
+                d.spacing
+            ),
+        )
+    })?;
+    if body.elements().is_empty() {
+        return Err(SceneError::invalid(
+            format!("{at}.shape"),
+            format!(
+                "holds no element at spacing {} m: lower the spacing",
+                d.spacing
+            ),
+        ));
+    }
+    inside_domain(at, spec, &body.surface().0)?;
+    set_motion(
+        &mut body,
+        vector3(&format!("{at}.velocity"), &d.velocity)?,
+        vector3(&format!("{at}.angular_velocity"), &d.angular_velocity)?,
+    );
+    Ok(Elastic3 {
+        name: d.name.clone(),
+        body,
+        max_step: positive(&format!("{at}.max_step"), d.max_step, " (seconds)")?,
+        material: Some(Box::new(material_body)),
+    })
+}
+
+fn rigid(
+    at: &str,
+    r: &RigidSpec,
+    spec: &SceneSpec,
+    meshes: &[TriangleMesh],
+) -> Result<RigidBody, SceneError> {
+    let mesh = mesh_at(at, r.mesh, meshes)?;
+    // Closed and consistently oriented, or refused with what is wrong.
+    TriangleMeshShape::new(&mesh.vertices, &mesh.triangles)
+        .map_err(|e| SceneError::invalid(at, format!("the mesh cannot bound a rigid body: {e}")))?;
+    inside_domain(at, spec, &mesh.vertices)?;
+    let mut body = RigidBody::from_mesh(&mesh.vertices, &triangles_u32(at, mesh)?, r.density)
+        .map_err(|e| solid_error(at, e))?;
+    let restitution = r.restitution;
+    if !(0.0..=1.0).contains(&restitution) {
+        return Err(SceneError::invalid(
+            format!("{at}.restitution"),
+            format!("must lie in [0, 1], got {restitution}"),
+        ));
+    }
+    body.restitution = restitution;
+    body.friction = non_negative(&format!("{at}.friction"), r.friction)?;
+    body.velocity = vector3(&format!("{at}.velocity"), &r.velocity)?.into();
+    body.angular_velocity = vector3(&format!("{at}.angular_velocity"), &r.angular_velocity)?.into();
+    Ok(body)
+}
+
+fn shell(at: &str, s: &ShellSpec, meshes: &[TriangleMesh]) -> Result<Elastic3, SceneError> {
+    let material = cloth(at, &s.material)?;
+    let mesh = mesh_at(at, s.mesh, meshes)?;
+    let triangles = triangles_u32(at, mesh)?;
+    let mut body = Deformable::sheet(mesh.vertices.clone(), triangles, material)
+        .map_err(|e| solid_error(at, e))?;
+    body.set_self_collision(s.self_collision);
+    let mut pinned: Vec<usize> = Vec::with_capacity(s.pinned.len());
+    for &v in &s.pinned {
+        pinned.push(usize::try_from(v).map_err(|_| {
+            SceneError::invalid(
+                format!("{at}.pinned"),
+                format!("vertex {v} does not exist: indices start at 0"),
+            )
+        })?);
+    }
+    if let Some(region) = &s.pinned_region {
+        let region: Box<dyn SignedDistance<3>> =
+            build_shape::<3>(region, meshes, &format!("{at}.pinned_region"))?;
+        let before = pinned.len();
+        pinned.extend(
+            mesh.vertices
+                .iter()
+                .enumerate()
+                .filter(|(_, p)| region.contains(**p))
+                .map(|(v, _)| v),
+        );
+        if pinned.len() == before {
+            return Err(SceneError::invalid(
+                format!("{at}.pinned_region"),
+                "holds no vertex of the sheet: enlarge it or move it onto the sheet",
+            ));
+        }
+    }
+    body.pin(&pinned)
+        .map_err(|e| solid_error(&format!("{at}.pinned"), e))?;
+    set_motion(
+        &mut body,
+        vector3(&format!("{at}.velocity"), &s.velocity)?,
+        [0.0; 3],
+    );
+    for &v in &pinned {
+        body.velocities[v] = [0.0; 3];
+    }
+    Ok(Elastic3 {
+        name: s.name.clone(),
+        body,
+        max_step: positive(&format!("{at}.max_step"), s.max_step, " (seconds)")?,
+        material: None,
+    })
+}

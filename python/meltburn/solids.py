@@ -1,0 +1,177 @@
+"""Solids: their materials, their surfaces, and what a simulation shows of them.
+
+Elastic volumes (``Scene.add_deformable``) are meshed with tetrahedra in
+material space, the body-centred cubic lattice the melting of Losasso et al.
+(2006) erodes, and advance by backward Euler with Newton's method. Rigid bodies
+(``Scene.add_rigid``) take their mass and inertia from a closed surface and
+meet the ground, obstacles and each other by impulses with Coulomb friction
+and shock propagation (Guendelman, Bridson and Fedkiw 2003). Cloth and shells
+(``Scene.add_shell``) are triangle sheets with membrane and bending stiffness,
+pinned vertices, and continuous self-collision.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import trimesh
+
+from ._validate import as_points, finite, non_negative, positive
+
+
+@dataclass(frozen=True)
+class Elastic:
+    """An isotropic elastic material for volumes: the corotated model, which
+    stays stable through inversion (Irving, Teran and Fedkiw 2004).
+
+    ``youngs_modulus`` (Pa) and ``poisson_ratio`` (in (-1, 0.5)) set its
+    stiffness; ``density`` (kg/m^3) its mass. Rayleigh damping:
+    ``mass_damping`` (1/s) slows all motion, ``stiffness_damping`` (s) damps
+    vibration in proportion to its frequency.
+    """
+
+    youngs_modulus: float = 1e5
+    poisson_ratio: float = 0.3
+    density: float = 1000.0
+    mass_damping: float = 0.0
+    stiffness_damping: float = 0.0
+
+    def __post_init__(self) -> None:
+        positive("youngs_modulus", self.youngs_modulus, " (Pa)")
+        nu = finite("poisson_ratio", self.poisson_ratio)
+        if not -1.0 < nu < 0.5:
+            raise ValueError(
+                f"poisson_ratio must lie in (-1, 0.5), got {self.poisson_ratio!r}: 0.5 is "
+                "incompressible, which tetrahedra cannot represent"
+            )
+        positive("density", self.density, " (kg/m^3)")
+        non_negative("mass_damping", self.mass_damping)
+        non_negative("stiffness_damping", self.stiffness_damping)
+
+
+@dataclass(frozen=True)
+class Rigid:
+    """A rigid body's material: ``density`` (kg/m^3), ``restitution`` (the
+    share of the approach speed it leaves a collision with, in [0, 1]) and
+    Coulomb ``friction`` (against other bodies, the geometric mean of both)."""
+
+    density: float = 1000.0
+    restitution: float = 0.0
+    friction: float = 0.5
+
+    def __post_init__(self) -> None:
+        positive("density", self.density, " (kg/m^3)")
+        e = finite("restitution", self.restitution)
+        if not 0.0 <= e <= 1.0:
+            raise ValueError(f"restitution must lie in [0, 1], got {self.restitution!r}")
+        non_negative("friction", self.friction)
+
+
+@dataclass(frozen=True)
+class Cloth:
+    """A thin sheet's material: a St. Venant-Kirchhoff membrane of
+    ``thickness`` (m) made of a material of ``youngs_modulus`` (Pa),
+    ``poisson_ratio`` and ``density`` (kg/m^3), which bends like a plate of
+    that thickness unless ``bending_stiffness`` (N m) says otherwise (discrete
+    shells, Grinspun et al. 2003). Damping as for ``Elastic``.
+
+    The defaults are a light woven fabric: 0.15 kg/m^2, stretching stiffness
+    2.5 kN/m.
+    """
+
+    youngs_modulus: float = 5e6
+    poisson_ratio: float = 0.3
+    thickness: float = 5e-4
+    density: float = 300.0
+    bending_stiffness: float | None = None
+    mass_damping: float = 0.1
+    stiffness_damping: float = 0.0
+
+    def __post_init__(self) -> None:
+        positive("youngs_modulus", self.youngs_modulus, " (Pa)")
+        nu = finite("poisson_ratio", self.poisson_ratio)
+        if not -1.0 < nu <= 0.5:
+            raise ValueError(f"poisson_ratio must lie in (-1, 0.5], got {self.poisson_ratio!r}")
+        positive("thickness", self.thickness, " (m)")
+        positive("density", self.density, " (kg/m^3)")
+        if self.bending_stiffness is not None:
+            non_negative("bending_stiffness", self.bending_stiffness)
+        non_negative("mass_damping", self.mass_damping)
+        non_negative("stiffness_damping", self.stiffness_damping)
+
+
+@dataclass(frozen=True)
+class Surface:
+    """A triangle mesh that need not be closed: the rest shape of a sheet."""
+
+    vertices: np.ndarray = field(repr=False)
+    triangles: np.ndarray = field(repr=False)
+    name: str = "surface"
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "vertices", as_points("surface vertices", self.vertices))
+        triangles = np.ascontiguousarray(self.triangles, dtype=np.int64)
+        if triangles.ndim != 2 or triangles.shape[1] != 3 or len(triangles) == 0:
+            raise ValueError(
+                f"surface triangles must have shape (m, 3) with m > 0, got {triangles.shape}"
+            )
+        if triangles.min() < 0 or triangles.max() >= len(self.vertices):
+            raise ValueError(
+                f"surface triangles refer to vertices 0..{int(triangles.max())}, "
+                f"but there are {len(self.vertices)} vertices"
+            )
+        object.__setattr__(self, "triangles", triangles)
+
+    def to_mesh(self) -> trimesh.Trimesh:
+        """The surface as a trimesh."""
+        return trimesh.Trimesh(self.vertices, self.triangles, process=False)
+
+
+class SolidView:
+    """A solid of a running simulation, as it is now (``Simulation.solids``)."""
+
+    def __init__(self, data: dict) -> None:
+        self._data = data
+
+    @property
+    def name(self) -> str:
+        """Its name, as given to the scene (or made from its kind and order)."""
+        return self._data["name"]
+
+    @property
+    def kind(self) -> str:
+        """``"deformable"``, ``"rigid"`` or ``"shell"``."""
+        return self._data["kind"]
+
+    def vertices(self) -> np.ndarray:
+        """Positions of the simulation mesh's vertices (n, 3), m."""
+        return self._data["vertices"]
+
+    def velocities(self) -> np.ndarray:
+        """Their velocities (n, 3), m/s."""
+        return self._data["velocities"]
+
+    def elements(self) -> np.ndarray:
+        """Tetrahedra (m, 4) over ``vertices()``; empty for rigid bodies and sheets."""
+        return self._data["elements"]
+
+    def surface(self) -> trimesh.Trimesh:
+        """The surface, its vertex ids stable while the topology does not change
+        (for an elastic volume, the embedded boundary of its material)."""
+        return trimesh.Trimesh(
+            self._data["surface_vertices"], self._data["surface_triangles"], process=False
+        )
+
+    def volume(self) -> float:
+        """The volume its surface encloses, m^3 (0 for a sheet)."""
+        return float(self._data["volume"])
+
+    def __repr__(self) -> str:
+        return (
+            f"SolidView({self.kind} {self.name!r}, {len(self.vertices())} vertices, "
+            f"{len(self._data['surface_triangles'])} surface triangles)"
+        )
+
+
+__all__ = ["Cloth", "Elastic", "Rigid", "SolidView", "Surface"]
