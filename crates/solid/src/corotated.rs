@@ -8,8 +8,11 @@
 //! the energy still pushes it back. The stress is `P = U diag(dpsi / dsigma) V^T`.
 //! Its differential is assembled in the diagonal space of the SVD (Teran,
 //! Sifakis, Irving and Fedkiw 2005): a 3 x 3 block on the diagonal entries and a
-//! 2 x 2 block on each pair of off-diagonal entries, each projected to be
-//! positive semidefinite so that Newton's method always descends.
+//! 2 x 2 block on each pair of off-diagonal entries. Where Newton's method
+//! needs a definite Hessian, each block's negative eigenvalues are replaced by
+//! their absolute values (Chen, Kim and Sun 2024, "absolute eigenvalue
+//! filtering"), which converges faster under compression than clamping them
+//! to zero.
 
 use nalgebra::{Matrix2, Matrix3, SymmetricEigen, Vector3};
 
@@ -85,7 +88,7 @@ impl CorotatedState {
             let symmetric = 2.0 * mu - g;
             let sum = (sigma[i] + sigma[k]).max(1e-6);
             let antisymmetric = 2.0 * mu * (1.0 - 2.0 / sum) + g;
-            let (l1, l2) = (symmetric.max(0.0), antisymmetric.max(0.0));
+            let (l1, l2) = (symmetric.abs(), antisymmetric.abs());
             let (a, b) = (0.5 * (l1 + l2), 0.5 * (l1 - l2));
             Matrix2::new(a, b, b, a)
         });
@@ -155,7 +158,7 @@ fn project_psd(m: &Matrix3<f64>) -> Matrix3<f64> {
     if eigen.eigenvalues.iter().all(|&l| l >= 0.0) {
         return *m;
     }
-    let clamped = eigen.eigenvalues.map(|l| l.max(0.0));
+    let clamped = eigen.eigenvalues.map(f64::abs);
     eigen.eigenvectors * Matrix3::from_diagonal(&clamped) * eigen.eigenvectors.transpose()
 }
 

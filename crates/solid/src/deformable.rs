@@ -12,10 +12,12 @@
 use crate::SolidError;
 use crate::bending::Hinges;
 use crate::collider::Collider;
-use crate::contact::{
-    ContactPair, Contacts, Friction, FrictionTerm, STICKING_SPEED, SurfacePoint, tangent_basis,
-};
+use crate::contact::{ContactPair, Contacts, SurfacePoint};
 use crate::elements::ElementSet;
+use crate::friction::FrictionPass;
+
+/// Rounds of friction impulses after each solve.
+const FRICTION_ROUNDS: usize = 4;
 use crate::implicit::{Increment, Pattern, Problem, SolveReport};
 use crate::material::{Cloth, Elastic};
 use crate::membrane::Membrane;
@@ -434,10 +436,9 @@ impl Deformable {
 
     /// The contact pairs a step of `dt` from the current state may meet, with
     /// their penalty stiffness, and the lagged friction of those in contact.
-    fn contacts(&self, dt: f64) -> (Vec<ContactPair>, Vec<FrictionTerm>) {
+    fn contacts(&self, dt: f64) -> Vec<ContactPair> {
         let margin = 0.5 * self.typical_length();
         let mut pairs = Vec::new();
-        let mut friction = Vec::new();
         for (i, point) in self.surface.iter().enumerate() {
             let p = point.position(&self.positions);
             let v = point.position(&self.velocities);
@@ -447,7 +448,7 @@ impl Deformable {
             }
             let stiffness = 1e4 * m / (dt * dt);
             for (c, collider) in self.colliders.iter().enumerate() {
-                let (d, n) = collider.signed_distance(&p);
+                let (d, _) = collider.signed_distance(&p);
                 let reach =
                     self.thickness + 3.0 * (v - collider.velocity_at(&p)).norm() * dt + margin;
                 if d > reach {
@@ -458,19 +459,9 @@ impl Deformable {
                     collider: c as u32,
                     stiffness,
                 });
-                let gap = self.thickness - d;
-                if gap > 0.0 && collider.friction > 0.0 {
-                    friction.push(FrictionTerm {
-                        point: i as u32,
-                        limit: collider.friction * stiffness * gap,
-                        tangents: tangent_basis(&n),
-                        origin: p + collider.velocity_at(&p) * dt,
-                        epsilon: STICKING_SPEED * dt,
-                    });
-                }
             }
         }
-        (pairs, friction)
+        pairs
     }
 
     fn ensure_pattern(&mut self) -> Result<(), SolidError> {
@@ -497,10 +488,10 @@ impl Deformable {
         let inertia: Vec<[f64; 3]> = (0..start.len())
             .map(|i| std::array::from_fn(|a| start[i][a] + dt * self.velocities[i][a]))
             .collect();
+        let pairs = self.contacts(dt);
         for (&v, target) in &self.targets {
             self.positions[v as usize] = *target;
         }
-        let (pairs, terms) = self.contacts(dt);
         let mut report = self.solve(
             Some(Increment {
                 h: dt,
@@ -508,8 +499,7 @@ impl Deformable {
                 inertia: &inertia,
             }),
             gravity,
-            pairs,
-            terms,
+            &pairs,
         )?;
         for i in 0..start.len() {
             for a in 0..3 {
@@ -553,16 +543,15 @@ impl Deformable {
     /// Finds the static equilibrium under `gravity` (pinned vertices and
     /// colliders hold the body).
     pub fn solve_static(&mut self, gravity: [f64; 3]) -> Result<SolveReport, SolidError> {
-        let (pairs, _) = self.contacts(0.01);
-        self.solve(None, gravity, pairs, Vec::new())
+        let pairs = self.contacts(0.01);
+        self.solve(None, gravity, &pairs)
     }
 
     fn solve(
         &mut self,
         dynamic: Option<Increment<'_>>,
         gravity: [f64; 3],
-        pairs: Vec<ContactPair>,
-        terms: Vec<FrictionTerm>,
+        pairs: &[ContactPair],
     ) -> Result<SolveReport, SolidError> {
         self.ensure_pattern()?;
         let load = self.mass.iter().fold(0.0f64, |m, &v| m.max(v))
@@ -573,15 +562,11 @@ impl Deformable {
         let contacts = Contacts {
             points: &self.surface,
             colliders: &self.colliders,
-            pairs,
+            pairs: pairs.to_vec(),
             thickness: self.thickness,
         };
-        let friction = Friction {
-            points: &self.surface,
-            terms,
-        };
         let elastic = self.elastic_sets();
-        let constraints: [&dyn ElementSet; 2] = [&contacts, &friction];
+        let constraints: [&dyn ElementSet; 1] = [&contacts];
         let problem = Problem {
             mass: &self.mass,
             elastic: &elastic,
@@ -592,7 +577,10 @@ impl Deformable {
             beta,
             scale,
             regularisation: 1e-12 * self.stiffness() * length,
-            position_tolerance: 1e-7 * length,
+            // A hundred-thousandth of an element: far below what shows, and
+            // reached in a few iterations where friction makes the
+            // convergence linear.
+            position_tolerance: 1e-5 * length,
         };
         let mut x = self.positions.clone();
         let pattern = self
@@ -600,6 +588,41 @@ impl Deformable {
             .as_ref()
             .ok_or_else(|| SolidError::Solver("the sparsity pattern was not built".to_string()))?;
         let report = problem.solve(&mut x, pattern);
+        if let (Ok(_), Some(Increment { h, start, .. })) = (&report, dynamic) {
+            let inverse_mass: Vec<f64> = (0..x.len())
+                .map(|i| {
+                    if pattern.compact(i as u32) == crate::elements::NONE {
+                        0.0
+                    } else {
+                        1.0 / self.mass[i]
+                    }
+                })
+                .collect();
+            let friction = FrictionPass {
+                points: &self.surface,
+                colliders: &self.colliders,
+                thickness: self.thickness,
+                inverse_mass: &inverse_mass,
+            };
+            let mut touches = friction.touches(pairs, h, &x);
+            let mut velocities: Vec<[f64; 3]> = (0..x.len())
+                .map(|i| std::array::from_fn(|a| (x[i][a] - start[i][a]) / h))
+                .collect();
+            for _ in 0..FRICTION_ROUNDS {
+                if touches.is_empty() {
+                    break;
+                }
+                let impulses = friction.impulses(&mut touches, &x, &velocities);
+                let forces: Vec<[f64; 3]> = impulses.iter().map(|j| j.map(|c| c / h)).collect();
+                let dx = problem.respond(&x, pattern, &forces)?;
+                for i in 0..x.len() {
+                    for a in 0..3 {
+                        x[i][a] += dx[i][a];
+                        velocities[i][a] += dx[i][a] / h;
+                    }
+                }
+            }
+        }
         self.positions = x;
         report
     }

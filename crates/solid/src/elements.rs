@@ -30,4 +30,9 @@ pub(crate) trait ElementSet: Sync {
     /// Its Hessian: exact where `exact` and the model has one, otherwise a
     /// positive semidefinite approximation.
     fn hessian(&self, e: usize, x: &[[f64; 3]], exact: bool) -> Local;
+    /// The largest fraction of the move `direction` (per vertex) from `x`
+    /// that keeps element `e` from turning inside out, at most 1.
+    fn inversion_free_fraction(&self, _e: usize, _x: &[[f64; 3]], _direction: &[[f64; 3]]) -> f64 {
+        1.0
+    }
 }

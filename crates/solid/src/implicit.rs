@@ -361,7 +361,30 @@ impl Problem<'_> {
             // is no guide: a bent beam's linear solution leaves large axial
             // residuals that the next step removes).
             let energy = self.merit(x, pattern);
-            let mut fraction = 1.0;
+            // No element may turn inside out along the step: the penalty of
+            // a contact would otherwise push a layer of elements through
+            // itself rather than compress it.
+            let direction: Vec<[f64; 3]> = (0..x.len())
+                .map(|i| {
+                    let row = pattern.compact[i];
+                    if row == NONE {
+                        [0.0; 3]
+                    } else {
+                        std::array::from_fn(|a| -step[3 * row as usize + a])
+                    }
+                })
+                .collect();
+            let safe = self
+                .elastic
+                .iter()
+                .map(|set| {
+                    (0..set.count())
+                        .into_par_iter()
+                        .map(|e| set.inversion_free_fraction(e, x, &direction))
+                        .reduce(|| 1.0, f64::min)
+                })
+                .fold(1.0, f64::min);
+            let mut fraction = if safe < 1.0 { 0.9 * safe } else { 1.0 };
             let mut accepted = false;
             for _ in 0..12 {
                 let mut trial = x.clone();
@@ -397,6 +420,13 @@ impl Problem<'_> {
                 }
                 break;
             }
+            // An exact step the energy had to cut short is a poor model (an
+            // element near collapse makes it nearly singular): the projected
+            // Hessian takes the next step.
+            if exact && fraction < 1.0 {
+                failures += 1;
+                retry_projected = true;
+            }
         }
         // The definiteness projection makes Newton's method converge linearly
         // near rest; a residual a millionth of the load is an equilibrium.
@@ -407,6 +437,40 @@ impl Problem<'_> {
             "Newton's method left a residual force of {:e} N after {} iterations",
             report.residual, report.iterations
         )))
+    }
+}
+
+impl Problem<'_> {
+    /// How the step's end `x` moves under the extra forces `forces` (per
+    /// vertex, N), to first order: `H dx = f` with the step's (projected)
+    /// Hessian `H`, inertia, elasticity and contact together. Impulses
+    /// applied after a solve go through this, so the body answers them
+    /// elastically within the step instead of at the vertices alone.
+    pub(crate) fn respond(
+        &self,
+        x: &[[f64; 3]],
+        pattern: &Pattern,
+        forces: &[[f64; 3]],
+    ) -> Result<Vec<[f64; 3]>, SolidError> {
+        let (_, values) = self.linearise(x, pattern, false);
+        let mut rhs = vec![0.0; 3 * pattern.free];
+        for (i, f) in forces.iter().enumerate() {
+            let row = pattern.compact[i];
+            if row != NONE {
+                rhs[3 * row as usize..3 * row as usize + 3].copy_from_slice(f);
+            }
+        }
+        let dx = solve_linear(pattern, &values, &rhs)?;
+        Ok((0..x.len())
+            .map(|i| {
+                let row = pattern.compact[i];
+                if row == NONE {
+                    [0.0; 3]
+                } else {
+                    std::array::from_fn(|a| dx[3 * row as usize + a])
+                }
+            })
+            .collect())
     }
 }
 

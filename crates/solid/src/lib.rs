@@ -21,6 +21,7 @@ mod deformable;
 mod elements;
 mod embedded;
 mod error;
+mod friction;
 mod implicit;
 mod material;
 mod membrane;

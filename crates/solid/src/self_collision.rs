@@ -50,7 +50,7 @@ pub struct SelfCollisionReport {
 }
 
 /// The real roots in `[0, 1]` of the cubic through `f(0), f(1/3), f(2/3), f(1)`.
-fn roots_in_unit_interval(f: [f64; 4]) -> Vec<f64> {
+pub(crate) fn roots_in_unit_interval(f: [f64; 4]) -> Vec<f64> {
     // Power-basis coefficients of the interpolating cubic.
     let d = f[0];
     let a = 4.5 * (-f[0] + 3.0 * f[1] - 3.0 * f[2] + f[3]);

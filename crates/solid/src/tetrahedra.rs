@@ -97,6 +97,37 @@ impl ElementSet for Tetrahedra {
         self.elements.len()
     }
 
+    /// The signed volume along `x + t d` is a cubic in `t`; its first root in
+    /// `[0, 1]`, for an element upright at `x` (Smith and Schaefer 2015, an
+    /// inversion-free line search).
+    fn inversion_free_fraction(&self, e: usize, x: &[[f64; 3]], direction: &[[f64; 3]]) -> f64 {
+        let [a, b, c, d] = self.elements[e].map(|v| v as usize);
+        let volume = |t: f64| {
+            let at = |v: usize| {
+                nalgebra::Vector3::new(
+                    x[v][0] + t * direction[v][0],
+                    x[v][1] + t * direction[v][1],
+                    x[v][2] + t * direction[v][2],
+                )
+            };
+            let o = at(a);
+            (at(b) - o).dot(&(at(c) - o).cross(&(at(d) - o)))
+        };
+        let samples = [
+            volume(0.0),
+            volume(1.0 / 3.0),
+            volume(2.0 / 3.0),
+            volume(1.0),
+        ];
+        if samples[0] <= 0.0 {
+            return 1.0;
+        }
+        crate::self_collision::roots_in_unit_interval(samples)
+            .into_iter()
+            .find(|&t| t > 0.0)
+            .unwrap_or(1.0)
+    }
+
     fn stencil(&self, e: usize) -> Stencil {
         self.elements[e]
     }

@@ -313,8 +313,8 @@ fn a_dropped_elastic_cube_comes_to_rest_on_the_floor() {
     assert!(bottom.abs() < 0.002 && speed < 0.01);
 }
 
-/// An elastic block on an incline with Coulomb friction `mu = 0.5` (through
-/// the lagged friction potential): it stays put where `tan(theta) < mu` and
+/// An elastic block on an incline with Coulomb friction `mu = 0.5` (applied
+/// to the velocities after each step): it stays put where `tan(theta) < mu` and
 /// otherwise slides at `g (sin(theta) - mu cos(theta))`.
 #[test]
 fn an_elastic_block_on_an_incline_sticks_or_slides_as_coulomb_says() {
@@ -358,7 +358,7 @@ fn an_elastic_block_on_an_incline_sticks_or_slides_as_coulomb_says() {
         }
         if theta.tan() < mu {
             println!("{degrees} degrees: moved {:.2e} m in 1 s", travelled[199]);
-            // Sticking friction lets a point creep below IPC's eps_v = 1 mm/s.
+            // Only the block's elastic settling moves it.
             assert!(travelled[199].abs() < 1e-3, "slid {} m", travelled[199]);
         } else {
             // s(t) = a t^2 / 2 fitted between 0.5 s and 1 s.
