@@ -1,0 +1,187 @@
+"""Solids through the Python API: rigid stacks, elastic volumes, cloth, output,
+resume and errors."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import trimesh
+from PIL import Image
+
+import meltburn as mb
+from conftest import meltburn_command
+
+
+def room(**kwargs: object) -> mb.Scene:
+    """A 1 x 1 x 1 m room of still air with a floor at y = 0."""
+    return mb.Scene(lower=(-0.5, 0, -0.5), upper=(0.5, 1, 0.5), resolution=8, **kwargs)
+
+
+def test_a_stack_of_rigid_cubes_comes_to_rest():
+    """Guendelman, Bridson and Fedkiw (2003), section 7: boxes stacked with
+    small gaps fall onto one another and rest, each on the one below."""
+    scene = room()
+    side = 0.1
+    for level in range(3):
+        low = level * side + 0.002 * (level + 1)
+        scene.add_rigid(
+            mb.shapes.box((-0.05, low, -0.05), (0.05, low + side, 0.05)),
+            mb.Rigid(density=500),
+        )
+    sim = mb.Simulation(scene)
+    assert not sim.fluid_active
+    while sim.time < 1.5:
+        sim.step(1 / 24)
+    for level, cube in enumerate(sim.solids):
+        centre = cube.vertices().mean(axis=0)
+        assert centre[1] == pytest.approx(side * (level + 0.5), abs=1e-3 * side)
+        assert np.abs(cube.velocities()).max() < 1e-3
+        assert cube.volume() == pytest.approx(side**3, rel=1e-9)
+
+
+def test_an_elastic_torus_falls_bounces_and_rests_on_the_floor():
+    scene = room()
+    torus = mb.shapes.torus((0, 0.3, 0), 0.15, 0.06, axis="z")
+    scene.add_deformable(torus, mb.Elastic(youngs_modulus=1e6, density=1000), spacing=0.03)
+    sim = mb.Simulation(scene)
+    body = sim.solids[0]
+    assert body.kind == "deformable" and len(body.elements()) > 1000
+    rest_volume = body.volume()
+    assert rest_volume == pytest.approx(2 * np.pi**2 * 0.15 * 0.06**2, rel=0.05)
+    faces = body.surface().faces.copy()
+    lowest = np.inf
+    while sim.time < 1.0:
+        sim.step(1 / 24)
+        lowest = min(lowest, sim.solids[0].surface().vertices[:, 1].min())
+    body = sim.solids[0]
+    # It reached the floor without passing through it, and keeps its volume
+    # (the embedded surface's vertex ids never changed).
+    assert lowest > -0.005
+    assert body.surface().vertices[:, 1].min() < 0.005
+    assert body.volume() == pytest.approx(rest_volume, rel=0.05)
+    assert np.array_equal(body.surface().faces, faces)
+
+
+def test_cloth_drapes_over_a_sphere_without_passing_through_it():
+    scene = room()
+    ball = mb.shapes.sphere((0, 0.3, 0), 0.15)
+    scene.add_obstacle(ball)
+    sheet = mb.shapes.sheet((0, 0.5, 0), (0.5, 0.5), spacing=0.025)
+    scene.add_shell(sheet, mb.Cloth())
+    sim = mb.Simulation(scene)
+    closest = np.inf
+    while sim.time < 0.75:
+        sim.step(1 / 24)
+        points = sim.solids[0].vertices()
+        closest = min(closest, (np.linalg.norm(points - (0, 0.3, 0), axis=1) - 0.15).min())
+    points = sim.solids[0].vertices()
+    # It rests on the ball's top and hangs down its sides.
+    assert closest > -1e-3
+    assert points[:, 1].max() < 0.47
+    assert points[:, 1].min() < 0.3
+
+
+def test_pinned_vertices_hold_a_hanging_sheet():
+    scene = room()
+    sheet = mb.shapes.sheet((0, 0.8, 0), (0.3, 0.3), spacing=0.05, normal="z")
+    top = mb.shapes.box((-1, 0.94, -1), (1, 1, 1))
+    scene.add_shell(sheet, mb.Cloth(mass_damping=1.0), pinned=top)
+    sim = mb.Simulation(scene)
+    pinned = sheet.vertices[:, 1] > 0.94
+    assert pinned.sum() == 7
+    while sim.time < 0.5:
+        sim.step(1 / 24)
+    points = sim.solids[0].vertices()
+    np.testing.assert_allclose(points[pinned], sheet.vertices[pinned], atol=1e-12)
+    assert points[~pinned, 1].min() < 0.66
+
+
+def test_runs_write_surfaces_with_stable_ids_and_resume_exactly(tmp_path):
+    def scene() -> mb.Scene:
+        s = room()
+        s.add_rigid(mb.shapes.box((-0.05, 0.2, -0.05), (0.05, 0.3, 0.05)), name="crate")
+        s.add_shell(mb.shapes.sheet((0, 0.5, 0), (0.3, 0.3), spacing=0.05), name="cloth")
+        return s
+
+    whole = tmp_path / "whole"
+    mb.Simulation(scene()).run(frames=4, fps=24, out=whole, progress=False)
+    names = sorted(p.name for p in whole.glob("frame_0004_*"))
+    assert names == ["frame_0004_solid_cloth.ply", "frame_0004_solid_crate.ply"]
+    assert not list(whole.glob("*.vti"))
+    first = trimesh.load(whole / "frame_0001_solid_cloth.ply", process=False)
+    last = trimesh.load(whole / "frame_0004_solid_cloth.ply", process=False)
+    assert np.array_equal(first.faces, last.faces)
+    assert not np.allclose(first.vertices, last.vertices)
+
+    split = tmp_path / "split"
+    mb.Simulation(scene()).run(frames=2, fps=24, out=split, progress=False)
+    mb.Simulation(scene()).run(frames=4, fps=24, out=split, resume=True, progress=False)
+    for name in names:
+        a = trimesh.load(whole / name, process=False).vertices
+        b = trimesh.load(split / name, process=False).vertices
+        np.testing.assert_array_equal(a, b)
+
+    result = meltburn_command("preview", str(whole), "--width", "160")
+    assert result.returncode == 0, result.stderr
+    image = np.asarray(Image.open(whole / "preview.png")).astype(int)
+    # The red crate and the blue cloth show against the grey floor.
+    assert ((image[..., 0] - image[..., 2]) > 40).sum() > 20
+    assert ((image[..., 2] - image[..., 0]) > 40).sum() > 20
+
+
+def test_a_deformable_writes_its_tetrahedra(tmp_path):
+    scene = room()
+    scene.add_deformable(mb.shapes.sphere((0, 0.3, 0), 0.1), spacing=0.04, name="ball")
+    mb.Simulation(scene).run(frames=1, fps=24, out=tmp_path, progress=False)
+    import meshio
+
+    mesh = meshio.read(tmp_path / "frame_0001_solid_ball.vtu")
+    assert mesh.cells_dict["tetra"].shape[1] == 4
+    assert mesh.point_data["velocity"].shape == mesh.points.shape
+
+
+def test_bad_solids_are_refused():
+    with pytest.raises(ValueError, match="density"):
+        mb.Rigid(density=-1)
+    with pytest.raises(ValueError, match="poisson_ratio"):
+        mb.Elastic(poisson_ratio=0.5)
+    with pytest.raises(ValueError, match="youngs_modulus"):
+        mb.Elastic(youngs_modulus=float("nan"))
+    with pytest.raises(ValueError, match="restitution"):
+        mb.Rigid(restitution=1.5)
+    with pytest.raises(ValueError, match="thickness"):
+        mb.Cloth(thickness=0)
+
+    scene = room()
+    sheet = mb.shapes.sheet((0, 0.5, 0), (0.2, 0.2), spacing=0.05)
+    with pytest.raises(ValueError, match="pinned vertex 1000 does not exist"):
+        scene.add_shell(sheet, pinned=[1000])
+    with pytest.raises(TypeError, match="Surface"):
+        scene.add_shell(mb.shapes.sphere((0, 0.5, 0), 0.1))
+    with pytest.raises(TypeError, match="Elastic"):
+        scene.add_deformable(mb.shapes.sphere((0, 0.5, 0), 0.1), mb.Rigid())
+    scene.add_rigid(mb.shapes.sphere((0, 0.5, 0), 0.1), name="ball")
+    with pytest.raises(ValueError, match="already"):
+        scene.add_rigid(mb.shapes.sphere((0, 0.5, 0), 0.1), name="ball")
+
+    flat = mb.Scene(lower=(0, 0), upper=(1, 1), resolution=8)
+    with pytest.raises(mb.SceneError, match="3D"):
+        flat.add_rigid(mb.shapes.disk((0.5, 0.5), 0.1))
+
+    outside = room()
+    outside.add_deformable(mb.shapes.sphere((0, 0.95, 0), 0.1), spacing=0.04)
+    with pytest.raises(mb.SceneError, match="outside the domain"):
+        mb.Simulation(outside)
+
+    # An open mesh cannot bound a rigid body.
+    cup = trimesh.creation.box(extents=(0.2, 0.2, 0.2))
+    cup = trimesh.Trimesh(cup.vertices + (0, 0.5, 0), cup.faces[:-2], process=False)
+    open_body = room()
+    open_body.add_rigid(mb.shapes.mesh((cup.vertices, cup.faces)))
+    with pytest.raises(mb.SceneError, match="rigid"):
+        mb.Simulation(open_body)
+
+    pin_nothing = room()
+    pin_nothing.add_shell(sheet, pinned=mb.shapes.sphere((0.4, 0.1, 0.4), 0.01))
+    with pytest.raises(mb.SceneError, match="holds no vertex"):
+        mb.Simulation(pin_nothing)
