@@ -175,7 +175,7 @@ def test_bad_solids_are_refused():
 
     # An open mesh cannot bound a rigid body.
     cup = trimesh.creation.box(extents=(0.2, 0.2, 0.2))
-    cup = trimesh.Trimesh(cup.vertices + (0, 0.5, 0), cup.faces[:-2], process=False)
+    cup = trimesh.Trimesh(cup.vertices + np.array([0, 0.5, 0]), cup.faces[:-2], process=False)
     open_body = room()
     open_body.add_rigid(mb.shapes.mesh((cup.vertices, cup.faces)))
     with pytest.raises(mb.SceneError, match="rigid"):
