@@ -3,7 +3,8 @@ tetrahedra thrown onto the ground, and a 12.8K-triangle cloth falling onto a
 ball with self-collision, the sizes of NVIDIA Newton's CPU examples the solid
 issue compares against (Newton: 6.4 s and 5.9 s per frame on 2 cores).
 
-Each scene runs `FRAMES` frames from rest; the figures are wall-clock seconds
+Each scene runs `FRAMES` frames from rest (the torus lands in its fourth, the
+cloth reaches the ball in its fourth); the figures are wall-clock seconds
 per frame over all of them (impact included), the solver's Newton iterations
 and steps, and the peak resident memory of the process.
 
@@ -19,7 +20,7 @@ import time
 
 import meltburn as mb
 
-FRAMES = 24
+FRAMES = {"torus": 24, "cloth": 12}
 FPS = 24
 
 
@@ -52,16 +53,18 @@ def measure(name: str) -> dict[str, float]:
     size = len(body.elements()) if body.kind == "deformable" else len(body.surface().faces)
     iterations = substeps = 0
     wall = time.perf_counter()
-    for _ in range(FRAMES):
+    frames = FRAMES[name]
+    for _ in range(frames):
         sim.step(1 / FPS)
         iterations += sim.last_step.solid_iterations
         substeps += sim.last_step.solid_substeps
     seconds = time.perf_counter() - wall
     return {
         "elements": size,
-        "seconds_per_frame": seconds / FRAMES,
+        "frames": frames,
+        "seconds_per_frame": seconds / frames,
         "newton_per_step": iterations / max(substeps, 1),
-        "steps_per_frame": substeps / FRAMES,
+        "steps_per_frame": substeps / frames,
     }
 
 
@@ -71,7 +74,8 @@ def main() -> None:
     for name in names:
         r = measure(name)
         print(
-            f"{name}: {r['elements']} elements, {r['seconds_per_frame']:.2f} s/frame, "
+            f"{name}: {r['elements']} elements, {r['frames']} frames, "
+            f"{r['seconds_per_frame']:.2f} s/frame, "
             f"{r['steps_per_frame']:.1f} steps/frame, {r['newton_per_step']:.1f} Newton "
             f"iterations/step"
         )

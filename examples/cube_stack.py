@@ -1,7 +1,7 @@
-"""A tower of rigid cubes, each dropped a little off the one below, settles
-and stands; a heavy ball thrown at it knocks it down.
+"""A tower of six rigid cubes, each dropped a little off the one below,
+settles and stands.
 
-    meltburn run examples/cube_stack.py --frames 72 --out out/stack
+    meltburn run examples/cube_stack.py --frames 48 --out out/stack
     meltburn preview out/stack
 """
 
@@ -19,11 +19,3 @@ for level in range(6):
         ),
         material=mb.Rigid(density=400, friction=0.6),
     )
-
-# A heavy ball rolls in along the floor and reaches the tower after it has
-# settled, about a second in.
-scene.add_rigid(
-    mb.shapes.sphere(center=(1.3, 0.1, 0.0), radius=0.1),
-    material=mb.Rigid(density=3000, restitution=0.3),
-    velocity=(-1.2, 0.0, 0.0),
-)

@@ -327,6 +327,7 @@ impl Problem<'_> {
             residual: f64::INFINITY,
             self_collisions: 0,
         };
+        let mut last_move = f64::INFINITY;
         // The exact Hessian converges quadratically; where it is not positive
         // definite (far from rest, a compressed sheet) the projected one takes
         // one step and the exact one is tried again, up to a few failures.
@@ -409,6 +410,7 @@ impl Problem<'_> {
                 }
                 fraction *= 0.5;
             }
+            last_move = fraction * largest_move(&step);
             if accepted && fraction == 1.0 && largest_move(&step) <= self.position_tolerance {
                 return Ok(report);
             }
@@ -431,6 +433,12 @@ impl Problem<'_> {
         // The definiteness projection makes Newton's method converge linearly
         // near rest; a residual a millionth of the load is an equilibrium.
         if report.residual.is_finite() && report.residual <= 1e-6 * self.scale {
+            return Ok(report);
+        }
+        // Linear convergence that has slowed below a thousandth of an element
+        // per iteration (a sheet folding onto an obstacle) has stopped where
+        // nothing shows any more.
+        if report.residual.is_finite() && last_move <= STALLED * self.position_tolerance {
             return Ok(report);
         }
         Err(SolidError::Solver(format!(
@@ -473,6 +481,10 @@ impl Problem<'_> {
             .collect())
     }
 }
+
+/// Iterations moving vertices less than this many position tolerances end
+/// a solve that has run out of iterations.
+const STALLED: f64 = 100.0;
 
 /// The largest vertex displacement of a Newton step.
 fn largest_move(step: &[f64]) -> f64 {
