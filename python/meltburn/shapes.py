@@ -335,6 +335,20 @@ def capsule(a: Sequence[float], b: Sequence[float], radius: float) -> Capsule:
     return Capsule(pa, vector("capsule b", b, len(pa)), positive("capsule radius", radius))
 
 
+def _read_mesh_file(
+    source: str | os.PathLike[str], what: str
+) -> tuple[np.ndarray, np.ndarray, str]:
+    """Vertices, triangles and file name of a mesh file trimesh can read."""
+    path = os.fspath(source)
+    if not os.path.isfile(path):
+        raise ValueError(f"{what} file {path!r} does not exist")
+    try:
+        loaded = trimesh.load(path, force="mesh", process=False)
+    except Exception as error:
+        raise ValueError(f"cannot read {what} file {path!r}: {error}") from error
+    return np.asarray(loaded.vertices), np.asarray(loaded.faces), os.path.basename(path)
+
+
 def mesh(
     source: str | os.PathLike[str] | tuple[object, object],
     scale: float = 1.0,
@@ -351,15 +365,7 @@ def mesh(
         vertices, triangles = source
         name = "mesh"
     else:
-        path = os.fspath(source)
-        if not os.path.isfile(path):
-            raise ValueError(f"mesh file {path!r} does not exist")
-        try:
-            loaded = trimesh.load(path, force="mesh", process=False)
-        except Exception as error:
-            raise ValueError(f"cannot read mesh file {path!r}: {error}") from error
-        vertices, triangles = loaded.vertices, loaded.faces
-        name = os.path.basename(path)
+        vertices, triangles, name = _read_mesh_file(source, "mesh")
     points = as_points("mesh vertices", vertices) * positive("mesh scale", scale)
     points = points + np.asarray(vector("mesh translate", translate, 3))
     faces = np.ascontiguousarray(triangles, dtype=np.int64)
@@ -421,15 +427,7 @@ def surface(
     elif isinstance(source, tuple):
         vertices, triangles = source
     else:
-        path = os.fspath(source)
-        if not os.path.isfile(path):
-            raise ValueError(f"surface file {path!r} does not exist")
-        try:
-            loaded = trimesh.load(path, force="mesh", process=False)
-        except Exception as error:
-            raise ValueError(f"cannot read surface file {path!r}: {error}") from error
-        vertices, triangles = loaded.vertices, loaded.faces
-        name = os.path.basename(path)
+        vertices, triangles, name = _read_mesh_file(source, "surface")
     merged = trimesh.Trimesh(
         as_points("surface vertices", vertices), np.asarray(triangles), process=False
     )
