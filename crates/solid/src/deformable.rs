@@ -16,8 +16,12 @@ use crate::contact::{ContactPair, Contacts, SurfacePoint};
 use crate::elements::ElementSet;
 use crate::friction::FrictionPass;
 
-/// Rounds of friction impulses after each solve.
+/// Rounds of friction impulses after each solve, at most.
 const FRICTION_ROUNDS: usize = 4;
+
+/// Friction impulses that would change no vertex's velocity by more than
+/// this are left out, m/s.
+const SETTLED_SPEED: f64 = 1e-4;
 use crate::implicit::{Increment, Pattern, Problem, SolveReport};
 use crate::material::{Cloth, Elastic};
 use crate::membrane::Membrane;
@@ -587,7 +591,8 @@ impl Deformable {
             .pattern
             .as_ref()
             .ok_or_else(|| SolidError::Solver("the sparsity pattern was not built".to_string()))?;
-        let report = problem.solve(&mut x, pattern);
+        let mut factor = None;
+        let report = problem.solve(&mut x, pattern, &mut factor);
         if let (Ok(_), Some(Increment { h, start, .. })) = (&report, dynamic) {
             let inverse_mass: Vec<f64> = (0..x.len())
                 .map(|i| {
@@ -613,8 +618,18 @@ impl Deformable {
                     break;
                 }
                 let impulses = friction.impulses(&mut touches, &x, &velocities);
+                // What is left would change no vertex's speed by a tenth of a
+                // millimetre per second: not worth another solve.
+                let largest = impulses
+                    .iter()
+                    .zip(&inverse_mass)
+                    .map(|(j, w)| w * (j[0] * j[0] + j[1] * j[1] + j[2] * j[2]).sqrt())
+                    .fold(0.0, f64::max);
+                if largest < SETTLED_SPEED {
+                    break;
+                }
                 let forces: Vec<[f64; 3]> = impulses.iter().map(|j| j.map(|c| c / h)).collect();
-                let dx = problem.respond(&x, pattern, &forces)?;
+                let dx = problem.respond(&x, pattern, &mut factor, &forces)?;
                 for i in 0..x.len() {
                     for a in 0..3 {
                         x[i][a] += dx[i][a];

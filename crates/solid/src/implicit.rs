@@ -316,10 +316,12 @@ impl Problem<'_> {
     }
 
     /// Minimises the potential from `x`, in place.
+    /// The factor of the last Newton step's Hessian is left in `last_factor`.
     pub(crate) fn solve(
         &self,
         x: &mut Vec<[f64; 3]>,
         pattern: &Pattern,
+        last_factor: &mut Option<Factor>,
     ) -> Result<SolveReport, SolidError> {
         let tolerance = 1e-8 * self.scale;
         let mut report = SolveReport {
@@ -349,8 +351,12 @@ impl Problem<'_> {
             if residual <= tolerance {
                 return Ok(report);
             }
-            let step = match solve_linear(pattern, &values, &g) {
-                Ok(step) => step,
+            let step = match factorise(pattern, &values) {
+                Ok(factor) => {
+                    let step = factor.solve(&g);
+                    *last_factor = Some(factor);
+                    step
+                }
                 Err(_) if exact => {
                     failures += 1;
                     retry_projected = true;
@@ -450,17 +456,22 @@ impl Problem<'_> {
 
 impl Problem<'_> {
     /// How the step's end `x` moves under the extra forces `forces` (per
-    /// vertex, N), to first order: `H dx = f` with the step's (projected)
-    /// Hessian `H`, inertia, elasticity and contact together. Impulses
-    /// applied after a solve go through this, so the body answers them
-    /// elastically within the step instead of at the vertices alone.
+    /// vertex, N), to first order: `H dx = f` with the step's Hessian `H`
+    /// (inertia, elasticity and contact together), factored as `factor` at
+    /// the solve's last iterate, or afresh (projected) when there is none.
+    /// Impulses applied after a solve go through this, so the body answers
+    /// them elastically within the step instead of at the vertices alone.
     pub(crate) fn respond(
         &self,
         x: &[[f64; 3]],
         pattern: &Pattern,
+        factor: &mut Option<Factor>,
         forces: &[[f64; 3]],
     ) -> Result<Vec<[f64; 3]>, SolidError> {
-        let (_, values) = self.linearise(x, pattern, false);
+        if factor.is_none() {
+            let (_, values) = self.linearise(x, pattern, false);
+            *factor = Some(factorise(pattern, &values)?);
+        }
         let mut rhs = vec![0.0; 3 * pattern.free];
         for (i, f) in forces.iter().enumerate() {
             let row = pattern.compact[i];
@@ -468,7 +479,7 @@ impl Problem<'_> {
                 rhs[3 * row as usize..3 * row as usize + 3].copy_from_slice(f);
             }
         }
-        let dx = solve_linear(pattern, &values, &rhs)?;
+        let dx = factor.as_ref().map(|f| f.solve(&rhs)).unwrap_or_default();
         Ok((0..x.len())
             .map(|i| {
                 let row = pattern.compact[i];
@@ -493,14 +504,25 @@ fn largest_move(step: &[f64]) -> f64 {
         .fold(0.0, f64::max)
 }
 
-fn solve_linear(pattern: &Pattern, values: &[f64], rhs: &[f64]) -> Result<Vec<f64>, SolidError> {
-    let size = rhs.len();
+/// The Cholesky factor of a step's Hessian, kept to answer later forces.
+pub(crate) struct Factor(Llt<usize, f64>);
+
+impl Factor {
+    fn solve(&self, rhs: &[f64]) -> Vec<f64> {
+        let mut x = rhs.to_vec();
+        let size = x.len();
+        self.0
+            .solve_in_place(MatMut::from_column_major_slice_mut(&mut x, size, 1));
+        x
+    }
+}
+
+fn factorise(pattern: &Pattern, values: &[f64]) -> Result<Factor, SolidError> {
+    let size = 3 * pattern.free;
     let structure =
         SymbolicSparseColMatRef::new_checked(size, size, &pattern.col_ptr, None, &pattern.row_idx);
     let matrix = SparseColMatRef::new(structure, values);
-    let numeric = Llt::try_new_with_symbolic(pattern.symbolic.clone(), matrix, Side::Lower)
-        .map_err(|e| failed(&e))?;
-    let mut x = rhs.to_vec();
-    numeric.solve_in_place(MatMut::from_column_major_slice_mut(&mut x, size, 1));
-    Ok(x)
+    Llt::try_new_with_symbolic(pattern.symbolic.clone(), matrix, Side::Lower)
+        .map(Factor)
+        .map_err(|e| failed(&e))
 }
