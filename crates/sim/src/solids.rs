@@ -413,9 +413,9 @@ impl Solids {
             .map(|b| elastic(b, SolidKind::Deformable))
             .collect();
         for (body, name) in self.rigid.bodies().iter().zip(&self.rigid_names) {
-            let points: Vec<[f64; 3]> = body.world_points().iter().map(|p| (*p).into()).collect();
-            let velocities = body
-                .world_points()
+            let world = body.world_points();
+            let points: Vec<[f64; 3]> = world.iter().map(|p| (*p).into()).collect();
+            let velocities = world
                 .iter()
                 .map(|p| (body.velocity + body.angular_velocity.cross(&(p - body.position))).into())
                 .collect();
