@@ -10,13 +10,22 @@
 //! faer's Cholesky factorisation; the sparsity pattern and its symbolic
 //! analysis are built once per mesh and reused, and every element's entries
 //! go straight to their slots in the matrix.
+//!
+//! Once the iteration contracts, the last factor is kept for a chord step
+//! (the modified Newton method: the new residual against the old Hessian)
+//! as long as each such step is under a quarter of the one before; a time
+//! step's last iteration, which only confirms convergence, then costs two
+//! triangular solves instead of a factorisation. Static solves always
+//! refactor, for Newton's quadratic precision.
 
 use crate::SolidError;
 use crate::elements::{ElementSet, Gradient, Local, NONE};
-use faer::linalg::solvers::Solve;
-use faer::sparse::linalg::solvers::{Llt, SymbolicLlt};
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::sparse::linalg::cholesky::{
+    LltRef, SymbolicCholesky, SymmetricOrdering, factorize_symbolic_cholesky,
+};
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
-use faer::{MatMut, Side};
+use faer::{Conj, MatMut, Par, Side};
 use rayon::prelude::*;
 
 /// A backward Euler step being solved: its length, the start positions and
@@ -66,7 +75,7 @@ pub(crate) struct Pattern {
     free: usize,
     col_ptr: Vec<usize>,
     row_idx: Vec<usize>,
-    symbolic: SymbolicLlt<usize>,
+    symbolic: SymbolicCholesky<usize>,
     slots: Vec<Vec<[u32; 144]>>,
 }
 
@@ -128,7 +137,13 @@ impl Pattern {
         }
         let structure =
             SymbolicSparseColMatRef::new_checked(3 * n, 3 * n, &col_ptr, None, &row_idx);
-        let symbolic = SymbolicLlt::try_new(structure, Side::Lower).map_err(|e| failed(&e))?;
+        let symbolic = factorize_symbolic_cholesky(
+            structure,
+            Side::Lower,
+            SymmetricOrdering::Amd,
+            Default::default(),
+        )
+        .map_err(|e| failed(&e))?;
         let mut pattern = Self {
             compact,
             free: n,
@@ -236,12 +251,26 @@ impl Problem<'_> {
         total
     }
 
-    /// The residual (gradient plus damping force) over the free vertices, and
-    /// the Hessian's values in the pattern's slots.
-    fn linearise(&self, x: &[[f64; 3]], pattern: &Pattern, exact: bool) -> (Vec<f64>, Vec<f64>) {
+    /// The residual (gradient plus damping force) over the free vertices,
+    /// and, where `hessian` asks for it (exact or projected), the Hessian's
+    /// values in the pattern's slots (empty otherwise).
+    fn linearise(
+        &self,
+        x: &[[f64; 3]],
+        pattern: &Pattern,
+        hessian: Option<bool>,
+    ) -> (Vec<f64>, Vec<f64>) {
         let size = 3 * pattern.free;
         let mut g = vec![0.0; size];
-        let mut values = vec![0.0; pattern.row_idx.len()];
+        let mut values = vec![
+            0.0;
+            if hessian.is_some() {
+                pattern.row_idx.len()
+            } else {
+                0
+            }
+        ];
+        let exact = hessian.unwrap_or(true);
         let (stiffness_scale, mass_scale) = match self.dynamic {
             Some(Increment { h, .. }) => (1.0 + self.beta / h, 1.0 / (h * h) + self.alpha / h),
             None => (1.0, 0.0),
@@ -260,20 +289,33 @@ impl Problem<'_> {
                 }
                 let d = 3 * row as usize + a;
                 g[d] = value;
-                if let Some(s) = pattern.slot(d, d) {
+                if hessian.is_some()
+                    && let Some(s) = pattern.slot(d, d)
+                {
                     values[s] += mass_scale * m + self.regularisation;
                 }
             }
         }
-        for (set, slots) in self.elastic.iter().zip(&pattern.slots) {
-            let local: Vec<(Gradient, Local)> = (0..set.count())
+        let damped = self.dynamic.is_some() && self.beta > 0.0;
+        let sets = self.elastic.iter().map(|set| (set, true));
+        let sets = sets.chain(self.constraints.iter().map(|set| (set, false)));
+        for (set_index, (set, elastic)) in sets.enumerate() {
+            let stiffness = (hessian.is_some() || (elastic && damped)).then_some(exact);
+            let local: Vec<(Gradient, Option<Local>)> = (0..set.count())
                 .into_par_iter()
-                .map(|e| (set.gradient(e, x), set.hessian(e, x, exact)))
+                .map(|e| {
+                    (
+                        set.gradient(e, x),
+                        stiffness.map(|exact| set.hessian(e, x, exact)),
+                    )
+                })
                 .collect();
             for (e, (grad, k)) in local.iter().enumerate() {
                 let stencil = set.stencil(e);
                 scatter_gradient(pattern, &stencil, grad, 1.0, &mut g);
-                if let (Some(Increment { h, start, .. }), true) = (self.dynamic, self.beta > 0.0) {
+                let Some(k) = k else { continue };
+                if let (Some(Increment { h, start, .. }), true) = (self.dynamic, elastic && damped)
+                {
                     let mut damping = [[0.0; 3]; 4];
                     for r in 0..12 {
                         for c in 0..12 {
@@ -286,28 +328,25 @@ impl Problem<'_> {
                     }
                     scatter_gradient(pattern, &stencil, &damping, self.beta / h, &mut g);
                 }
-                for (slot, entry) in slots[e].iter().zip(k.iter().flatten()) {
-                    if *slot != NONE {
-                        values[*slot as usize] += stiffness_scale * entry;
-                    }
+                if hessian.is_none() {
+                    continue;
                 }
-            }
-        }
-        for set in self.constraints {
-            let local: Vec<(Gradient, Local)> = (0..set.count())
-                .into_par_iter()
-                .map(|e| (set.gradient(e, x), set.hessian(e, x, exact)))
-                .collect();
-            for (e, (grad, k)) in local.iter().enumerate() {
-                let stencil = set.stencil(e);
-                scatter_gradient(pattern, &stencil, grad, 1.0, &mut g);
-                for (s, entry) in pattern
-                    .element_slots(&stencil)
-                    .iter()
-                    .zip(k.iter().flatten())
-                {
-                    if *s != NONE {
-                        values[*s as usize] += entry;
+                if elastic {
+                    for (slot, entry) in pattern.slots[set_index][e].iter().zip(k.iter().flatten())
+                    {
+                        if *slot != NONE {
+                            values[*slot as usize] += stiffness_scale * entry;
+                        }
+                    }
+                } else {
+                    for (slot, entry) in pattern
+                        .element_slots(&stencil)
+                        .iter()
+                        .zip(k.iter().flatten())
+                    {
+                        if *slot != NONE {
+                            values[*slot as usize] += entry;
+                        }
                     }
                 }
             }
@@ -315,8 +354,22 @@ impl Problem<'_> {
         (g, values)
     }
 
+    /// The largest fraction of the move `direction` from `x` that turns no
+    /// elastic element inside out.
+    fn inversion_free_fraction(&self, x: &[[f64; 3]], direction: &[[f64; 3]]) -> f64 {
+        self.elastic
+            .iter()
+            .map(|set| {
+                (0..set.count())
+                    .into_par_iter()
+                    .map(|e| set.inversion_free_fraction(e, x, direction))
+                    .reduce(|| 1.0, f64::min)
+            })
+            .fold(1.0, f64::min)
+    }
+
     /// Minimises the potential from `x`, in place.
-    /// The factor of the last Newton step's Hessian is left in `last_factor`.
+    /// The factor of the last Hessian factored is left in `last_factor`.
     pub(crate) fn solve(
         &self,
         x: &mut Vec<[f64; 3]>,
@@ -335,10 +388,14 @@ impl Problem<'_> {
         // one step and the exact one is tried again, up to a few failures.
         let mut failures = 0;
         let mut retry_projected = false;
+        // The factor of this solve's last Hessian, and whether a chord step
+        // (with that factor, on the current residual) may be tried.
+        let mut factor: Option<Factor> = None;
+        let mut chord_allowed = false;
         for iteration in 0..100 {
             let exact = failures < 3 && !retry_projected;
             retry_projected = false;
-            let (g, values) = self.linearise(x, pattern, exact);
+            let (g, _) = self.linearise(x, pattern, None);
             let residual = g
                 .chunks_exact(3)
                 .map(|v| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt())
@@ -349,92 +406,66 @@ impl Problem<'_> {
                 self_collisions: 0,
             };
             if residual <= tolerance {
-                return Ok(report);
+                break;
             }
-            let step = match factorise(pattern, &values) {
-                Ok(factor) => {
-                    let step = factor.solve(&g);
-                    *last_factor = Some(factor);
-                    step
+            // Near the solution the last factor still models the Hessian
+            // well: its step costs two triangular solves, not a
+            // factorisation, and it ends the solve once it moves nothing.
+            let chord = factor
+                .as_ref()
+                .filter(|_| chord_allowed)
+                .map(|f| f.solve(pattern, &g))
+                .filter(|step| largest_move(step) <= CHORD_CONTRACTION * last_move);
+            let is_chord = chord.is_some();
+            let step = match chord {
+                Some(step) => step,
+                None => {
+                    let (_, values) = self.linearise(x, pattern, Some(exact));
+                    match factorise(pattern, &values) {
+                        Ok(f) => {
+                            let step = f.solve(pattern, &g);
+                            factor = Some(f);
+                            step
+                        }
+                        Err(_) if exact => {
+                            failures += 1;
+                            retry_projected = true;
+                            continue;
+                        }
+                        Err(e) => return Err(e),
+                    }
                 }
-                Err(_) if exact => {
-                    failures += 1;
-                    retry_projected = true;
+            };
+            let full_move = largest_move(&step);
+            let Some(fraction) = self.line_search(x, pattern, &step) else {
+                if is_chord {
+                    chord_allowed = false;
                     continue;
                 }
-                Err(e) => return Err(e),
-            };
-            // Backtracking on the incremental potential (the residual's norm
-            // is no guide: a bent beam's linear solution leaves large axial
-            // residuals that the next step removes).
-            let energy = self.merit(x, pattern);
-            // No element may turn inside out along the step: the penalty of
-            // a contact would otherwise push a layer of elements through
-            // itself rather than compress it.
-            let direction: Vec<[f64; 3]> = (0..x.len())
-                .map(|i| {
-                    let row = pattern.compact[i];
-                    if row == NONE {
-                        [0.0; 3]
-                    } else {
-                        std::array::from_fn(|a| -step[3 * row as usize + a])
-                    }
-                })
-                .collect();
-            let safe = self
-                .elastic
-                .iter()
-                .map(|set| {
-                    (0..set.count())
-                        .into_par_iter()
-                        .map(|e| set.inversion_free_fraction(e, x, &direction))
-                        .reduce(|| 1.0, f64::min)
-                })
-                .fold(1.0, f64::min);
-            let mut fraction = if safe < 1.0 { 0.9 * safe } else { 1.0 };
-            let mut accepted = false;
-            for _ in 0..12 {
-                let mut trial = x.clone();
-                for (i, p) in trial.iter_mut().enumerate() {
-                    let row = pattern.compact[i];
-                    if row != NONE {
-                        for a in 0..3 {
-                            p[a] -= fraction * step[3 * row as usize + a];
-                        }
-                    }
-                }
-                let trial_energy = self.merit(&trial, pattern);
-                if trial_energy <= energy + 1e-12 * energy.abs() || fraction < 1e-3 {
-                    *x = trial;
-                    accepted = true;
-                    break;
-                }
-                if fraction == 1.0 && largest_move(&step) <= self.position_tolerance {
-                    // Converged to round-off in the energy.
-                    *x = trial;
-                    return Ok(report);
-                }
-                fraction *= 0.5;
-            }
-            last_move = fraction * largest_move(&step);
-            if accepted && fraction == 1.0 && largest_move(&step) <= self.position_tolerance {
-                return Ok(report);
-            }
-            if !accepted {
                 if exact {
                     failures += 1;
                     retry_projected = true;
                     continue;
                 }
                 break;
+            };
+            last_move = fraction * full_move;
+            if fraction == 1.0 && full_move <= self.position_tolerance {
+                *last_factor = factor;
+                return Ok(report);
             }
+            chord_allowed = fraction == 1.0 && self.dynamic.is_some();
             // An exact step the energy had to cut short is a poor model (an
             // element near collapse makes it nearly singular): the projected
             // Hessian takes the next step.
-            if exact && fraction < 1.0 {
+            if !is_chord && exact && fraction < 1.0 {
                 failures += 1;
                 retry_projected = true;
             }
+        }
+        *last_factor = factor;
+        if report.residual <= tolerance {
+            return Ok(report);
         }
         // The definiteness projection makes Newton's method converge linearly
         // near rest; a residual a millionth of the load is an equilibrium.
@@ -452,7 +483,53 @@ impl Problem<'_> {
             report.residual, report.iterations
         )))
     }
+
+    /// Backtracks along `-step` from `x` on the incremental potential, moving
+    /// `x` to the first point that lowers it; the fraction of the step
+    /// taken, or `None` when none does. The residual's norm is no guide: a
+    /// bent beam's linear solution leaves large axial residuals that the
+    /// next step removes.
+    fn line_search(&self, x: &mut Vec<[f64; 3]>, pattern: &Pattern, step: &[f64]) -> Option<f64> {
+        let energy = self.merit(x, pattern);
+        // No element may turn inside out along the step: the penalty of a
+        // contact would otherwise push a layer of elements through itself
+        // rather than compress it.
+        let direction: Vec<[f64; 3]> = (0..x.len())
+            .map(|i| {
+                let row = pattern.compact[i];
+                if row == NONE {
+                    [0.0; 3]
+                } else {
+                    std::array::from_fn(|a| -step[3 * row as usize + a])
+                }
+            })
+            .collect();
+        let safe = self.inversion_free_fraction(x, &direction);
+        let mut fraction = if safe < 1.0 { 0.9 * safe } else { 1.0 };
+        for _ in 0..12 {
+            let trial: Vec<[f64; 3]> = x
+                .iter()
+                .zip(&direction)
+                .map(|(p, d)| std::array::from_fn(|a| p[a] + fraction * d[a]))
+                .collect();
+            let trial_energy = self.merit(&trial, pattern);
+            let converged = fraction == 1.0 && largest_move(step) <= self.position_tolerance;
+            // A step below the position tolerance has converged to round-off
+            // in the energy.
+            if trial_energy <= energy + 1e-12 * energy.abs() || fraction < 1e-3 || converged {
+                *x = trial;
+                return Some(fraction);
+            }
+            fraction *= 0.5;
+        }
+        None
+    }
 }
+
+/// A chord step (with the last factor) is taken when it moves the vertices
+/// at most this fraction of the step before it: the iteration is then
+/// contracting fast enough to need no new factorisation.
+const CHORD_CONTRACTION: f64 = 0.25;
 
 impl Problem<'_> {
     /// How the step's end `x` moves under the extra forces `forces` (per
@@ -469,7 +546,7 @@ impl Problem<'_> {
         forces: &[[f64; 3]],
     ) -> Result<Vec<[f64; 3]>, SolidError> {
         if factor.is_none() {
-            let (_, values) = self.linearise(x, pattern, false);
+            let (_, values) = self.linearise(x, pattern, Some(false));
             *factor = Some(factorise(pattern, &values)?);
         }
         let mut rhs = vec![0.0; 3 * pattern.free];
@@ -479,7 +556,10 @@ impl Problem<'_> {
                 rhs[3 * row as usize..3 * row as usize + 3].copy_from_slice(f);
             }
         }
-        let dx = factor.as_ref().map(|f| f.solve(&rhs)).unwrap_or_default();
+        let dx = factor
+            .as_ref()
+            .map(|f| f.solve(pattern, &rhs))
+            .unwrap_or_default();
         Ok((0..x.len())
             .map(|i| {
                 let row = pattern.compact[i];
@@ -504,15 +584,27 @@ fn largest_move(step: &[f64]) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// The Cholesky factor of a step's Hessian, kept to answer later forces.
-pub(crate) struct Factor(Llt<usize, f64>);
+/// The Cholesky factor of a step's Hessian, kept to answer later forces:
+/// the values of `L` in the pattern's symbolic factorisation.
+pub(crate) struct Factor(Vec<f64>);
+
+/// The factorisations run on one thread: at these sizes (tens of thousands
+/// of unknowns) faer's parallel supernodal kernels spend more time
+/// synchronising than they save on two cores.
+const PARALLELISM: Par = Par::Seq;
 
 impl Factor {
-    fn solve(&self, rhs: &[f64]) -> Vec<f64> {
+    fn solve(&self, pattern: &Pattern, rhs: &[f64]) -> Vec<f64> {
         let mut x = rhs.to_vec();
         let size = x.len();
-        self.0
-            .solve_in_place(MatMut::from_column_major_slice_mut(&mut x, size, 1));
+        let symbolic = &pattern.symbolic;
+        let mut scratch = MemBuffer::new(symbolic.solve_in_place_scratch::<f64>(1, PARALLELISM));
+        LltRef::new(symbolic, &self.0).solve_in_place_with_conj(
+            Conj::No,
+            MatMut::from_column_major_slice_mut(&mut x, size, 1),
+            PARALLELISM,
+            MemStack::new(&mut scratch),
+        );
         x
     }
 }
@@ -522,7 +614,21 @@ fn factorise(pattern: &Pattern, values: &[f64]) -> Result<Factor, SolidError> {
     let structure =
         SymbolicSparseColMatRef::new_checked(size, size, &pattern.col_ptr, None, &pattern.row_idx);
     let matrix = SparseColMatRef::new(structure, values);
-    Llt::try_new_with_symbolic(pattern.symbolic.clone(), matrix, Side::Lower)
-        .map(Factor)
-        .map_err(|e| failed(&e))
+    let symbolic = &pattern.symbolic;
+    let mut factor = vec![0.0; symbolic.len_val()];
+    let mut scratch = MemBuffer::new(
+        symbolic.factorize_numeric_llt_scratch::<f64>(PARALLELISM, Default::default()),
+    );
+    symbolic
+        .factorize_numeric_llt(
+            &mut factor,
+            matrix,
+            Side::Lower,
+            Default::default(),
+            PARALLELISM,
+            MemStack::new(&mut scratch),
+            Default::default(),
+        )
+        .map_err(|e| failed(&e))?;
+    Ok(Factor(factor))
 }
