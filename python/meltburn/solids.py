@@ -76,8 +76,13 @@ class Cloth:
     that thickness unless ``bending_stiffness`` (N m) says otherwise (discrete
     shells, Grinspun et al. 2003). Damping as for ``Elastic``.
 
+    Under compression a thin sheet wrinkles instead of shortening; the
+    membrane keeps the fraction ``compression`` of its energy of compression
+    (0: a fabric that wrinkles freely, tension field theory; 1: a plate's
+    full membrane, for shells that resist compression in their plane).
+
     The defaults are a light woven fabric: 0.15 kg/m^2, stretching stiffness
-    2.5 kN/m.
+    2.5 kN/m, one hundredth of it in compression.
     """
 
     youngs_modulus: float = 5e6
@@ -87,12 +92,15 @@ class Cloth:
     bending_stiffness: float | None = None
     mass_damping: float = 0.1
     stiffness_damping: float = 0.0
+    compression: float = 0.01
 
     def __post_init__(self) -> None:
         positive("youngs_modulus", self.youngs_modulus, " (Pa)")
         nu = finite("poisson_ratio", self.poisson_ratio)
         if not -1.0 < nu <= 0.5:
             raise ValueError(f"poisson_ratio must lie in (-1, 0.5], got {self.poisson_ratio!r}")
+        if not 0.0 <= finite("compression", self.compression) <= 1.0:
+            raise ValueError(f"compression must lie in [0, 1], got {self.compression!r}")
         positive("thickness", self.thickness, " (m)")
         positive("density", self.density, " (kg/m^3)")
         if self.bending_stiffness is not None:

@@ -223,6 +223,7 @@ fn cloth(at: &str, m: &ClothSpec) -> Result<Cloth, SceneError> {
         bending_stiffness: m.bending_stiffness,
         mass_damping: m.mass_damping,
         stiffness_damping: m.stiffness_damping,
+        compression: m.compression,
     };
     material
         .validate()

@@ -146,6 +146,14 @@ pub struct ClothSpec {
     pub mass_damping: f64,
     /// Stiffness-proportional damping, s.
     pub stiffness_damping: f64,
+    /// The fraction of the membrane's energy of compression kept, in
+    /// `[0, 1]` (scenes written before it had the full membrane).
+    #[serde(default = "full_membrane")]
+    pub compression: f64,
+}
+
+fn full_membrane() -> f64 {
+    1.0
 }
 
 /// Cloth or a thin shell.

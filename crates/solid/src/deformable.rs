@@ -179,7 +179,13 @@ impl Deformable {
         check_indices(&triangles, rest.len())?;
         check_rest(&rest)?;
         let (mu, lambda) = material.lame();
-        let membrane = Membrane::new(&rest, triangles, mu, lambda, material.thickness)?;
+        let membrane = Membrane::new(
+            &rest,
+            triangles,
+            (mu, lambda),
+            material.thickness,
+            material.compression,
+        )?;
         let hinges = Hinges::new(
             &rest,
             &membrane.triangles,
@@ -712,9 +718,45 @@ mod tests {
     #[test]
     fn membrane_hessian_matches_finite_differences() {
         let rest = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.2, 0.9, 0.0]];
-        let membrane = Membrane::new(&rest, vec![[0, 1, 2]], 10.0, 5.0, 0.01).expect("triangle");
+        let membrane =
+            Membrane::new(&rest, vec![[0, 1, 2]], (10.0, 5.0), 0.01, 1.0).expect("triangle");
         let x = [[0.0, 0.0, 0.1], [1.3, 0.1, 0.0], [0.1, 1.2, 0.3]];
         check_hessian(&membrane, &x, true, 1e-4);
         check_hessian(&membrane, &x, false, 1e-4);
+    }
+
+    /// A triangle stretched one way and squeezed the other is wrinkled: its
+    /// relaxed energy's Hessian matches finite differences and is positive
+    /// semidefinite, and the energy is the uniaxial `Y e1^2 / 2` per area.
+    #[test]
+    fn a_wrinkled_membrane_has_the_uniaxial_energy_and_a_semidefinite_hessian() {
+        let rest = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.2, 0.9, 0.0]];
+        let (mu, lambda, thickness) = (10.0, 5.0, 0.01);
+        let membrane =
+            Membrane::new(&rest, vec![[0, 1, 2]], (mu, lambda), thickness, 0.0).expect("triangle");
+        // Stretch 20% along x, squeeze 30% along y, then turn about z.
+        let (c, s) = (0.6f64.cos(), 0.6f64.sin());
+        let x: Vec<[f64; 3]> = rest
+            .iter()
+            .map(|p| {
+                let (u, v) = (1.2 * p[0], 0.7 * p[1]);
+                [c * u - s * v, s * u + c * v, 0.05 * p[0]]
+            })
+            .collect();
+        check_hessian(&membrane, &x, true, 1e-4);
+        let k = membrane.hessian(0, &x, true);
+        let matrix = nalgebra::DMatrix::from_fn(9, 9, |r, c| k[r][c]);
+        let smallest = matrix.symmetric_eigen().eigenvalues.min();
+        assert!(smallest > -1e-9, "smallest eigenvalue {smallest}");
+        // A uniaxial stretch along x with the sheet contracted across it.
+        let stretched: Vec<[f64; 3]> = rest.iter().map(|p| [1.2 * p[0], 0.7 * p[1], 0.0]).collect();
+        let e1 = 0.5 * (1.2f64 * 1.2 - 1.0);
+        let modulus = 4.0 * mu * (mu + lambda) / (2.0 * mu + lambda) * thickness;
+        let expected = 0.45 * 0.5 * modulus * e1 * e1;
+        let energy = membrane.energy(0, &stretched);
+        assert!((energy - expected).abs() < 1e-12, "{energy} {expected}");
+        // Squeezed both ways it is slack.
+        let slack: Vec<[f64; 3]> = rest.iter().map(|p| [0.9 * p[0], 0.8 * p[1], 0.0]).collect();
+        assert_eq!(membrane.energy(0, &slack), 0.0);
     }
 }

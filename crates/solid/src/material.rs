@@ -114,6 +114,11 @@ pub struct Cloth {
     pub mass_damping: f64,
     /// Stiffness-proportional Rayleigh damping `beta`, s.
     pub stiffness_damping: f64,
+    /// The fraction of the membrane's energy of compression the sheet keeps,
+    /// in `[0, 1]`: 1 is a plate's St. Venant-Kirchhoff membrane, 0 a
+    /// fabric that wrinkles at no cost (tension field theory, see
+    /// [`crate::membrane`]).
+    pub compression: f64,
 }
 
 impl Cloth {
@@ -130,6 +135,12 @@ impl Cloth {
             self.thickness,
             self.thickness > 0.0,
             "the sheet's thickness must be positive, in metres",
+        )?;
+        check(
+            "compression",
+            self.compression,
+            (0.0..=1.0).contains(&self.compression),
+            "the fraction of the energy of compression kept must lie in [0, 1]",
         )?;
         if let Some(d) = self.bending_stiffness {
             check(

@@ -1,21 +1,43 @@
 //! In-plane elasticity of thin sheets: constant-strain triangles with the
-//! St. Venant-Kirchhoff membrane energy under plane stress.
+//! St. Venant-Kirchhoff membrane energy under plane stress, relaxed for
+//! compression by tension field theory.
 //!
 //! A triangle's rest edges, written in an orthonormal frame of its rest plane,
 //! give the 2 x 2 matrix `Dm`; the world edges `Ds = [x1 - x0, x2 - x0]`
 //! (3 x 2) give `F = Ds Dm^-1`, the Green strain `E = (F^T F - I) / 2` and the
-//! energy `t A (mu |E|^2 + lambda / 2 tr(E)^2)`, with the plane-stress
+//! energy `W = t A (mu |E|^2 + lambda / 2 tr(E)^2)`, with the plane-stress
 //! `lambda = E nu / (1 - nu^2)` and thickness `t`. The stress is
 //! `P = F S`, `S = 2 mu E + lambda tr(E) I`.
 //!
-//! Its Hessian `dP = dF S + F dS` splits into `F dS`, always positive
-//! semidefinite (`dF : F dS = dE : dS`), and `dF S`, indefinite when the sheet
-//! is compressed; replacing `S` there by its positive part gives the
-//! semidefinite Hessian cloth needs, since cloth buckles rather than compresses.
+//! A sheet thinner than the elements cannot carry compression: it wrinkles
+//! at a scale below the mesh. Its energy is Pipkin's (1986) relaxed energy
+//! `W_r`, the least energy over the wrinkled states of the same mean
+//! deformation. With principal strains `e1 >= e2` and principal stresses
+//! `s1 >= s2`:
+//! - taut (`s2 >= 0`): `W_r = W`;
+//! - wrinkled (`s2 < 0 < e1`): the sheet contracts freely across its one
+//!   tension line, `W_r = t A Y e1^2 / 2` with the plane-stress modulus
+//!   `Y = 4 mu (mu + lambda) / (2 mu + lambda)` and `S_r = Y e1 u u^T`
+//!   (`u` the direction of `e1`);
+//! - slack (`e1 <= 0`): `W_r = 0`.
+//!
+//! `W_r` is convex in `F` wherever it is not zero, so its exact Hessian is
+//! positive semidefinite and Newton's method converges quadratically through
+//! a drape, where the compressed St. Venant-Kirchhoff Hessian is indefinite
+//! and its projection converges linearly. A sheet keeps the fraction
+//! `compression` of the difference `W - W_r`: 1 is the plate's membrane, a
+//! small fraction keeps a slack triangle from collapsing at no cost.
+//!
+//! The St. Venant-Kirchhoff Hessian `dP = dF S + F dS` splits into `F dS`,
+//! always positive semidefinite (`dF : F dS = dE : dS`), and `dF S`,
+//! indefinite when the sheet is compressed; its projection replaces `S` there
+//! by its positive part. The wrinkled energy's Hessian follows from the
+//! derivatives of the largest eigenvalue `c1` of `C = F^T F`:
+//! `d2 c1 = u^T d2C u + 2 (u^T dC v)^2 / (c1 - c2)` (`v` the other direction).
 
 use crate::SolidError;
 use crate::elements::{ElementSet, Gradient, Local, NONE, Stencil};
-use nalgebra::{Matrix2, Matrix3x2, SymmetricEigen, Vector3};
+use nalgebra::{Matrix2, Matrix3x2, SymmetricEigen, Vector2, Vector3};
 
 fn vector(p: [f64; 3]) -> Vector3<f64> {
     Vector3::new(p[0], p[1], p[2])
@@ -28,6 +50,10 @@ pub(crate) struct Membrane {
     mu: f64,
     /// `lambda t` (plane stress), N/m.
     lambda: f64,
+    /// The plane-stress modulus `Y t`, N/m.
+    modulus: f64,
+    /// The fraction of the compressive energy `W - W_r` kept.
+    compression: f64,
     pub(crate) triangles: Vec<[u32; 3]>,
     rest_inverse: Vec<Matrix2<f64>>,
     pub(crate) rest_area: Vec<f64>,
@@ -51,14 +77,15 @@ pub(crate) fn rest_frame(rest: &[[f64; 3]], t: &[u32; 3]) -> (Matrix2<f64>, f64)
 
 impl Membrane {
     /// The triangles at rest positions `rest`, of thickness `thickness` and
-    /// Lamé parameters `mu`, `lambda` (plane stress); refuses triangles of
+    /// Lamé parameters `mu`, `lambda` (plane stress), keeping the fraction
+    /// `compression` of the energy of compression; refuses triangles of
     /// (nearly) no area.
     pub(crate) fn new(
         rest: &[[f64; 3]],
         triangles: Vec<[u32; 3]>,
-        mu: f64,
-        lambda: f64,
+        (mu, lambda): (f64, f64),
         thickness: f64,
+        compression: f64,
     ) -> Result<Self, SolidError> {
         let frames: Vec<(Matrix2<f64>, f64)> =
             triangles.iter().map(|t| rest_frame(rest, t)).collect();
@@ -73,6 +100,8 @@ impl Membrane {
         Ok(Self {
             mu: mu * thickness,
             lambda: lambda * thickness,
+            modulus: 4.0 * mu * (mu + lambda) / (2.0 * mu + lambda) * thickness,
+            compression,
             triangles,
             rest_inverse: frames
                 .iter()
@@ -108,6 +137,94 @@ impl Membrane {
         let stress = 2.0 * self.mu * strain + self.lambda * strain.trace() * Matrix2::identity();
         (strain, stress)
     }
+
+    /// The St. Venant-Kirchhoff energy density of `strain`, per rest area.
+    fn full_energy(&self, strain: &Matrix2<f64>) -> f64 {
+        self.mu * strain.norm_squared() + 0.5 * self.lambda * strain.trace().powi(2)
+    }
+
+    /// Where deformation `f` lies in the tension field relaxation.
+    fn relaxation(&self, f: &Matrix3x2<f64>) -> Relaxation {
+        let (strain, stress) = self.strain_stress(f);
+        let eigen = SymmetricEigen::new(f.transpose() * f);
+        let (first, second) = if eigen.eigenvalues[0] >= eigen.eigenvalues[1] {
+            (0, 1)
+        } else {
+            (1, 0)
+        };
+        let (c1, c2) = (eigen.eigenvalues[first], eigen.eigenvalues[second]);
+        let (e1, e2) = (0.5 * (c1 - 1.0), 0.5 * (c2 - 1.0));
+        let s2 = 2.0 * self.mu * e2 + self.lambda * (e1 + e2);
+        let regime = if s2 >= 0.0 {
+            Regime::Taut
+        } else if e1 > 0.0 {
+            Regime::Wrinkled {
+                e1,
+                gap: c1 - c2,
+                u: eigen.eigenvectors.column(first).into_owned(),
+                v: eigen.eigenvectors.column(second).into_owned(),
+            }
+        } else {
+            Regime::Slack
+        };
+        Relaxation {
+            strain,
+            stress,
+            regime,
+        }
+    }
+}
+
+/// Principal strains and directions of a deformation, as the tension field
+/// relaxation classifies it.
+enum Regime {
+    Taut,
+    Wrinkled {
+        e1: f64,
+        /// `c1 - c2`, the gap of the eigenvalues of `C`.
+        gap: f64,
+        u: Vector2<f64>,
+        v: Vector2<f64>,
+    },
+    Slack,
+}
+
+struct Relaxation {
+    strain: Matrix2<f64>,
+    stress: Matrix2<f64>,
+    regime: Regime,
+}
+
+impl Relaxation {
+    /// The relaxed energy density `W_r` (`modulus` `Y t`) given the full one.
+    fn energy(&self, full: f64, modulus: f64) -> f64 {
+        match self.regime {
+            Regime::Taut => full,
+            Regime::Wrinkled { e1, .. } => 0.5 * modulus * e1 * e1,
+            Regime::Slack => 0.0,
+        }
+    }
+
+    /// The relaxed stress `S_r`.
+    fn stress(&self, modulus: f64) -> Matrix2<f64> {
+        match self.regime {
+            Regime::Taut => self.stress,
+            Regime::Wrinkled { e1, u, .. } => modulus * e1 * u * u.transpose(),
+            Regime::Slack => Matrix2::zeros(),
+        }
+    }
+}
+
+/// `dF` for moving stencil slot `node` along `axis`, for rest inverse `dm_inv`.
+fn deformation_differential(node: usize, axis: usize, dm_inv: &Matrix2<f64>) -> Matrix3x2<f64> {
+    let mut dds = Matrix3x2::zeros();
+    if node == 0 {
+        dds[(axis, 0)] = -1.0;
+        dds[(axis, 1)] = -1.0;
+    } else {
+        dds[(axis, node - 1)] = 1.0;
+    }
+    dds * dm_inv
 }
 
 impl ElementSet for Membrane {
@@ -121,14 +238,17 @@ impl ElementSet for Membrane {
     }
 
     fn energy(&self, e: usize, x: &[[f64; 3]]) -> f64 {
-        let (strain, _) = self.strain_stress(&self.deformation(e, x));
-        self.rest_area[e]
-            * (self.mu * strain.norm_squared() + 0.5 * self.lambda * strain.trace().powi(2))
+        let relaxation = self.relaxation(&self.deformation(e, x));
+        let full = self.full_energy(&relaxation.strain);
+        let relaxed = relaxation.energy(full, self.modulus);
+        self.rest_area[e] * (relaxed + self.compression * (full - relaxed))
     }
 
     fn gradient(&self, e: usize, x: &[[f64; 3]]) -> Gradient {
         let f = self.deformation(e, x);
-        let (_, stress) = self.strain_stress(&f);
+        let relaxation = self.relaxation(&f);
+        let relaxed = relaxation.stress(self.modulus);
+        let stress = relaxed + self.compression * (relaxation.stress - relaxed);
         let h = self.rest_area[e] * f * stress * self.rest_inverse[e].transpose();
         let mut g = [[0.0; 3]; 4];
         for a in 0..3 {
@@ -142,7 +262,8 @@ impl ElementSet for Membrane {
 
     fn hessian(&self, e: usize, x: &[[f64; 3]], exact: bool) -> Local {
         let f = self.deformation(e, x);
-        let (_, stress) = self.strain_stress(&f);
+        let relaxation = self.relaxation(&f);
+        let stress = relaxation.stress;
         let geometric = if exact {
             stress
         } else {
@@ -150,30 +271,40 @@ impl ElementSet for Membrane {
             let clamped = eigen.eigenvalues.map(|v| v.max(0.0));
             eigen.eigenvectors * Matrix2::from_diagonal(&clamped) * eigen.eigenvectors.transpose()
         };
+        // The weights of the full and the relaxed energy's Hessians.
+        let (full_weight, relaxed_weight) = match relaxation.regime {
+            Regime::Taut => (1.0, 0.0),
+            _ => (self.compression, 1.0 - self.compression),
+        };
         let dm_inv = self.rest_inverse[e];
+        let df: [Matrix3x2<f64>; 9] =
+            std::array::from_fn(|k| deformation_differential(k / 3, k % 3, &dm_inv));
+        let dc: [Matrix2<f64>; 9] =
+            std::array::from_fn(|k| df[k].transpose() * f + f.transpose() * df[k]);
         let area = self.rest_area[e];
         let mut k = [[0.0; 12]; 12];
-        for node in 0..3 {
-            for axis in 0..3 {
-                let mut dds = Matrix3x2::zeros();
-                if node == 0 {
-                    dds[(axis, 0)] = -1.0;
-                    dds[(axis, 1)] = -1.0;
-                } else {
-                    dds[(axis, node - 1)] = 1.0;
-                }
-                let df = dds * dm_inv;
-                let dstrain = 0.5 * (df.transpose() * f + f.transpose() * df);
-                let dstress =
-                    2.0 * self.mu * dstrain + self.lambda * dstrain.trace() * Matrix2::identity();
-                let dp = df * geometric + f * dstress;
-                let dh = area * dp * dm_inv.transpose();
-                let column = 3 * node + axis;
-                for a in 0..3 {
-                    let (d1, d2) = (dh[(a, 0)], dh[(a, 1)]);
-                    k[a][column] = -(d1 + d2);
-                    k[3 + a][column] = d1;
-                    k[6 + a][column] = d2;
+        for c in 0..9 {
+            let dstrain = 0.5 * dc[c];
+            let dstress =
+                2.0 * self.mu * dstrain + self.lambda * dstrain.trace() * Matrix2::identity();
+            let dp = df[c] * geometric + f * dstress;
+            for r in 0..9 {
+                k[r][c] = area * full_weight * df[r].dot(&dp);
+            }
+        }
+        if let Regime::Wrinkled { e1, gap, u, v } = relaxation.regime {
+            // W_r = Y (c1 - 1)^2 / 8: phi' = Y e1 / 2, phi'' = Y / 4.
+            let (slope, curvature) = (0.5 * self.modulus * e1, 0.25 * self.modulus);
+            let along: [f64; 9] = std::array::from_fn(|k| u.dot(&(dc[k] * u)));
+            let across: [f64; 9] = std::array::from_fn(|k| u.dot(&(dc[k] * v)));
+            let stretch: [Vector3<f64>; 9] = std::array::from_fn(|k| df[k] * u);
+            for r in 0..9 {
+                for c in 0..9 {
+                    let d2 = curvature * along[r] * along[c]
+                        + slope
+                            * (2.0 * stretch[r].dot(&stretch[c])
+                                + 2.0 * across[r] * across[c] / gap);
+                    k[r][c] += area * relaxed_weight * d2;
                 }
             }
         }

@@ -42,6 +42,7 @@ fn cotton() -> Cloth {
         bending_stiffness: Some(1e-5),
         mass_damping: 3.0,
         stiffness_damping: 0.0,
+        compression: 0.1,
     }
 }
 
