@@ -15,6 +15,12 @@ use crate::collider::Collider;
 use crate::contact::{ContactPair, Contacts, SurfacePoint};
 use crate::elements::ElementSet;
 use crate::friction::FrictionPass;
+use crate::implicit::{Increment, Pattern, Problem, SolveReport};
+use crate::material::{Cloth, Elastic};
+use crate::membrane::Membrane;
+use crate::self_collision::SelfCollision;
+use crate::tetrahedra::Tetrahedra;
+use std::collections::HashMap;
 
 /// Rounds of friction impulses after each solve, at most.
 const FRICTION_ROUNDS: usize = 4;
@@ -22,12 +28,9 @@ const FRICTION_ROUNDS: usize = 4;
 /// Friction impulses that would change no vertex's velocity by more than
 /// this are left out, m/s.
 const SETTLED_SPEED: f64 = 1e-4;
-use crate::implicit::{Increment, Pattern, Problem, SolveReport};
-use crate::material::{Cloth, Elastic};
-use crate::membrane::Membrane;
-use crate::self_collision::SelfCollision;
-use crate::tetrahedra::Tetrahedra;
-use std::collections::HashMap;
+
+/// A sheet's collision thickness is at least this fraction of its elements.
+const SHEET_MARGIN: f64 = 0.05;
 
 /// What a body is made of.
 #[derive(Clone, Debug)]
@@ -205,7 +208,11 @@ impl Deformable {
             },
             surface,
         );
-        body.thickness = material.thickness.max(1e-3 * body.typical_length());
+        // A flat triangle of side L on a collider of radius R sags L^2 / (8 R)
+        // inside the sphere through its corners: with a twentieth of an
+        // element of margin the faces, not only the vertices, stay out of
+        // colliders down to a radius of 2.5 elements.
+        body.thickness = material.thickness.max(SHEET_MARGIN * body.typical_length());
         Ok(body)
     }
 
