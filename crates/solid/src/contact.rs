@@ -6,6 +6,13 @@
 //! `h`, so a resting point sinks `g = m_p |gravity| / k`, about `10^-4` of the
 //! distance it would fall in one step, and the system stays well conditioned.
 //!
+//! A sheet's contacts switch on smoothly over the first `delta` of the gap
+//! (half its thickness): the stiffness ramps as `k g / delta`, so the energy
+//! `k g^3 / (6 delta)`, then `k (g^2 / 2 - delta g / 2 + delta^2 / 6)`, is
+//! twice differentiable. Newton's method on the sharp penalty cycles where
+//! points of a draped sheet cross `g = 0` back and forth; a resting point now
+//! sits `delta / 2` deeper, still inside the margin.
+//!
 //! Friction acts on the velocities after the solve ([`crate::friction`]).
 
 use crate::collider::Collider;
@@ -75,6 +82,26 @@ fn spread_block(point: &SurfacePoint, block: &Matrix3<f64>) -> Local {
     k
 }
 
+/// The penalty of gap `gap` (> 0: in contact) with stiffness `k`, switched
+/// on over the first `delta` of the gap: its energy, force and stiffness.
+pub(crate) fn penalty(k: f64, delta: f64, gap: f64) -> (f64, f64, f64) {
+    if gap <= 0.0 {
+        (0.0, 0.0, 0.0)
+    } else if gap < delta {
+        (
+            k * gap.powi(3) / (6.0 * delta),
+            k * gap * gap / (2.0 * delta),
+            k * gap / delta,
+        )
+    } else {
+        (
+            k * (0.5 * gap * gap - 0.5 * delta * gap + delta * delta / 6.0),
+            k * (gap - 0.5 * delta),
+            k,
+        )
+    }
+}
+
 /// A point that may touch a collider during a step.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct ContactPair {
@@ -89,6 +116,8 @@ pub(crate) struct Contacts<'a> {
     pub colliders: &'a [Collider],
     pub pairs: Vec<ContactPair>,
     pub thickness: f64,
+    /// The gap over which the penalty switches on, m.
+    pub smoothing: f64,
 }
 
 impl Contacts<'_> {
@@ -112,30 +141,20 @@ impl ElementSet for Contacts<'_> {
 
     fn energy(&self, e: usize, x: &[[f64; 3]]) -> f64 {
         let (gap, _) = self.gap(e, x);
-        if gap > 0.0 {
-            0.5 * self.pairs[e].stiffness * gap * gap
-        } else {
-            0.0
-        }
+        penalty(self.pairs[e].stiffness, self.smoothing, gap).0
     }
 
     fn gradient(&self, e: usize, x: &[[f64; 3]]) -> Gradient {
         let (gap, n) = self.gap(e, x);
         let point = &self.points[self.pairs[e].point as usize];
-        if gap > 0.0 {
-            spread(point, -self.pairs[e].stiffness * gap * n)
-        } else {
-            [[0.0; 3]; 4]
-        }
+        let (_, force, _) = penalty(self.pairs[e].stiffness, self.smoothing, gap);
+        spread(point, -force * n)
     }
 
     fn hessian(&self, e: usize, x: &[[f64; 3]], _exact: bool) -> Local {
         let (gap, n) = self.gap(e, x);
         let point = &self.points[self.pairs[e].point as usize];
-        if gap > 0.0 {
-            spread_block(point, &(self.pairs[e].stiffness * n * n.transpose()))
-        } else {
-            [[0.0; 12]; 12]
-        }
+        let (_, _, stiffness) = penalty(self.pairs[e].stiffness, self.smoothing, gap);
+        spread_block(point, &(stiffness * n * n.transpose()))
     }
 }

@@ -390,6 +390,15 @@ impl Deformable {
         Ok(())
     }
 
+    /// The gap over which contacts switch on: half a sheet's thickness
+    /// (volumes, with no thickness, have the sharp penalty), m.
+    fn contact_smoothing(&self) -> f64 {
+        match self.body {
+            Body::Volume { .. } => 0.0,
+            Body::Sheet { .. } => 0.5 * self.thickness,
+        }
+    }
+
     /// A typical element size, m.
     fn typical_length(&self) -> f64 {
         match &self.body {
@@ -581,6 +590,7 @@ impl Deformable {
             colliders: &self.colliders,
             pairs: pairs.to_vec(),
             thickness: self.thickness,
+            smoothing: self.contact_smoothing(),
         };
         let elastic = self.elastic_sets();
         let constraints: [&dyn ElementSet; 1] = [&contacts];
@@ -620,6 +630,7 @@ impl Deformable {
                 points: &self.surface,
                 colliders: &self.colliders,
                 thickness: self.thickness,
+                smoothing: self.contact_smoothing(),
                 inverse_mass: &inverse_mass,
             };
             let mut touches = friction.touches(pairs, h, &x);

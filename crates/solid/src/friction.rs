@@ -32,6 +32,8 @@ pub(crate) struct FrictionPass<'a> {
     pub points: &'a [SurfacePoint],
     pub colliders: &'a [Collider],
     pub thickness: f64,
+    /// The gap over which the contact penalty switches on, m.
+    pub smoothing: f64,
     /// Lumped masses; zero for pinned vertices (they take no impulse).
     pub inverse_mass: &'a [f64],
 }
@@ -76,7 +78,9 @@ impl FrictionPass<'_> {
                 point: pair.point,
                 collider: pair.collider,
                 normal,
-                budget: collider.friction * pair.stiffness * gap * dt,
+                budget: collider.friction
+                    * crate::contact::penalty(pair.stiffness, self.smoothing, gap).1
+                    * dt,
                 compliance: inverse,
                 last: None,
             });
