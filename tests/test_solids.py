@@ -62,6 +62,23 @@ def test_an_elastic_torus_falls_bounces_and_rests_on_the_floor():
     assert np.array_equal(body.surface().faces, faces)
 
 
+def test_a_soft_torus_thrown_onto_the_floor_lands():
+    # Soft rubber (0.1 MPa) at 2.5 m/s with frame-sized steps squashes
+    # elements flat against the floor on impact; every step must converge.
+    scene = mb.Scene(lower=(-0.5, 0.0, -0.75), upper=(2.5, 1.5, 0.75), resolution=16)
+    torus = mb.shapes.torus((0.0, 0.5, 0.0), 0.25, 0.1, axis="z")
+    soft = mb.Elastic(youngs_modulus=1e5, poisson_ratio=0.3, density=1000)
+    scene.add_deformable(torus, soft, spacing=0.05, velocity=(1.5, -2.0, 0.0), max_step=1 / 48)
+    sim = mb.Simulation(scene)
+    rest_volume = sim.solids[0].volume()
+    lowest = np.inf
+    for _ in range(8):
+        sim.step(1 / 24)
+        lowest = min(lowest, sim.solids[0].surface().vertices[:, 1].min())
+    assert lowest > -0.005
+    assert sim.solids[0].volume() == pytest.approx(rest_volume, rel=0.1)
+
+
 def test_cloth_drapes_over_a_sphere_without_passing_through_it():
     scene = room()
     ball = mb.shapes.sphere((0, 0.3, 0), 0.15)

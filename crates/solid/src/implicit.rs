@@ -392,8 +392,12 @@ impl Problem<'_> {
         // (with that factor, on the current residual) may be tried.
         let mut factor: Option<Factor> = None;
         let mut chord_allowed = false;
+        let mut blocked = false;
         for iteration in 0..100 {
-            let exact = failures < 3 && !retry_projected;
+            // After a few failures the exact Hessian is tried again every
+            // few iterations: the projected one converges only linearly,
+            // and the state that defeated the exact one may have passed.
+            let exact = !retry_projected && (failures < 3 || iteration % RETRY_EXACT == 0);
             retry_projected = false;
             let (g, _) = self.linearise(x, pattern, None);
             let residual = g
@@ -437,7 +441,12 @@ impl Problem<'_> {
                 }
             };
             let full_move = largest_move(&step);
-            let Some(fraction) = self.line_search(x, pattern, &step) else {
+            // An element already nearly flat along the last step would hold
+            // every other vertex still: the invertible model lets it pass
+            // through this time, and its energy brings it back.
+            let let_through = blocked;
+            let Some(fraction) = self.line_search(x, pattern, &step, let_through, &mut blocked)
+            else {
                 if is_chord {
                     chord_allowed = false;
                     continue;
@@ -488,8 +497,17 @@ impl Problem<'_> {
     /// `x` to the first point that lowers it; the fraction of the step
     /// taken, or `None` when none does. The residual's norm is no guide: a
     /// bent beam's linear solution leaves large axial residuals that the
-    /// next step removes.
-    fn line_search(&self, x: &mut Vec<[f64; 3]>, pattern: &Pattern, step: &[f64]) -> Option<f64> {
+    /// next step removes. Unless `let_through`, no element turns inside
+    /// out along the step; `blocked` is set when one nearly flat already
+    /// held the step to a sliver.
+    fn line_search(
+        &self,
+        x: &mut Vec<[f64; 3]>,
+        pattern: &Pattern,
+        step: &[f64],
+        let_through: bool,
+        blocked: &mut bool,
+    ) -> Option<f64> {
         let energy = self.merit(x, pattern);
         // No element may turn inside out along the step: the penalty of a
         // contact would otherwise push a layer of elements through itself
@@ -504,7 +522,12 @@ impl Problem<'_> {
                 }
             })
             .collect();
-        let safe = self.inversion_free_fraction(x, &direction);
+        let safe = if let_through {
+            1.0
+        } else {
+            self.inversion_free_fraction(x, &direction)
+        };
+        *blocked = safe < BLOCKING;
         let mut fraction = if safe < 1.0 { 0.9 * safe } else { 1.0 };
         for _ in 0..12 {
             let trial: Vec<[f64; 3]> = x
@@ -525,6 +548,14 @@ impl Problem<'_> {
         None
     }
 }
+
+/// Once the exact Hessian has failed a few times it is tried every this
+/// many iterations.
+const RETRY_EXACT: usize = 4;
+
+/// A step that an element lets go no further than this fraction without
+/// turning inside out is blocked: the next may turn it.
+const BLOCKING: f64 = 1e-2;
 
 /// A chord step (with the last factor) is taken when it moves the vertices
 /// at most this fraction of the step before it: the iteration is then

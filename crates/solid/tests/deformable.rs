@@ -313,6 +313,52 @@ fn a_dropped_elastic_cube_comes_to_rest_on_the_floor() {
     assert!(bottom.abs() < 0.002 && speed < 0.01);
 }
 
+/// A soft block (E = 0.1 MPa) thrown down and sideways onto a rough floor at
+/// 2.5 m/s, with steps of a 48th of a second: every step converges, the
+/// block does not pass through the floor, and it keeps its volume.
+#[test]
+fn a_soft_block_thrown_onto_the_floor_lands_at_frame_sized_steps() {
+    use meltburn_solid::Collider;
+    let size = 0.2;
+    let (rest, elements) = box_mesh([5, 5, 5], size / 5.0);
+    let volume = |x: &[[f64; 3]]| -> f64 {
+        elements
+            .iter()
+            .map(|t| {
+                let [a, b, c, d] = t.map(|v| nalgebra::Vector3::from(x[v as usize]));
+                (b - a).dot(&(c - a).cross(&(d - a))).abs() / 6.0
+            })
+            .sum()
+    };
+    let rest_volume = volume(&rest);
+    let mut body = Deformable::new(rest, elements.clone(), steel_like(1e5, 0.3)).unwrap();
+    for (p, v) in body.positions.iter_mut().zip(body.velocities.iter_mut()) {
+        p[1] += 0.05;
+        *v = [1.5, -2.0, 0.0];
+    }
+    body.set_colliders(vec![
+        Collider::plane([0.0, 1.0, 0.0], 0.0)
+            .unwrap()
+            .with_friction(0.5)
+            .unwrap(),
+    ]);
+    let mut lowest = f64::INFINITY;
+    for step in 0..48 {
+        let report = body.step(1.0 / 48.0, [0.0, -9.81, 0.0]);
+        assert!(report.is_ok(), "step {step}: {report:?}");
+        let low = body
+            .positions
+            .iter()
+            .map(|p| p[1])
+            .fold(f64::INFINITY, f64::min);
+        lowest = lowest.min(low);
+    }
+    let change = volume(&body.positions) / rest_volume - 1.0;
+    println!("lowest point {lowest:.2e} m, volume change {change:.2e}");
+    assert!(lowest > -0.02 * size, "passed {lowest} m into the floor");
+    assert!(change.abs() < 0.05, "volume changed by {change}");
+}
+
 /// An elastic block on an incline with Coulomb friction `mu = 0.5` (applied
 /// to the velocities after each step): it stays put where `tan(theta) < mu` and
 /// otherwise slides at `g (sin(theta) - mu cos(theta))`.
