@@ -72,17 +72,28 @@ impl ConvexShape {
         other: &ConvexShape,
         pose_other: &Isometry3<f64>,
     ) -> Option<(Vector3<f64>, f64)> {
-        let other_to_self = pose_other.inverse() * pose_self;
-        let contact = contact_support_map_support_map(
-            &pose(&other_to_self),
-            &other.polyhedron,
-            &self.polyhedron,
-            f64::MAX,
-        )?;
-        Some((
-            pose_other.rotation * from_parry(contact.normal1),
-            contact.dist,
-        ))
+        let query = |pose_self: &Isometry3<f64>| {
+            let other_to_self = pose_other.inverse() * pose_self;
+            contact_support_map_support_map(
+                &pose(&other_to_self),
+                &other.polyhedron,
+                &self.polyhedron,
+                f64::MAX,
+            )
+        };
+        let contact = query(pose_self)?;
+        let apart = pose_self.translation.vector - pose_other.translation.vector;
+        let normal = if contact.dist.abs() <= 1e-9 * apart.norm() {
+            // Exactly touching (bodies placed flush), GJK and EPA give no
+            // axis (parry returns an arbitrary one): shapes pulled apart by
+            // a hair along the line of centres have a well-defined one.
+            let mut nudged = *pose_self;
+            nudged.translation.vector += 1e-8 * apart;
+            query(&nudged).map_or(contact.normal1, |c| c.normal1)
+        } else {
+            contact.normal1
+        };
+        Some((pose_other.rotation * from_parry(normal), contact.dist))
     }
 
     /// How far `point` is inside the shape at `pose`, measured along the unit
@@ -146,6 +157,13 @@ mod tests {
         assert!((distance + 5e-4).abs() < 1e-9, "{distance}");
         let corner = Vector3::new(0.1, 0.1995, 0.1);
         assert!((shape.depth_along(&below, &normal, &corner) - 5e-4).abs() < 1e-12);
+        // Exactly flush: parry's own axis is arbitrary there.
+        let flush = Isometry3::translation(0.0, 0.3, 0.0);
+        let (normal, distance) = shape.separation(&flush, &shape, &below).expect("flush");
+        assert!(
+            (normal - Vector3::y()).norm() < 1e-9 && distance == 0.0,
+            "{normal:?}"
+        );
         let apart = Isometry3::translation(0.0, 0.31, 0.0);
         let (normal, distance) = shape.separation(&apart, &shape, &below).expect("apart");
         assert!((normal - Vector3::y()).norm() < 1e-9 && (distance - 0.01).abs() < 1e-9);

@@ -252,6 +252,60 @@ fn a_kinematic_object_pushes_a_box() {
     assert!(body.position.x - 0.5 * side >= paddle_front - 0.01);
 }
 
+/// A heavy ball rolled into the base of a tower of boxes stacked exactly
+/// flush (no gaps, no offsets) pushes the base out: the side contact
+/// exchanges momentum, though the base's centre is below the ball's and shock
+/// propagation takes it first. Until the ball arrives the tower stands.
+#[test]
+fn a_ball_rolled_into_a_box_pushes_it() {
+    const TOWER: usize = 3;
+    let (radius, side) = (0.15, 0.2);
+    let mut world = RigidWorld::new(Some(floor(0.3)));
+    let (v, t) = ball(radius, 4);
+    let mut heavy = RigidBody::from_mesh(&v, &t, 2000.0).unwrap();
+    let lowest = v.iter().map(|p| p[1]).fold(f64::INFINITY, f64::min);
+    heavy.position = Vector3::new(-0.4, -lowest, 0.0);
+    heavy.velocity = Vector3::new(2.0, 0.0, 0.0);
+    heavy.angular_velocity = Vector3::new(0.0, 0.0, -2.0 / radius);
+    world.add(heavy);
+    for level in 0..TOWER {
+        let (v, t) = cube(side);
+        let mut cube_body = RigidBody::from_mesh(&v, &t, 500.0).unwrap();
+        cube_body.position = Vector3::new(0.0, side * (level as f64 + 0.5), 0.0);
+        world.add(cube_body);
+    }
+    let momentum = world.bodies()[0].mass() * 2.0;
+    let g = Vector3::new(0.0, -9.81, 0.0);
+    let mut pushed = 0.0f64;
+    for _ in 0..100 {
+        world.step(1.0 / 400.0, g);
+        let [ball, cube] = [&world.bodies()[0], &world.bodies()[1]];
+        pushed = pushed.max(cube.velocity.x);
+        if ball.position.x + radius < -0.5 * side - 0.01 {
+            // Before the ball arrives the flush tower stands still.
+            for body in &world.bodies()[1..] {
+                assert!(body.velocity.norm() < 1e-3, "the tower moves by itself");
+            }
+        }
+    }
+    let [ball, cube] = [&world.bodies()[0], &world.bodies()[1]];
+    println!(
+        "box moved {:.3} m, fastest {pushed:.3} m/s; ball at {:.3} m/s",
+        cube.position.x, ball.velocity.x
+    );
+    // A perfectly inelastic exchange would give the box 2 m / (m + M).
+    let shared_speed = momentum / (ball.mass() + cube.mass());
+    assert!(
+        pushed > 0.8 * shared_speed,
+        "the box reached only {pushed} m/s"
+    );
+    assert!(
+        cube.position.x > 0.05,
+        "the box moved {} m",
+        cube.position.x
+    );
+}
+
 /// `boxes` cubes dropped onto one another, `offset` apart sideways and each
 /// turned `yaw` about the vertical from the one below; the world after 3 s.
 fn drop_stack(boxes: usize, offset: f64, yaw: f64) -> (f64, RigidWorld) {
