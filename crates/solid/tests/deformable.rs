@@ -51,6 +51,14 @@ fn box_mesh(n: [usize; 3], h: f64) -> (Vec<[f64; 3]>, Vec<[u32; 4]>) {
     (vertices, elements)
 }
 
+/// The height of a body's lowest vertex, m.
+fn lowest_point(body: &Deformable) -> f64 {
+    body.positions
+        .iter()
+        .map(|p| p[1])
+        .fold(f64::INFINITY, f64::min)
+}
+
 fn steel_like(e: f64, nu: f64) -> Elastic {
     Elastic {
         youngs_modulus: e,
@@ -291,23 +299,14 @@ fn a_dropped_elastic_cube_comes_to_rest_on_the_floor() {
     let mut lowest = f64::INFINITY;
     for _ in 0..150 {
         body.step(1.0 / 100.0, [0.0, -9.81, 0.0]).unwrap();
-        let low = body
-            .positions
-            .iter()
-            .map(|p| p[1])
-            .fold(f64::INFINITY, f64::min);
-        lowest = lowest.min(low);
+        lowest = lowest.min(lowest_point(&body));
     }
     let speed = body
         .velocities
         .iter()
         .map(|v| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt())
         .fold(0.0, f64::max);
-    let bottom = body
-        .positions
-        .iter()
-        .map(|p| p[1])
-        .fold(f64::INFINITY, f64::min);
+    let bottom = lowest_point(&body);
     println!("lowest point {lowest:.2e} m, resting bottom {bottom:.2e} m, speed {speed:.2e} m/s");
     assert!(lowest > -0.01 * 0.2, "passed {lowest} m into the floor");
     assert!(bottom.abs() < 0.002 && speed < 0.01);
@@ -346,12 +345,7 @@ fn a_soft_block_thrown_onto_the_floor_lands_at_frame_sized_steps() {
     for step in 0..48 {
         let report = body.step(1.0 / 48.0, [0.0, -9.81, 0.0]);
         assert!(report.is_ok(), "step {step}: {report:?}");
-        let low = body
-            .positions
-            .iter()
-            .map(|p| p[1])
-            .fold(f64::INFINITY, f64::min);
-        lowest = lowest.min(low);
+        lowest = lowest.min(lowest_point(&body));
     }
     let change = volume(&body.positions) / rest_volume - 1.0;
     println!("lowest point {lowest:.2e} m, volume change {change:.2e}");
