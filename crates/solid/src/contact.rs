@@ -114,7 +114,7 @@ pub(crate) struct ContactPair {
 pub(crate) struct Contacts<'a> {
     pub points: &'a [SurfacePoint],
     pub colliders: &'a [Collider],
-    pub pairs: Vec<ContactPair>,
+    pub pairs: &'a [ContactPair],
     pub thickness: f64,
     /// The gap over which the penalty switches on, m.
     pub smoothing: f64,

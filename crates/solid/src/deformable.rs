@@ -390,6 +390,20 @@ impl Deformable {
         Ok(())
     }
 
+    /// Each vertex's inverse mass, zero for those that take no impulse
+    /// (pinned, or massless), 1/kg.
+    fn inverse_masses(&self) -> Vec<f64> {
+        (0..self.mass.len())
+            .map(|i| {
+                if self.pinned[i] || self.mass[i] <= 0.0 {
+                    0.0
+                } else {
+                    1.0 / self.mass[i]
+                }
+            })
+            .collect()
+    }
+
     /// The gap over which contacts switch on: half a sheet's thickness
     /// (volumes, with no thickness, have the sharp penalty), m.
     fn contact_smoothing(&self) -> f64 {
@@ -461,7 +475,7 @@ impl Deformable {
     }
 
     /// The contact pairs a step of `dt` from the current state may meet, with
-    /// their penalty stiffness, and the lagged friction of those in contact.
+    /// their penalty stiffness.
     fn contacts(&self, dt: f64) -> Vec<ContactPair> {
         let margin = 0.5 * self.typical_length();
         let mut pairs = Vec::new();
@@ -543,15 +557,7 @@ impl Deformable {
             ..
         } = &self.body
         {
-            let inverse_mass: Vec<f64> = (0..start.len())
-                .map(|i| {
-                    if self.pinned[i] || self.mass[i] <= 0.0 {
-                        0.0
-                    } else {
-                        1.0 / self.mass[i]
-                    }
-                })
-                .collect();
+            let inverse_mass = self.inverse_masses();
             let delta = self.thickness;
             let collisions = self_collision.resolve(
                 &start,
@@ -588,7 +594,7 @@ impl Deformable {
         let contacts = Contacts {
             points: &self.surface,
             colliders: &self.colliders,
-            pairs: pairs.to_vec(),
+            pairs,
             thickness: self.thickness,
             smoothing: self.contact_smoothing(),
         };
@@ -605,8 +611,8 @@ impl Deformable {
             scale,
             regularisation: 1e-12 * self.stiffness() * length,
             // A hundred-thousandth of an element: far below what shows, and
-            // reached in a few iterations where friction makes the
-            // convergence linear.
+            // reached in a few iterations where the projected Hessian makes
+            // the convergence linear.
             position_tolerance: 1e-5 * length,
         };
         let mut x = self.positions.clone();
@@ -617,15 +623,7 @@ impl Deformable {
         let mut factor = None;
         let report = problem.solve(&mut x, pattern, &mut factor);
         if let (Ok(_), Some(Increment { h, start, .. })) = (&report, dynamic) {
-            let inverse_mass: Vec<f64> = (0..x.len())
-                .map(|i| {
-                    if pattern.compact(i as u32) == crate::elements::NONE {
-                        0.0
-                    } else {
-                        1.0 / self.mass[i]
-                    }
-                })
-                .collect();
+            let inverse_mass = self.inverse_masses();
             let friction = FrictionPass {
                 points: &self.surface,
                 colliders: &self.colliders,

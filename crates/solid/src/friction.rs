@@ -2,7 +2,8 @@
 //! (after Bridson, Fedkiw and Anderson 2002, section 7.2).
 //!
 //! A surface point in contact at the end of the step has pressed on its
-//! collider with the penalty force `lambda = k g`, so over the step `h` the
+//! collider with the penalty force `lambda` ([`crate::contact::penalty`]
+//! of its gap), so over the step `h` the
 //! normal impulse `lambda h`. Friction removes its velocity relative to the
 //! collider in the tangent plane, `v_t`, by at most `mu lambda h / m_p`:
 //!
