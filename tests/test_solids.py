@@ -79,6 +79,59 @@ def test_a_soft_torus_thrown_onto_the_floor_lands():
     assert sim.solids[0].volume() == pytest.approx(rest_volume, rel=0.1)
 
 
+def test_an_elastic_ball_hitting_a_free_box_conserves_momentum():
+    """Newton's third law across the solid coupling: without gravity, an
+    elastic ball thrown at a rigid box at rest pushes it away, and what the
+    box gains the ball loses, so the total momentum stays m v."""
+    scene = mb.Scene(
+        lower=(-0.5, 0, -0.5), upper=(1, 1, 0.5), resolution=(6, 4, 4), gravity=(0, 0, 0)
+    )
+    scene.add_deformable(
+        mb.shapes.sphere((-0.2, 0.5, 0), 0.1),
+        mb.Elastic(youngs_modulus=2e5, density=1000),
+        spacing=0.03,
+        velocity=(1, 0, 0),
+    )
+    scene.add_rigid(mb.shapes.box((0, 0.4, -0.1), (0.2, 0.6, 0.1)), mb.Rigid(density=500))
+    sim = mb.Simulation(scene)
+    ball, box = sim.solids
+    before = ball.momentum()
+    assert before[0] == pytest.approx(ball.mass())
+    while sim.time < 0.4:
+        sim.step(1 / 48)
+    ball, box = sim.solids
+    after = ball.momentum() + box.momentum()
+    assert np.abs(after - before).max() < 0.005 * before[0]
+    # The box took most of the ball's momentum: it moves off faster than the
+    # ball follows (an inelastic impact would leave them at one speed).
+    box_speed = box.momentum()[0] / box.mass()
+    ball_speed = ball.momentum()[0] / ball.mass()
+    assert box_speed > ball_speed > 0
+
+
+def test_an_elastic_slab_holds_up_a_rigid_box_dropped_on_it():
+    """The deformable's contacts push the rigid body back: a box dropped onto
+    a soft slab lands on it and stays on top instead of passing through."""
+    scene = room()
+    scene.add_deformable(
+        mb.shapes.box((-0.15, 0, -0.15), (0.15, 0.1, 0.15)),
+        mb.Elastic(youngs_modulus=1e5, density=500),
+        spacing=0.05,
+    )
+    scene.add_rigid(mb.shapes.box((-0.05, 0.15, -0.05), (0.05, 0.25, 0.05)), mb.Rigid(density=1000))
+    sim = mb.Simulation(scene)
+    lowest = np.inf
+    while sim.time < 0.75:
+        sim.step(1 / 24)
+        slab, box = sim.solids
+        top = slab.surface().vertices[:, 1].max()
+        lowest = min(lowest, box.vertices()[:, 1].min())
+    # 1 kg on 0.01 m^2 of a 0.1 m slab of 0.1 MPa: a strain of 1%, about a
+    # millimetre, more under the box's edges.
+    assert lowest > top - 0.01
+    assert box.vertices()[:, 1].min() == pytest.approx(top, abs=0.01)
+
+
 def test_cloth_drapes_over_a_sphere_without_passing_through_it():
     scene = room()
     ball = mb.shapes.sphere((0, 0.3, 0), 0.15)

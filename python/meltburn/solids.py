@@ -175,6 +175,14 @@ class SolidView:
         """The volume its surface encloses, m^3 (0 for a sheet)."""
         return float(self._data["volume"])
 
+    def mass(self) -> float:
+        """Its mass, kg."""
+        return float(self._data["mass"])
+
+    def momentum(self) -> np.ndarray:
+        """Its linear momentum (3,), kg m/s."""
+        return np.asarray(self._data["momentum"], dtype=np.float64)
+
     def __repr__(self) -> str:
         return (
             f"SolidView({self.kind} {self.name!r}, {len(self.vertices())} vertices, "

@@ -30,6 +30,8 @@ fn solid_dict<'py>(py: Python<'py>, solid: &Solid) -> PyResult<Bound<'py, PyDict
     )?;
     out.set_item("surface_triangles", rows(py, &solid.surface_triangles)?)?;
     out.set_item("volume", solid.volume())?;
+    out.set_item("mass", solid.mass)?;
+    out.set_item("momentum", solid.momentum.to_vec())?;
     Ok(out)
 }
 

@@ -5,9 +5,11 @@
 //! Rigid bodies advance first, in steps of at most their `max_step`, with
 //! contact among themselves, the walls and the obstacles. Elastic volumes and
 //! sheets then advance, each in steps of at most its own `max_step`, meeting
-//! the walls, the obstacles and the rigid bodies as kinematic colliders (the
-//! rigid bodies feel no force back from them yet; two-way solid coupling, like
-//! the fluid's, comes with the coupling step).
+//! the walls, the obstacles and the rigid bodies where those now are, moving
+//! at their velocities. What their contacts gave each rigid body (pressure
+//! and friction, over all their steps) then goes back to it as an impulse,
+//! Newton's third law, and its next step carries the change: a staggered
+//! coupling, one step behind, like the fluid's forces on the solids.
 
 use crate::parameters::{non_negative, positive};
 use crate::spec::{ClothSpec, DeformableSpec, ElasticSpec, RigidSpec, ShellSpec};
@@ -62,6 +64,10 @@ pub struct Solid {
     pub surface_vertices: Vec<[f64; 3]>,
     /// The surface's triangles, outward for closed solids.
     pub surface_triangles: Vec<[u32; 3]>,
+    /// Its mass, kg.
+    pub mass: f64,
+    /// Its linear momentum, kg m/s.
+    pub momentum: [f64; 3],
 }
 
 impl Solid {
@@ -352,12 +358,35 @@ impl Solids {
         Ok(Some(solids))
     }
 
-    /// Advances every solid by `dt`, s.
+    /// Advances every solid by `dt`, s. Where rigid bodies and deformable
+    /// ones are both present they advance in common steps, none longer than
+    /// any solid's `max_step`: each then sees the other where it is, and the
+    /// reactions, one step behind, stay small against the inertia they
+    /// change. Otherwise each solid keeps its own steps.
     pub fn step(&mut self, dt: f64) -> Result<SolidsStep, SceneError> {
         let started = Instant::now();
         let mut report = SolidsStep::default();
+        let deformables = self.volumes.iter().chain(&self.sheets);
+        let shortest = deformables
+            .map(|b| b.max_step)
+            .fold(f64::INFINITY, f64::min);
+        let n = if self.rigid.bodies().is_empty() || shortest.is_infinite() {
+            1
+        } else {
+            substeps(dt, shortest.min(self.rigid_step))
+        };
+        for _ in 0..n {
+            self.advance(dt / n as f64, &mut report)?;
+        }
+        report.seconds = started.elapsed().as_secs_f64();
+        Ok(report)
+    }
+
+    /// One step of `dt`: the rigid bodies, then the deformable ones against
+    /// them, then the reactions back on the rigid bodies.
+    fn advance(&mut self, dt: f64, report: &mut SolidsStep) -> Result<(), SceneError> {
         if !self.rigid.bodies().is_empty() {
-            let n = (dt / self.rigid_step).ceil().max(1.0) as usize;
+            let n = substeps(dt, self.rigid_step);
             let g = Vector3::from(self.gravity);
             for _ in 0..n {
                 self.rigid.step(dt / n as f64, g);
@@ -376,10 +405,17 @@ impl Solids {
             }
         }
         let mut colliders = self.statics.clone();
-        colliders.extend((0..self.rigid.bodies().len()).filter_map(|b| self.rigid.collider(b)));
+        // The rigid body behind each collider, if any.
+        let mut owners: Vec<Option<usize>> = vec![None; colliders.len()];
+        for b in 0..self.rigid.bodies().len() {
+            if let Some(c) = self.rigid.collider(b) {
+                colliders.push(c);
+                owners.push(Some(b));
+            }
+        }
         for body in self.volumes.iter_mut().chain(self.sheets.iter_mut()) {
             body.body.set_colliders(colliders.clone());
-            let n = (dt / body.max_step).ceil().max(1.0) as usize;
+            let n = substeps(dt, body.max_step);
             for _ in 0..n {
                 let solve = body
                     .body
@@ -389,15 +425,28 @@ impl Solids {
                 report.self_collisions += solve.self_collisions;
             }
             report.substeps += n;
+            for (owner, reaction) in owners.iter().zip(body.body.reactions()) {
+                if let Some(b) = *owner {
+                    let rigid = &mut self.rigid.bodies_mut()[b];
+                    let moment = reaction.moment_about(&rigid.position);
+                    rigid.apply_impulse(reaction.impulse, moment);
+                }
+            }
         }
-        report.seconds = started.elapsed().as_secs_f64();
-        Ok(report)
+        Ok(())
     }
 
     /// Every solid, for output: elastic volumes, rigid bodies, then sheets.
     pub fn solids(&self) -> Vec<Solid> {
         let elastic = |b: &Elastic3, kind| {
             let (surface_vertices, faces) = b.body.surface();
+            let masses = b.body.masses();
+            let mut momentum = [0.0; 3];
+            for (m, v) in masses.iter().zip(&b.body.velocities) {
+                for a in 0..3 {
+                    momentum[a] += m * v[a];
+                }
+            }
             Solid {
                 kind,
                 name: b.name.clone(),
@@ -406,6 +455,8 @@ impl Solids {
                 elements: b.body.elements().to_vec(),
                 surface_vertices,
                 surface_triangles: faces.to_vec(),
+                mass: masses.iter().sum(),
+                momentum,
             }
         };
         let mut out: Vec<Solid> = self
@@ -428,6 +479,8 @@ impl Solids {
                 elements: Vec::new(),
                 surface_vertices: points,
                 surface_triangles: body.triangles().to_vec(),
+                mass: body.mass(),
+                momentum: (body.mass() * body.velocity).into(),
             });
         }
         out.extend(self.sheets.iter().map(|b| elastic(b, SolidKind::Shell)));
@@ -543,6 +596,12 @@ impl Solids {
 }
 
 /// Sets each vertex's velocity to `v + w x (x - c)`, `c` the mean position.
+/// The number of equal steps that cover `dt` with none longer than `max`
+/// (a hair over `max` from rounding does not add a step).
+fn substeps(dt: f64, max: f64) -> usize {
+    (dt / max * (1.0 - 1e-9)).ceil().max(1.0) as usize
+}
+
 fn set_motion(body: &mut Deformable, velocity: [f64; 3], angular: [f64; 3]) {
     let (v, w) = (Vector3::from(velocity), Vector3::from(angular));
     let masses = body.masses().to_vec();

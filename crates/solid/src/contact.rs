@@ -102,6 +102,31 @@ pub(crate) fn penalty(k: f64, delta: f64, gap: f64) -> (f64, f64, f64) {
     }
 }
 
+/// What a body's contacts gave one collider: the impulse, N s, and its
+/// moment about the world origin, N m s (summed over the contact points
+/// `p_k` with impulses `j_k`: `sum j_k` and `sum p_k x j_k`). A rigid body
+/// takes it back as the equal and opposite reaction of Newton's third law.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Reaction {
+    /// The impulse on the collider, N s.
+    pub impulse: Vector3<f64>,
+    /// Its moment about the world origin, N m s.
+    pub moment: Vector3<f64>,
+}
+
+impl Reaction {
+    /// Adds impulse `j` given at point `at`.
+    pub(crate) fn add(&mut self, j: Vector3<f64>, at: Vector3<f64>) {
+        self.impulse += j;
+        self.moment += at.cross(&j);
+    }
+
+    /// The moment about point `centre`, N m s.
+    pub fn moment_about(&self, centre: &Vector3<f64>) -> Vector3<f64> {
+        self.moment - centre.cross(&self.impulse)
+    }
+}
+
 /// A point that may touch a collider during a step.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct ContactPair {
@@ -121,6 +146,19 @@ pub(crate) struct Contacts<'a> {
 }
 
 impl Contacts<'_> {
+    /// Adds to `out` (one per collider) what each pair's penalty force at
+    /// `x` gives its collider over a step of `h`: `-lambda h n` at the point.
+    pub(crate) fn react(&self, x: &[[f64; 3]], h: f64, out: &mut [Reaction]) {
+        for (e, pair) in self.pairs.iter().enumerate() {
+            let (gap, n) = self.gap(e, x);
+            let (_, force, _) = penalty(pair.stiffness, self.smoothing, gap);
+            if force > 0.0 {
+                let p = self.points[pair.point as usize].position(x);
+                out[pair.collider as usize].add(-force * h * n, p);
+            }
+        }
+    }
+
     /// The gap and normal of pair `e` at `x` (gap <= 0: apart).
     pub(crate) fn gap(&self, e: usize, x: &[[f64; 3]]) -> (f64, Vector3<f64>) {
         let pair = self.pairs[e];

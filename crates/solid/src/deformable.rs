@@ -12,7 +12,7 @@
 use crate::SolidError;
 use crate::bending::Hinges;
 use crate::collider::Collider;
-use crate::contact::{ContactPair, Contacts, SurfacePoint};
+use crate::contact::{ContactPair, Contacts, Reaction, SurfacePoint};
 use crate::elements::ElementSet;
 use crate::friction::FrictionPass;
 use crate::implicit::{Increment, Pattern, Problem, SolveReport};
@@ -62,6 +62,8 @@ pub struct Deformable {
     surface: Vec<SurfacePoint>,
     surface_faces: Vec<[u32; 3]>,
     colliders: Vec<Collider>,
+    /// What the body's contacts gave each collider since they were set.
+    reactions: Vec<Reaction>,
     thickness: f64,
     pattern: Option<Pattern>,
 }
@@ -142,6 +144,7 @@ impl Deformable {
             surface,
             surface_faces,
             colliders: Vec::new(),
+            reactions: Vec::new(),
             thickness: 0.0,
             pattern: None,
         };
@@ -254,8 +257,17 @@ impl Deformable {
 
     /// The colliders the body meets (the world sets them each step: the
     /// ground, kinematic objects, rigid bodies where they are now).
+    /// Their reactions start again from zero.
     pub fn set_colliders(&mut self, colliders: Vec<Collider>) {
+        self.reactions = vec![Reaction::default(); colliders.len()];
         self.colliders = colliders;
+    }
+
+    /// What the body's contacts (pressure and friction) gave each collider
+    /// over the steps since [`Deformable::set_colliders`], in its order:
+    /// a movable collider (a rigid body) takes it back.
+    pub fn reactions(&self) -> &[Reaction] {
+        &self.reactions
     }
 
     /// The colliders the body meets.
@@ -622,7 +634,9 @@ impl Deformable {
             .ok_or_else(|| SolidError::Solver("the sparsity pattern was not built".to_string()))?;
         let mut factor = None;
         let report = problem.solve(&mut x, pattern, &mut factor);
+        let mut reactions = vec![Reaction::default(); self.colliders.len()];
         if let (Ok(_), Some(Increment { h, start, .. })) = (&report, dynamic) {
+            contacts.react(&x, h, &mut reactions);
             let inverse_mass = self.inverse_masses();
             let friction = FrictionPass {
                 points: &self.surface,
@@ -659,6 +673,11 @@ impl Deformable {
                     }
                 }
             }
+            friction.react(&touches, &x, &mut reactions);
+        }
+        for (total, r) in self.reactions.iter_mut().zip(&reactions) {
+            total.impulse += r.impulse;
+            total.moment += r.moment;
         }
         self.positions = x;
         report

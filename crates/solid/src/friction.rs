@@ -24,7 +24,7 @@
 //! many points roll or come to rest.
 
 use crate::collider::Collider;
-use crate::contact::{ContactPair, SurfacePoint};
+use crate::contact::{ContactPair, Reaction, SurfacePoint};
 use crate::elements::NONE;
 use nalgebra::Vector3;
 
@@ -52,6 +52,8 @@ pub(crate) struct Touch {
     compliance: f64,
     /// The last impulse on the point and its slip velocity before it.
     last: Option<(Vector3<f64>, Vector3<f64>)>,
+    /// The impulses given so far, N s.
+    given: Vector3<f64>,
 }
 
 impl FrictionPass<'_> {
@@ -84,9 +86,19 @@ impl FrictionPass<'_> {
                     * dt,
                 compliance: inverse,
                 last: None,
+                given: Vector3::zeros(),
             });
         }
         touches
+    }
+
+    /// Adds to `out` (one per collider) the friction the touches at
+    /// `positions` gave their colliders: the reverse of what they took.
+    pub fn react(&self, touches: &[Touch], positions: &[[f64; 3]], out: &mut [Reaction]) {
+        for touch in touches {
+            let p = self.points[touch.point as usize].position(positions);
+            out[touch.collider as usize].add(-touch.given, p);
+        }
     }
 
     /// The impulses (per vertex, N s) that would stop each touching point's
@@ -122,6 +134,7 @@ impl FrictionPass<'_> {
             touch.budget -= magnitude;
             let impulse = -tangential * (magnitude / speed);
             touch.last = Some((impulse, tangential));
+            touch.given += impulse;
             for k in 0..4 {
                 let v = point.vertices[k];
                 if v != NONE && self.inverse_mass[v as usize] > 0.0 {

@@ -31,7 +31,7 @@ mod self_collision;
 mod tetrahedra;
 
 pub use collider::Collider;
-pub use contact::SurfacePoint;
+pub use contact::{Reaction, SurfacePoint};
 pub use deformable::Deformable;
 pub use error::SolidError;
 pub use implicit::SolveReport;

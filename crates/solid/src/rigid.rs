@@ -123,6 +123,14 @@ impl RigidBody {
         r * self.inertia.try_inverse().unwrap_or_else(Matrix3::zeros) * r.transpose()
     }
 
+    /// Changes the motion by the impulse `impulse` (N s) with moment
+    /// `moment` about the centre of mass (N m s): `v += J / m`,
+    /// `omega += I^-1 L` with the inertia turned to the world frame.
+    pub fn apply_impulse(&mut self, impulse: Vector3<f64>, moment: Vector3<f64>) {
+        self.velocity += impulse / self.mass;
+        self.angular_velocity += self.inverse_inertia_world(&self.orientation) * moment;
+    }
+
     /// The surface's triangles, over [`RigidBody::world_points`].
     pub fn triangles(&self) -> &[[u32; 3]] {
         &self.triangles
