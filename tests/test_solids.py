@@ -48,6 +48,8 @@ def test_an_elastic_torus_falls_bounces_and_rests_on_the_floor():
     assert body.kind == "deformable" and len(body.elements()) > 1000
     rest_volume = body.volume()
     assert rest_volume == pytest.approx(2 * np.pi**2 * 0.15 * 0.06**2, rel=0.05)
+    # It weighs its material, not the whole of the elements around it.
+    assert body.mass() == pytest.approx(1000 * rest_volume, rel=1e-6)
     faces = body.surface().faces.copy()
     lowest = np.inf
     while sim.time < 1.0:
@@ -126,9 +128,11 @@ def test_an_elastic_slab_holds_up_a_rigid_box_dropped_on_it():
         slab, box = sim.solids
         top = slab.surface().vertices[:, 1].max()
         lowest = min(lowest, box.vertices()[:, 1].min())
-    # 1 kg on 0.01 m^2 of a 0.1 m slab of 0.1 MPa: a strain of 1%, about a
-    # millimetre, more under the box's edges.
-    assert lowest > top - 0.01
+    # Landing at 1 m/s on a punch stiffness of about E a = 10^4 N/m (a 0.1 m
+    # box on 0.1 MPa) dents the slab by about v sqrt(m / k) = 1 cm; resting,
+    # 1 kg on 0.01 m^2 strains it 1%, a millimetre. Passing through would
+    # leave the box on the floor, 0.1 m down.
+    assert lowest > top - 0.03
     assert box.vertices()[:, 1].min() == pytest.approx(top, abs=0.01)
 
 

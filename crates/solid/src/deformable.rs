@@ -62,6 +62,9 @@ pub struct Deformable {
     surface: Vec<SurfacePoint>,
     surface_faces: Vec<[u32; 3]>,
     colliders: Vec<Collider>,
+    /// The fraction of each element that holds material (empty: all of
+    /// every element), for the masses.
+    fill: Vec<f64>,
     /// What the body's contacts gave each collider since they were set.
     reactions: Vec<Reaction>,
     thickness: f64,
@@ -144,6 +147,7 @@ impl Deformable {
             surface,
             surface_faces,
             colliders: Vec::new(),
+            fill: Vec::new(),
             reactions: Vec::new(),
             thickness: 0.0,
             pattern: None,
@@ -225,7 +229,7 @@ impl Deformable {
             Body::Volume {
                 material,
                 tetrahedra,
-            } => tetrahedra.add_mass(material.density, &mut self.mass),
+            } => tetrahedra.add_mass(material.density, &self.fill, &mut self.mass),
             Body::Sheet {
                 material, membrane, ..
             } => membrane.add_mass(material.areal_density(), &mut self.mass),
@@ -238,7 +242,7 @@ impl Deformable {
     pub(crate) fn set_elements(
         &mut self,
         rest: &[[f64; 3]],
-        elements: Vec<[u32; 4]>,
+        (elements, fill): (Vec<[u32; 4]>, Vec<f64>),
         (surface, faces): (Vec<SurfacePoint>, Vec<[u32; 3]>),
     ) -> Result<(), SolidError> {
         if let Body::Volume {
@@ -250,6 +254,7 @@ impl Deformable {
         }
         self.surface = surface;
         self.surface_faces = faces;
+        self.fill = fill;
         self.compute_mass();
         self.pattern = None;
         Ok(())

@@ -6,11 +6,14 @@
 //! Vertex data are indexed by the mesh's own (stable) vertex ids. Every vertex
 //! remeshing creates is the midpoint of an edge in material space, so its world
 //! position and velocity are the means of the edge's ends: exact for any affine
-//! motion of the edge. Vertices no material element uses carry no mass.
+//! motion of the edge. Vertices no material element uses carry no mass; the
+//! others share the mass of the material alone, the part of each element
+//! where the level set is negative, so a body weighs what its embedded
+//! surface encloses, however coarse the elements around it.
 //! Collision uses the embedded boundary: its vertices lie on mesh edges.
 
 use crate::{Deformable, Elastic, SolidError, SurfacePoint};
-use meltburn_mesh::boundary::{extract, material_elements};
+use meltburn_mesh::boundary::{extract, material_elements, negative_fraction};
 use meltburn_mesh::{RedGreenMesh, Remesh};
 
 fn rest_positions(mesh: &RedGreenMesh<3>) -> Vec<[f64; 3]> {
@@ -24,6 +27,18 @@ fn simulated_elements(mesh: &RedGreenMesh<3>) -> Vec<[u32; 4]> {
         .into_iter()
         .map(|e| mesh.elements()[e as usize])
         .collect()
+}
+
+/// The simulated elements and the fraction of each inside the material
+/// (where the level set, linear in the element, is negative).
+fn simulated_elements_and_fill(mesh: &RedGreenMesh<3>) -> (Vec<[u32; 4]>, Vec<f64>) {
+    let phi = mesh.phi();
+    let elements = simulated_elements(mesh);
+    let fill = elements
+        .iter()
+        .map(|s| negative_fraction::<3>(&s.map(|v| phi[v as usize])))
+        .collect();
+    (elements, fill)
 }
 
 /// The embedded boundary's vertices as collision points, and its triangles.
@@ -44,7 +59,11 @@ impl Deformable {
     pub fn from_material(mesh: &RedGreenMesh<3>, material: Elastic) -> Result<Self, SolidError> {
         let rest = rest_positions(mesh);
         let mut body = Self::new(rest.clone(), simulated_elements(mesh), material)?;
-        body.set_elements(&rest, simulated_elements(mesh), embedded_surface(mesh))?;
+        body.set_elements(
+            &rest,
+            simulated_elements_and_fill(mesh),
+            embedded_surface(mesh),
+        )?;
         Ok(body)
     }
 
@@ -72,7 +91,7 @@ impl Deformable {
         }
         self.set_elements(
             &rest_positions(mesh),
-            simulated_elements(mesh),
+            simulated_elements_and_fill(mesh),
             embedded_surface(mesh),
         )
     }

@@ -24,6 +24,10 @@ pub(crate) struct Tetrahedra {
     pub(crate) rest_volume: Vec<f64>,
 }
 
+/// The least fraction of its own mass an element spreads to its vertices
+/// (see [`Tetrahedra::add_mass`]).
+const LEAST_FILL: f64 = 0.1;
+
 impl Tetrahedra {
     /// The elements at rest positions `rest`; refuses elements of (nearly) no
     /// or negative volume.
@@ -67,10 +71,24 @@ impl Tetrahedra {
     }
 
     /// Adds the lumped masses, `density V / 4` to each corner.
-    pub(crate) fn add_mass(&self, density: f64, mass: &mut [f64]) {
-        for (s, v) in self.elements.iter().zip(&self.rest_volume) {
+    /// Adds the lumped masses of the elements at `density`, each a quarter
+    /// of its element's to every vertex. With `fill` (per element, the
+    /// fraction of it that holds material) the total is the material's,
+    /// `density sum fill_e V_e`; each element spreads at least
+    /// [`LEAST_FILL`] of its own mass before the total is scaled to that, so
+    /// no vertex of a sliver of material is left nearly massless.
+    pub(crate) fn add_mass(&self, density: f64, fill: &[f64], mass: &mut [f64]) {
+        let fill_of = |e: usize| fill.get(e).copied().unwrap_or(1.0);
+        let material: f64 = (0..self.elements.len())
+            .map(|e| fill_of(e) * self.rest_volume[e])
+            .sum();
+        let spread: f64 = (0..self.elements.len())
+            .map(|e| fill_of(e).max(LEAST_FILL) * self.rest_volume[e])
+            .sum();
+        let scale = if spread > 0.0 { material / spread } else { 0.0 };
+        for (e, (s, v)) in self.elements.iter().zip(&self.rest_volume).enumerate() {
             for &k in s {
-                mass[k as usize] += density * v / 4.0;
+                mass[k as usize] += density * scale * fill_of(e).max(LEAST_FILL) * v / 4.0;
             }
         }
     }
