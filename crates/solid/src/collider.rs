@@ -21,6 +21,11 @@ pub struct Collider {
     pub angular_velocity: Vector3<f64>,
     /// Coulomb friction coefficient against it.
     pub friction: f64,
+    /// Whether it takes back the reactions of what touches it (a rigid
+    /// body): a deformable touching it then solves its steps to the tight
+    /// tolerance, since an unconverged contact force would not be the one
+    /// its own motion felt, and momentum would not balance.
+    pub takes_reactions: bool,
 }
 
 impl std::fmt::Debug for Collider {
@@ -31,6 +36,7 @@ impl std::fmt::Debug for Collider {
             .field("velocity", &self.velocity)
             .field("angular_velocity", &self.angular_velocity)
             .field("friction", &self.friction)
+            .field("takes_reactions", &self.takes_reactions)
             .finish()
     }
 }
@@ -66,6 +72,7 @@ impl Collider {
             velocity: Vector3::zeros(),
             angular_velocity: Vector3::zeros(),
             friction: 0.0,
+            takes_reactions: false,
         }
     }
 

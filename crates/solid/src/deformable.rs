@@ -29,6 +29,14 @@ const FRICTION_ROUNDS: usize = 4;
 /// this are left out, m/s.
 const SETTLED_SPEED: f64 = 1e-4;
 
+/// A time step's Newton iteration has converged when a full step moves no
+/// vertex farther than this fraction of an element.
+const DYNAMIC_TOLERANCE: f64 = 1e-3;
+
+/// The same for a static equilibrium, and for a step in contact with a body
+/// that takes the reactions back.
+const TIGHT_TOLERANCE: f64 = 1e-5;
+
 /// A sheet's collision thickness is at least this fraction of its elements.
 const SHEET_MARGIN: f64 = 0.05;
 
@@ -608,6 +616,9 @@ impl Deformable {
         let length = self.typical_length();
         let scale = load.max(1e-6 * self.stiffness() * length * length);
         let (alpha, beta) = self.damping();
+        let reacting = pairs
+            .iter()
+            .any(|p| self.colliders[p.collider as usize].takes_reactions);
         let contacts = Contacts {
             points: &self.surface,
             colliders: &self.colliders,
@@ -627,10 +638,20 @@ impl Deformable {
             beta,
             scale,
             regularisation: 1e-12 * self.stiffness() * length,
-            // A hundred-thousandth of an element: far below what shows, and
-            // reached in a few iterations where the projected Hessian makes
-            // the convergence linear.
-            position_tolerance: 1e-5 * length,
+            // A time step ends once a full Newton step moves no vertex a
+            // thousandth of an element (the step is still taken; where the
+            // iteration converges quadratically what is left is far smaller):
+            // 0.03 mm on a torus of 3 cm elements, a hundredth of what it
+            // moves in a step at 1.5 m/s. An equilibrium, for validation, and
+            // a step touching a body that takes the reactions back are solved
+            // to a hundred-thousandth: through the stiff penalty, what is
+            // left of the first tolerance would be a force the other body
+            // never feels.
+            position_tolerance: if dynamic.is_some() && !reacting {
+                DYNAMIC_TOLERANCE
+            } else {
+                TIGHT_TOLERANCE
+            } * length,
         };
         let mut x = self.positions.clone();
         let pattern = self

@@ -187,6 +187,7 @@ impl RigidWorld {
         c.velocity = body.velocity;
         c.angular_velocity = body.angular_velocity;
         c.friction = body.friction;
+        c.takes_reactions = true;
         Some(c)
     }
 
