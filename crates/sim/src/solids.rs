@@ -595,13 +595,13 @@ impl Solids {
     }
 }
 
-/// Sets each vertex's velocity to `v + w x (x - c)`, `c` the mean position.
 /// The number of equal steps that cover `dt` with none longer than `max`
 /// (a hair over `max` from rounding does not add a step).
 fn substeps(dt: f64, max: f64) -> usize {
     (dt / max * (1.0 - 1e-9)).ceil().max(1.0) as usize
 }
 
+/// Sets each vertex's velocity to `v + w x (x - c)`, `c` the mean position.
 fn set_motion(body: &mut Deformable, velocity: [f64; 3], angular: [f64; 3]) {
     let (v, w) = (Vector3::from(velocity), Vector3::from(angular));
     let masses = body.masses().to_vec();

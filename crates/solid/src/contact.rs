@@ -121,6 +121,12 @@ impl Reaction {
         self.moment += at.cross(&j);
     }
 
+    /// Adds another reaction to this one.
+    pub(crate) fn add_reaction(&mut self, other: &Reaction) {
+        self.impulse += other.impulse;
+        self.moment += other.moment;
+    }
+
     /// The moment about point `centre`, N m s.
     pub fn moment_about(&self, centre: &Vector3<f64>) -> Vector3<f64> {
         self.moment - centre.cross(&self.impulse)

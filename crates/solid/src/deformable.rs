@@ -702,8 +702,7 @@ impl Deformable {
             friction.react(&touches, &x, &mut reactions);
         }
         for (total, r) in self.reactions.iter_mut().zip(&reactions) {
-            total.impulse += r.impulse;
-            total.moment += r.moment;
+            total.add_reaction(r);
         }
         self.positions = x;
         report

@@ -70,7 +70,6 @@ impl Tetrahedra {
         })
     }
 
-    /// Adds the lumped masses, `density V / 4` to each corner.
     /// Adds the lumped masses of the elements at `density`, each a quarter
     /// of its element's to every vertex. With `fill` (per element, the
     /// fraction of it that holds material) the total is the material's,
