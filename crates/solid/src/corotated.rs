@@ -18,38 +18,116 @@ use nalgebra::{Matrix2, Matrix3, SymmetricEigen, Vector3};
 
 /// `F = U diag(sigma) V^T` with `U`, `V` proper rotations: the smallest singular
 /// value carries the sign of `det F`.
+///
+/// `V` holds the eigenvectors of `F^T F` (cyclic Jacobi rotations), ordered
+/// by decreasing eigenvalue; `U` follows from the columns `b_i` of `F V` by
+/// Gram-Schmidt, `u_3 = u_1 x u_2`, and `sigma_i = u_i . b_i`, which
+/// keeps the singular values accurate to round-off of `|F|` instead of
+/// the square root of that of `F^T F`.
 pub fn rotation_svd(f: &Matrix3<f64>) -> (Matrix3<f64>, Vector3<f64>, Matrix3<f64>) {
-    let svd = f.svd(true, true);
-    let (Some(mut u), Some(v_t)) = (svd.u, svd.v_t) else {
-        return (Matrix3::identity(), Vector3::zeros(), Matrix3::identity());
-    };
-    let mut v = v_t.transpose();
-    let mut sigma = svd.singular_values;
-    let smallest = sigma.imin();
-    if u.determinant() < 0.0 {
-        u.column_mut(smallest).neg_mut();
-        sigma[smallest] = -sigma[smallest];
-    }
+    let (eigenvalues, mut v) = jacobi_eigen(&(f.transpose() * f));
+    let mut order = [0, 1, 2];
+    order.sort_by(|&a, &b| eigenvalues[b].total_cmp(&eigenvalues[a]));
+    v = Matrix3::from_columns(&order.map(|k| v.column(k).into_owned()));
     if v.determinant() < 0.0 {
-        v.column_mut(smallest).neg_mut();
-        sigma[smallest] = -sigma[smallest];
+        v.column_mut(2).neg_mut();
     }
+    let b = f * v;
+    let scale = f.norm();
+    if !(scale > 0.0 && scale.is_finite()) {
+        return (Matrix3::identity(), Vector3::zeros(), Matrix3::identity());
+    }
+    let b1 = b.column(0).into_owned();
+    let u1 = if b1.norm() > 1e-300 {
+        b1.normalize()
+    } else {
+        Vector3::x()
+    };
+    let mut w = b.column(1) - u1 * u1.dot(&b.column(1));
+    if w.norm() <= 1e-14 * scale {
+        // Rank one or less: any direction across u1.
+        let axis = if u1.x.abs() < 0.9 {
+            Vector3::x()
+        } else {
+            Vector3::y()
+        };
+        w = axis - u1 * u1.dot(&axis);
+    }
+    let u2 = w.normalize();
+    let u3 = u1.cross(&u2);
+    let u = Matrix3::from_columns(&[u1, u2, u3]);
+    let sigma = Vector3::new(
+        u1.dot(&b.column(0)),
+        u2.dot(&b.column(1)),
+        u3.dot(&b.column(2)),
+    );
     (u, sigma, v)
 }
 
-/// The corotated material at one deformation gradient, ready for stress and
-/// stress differentials.
+/// The eigenvalues and eigenvectors (columns) of a symmetric 3 x 3 matrix by
+/// cyclic Jacobi rotations, each zeroing one off-diagonal entry; converges
+/// quadratically, to round-off in a few sweeps.
+fn jacobi_eigen(m: &Matrix3<f64>) -> (Vector3<f64>, Matrix3<f64>) {
+    let mut a = *m;
+    let mut v = Matrix3::identity();
+    let size = a.norm();
+    for _ in 0..12 {
+        let off = a[(0, 1)].powi(2) + a[(0, 2)].powi(2) + a[(1, 2)].powi(2);
+        if off <= (1e-16 * size).powi(2) {
+            break;
+        }
+        for (p, q) in [(0, 1), (0, 2), (1, 2)] {
+            let apq = a[(p, q)];
+            if apq == 0.0 {
+                continue;
+            }
+            let theta = (a[(q, q)] - a[(p, p)]) / (2.0 * apq);
+            let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
+            let c = 1.0 / (t * t + 1.0).sqrt();
+            let s = t * c;
+            // A <- J^T A J and V <- V J with the rotation J in the (p, q) plane.
+            for k in 0..3 {
+                let (akp, akq) = (a[(k, p)], a[(k, q)]);
+                a[(k, p)] = c * akp - s * akq;
+                a[(k, q)] = s * akp + c * akq;
+            }
+            for k in 0..3 {
+                let (apk, aqk) = (a[(p, k)], a[(q, k)]);
+                a[(p, k)] = c * apk - s * aqk;
+                a[(q, k)] = s * apk + c * aqk;
+            }
+            a[(p, q)] = 0.0;
+            a[(q, p)] = 0.0;
+            for k in 0..3 {
+                let (vkp, vkq) = (v[(k, p)], v[(k, q)]);
+                v[(k, p)] = c * vkp - s * vkq;
+                v[(k, q)] = s * vkp + c * vkq;
+            }
+        }
+    }
+    (Vector3::new(a[(0, 0)], a[(1, 1)], a[(2, 2)]), v)
+}
+
+/// The corotated material at one deformation gradient: its singular values,
+/// energy and stress; [`CorotatedState::stiffness`] adds the differential.
 #[derive(Clone, Copy, Debug)]
 pub struct CorotatedState {
     u: Matrix3<f64>,
     v: Matrix3<f64>,
     sigma: Vector3<f64>,
     stress_diagonal: Vector3<f64>,
+    energy: f64,
+    mu: f64,
+    lambda: f64,
+}
+
+/// The stress differential at one deformation gradient, in the diagonal
+/// space of its SVD: a 3 x 3 block on the diagonal entries and a 2 x 2 block
+/// on each pair of off-diagonal entries.
+#[derive(Clone, Copy, Debug)]
+pub struct CorotatedStiffness {
     diagonal_block: Matrix3<f64>,
     pair_blocks: [Matrix2<f64>; 3],
-    exact_diagonal_block: Matrix3<f64>,
-    exact_pair_blocks: [Matrix2<f64>; 3],
-    energy: f64,
 }
 
 /// Index pairs of the off-diagonal blocks and the third index.
@@ -63,35 +141,6 @@ impl CorotatedState {
         let others = |i: usize| sigma[(i + 1) % 3] * sigma[(i + 2) % 3];
         let stress_diagonal =
             Vector3::from_fn(|i, _| 2.0 * mu * (sigma[i] - 1.0) + lambda * (j - 1.0) * others(i));
-        let mut hessian = Matrix3::from_fn(|i, k| {
-            if i == k {
-                2.0 * mu + lambda * others(i) * others(i)
-            } else {
-                let third = 3 - i - k;
-                lambda * sigma[third] * (2.0 * j - 1.0)
-            }
-        });
-        let exact_diagonal_block = hessian;
-        hessian = project_psd(&hessian);
-        let exact_pair_blocks = PAIRS.map(|(i, k, third)| {
-            let g = lambda * (j - 1.0) * sigma[third];
-            let sum = (sigma[i] + sigma[k]).max(1e-6);
-            let (l1, l2) = (2.0 * mu - g, 2.0 * mu * (1.0 - 2.0 / sum) + g);
-            let (a, b) = (0.5 * (l1 + l2), 0.5 * (l1 - l2));
-            Matrix2::new(a, b, b, a)
-        });
-        let pair_blocks = PAIRS.map(|(i, k, third)| {
-            // Eigenvalues of the block on (dF_ik, dF_ki): (p_i - p_k) / (s_i - s_k)
-            // and (p_i + p_k) / (s_i + s_k), in closed form (no division by a
-            // difference of singular values).
-            let g = lambda * (j - 1.0) * sigma[third];
-            let symmetric = 2.0 * mu - g;
-            let sum = (sigma[i] + sigma[k]).max(1e-6);
-            let antisymmetric = 2.0 * mu * (1.0 - 2.0 / sum) + g;
-            let (l1, l2) = (symmetric.abs(), antisymmetric.abs());
-            let (a, b) = (0.5 * (l1 + l2), 0.5 * (l1 - l2));
-            Matrix2::new(a, b, b, a)
-        });
         let energy = mu * sigma.iter().map(|s| (s - 1.0).powi(2)).sum::<f64>()
             + 0.5 * lambda * (j - 1.0).powi(2);
         Self {
@@ -99,11 +148,9 @@ impl CorotatedState {
             v,
             sigma,
             stress_diagonal,
-            diagonal_block: hessian,
-            pair_blocks,
-            exact_diagonal_block,
-            exact_pair_blocks,
             energy,
+            mu,
+            lambda,
         }
     }
 
@@ -122,29 +169,59 @@ impl CorotatedState {
         self.u * Matrix3::from_diagonal(&self.stress_diagonal) * self.v.transpose()
     }
 
-    /// The (definiteness-projected) stress differential `dP` for `dF`.
-    pub fn stress_differential(&self, df: &Matrix3<f64>) -> Matrix3<f64> {
-        self.differential(df, &self.diagonal_block, &self.pair_blocks)
+    /// The stress differential: exact where `exact` (it may be indefinite
+    /// away from rest), otherwise with each block's negative eigenvalues
+    /// replaced by their absolute values.
+    pub fn stiffness(&self, exact: bool) -> CorotatedStiffness {
+        let (mu, lambda, sigma) = (self.mu, self.lambda, self.sigma);
+        let j = sigma[0] * sigma[1] * sigma[2];
+        let others = |i: usize| sigma[(i + 1) % 3] * sigma[(i + 2) % 3];
+        let diagonal_block = Matrix3::from_fn(|i, k| {
+            if i == k {
+                2.0 * mu + lambda * others(i) * others(i)
+            } else {
+                let third = 3 - i - k;
+                lambda * sigma[third] * (2.0 * j - 1.0)
+            }
+        });
+        let pair_blocks = PAIRS.map(|(i, k, third)| {
+            // Eigenvalues of the block on (dF_ik, dF_ki): (p_i - p_k) / (s_i - s_k)
+            // and (p_i + p_k) / (s_i + s_k), in closed form (no division by a
+            // difference of singular values).
+            let g = lambda * (j - 1.0) * sigma[third];
+            let sum = (sigma[i] + sigma[k]).max(1e-6);
+            let (symmetric, antisymmetric) = (2.0 * mu - g, 2.0 * mu * (1.0 - 2.0 / sum) + g);
+            let (l1, l2) = if exact {
+                (symmetric, antisymmetric)
+            } else {
+                (symmetric.abs(), antisymmetric.abs())
+            };
+            let (a, b) = (0.5 * (l1 + l2), 0.5 * (l1 - l2));
+            Matrix2::new(a, b, b, a)
+        });
+        CorotatedStiffness {
+            diagonal_block: if exact {
+                diagonal_block
+            } else {
+                project_psd(&diagonal_block)
+            },
+            pair_blocks,
+        }
     }
 
-    /// The exact stress differential, which may be indefinite away from rest.
-    pub fn exact_stress_differential(&self, df: &Matrix3<f64>) -> Matrix3<f64> {
-        self.differential(df, &self.exact_diagonal_block, &self.exact_pair_blocks)
-    }
-
-    fn differential(
+    /// `dP` for `dF`, with the differential `stiffness` of this state.
+    pub fn stress_differential(
         &self,
+        stiffness: &CorotatedStiffness,
         df: &Matrix3<f64>,
-        diagonal_block: &Matrix3<f64>,
-        pair_blocks: &[Matrix2<f64>; 3],
     ) -> Matrix3<f64> {
         let d = self.u.transpose() * df * self.v;
         let mut dp = Matrix3::zeros();
-        let diagonal = diagonal_block * Vector3::new(d[(0, 0)], d[(1, 1)], d[(2, 2)]);
+        let diagonal = stiffness.diagonal_block * Vector3::new(d[(0, 0)], d[(1, 1)], d[(2, 2)]);
         for i in 0..3 {
             dp[(i, i)] = diagonal[i];
         }
-        for (block, &(i, k, _)) in pair_blocks.iter().zip(&PAIRS) {
+        for (block, &(i, k, _)) in stiffness.pair_blocks.iter().zip(&PAIRS) {
             let x = block * nalgebra::Vector2::new(d[(i, k)], d[(k, i)]);
             dp[(i, k)] = x[0];
             dp[(k, i)] = x[1];
@@ -172,6 +249,45 @@ mod tests {
 
     fn sample_f() -> Matrix3<f64> {
         Matrix3::new(1.1, 0.2, -0.1, 0.05, 0.9, 0.3, -0.2, 0.1, 1.2)
+    }
+
+    /// The SVD reconstructs `F` with proper rotations, singular values in
+    /// decreasing order of magnitude and the sign of `det F` on the last,
+    /// for general, inverted, repeated and rank-deficient matrices.
+    #[test]
+    fn the_svd_reconstructs_f_with_rotations() {
+        let r = Rotation3::from_euler_angles(0.3, -1.1, 2.0).into_inner();
+        let cases = [
+            sample_f(),
+            Matrix3::from_diagonal(&Vector3::new(1.0, 1.0, -0.5)),
+            r,
+            r * Matrix3::from_diagonal(&Vector3::new(2.0, 2.0, 1e-9)) * r.transpose(),
+            Matrix3::new(1.0, 2.0, 3.0, 2.0, 4.0, 6.0, 1.0, 2.0, 3.0),
+            Matrix3::zeros(),
+            -sample_f(),
+        ];
+        for f in cases {
+            let (u, sigma, v) = rotation_svd(&f);
+            let rebuilt = u * Matrix3::from_diagonal(&sigma) * v.transpose();
+            assert!(
+                (rebuilt - f).norm() < 1e-12 * (1.0 + f.norm()),
+                "{f} -> {rebuilt}"
+            );
+            for q in [u, v] {
+                assert!((q.transpose() * q - Matrix3::identity()).norm() < 1e-12);
+                assert!((q.determinant() - 1.0).abs() < 1e-12);
+            }
+            let slack = 1e-12 * (1.0 + f.norm());
+            assert!(
+                sigma[0] >= sigma[1] - slack && sigma[1] >= sigma[2].abs() - slack,
+                "{sigma}"
+            );
+            assert!(
+                sigma[2] * f.determinant() >= -1e-24,
+                "{sigma} {}",
+                f.determinant()
+            );
+        }
     }
 
     #[test]
@@ -216,12 +332,12 @@ mod tests {
         let numeric = (CorotatedState::new(&(f + df * h), MU, LAMBDA).stress()
             - CorotatedState::new(&(f - df * h), MU, LAMBDA).stress())
             / (2.0 * h);
-        let analytic = state.stress_differential(&df);
+        let analytic = state.stress_differential(&state.stiffness(false), &df);
         assert!(
             (numeric - analytic).abs().max() < 1e-5,
             "{numeric} {analytic}"
         );
-        let exact = state.exact_stress_differential(&df);
+        let exact = state.stress_differential(&state.stiffness(true), &df);
         assert!((numeric - exact).abs().max() < 1e-5, "{numeric} {exact}");
     }
 
@@ -234,10 +350,11 @@ mod tests {
         // The stress pushes the inverted direction back toward +1.
         assert!(state.stress()[(2, 2)] < 0.0);
         // The projected differential is positive semidefinite.
+        let stiffness = state.stiffness(false);
         for k in 0..9 {
             let mut df = Matrix3::zeros();
             df[(k / 3, k % 3)] = 1.0;
-            let dp = state.stress_differential(&df);
+            let dp = state.stress_differential(&stiffness, &df);
             assert!(dp.component_mul(&df).sum() >= -1e-12);
         }
     }

@@ -30,6 +30,11 @@ pub(crate) trait ElementSet: Sync {
     /// Its Hessian: exact where `exact` and the model has one, otherwise a
     /// positive semidefinite approximation.
     fn hessian(&self, e: usize, x: &[[f64; 3]], exact: bool) -> Local;
+    /// The gradient and the Hessian together, for models that share the
+    /// work (a decomposition of the deformation) between them.
+    fn gradient_and_hessian(&self, e: usize, x: &[[f64; 3]], exact: bool) -> (Gradient, Local) {
+        (self.gradient(e, x), self.hessian(e, x, exact))
+    }
     /// The largest fraction of the move `direction` (per vertex) from `x`
     /// that keeps element `e` from turning inside out, at most 1.
     fn inversion_free_fraction(&self, _e: usize, _x: &[[f64; 3]], _direction: &[[f64; 3]]) -> f64 {

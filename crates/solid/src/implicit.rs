@@ -303,11 +303,12 @@ impl Problem<'_> {
             let stiffness = (hessian.is_some() || (elastic && damped)).then_some(exact);
             let local: Vec<(Gradient, Option<Local>)> = (0..set.count())
                 .into_par_iter()
-                .map(|e| {
-                    (
-                        set.gradient(e, x),
-                        stiffness.map(|exact| set.hessian(e, x, exact)),
-                    )
+                .map(|e| match stiffness {
+                    Some(exact) => {
+                        let (g, k) = set.gradient_and_hessian(e, x, exact);
+                        (g, Some(k))
+                    }
+                    None => (set.gradient(e, x), None),
                 })
                 .collect();
             for (e, (grad, k)) in local.iter().enumerate() {
@@ -393,6 +394,7 @@ impl Problem<'_> {
         let mut factor: Option<Factor> = None;
         let mut chord_allowed = false;
         let mut blocked = false;
+        let mut merit = self.merit(x, pattern);
         for iteration in 0..100 {
             // After a few failures the exact Hessian is tried again every
             // few iterations: the projected one converges only linearly,
@@ -445,7 +447,8 @@ impl Problem<'_> {
             // every other vertex still: the invertible model lets it pass
             // through this time, and its energy brings it back.
             let let_through = blocked;
-            let Some(fraction) = self.line_search(x, pattern, &step, let_through, &mut blocked)
+            let Some(fraction) =
+                self.line_search(x, &mut merit, pattern, &step, let_through, &mut blocked)
             else {
                 if is_chord {
                     chord_allowed = false;
@@ -494,8 +497,9 @@ impl Problem<'_> {
     }
 
     /// Backtracks along `-step` from `x` on the incremental potential, moving
-    /// `x` to the first point that lowers it; the fraction of the step
-    /// taken, or `None` when none does. The residual's norm is no guide: a
+    /// `x` to the first point that lowers it (`merit`, the potential at
+    /// `x`, follows it); the fraction of the step taken, or `None` when none
+    /// does. The residual's norm is no guide: a
     /// bent beam's linear solution leaves large axial residuals that the
     /// next step removes. Unless `let_through`, no element turns inside
     /// out along the step; `blocked` is set when one nearly flat already
@@ -503,12 +507,13 @@ impl Problem<'_> {
     fn line_search(
         &self,
         x: &mut Vec<[f64; 3]>,
+        merit: &mut f64,
         pattern: &Pattern,
         step: &[f64],
         let_through: bool,
         blocked: &mut bool,
     ) -> Option<f64> {
-        let energy = self.merit(x, pattern);
+        let energy = *merit;
         // No element may turn inside out along the step: the penalty of a
         // contact would otherwise push a layer of elements through itself
         // rather than compress it.
@@ -541,6 +546,7 @@ impl Problem<'_> {
             // in the energy.
             if trial_energy <= energy + 1e-12 * energy.abs() || fraction < 1e-3 || converged {
                 *x = trial;
+                *merit = trial_energy;
                 return Some(fraction);
             }
             fraction *= 0.5;

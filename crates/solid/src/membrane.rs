@@ -37,7 +37,7 @@
 
 use crate::SolidError;
 use crate::elements::{ElementSet, Gradient, Local, NONE, Stencil};
-use nalgebra::{Matrix2, Matrix3x2, SymmetricEigen, Vector2, Vector3};
+use nalgebra::{Matrix2, Matrix3x2, Vector2, Vector3};
 
 fn vector(p: [f64; 3]) -> Vector3<f64> {
     Vector3::new(p[0], p[1], p[2])
@@ -146,13 +146,7 @@ impl Membrane {
     /// Where deformation `f` lies in the tension field relaxation.
     fn relaxation(&self, f: &Matrix3x2<f64>) -> Relaxation {
         let (strain, stress) = self.strain_stress(f);
-        let eigen = SymmetricEigen::new(f.transpose() * f);
-        let (first, second) = if eigen.eigenvalues[0] >= eigen.eigenvalues[1] {
-            (0, 1)
-        } else {
-            (1, 0)
-        };
-        let (c1, c2) = (eigen.eigenvalues[first], eigen.eigenvalues[second]);
+        let ([c1, c2], [u, v]) = symmetric_eigen(&(f.transpose() * f));
         let (e1, e2) = (0.5 * (c1 - 1.0), 0.5 * (c2 - 1.0));
         let s2 = 2.0 * self.mu * e2 + self.lambda * (e1 + e2);
         let regime = if s2 >= 0.0 {
@@ -161,8 +155,8 @@ impl Membrane {
             Regime::Wrinkled {
                 e1,
                 gap: c1 - c2,
-                u: eigen.eigenvectors.column(first).into_owned(),
-                v: eigen.eigenvectors.column(second).into_owned(),
+                u,
+                v,
             }
         } else {
             Regime::Slack
@@ -173,6 +167,24 @@ impl Membrane {
             regime,
         }
     }
+}
+
+/// The eigenvalues of a symmetric 2 x 2 matrix, largest first, and their
+/// unit eigenvectors, in closed form.
+fn symmetric_eigen(m: &Matrix2<f64>) -> ([f64; 2], [Vector2<f64>; 2]) {
+    let (a, b, d) = (m[(0, 0)], 0.5 * (m[(0, 1)] + m[(1, 0)]), m[(1, 1)]);
+    let mean = 0.5 * (a + d);
+    let radius = (0.5 * (a - d)).hypot(b);
+    // The eigenvector of the larger eigenvalue from the better conditioned
+    // of the two rows of `m - l1 I`.
+    let u = if radius == 0.0 {
+        Vector2::x()
+    } else if a >= d {
+        Vector2::new(mean + radius - d, b).normalize()
+    } else {
+        Vector2::new(b, mean + radius - a).normalize()
+    };
+    ([mean + radius, mean - radius], [u, Vector2::new(-u.y, u.x)])
 }
 
 /// Principal strains and directions of a deformation, as the tension field
@@ -267,9 +279,8 @@ impl ElementSet for Membrane {
         let geometric = if exact {
             stress
         } else {
-            let eigen = SymmetricEigen::new(stress);
-            let clamped = eigen.eigenvalues.map(|v| v.max(0.0));
-            eigen.eigenvectors * Matrix2::from_diagonal(&clamped) * eigen.eigenvectors.transpose()
+            let ([s1, s2], [u, v]) = symmetric_eigen(&stress);
+            s1.max(0.0) * u * u.transpose() + s2.max(0.0) * v * v.transpose()
         };
         // The weights of the full and the relaxed energy's Hessians.
         let (full_weight, relaxed_weight) = match relaxation.regime {
@@ -309,5 +320,31 @@ impl ElementSet for Membrane {
             }
         }
         k
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The closed-form eigenpairs satisfy `m u = l u` for diagonal,
+    /// repeated, and rotated matrices, largest first, orthonormal.
+    #[test]
+    fn symmetric_eigenpairs_in_closed_form() {
+        let cases = [
+            Matrix2::new(2.0, 0.0, 0.0, 1.0),
+            Matrix2::new(1.0, 0.0, 0.0, 2.0),
+            Matrix2::new(3.0, 0.0, 0.0, 3.0),
+            Matrix2::new(0.3, -1.2, -1.2, 0.7),
+            Matrix2::new(1.0, 1e-12, 1e-12, 1.0),
+            Matrix2::new(-4.0, 2.0, 2.0, -1.0),
+        ];
+        for m in cases {
+            let (l, [u, v]) = symmetric_eigen(&m);
+            assert!(l[0] >= l[1]);
+            assert!((m * u - l[0] * u).norm() < 1e-12 * (1.0 + m.norm()), "{m}");
+            assert!((m * v - l[1] * v).norm() < 1e-12 * (1.0 + m.norm()), "{m}");
+            assert!((u.norm() - 1.0).abs() < 1e-14 && u.dot(&v).abs() < 1e-14);
+        }
     }
 }

@@ -155,9 +155,27 @@ impl ElementSet for Tetrahedra {
     }
 
     fn gradient(&self, e: usize, x: &[[f64; 3]]) -> Gradient {
-        let f = self.deformation(e, x);
-        let p = CorotatedState::new(&f, self.mu, self.lambda).stress();
-        let h = self.rest_volume[e] * p * self.rest_inverse[e].transpose();
+        let state = CorotatedState::new(&self.deformation(e, x), self.mu, self.lambda);
+        self.state_gradient(e, &state)
+    }
+
+    fn hessian(&self, e: usize, x: &[[f64; 3]], exact: bool) -> Local {
+        let state = CorotatedState::new(&self.deformation(e, x), self.mu, self.lambda);
+        self.state_hessian(e, &state, exact)
+    }
+
+    fn gradient_and_hessian(&self, e: usize, x: &[[f64; 3]], exact: bool) -> (Gradient, Local) {
+        let state = CorotatedState::new(&self.deformation(e, x), self.mu, self.lambda);
+        (
+            self.state_gradient(e, &state),
+            self.state_hessian(e, &state, exact),
+        )
+    }
+}
+
+impl Tetrahedra {
+    fn state_gradient(&self, e: usize, state: &CorotatedState) -> Gradient {
+        let h = self.rest_volume[e] * state.stress() * self.rest_inverse[e].transpose();
         let mut g = [[0.0; 3]; 4];
         for a in 0..3 {
             for k in 1..4 {
@@ -168,9 +186,8 @@ impl ElementSet for Tetrahedra {
         g
     }
 
-    fn hessian(&self, e: usize, x: &[[f64; 3]], exact: bool) -> Local {
-        let f = self.deformation(e, x);
-        let state = CorotatedState::new(&f, self.mu, self.lambda);
+    fn state_hessian(&self, e: usize, state: &CorotatedState, exact: bool) -> Local {
+        let stiffness = state.stiffness(exact);
         let dm_inv = self.rest_inverse[e];
         let volume = self.rest_volume[e];
         let mut k = [[0.0; 12]; 12];
@@ -185,11 +202,7 @@ impl ElementSet for Tetrahedra {
                     dds[(axis, node - 1)] = 1.0;
                 }
                 let df = dds * dm_inv;
-                let dp = if exact {
-                    state.exact_stress_differential(&df)
-                } else {
-                    state.stress_differential(&df)
-                };
+                let dp = state.stress_differential(&stiffness, &df);
                 let dh = volume * dp * dm_inv.transpose();
                 let column = 3 * node + axis;
                 for a in 0..3 {
