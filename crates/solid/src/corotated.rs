@@ -34,7 +34,15 @@ pub fn rotation_svd(f: &Matrix3<f64>) -> (Matrix3<f64>, Vector3<f64>, Matrix3<f6
     }
     let b = f * v;
     let scale = f.norm();
-    if !(scale > 0.0 && scale.is_finite()) {
+    if !scale.is_finite() {
+        // Positions that left the numbers give an energy that says so.
+        return (
+            Matrix3::identity(),
+            Vector3::repeat(f64::NAN),
+            Matrix3::identity(),
+        );
+    }
+    if scale == 0.0 {
         return (Matrix3::identity(), Vector3::zeros(), Matrix3::identity());
     }
     let b1 = b.column(0).into_owned();
@@ -266,6 +274,8 @@ mod tests {
             Matrix3::zeros(),
             -sample_f(),
         ];
+        let (_, sigma, _) = rotation_svd(&Matrix3::repeat(f64::NAN));
+        assert!(sigma.iter().all(|s| s.is_nan()));
         for f in cases {
             let (u, sigma, v) = rotation_svd(&f);
             let rebuilt = u * Matrix3::from_diagonal(&sigma) * v.transpose();
