@@ -25,14 +25,6 @@ use nalgebra::{Matrix2, Matrix3, SymmetricEigen, Vector3};
 /// keeps the singular values accurate to round-off of `|F|` instead of
 /// the square root of that of `F^T F`.
 pub fn rotation_svd(f: &Matrix3<f64>) -> (Matrix3<f64>, Vector3<f64>, Matrix3<f64>) {
-    let (eigenvalues, mut v) = jacobi_eigen(&(f.transpose() * f));
-    let mut order = [0, 1, 2];
-    order.sort_by(|&a, &b| eigenvalues[b].total_cmp(&eigenvalues[a]));
-    v = Matrix3::from_columns(&order.map(|k| v.column(k).into_owned()));
-    if v.determinant() < 0.0 {
-        v.column_mut(2).neg_mut();
-    }
-    let b = f * v;
     let scale = f.norm();
     if !scale.is_finite() {
         // Positions that left the numbers give an energy that says so.
@@ -45,6 +37,14 @@ pub fn rotation_svd(f: &Matrix3<f64>) -> (Matrix3<f64>, Vector3<f64>, Matrix3<f6
     if scale == 0.0 {
         return (Matrix3::identity(), Vector3::zeros(), Matrix3::identity());
     }
+    let (eigenvalues, mut v) = jacobi_eigen(&(f.transpose() * f));
+    let mut order = [0, 1, 2];
+    order.sort_by(|&a, &b| eigenvalues[b].total_cmp(&eigenvalues[a]));
+    v = Matrix3::from_columns(&order.map(|k| v.column(k).into_owned()));
+    if v.determinant() < 0.0 {
+        v.column_mut(2).neg_mut();
+    }
+    let b = f * v;
     let b1 = b.column(0).into_owned();
     let u1 = if b1.norm() > 1e-300 {
         b1.normalize()

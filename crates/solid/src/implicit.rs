@@ -499,11 +499,10 @@ impl Problem<'_> {
     /// Backtracks along `-step` from `x` on the incremental potential, moving
     /// `x` to the first point that lowers it (`merit`, the potential at
     /// `x`, follows it); the fraction of the step taken, or `None` when none
-    /// does. The residual's norm is no guide: a
-    /// bent beam's linear solution leaves large axial residuals that the
-    /// next step removes. Unless `let_through`, no element turns inside
-    /// out along the step; `blocked` is set when one nearly flat already
-    /// held the step to a sliver.
+    /// does. The residual's norm is no guide: a bent beam's linear solution
+    /// leaves large axial residuals that the next step removes. Unless
+    /// `let_through`, no element turns inside out along the step; `blocked`
+    /// is set when one nearly flat already held the step to a sliver.
     fn line_search(
         &self,
         x: &mut Vec<[f64; 3]>,
