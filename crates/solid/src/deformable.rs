@@ -15,7 +15,7 @@ use crate::collider::Collider;
 use crate::contact::{ContactPair, Contacts, Reaction, SurfacePoint};
 use crate::elements::ElementSet;
 use crate::friction::FrictionPass;
-use crate::implicit::{Increment, Pattern, Problem, SolveReport};
+use crate::implicit::{Factor, Increment, Pattern, Problem, SolveReport};
 use crate::material::{Cloth, Elastic};
 use crate::membrane::Membrane;
 use crate::self_collision::SelfCollision;
@@ -36,6 +36,10 @@ const DYNAMIC_TOLERANCE: f64 = 1e-3;
 /// The same for a static equilibrium, and for a step in contact with a body
 /// that takes the reactions back.
 const TIGHT_TOLERANCE: f64 = 1e-5;
+
+/// Rounds of self-collision impulses answered through a step's Hessian, at
+/// most.
+const ELASTIC_COLLISION_ROUNDS: usize = 4;
 
 /// A sheet's collision thickness is at least this fraction of its elements.
 const SHEET_MARGIN: f64 = 0.05;
@@ -604,6 +608,60 @@ impl Deformable {
         self.solve(None, gravity, &pairs)
     }
 
+    /// Answers a sheet's self-collisions at the end `x` of a step from
+    /// `start` through the step's Hessian, as the friction impulses are:
+    /// each round gathers the inelastic impulses of the collisions found
+    /// along the step and moves the sheet by `H dx = J / h`, so the cloth
+    /// around a stopped vertex stops with it instead of stretching away
+    /// from it. What is left for the impulses and impact zones of
+    /// [`SelfCollision::resolve`] after the step is then small.
+    fn answer_self_collisions(
+        &self,
+        problem: &Problem<'_>,
+        pattern: &Pattern,
+        factor: &mut Option<Factor>,
+        start: &[[f64; 3]],
+        h: f64,
+        x: &mut [[f64; 3]],
+    ) -> Result<(), SolidError> {
+        let Body::Sheet {
+            self_collision: Some(self_collision),
+            ..
+        } = &self.body
+        else {
+            return Ok(());
+        };
+        let inverse_mass = self.inverse_masses();
+        for _ in 0..ELASTIC_COLLISION_ROUNDS {
+            let before: Vec<[f64; 3]> = (0..x.len())
+                .map(|i| std::array::from_fn(|a| (x[i][a] - start[i][a]) / h))
+                .collect();
+            let mut velocities = before.clone();
+            let hits = self_collision.impulse_pass(
+                start,
+                x,
+                &mut velocities,
+                &inverse_mass,
+                self.thickness,
+            );
+            if hits == 0 {
+                break;
+            }
+            let forces: Vec<[f64; 3]> = (0..x.len())
+                .map(|i| {
+                    std::array::from_fn(|a| self.mass[i] * (velocities[i][a] - before[i][a]) / h)
+                })
+                .collect();
+            let dx = problem.respond(x, pattern, factor, &forces)?;
+            for (p, d) in x.iter_mut().zip(&dx) {
+                for a in 0..3 {
+                    p[a] += d[a];
+                }
+            }
+        }
+        Ok(())
+    }
+
     fn solve(
         &mut self,
         dynamic: Option<Increment<'_>>,
@@ -700,6 +758,7 @@ impl Deformable {
                 }
             }
             friction.react(&touches, &x, &mut reactions);
+            self.answer_self_collisions(&problem, pattern, &mut factor, start, h, &mut x)?;
         }
         for (total, r) in self.reactions.iter_mut().zip(&reactions) {
             total.add_reaction(r);

@@ -14,6 +14,11 @@
 //! into impact zones that move rigidly, conserving linear and angular
 //! momentum; as a last resort a zone keeps its start positions, which never
 //! intersect. So a sheet that starts free of self-intersection stays free.
+//!
+//! An implicit step first answers the collisions along it through its own
+//! Hessian (a few rounds of [`SelfCollision::impulse_pass`], each impulse a
+//! force on the step's linearised system), so the sheet around a stopped
+//! vertex moves with it; the passes above then settle what is left.
 
 use crate::elements::NONE;
 use nalgebra::{Matrix3, Vector3};
@@ -389,6 +394,24 @@ impl SelfCollision {
         hits
     }
 
+    /// One pass of impulses over the collisions of the step `start -> end`
+    /// (`end` is `start + dt velocities`), changing `velocities` but not
+    /// `end`; how many collisions it met.
+    pub(crate) fn impulse_pass(
+        &self,
+        start: &[[f64; 3]],
+        end: &[[f64; 3]],
+        velocities: &mut [[f64; 3]],
+        inverse_mass: &[f64],
+        delta: f64,
+    ) -> usize {
+        let hits = self.detect(start, end, delta);
+        for hit in &hits {
+            apply_impulse(hit, start, velocities, inverse_mass);
+        }
+        hits.len()
+    }
+
     /// Makes the step `start -> start + dt velocities` free of collisions
     /// within `delta`, changing `velocities` (and `end` to match); `inverse_mass`
     /// is zero for pinned vertices.
@@ -408,14 +431,11 @@ impl SelfCollision {
             }
         };
         for _pass in 0..16 {
-            let hits = self.detect(start, end, delta);
-            if hits.is_empty() {
+            let hits = self.impulse_pass(start, end, velocities, inverse_mass, delta);
+            if hits == 0 {
                 return report;
             }
-            report.collisions += hits.len();
-            for hit in &hits {
-                apply_impulse(hit, start, velocities, inverse_mass);
-            }
+            report.collisions += hits;
             update_end(end, velocities);
         }
         // Impact zones: union-find over the vertices of persistent collisions.

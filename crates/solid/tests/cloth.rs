@@ -89,6 +89,16 @@ fn self_intersections(x: &[[f64; 3]], triangles: &[[u32; 3]]) -> usize {
     count
 }
 
+/// The largest stretch of an edge over its rest length, `|e| / |e_0| - 1`.
+fn largest_stretch(x: &[[f64; 3]], rest: &[[f64; 3]], triangles: &[[u32; 3]]) -> f64 {
+    let length = |p: &[[f64; 3]], a: u32, b: u32| (v(p[a as usize]) - v(p[b as usize])).norm();
+    triangles
+        .iter()
+        .flat_map(|t| (0..3).map(move |k| (t[k], t[(k + 1) % 3])))
+        .map(|(a, b)| length(x, a, b) / length(rest, a, b) - 1.0)
+        .fold(0.0, f64::max)
+}
+
 fn max_speed(body: &Deformable) -> f64 {
     body.velocities
         .iter()
@@ -173,6 +183,40 @@ fn cloth_dropped_on_a_sphere_does_not_pass_through_it() {
         "the cloth is not on the ball (top {top})"
     );
     assert_eq!(self_intersections(&body.positions, &triangles), 0);
+}
+
+/// Stiff cloth thrown onto a ball folds onto itself as it drapes: each
+/// collision is inelastic, and the cloth around a vertex that is stopped
+/// follows it through the membrane (the impulses go through the step's
+/// Hessian) instead of that vertex alone tearing away from its neighbours.
+/// No edge stretches by 15% (impulses at the vertices alone stretch some by
+/// 46% here), and nothing passes through.
+#[test]
+fn cloth_folding_onto_itself_does_not_tear_at_the_collisions() {
+    let n = 32;
+    let (rest, triangles) = square(n, 0.8, 0.45);
+    // A stiff membrane (E t = 2.5 kN/m): it hardly stretches elastically.
+    let canvas = Cloth {
+        youngs_modulus: 5e6,
+        thickness: 5e-4,
+        mass_damping: 0.2,
+        ..cotton()
+    };
+    let mut body = Deformable::sheet(rest.clone(), triangles.clone(), canvas).unwrap();
+    body.set_colliders(vec![Collider::ball([0.0, 0.2, 0.0], 0.2).unwrap()]);
+    for u in &mut body.velocities {
+        *u = [0.0, -2.0, 0.0];
+    }
+    let mut collisions = 0;
+    let mut stretch = 0.0f64;
+    for _ in 0..60 {
+        let report = body.step(1.0 / 240.0, [0.0, -9.81, 0.0]).unwrap();
+        collisions += report.self_collisions;
+        stretch = stretch.max(largest_stretch(&body.positions, &rest, &triangles));
+    }
+    println!("collisions {collisions}, largest stretch {stretch:.3e}");
+    assert_eq!(self_intersections(&body.positions, &triangles), 0);
+    assert!(stretch < 0.15, "an edge stretched by {stretch}");
 }
 
 /// Bad sheets are refused with what to fix.
