@@ -401,7 +401,13 @@ impl Problem<'_> {
             // and the state that defeated the exact one may have passed.
             let exact = !retry_projected && (failures < 3 || iteration % RETRY_EXACT == 0);
             retry_projected = false;
-            let (g, _) = self.linearise(x, pattern, None);
+            // Unless a chord step may be tried, this iteration factors a
+            // new Hessian: it is assembled in the same pass as the residual,
+            // where that leaves the residual as it is (the damping force
+            // takes the exact stiffness, not its projection).
+            let damped = self.dynamic.is_some() && self.beta > 0.0;
+            let assemble_now = !(chord_allowed && factor.is_some()) && (exact || !damped);
+            let (g, mut values) = self.linearise(x, pattern, assemble_now.then_some(exact));
             let residual = g
                 .chunks_exact(3)
                 .map(|v| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt())
@@ -426,7 +432,9 @@ impl Problem<'_> {
             let step = match chord {
                 Some(step) => step,
                 None => {
-                    let (_, values) = self.linearise(x, pattern, Some(exact));
+                    if !assemble_now {
+                        values = self.linearise(x, pattern, Some(exact)).1;
+                    }
                     match factorise(pattern, &values) {
                         Ok(f) => {
                             let step = f.solve(pattern, &g);
