@@ -33,19 +33,64 @@ pub(crate) struct Hinges {
     rest_angle: Vec<f64>,
 }
 
-/// The signed dihedral angle of hinge `h` at `x` and its gradient.
-fn angle_and_gradient(h: &[u32; 4], x: &[[f64; 3]]) -> (f64, [Vector3<f64>; 4]) {
-    let [p0, p1, p2, p3] = h.map(|v| vector(x[v as usize]));
+/// The hinge's edge, its triangles' unnormalised normals and its signed
+/// dihedral angle; `None` where the hinge is degenerate (angle zero).
+struct HingeFrame {
+    points: [Vector3<f64>; 4],
+    e: Vector3<f64>,
+    n0: Vector3<f64>,
+    n3: Vector3<f64>,
+    length: f64,
+    s0: f64,
+    s3: f64,
+    theta: f64,
+}
+
+fn hinge_frame(h: &[u32; 4], x: &[[f64; 3]]) -> Option<HingeFrame> {
+    let points = h.map(|v| vector(x[v as usize]));
+    let [p0, p1, p2, p3] = points;
     let e = p2 - p1;
     let n0 = (p1 - p0).cross(&(p2 - p0));
     let n3 = (p2 - p3).cross(&(p1 - p3));
     let length = e.norm();
     let (s0, s3) = (n0.norm_squared(), n3.norm_squared());
     if !(length > 0.0 && s0 > 0.0 && s3 > 0.0) {
-        return (0.0, [Vector3::zeros(); 4]);
+        return None;
     }
     let (u0, u3) = (n0 / s0.sqrt(), n3 / s3.sqrt());
     let theta = (u0.cross(&u3).dot(&e) / length).atan2(u0.dot(&u3));
+    Some(HingeFrame {
+        points,
+        e,
+        n0,
+        n3,
+        length,
+        s0,
+        s3,
+        theta,
+    })
+}
+
+/// The signed dihedral angle of hinge `h` at `x` (zero where degenerate).
+fn angle(h: &[u32; 4], x: &[[f64; 3]]) -> f64 {
+    hinge_frame(h, x).map_or(0.0, |f| f.theta)
+}
+
+/// The signed dihedral angle of hinge `h` at `x` and its gradient.
+fn angle_and_gradient(h: &[u32; 4], x: &[[f64; 3]]) -> (f64, [Vector3<f64>; 4]) {
+    let Some(HingeFrame {
+        points: [p0, p1, _, p3],
+        e,
+        n0,
+        n3,
+        length,
+        s0,
+        s3,
+        theta,
+    }) = hinge_frame(h, x)
+    else {
+        return (0.0, [Vector3::zeros(); 4]);
+    };
     let g0 = -length * n0 / s0;
     let g3 = -length * n3 / s3;
     let a0 = (p0 - p1).dot(&e) / (length * length);
@@ -109,18 +154,35 @@ impl ElementSet for Hinges {
     }
 
     fn energy(&self, e: usize, x: &[[f64; 3]]) -> f64 {
-        let (theta, _) = angle_and_gradient(&self.hinges[e], x);
+        let theta = angle(&self.hinges[e], x);
         self.stiffness[e] * (theta - self.rest_angle[e]).powi(2)
     }
 
     fn gradient(&self, e: usize, x: &[[f64; 3]]) -> Gradient {
         let (theta, g) = angle_and_gradient(&self.hinges[e], x);
-        let scale = 2.0 * self.stiffness[e] * (theta - self.rest_angle[e]);
-        g.map(|v| [scale * v.x, scale * v.y, scale * v.z])
+        self.scaled_gradient(e, theta, &g)
     }
 
     fn hessian(&self, e: usize, x: &[[f64; 3]], _exact: bool) -> Local {
         let (_, g) = angle_and_gradient(&self.hinges[e], x);
+        self.gauss_newton(e, &g)
+    }
+
+    fn gradient_and_hessian(&self, e: usize, x: &[[f64; 3]], _exact: bool) -> (Gradient, Local) {
+        let (theta, g) = angle_and_gradient(&self.hinges[e], x);
+        (self.scaled_gradient(e, theta, &g), self.gauss_newton(e, &g))
+    }
+}
+
+impl Hinges {
+    /// `dE/dx = 2 k (theta - theta_rest) grad(theta)`.
+    fn scaled_gradient(&self, e: usize, theta: f64, g: &[Vector3<f64>; 4]) -> Gradient {
+        let scale = 2.0 * self.stiffness[e] * (theta - self.rest_angle[e]);
+        g.map(|v| [scale * v.x, scale * v.y, scale * v.z])
+    }
+
+    /// `2 k grad(theta) grad(theta)^T`.
+    fn gauss_newton(&self, e: usize, g: &[Vector3<f64>; 4]) -> Local {
         let scale = 2.0 * self.stiffness[e];
         let mut k = [[0.0; 12]; 12];
         for r in 0..12 {
@@ -209,6 +271,28 @@ mod tests {
 
     /// The angle's gradient matches central differences of the angle.
     #[test]
+    fn the_gradient_and_hessian_together_are_those_apart() {
+        let (rest, triangles) = equilateral(3, 2, 0.1);
+        let areas: Vec<f64> = triangles
+            .iter()
+            .map(|t| {
+                let [a, b, c] = t.map(|v| vector(rest[v as usize]));
+                0.5 * (b - a).cross(&(c - a)).norm()
+            })
+            .collect();
+        let hinges = Hinges::new(&rest, &triangles, &areas, 1e-3);
+        let bent: Vec<[f64; 3]> = rest
+            .iter()
+            .map(|p| [p[0], 0.3 * (7.0 * p[0]).sin() * p[2], p[2]])
+            .collect();
+        for e in 0..hinges.count() {
+            let (g, k) = hinges.gradient_and_hessian(e, &bent, true);
+            assert_eq!(g, hinges.gradient(e, &bent));
+            assert_eq!(k, hinges.hessian(e, &bent, true));
+        }
+    }
+
+    #[test]
     fn the_angle_gradient_matches_finite_differences() {
         let x = vec![
             [-1.0, 0.1, 0.4],
@@ -219,6 +303,7 @@ mod tests {
         let hinge = [0, 1, 2, 3];
         let (theta, g) = angle_and_gradient(&hinge, &x);
         assert!(theta.abs() > 0.1);
+        assert_eq!(theta, angle(&hinge, &x));
         let h = 1e-6;
         for v in 0..4 {
             for a in 0..3 {
@@ -226,9 +311,7 @@ mod tests {
                 plus[v][a] += h;
                 let mut minus = x.clone();
                 minus[v][a] -= h;
-                let numeric = (angle_and_gradient(&hinge, &plus).0
-                    - angle_and_gradient(&hinge, &minus).0)
-                    / (2.0 * h);
+                let numeric = (angle(&hinge, &plus) - angle(&hinge, &minus)) / (2.0 * h);
                 assert!(
                     (numeric - g[v][a]).abs() < 1e-6,
                     "d theta / d x{v}[{a}] = {} but finite differences give {numeric}",
