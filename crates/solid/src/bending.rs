@@ -33,8 +33,8 @@ pub(crate) struct Hinges {
     rest_angle: Vec<f64>,
 }
 
-/// The hinge's edge, its triangles' unnormalised normals and its signed
-/// dihedral angle; `None` where the hinge is degenerate (angle zero).
+/// A hinge's points, its edge `x2 - x1`, its triangles' unnormalised
+/// normals with their squared lengths, and its signed dihedral angle.
 struct HingeFrame {
     points: [Vector3<f64>; 4],
     e: Vector3<f64>,
@@ -46,6 +46,8 @@ struct HingeFrame {
     theta: f64,
 }
 
+/// The frame of hinge `h` at `x`; `None` where an edge or a triangle has
+/// collapsed (its angle is then taken as zero).
 fn hinge_frame(h: &[u32; 4], x: &[[f64; 3]]) -> Option<HingeFrame> {
     let points = h.map(|v| vector(x[v as usize]));
     let [p0, p1, p2, p3] = points;
@@ -269,7 +271,8 @@ mod tests {
         assert!(error < 0.03, "relative error {error}");
     }
 
-    /// The angle's gradient matches central differences of the angle.
+    /// A hinge's gradient and Hessian computed together are those computed
+    /// apart.
     #[test]
     fn the_gradient_and_hessian_together_are_those_apart() {
         let (rest, triangles) = equilateral(3, 2, 0.1);
@@ -292,6 +295,7 @@ mod tests {
         }
     }
 
+    /// The angle's gradient matches central differences of the angle.
     #[test]
     fn the_angle_gradient_matches_finite_differences() {
         let x = vec![
