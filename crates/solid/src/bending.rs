@@ -80,26 +80,17 @@ fn angle(h: &[u32; 4], x: &[[f64; 3]]) -> f64 {
 
 /// The signed dihedral angle of hinge `h` at `x` and its gradient.
 fn angle_and_gradient(h: &[u32; 4], x: &[[f64; 3]]) -> (f64, [Vector3<f64>; 4]) {
-    let Some(HingeFrame {
-        points: [p0, p1, _, p3],
-        e,
-        n0,
-        n3,
-        length,
-        s0,
-        s3,
-        theta,
-    }) = hinge_frame(h, x)
-    else {
+    let Some(f) = hinge_frame(h, x) else {
         return (0.0, [Vector3::zeros(); 4]);
     };
-    let g0 = -length * n0 / s0;
-    let g3 = -length * n3 / s3;
-    let a0 = (p0 - p1).dot(&e) / (length * length);
-    let a3 = (p3 - p1).dot(&e) / (length * length);
+    let [p0, p1, _, p3] = f.points;
+    let g0 = -f.length * f.n0 / f.s0;
+    let g3 = -f.length * f.n3 / f.s3;
+    let a0 = (p0 - p1).dot(&f.e) / (f.length * f.length);
+    let a3 = (p3 - p1).dot(&f.e) / (f.length * f.length);
     let g1 = -(1.0 - a0) * g0 - (1.0 - a3) * g3;
     let g2 = -a0 * g0 - a3 * g3;
-    (theta, [g0, g1, g2, g3])
+    (f.theta, [g0, g1, g2, g3])
 }
 
 impl Hinges {

@@ -608,8 +608,8 @@ impl Deformable {
         self.solve(None, gravity, &pairs)
     }
 
-    /// Answers a sheet's self-collisions at the end `x` of a step from
-    /// `start` through the step's Hessian, as the friction impulses are:
+    /// Answers a sheet's self-collisions at the end `x` of the step
+    /// `increment` through its Hessian, as the friction impulses are:
     /// each round gathers the inelastic impulses of the collisions found
     /// along the step and moves the sheet by `H dx = J / h`, so the cloth
     /// around a stopped vertex stops with it instead of stretching away
@@ -620,8 +620,8 @@ impl Deformable {
         problem: &Problem<'_>,
         pattern: &Pattern,
         factor: &mut Option<Factor>,
-        start: &[[f64; 3]],
-        h: f64,
+        Increment { h, start, .. }: Increment<'_>,
+        inverse_mass: &[f64],
         x: &mut [[f64; 3]],
     ) -> Result<(), SolidError> {
         let Body::Sheet {
@@ -631,7 +631,6 @@ impl Deformable {
         else {
             return Ok(());
         };
-        let inverse_mass = self.inverse_masses();
         for _ in 0..ELASTIC_COLLISION_ROUNDS {
             let before: Vec<[f64; 3]> = (0..x.len())
                 .map(|i| std::array::from_fn(|a| (x[i][a] - start[i][a]) / h))
@@ -641,7 +640,7 @@ impl Deformable {
                 start,
                 x,
                 &mut velocities,
-                &inverse_mass,
+                inverse_mass,
                 self.thickness,
             );
             if hits == 0 {
@@ -719,7 +718,7 @@ impl Deformable {
         let mut factor = None;
         let report = problem.solve(&mut x, pattern, &mut factor);
         let mut reactions = vec![Reaction::default(); self.colliders.len()];
-        if let (Ok(_), Some(Increment { h, start, .. })) = (&report, dynamic) {
+        if let (Ok(_), Some(increment @ Increment { h, start, .. })) = (&report, dynamic) {
             contacts.react(&x, h, &mut reactions);
             let inverse_mass = self.inverse_masses();
             let friction = FrictionPass {
@@ -758,7 +757,14 @@ impl Deformable {
                 }
             }
             friction.react(&touches, &x, &mut reactions);
-            self.answer_self_collisions(&problem, pattern, &mut factor, start, h, &mut x)?;
+            self.answer_self_collisions(
+                &problem,
+                pattern,
+                &mut factor,
+                increment,
+                &inverse_mass,
+                &mut x,
+            )?;
         }
         for (total, r) in self.reactions.iter_mut().zip(&reactions) {
             total.add_reaction(r);

@@ -395,6 +395,7 @@ impl Problem<'_> {
         let mut chord_allowed = false;
         let mut blocked = false;
         let mut merit = self.merit(x, pattern);
+        let damped = self.dynamic.is_some() && self.beta > 0.0;
         for iteration in 0..100 {
             // After a few failures the exact Hessian is tried again every
             // few iterations: the projected one converges only linearly,
@@ -405,7 +406,6 @@ impl Problem<'_> {
             // new Hessian: it is assembled in the same pass as the residual,
             // where that leaves the residual as it is (the damping force
             // takes the exact stiffness, not its projection).
-            let damped = self.dynamic.is_some() && self.beta > 0.0;
             let assemble_now = !(chord_allowed && factor.is_some()) && (exact || !damped);
             let (g, mut values) = self.linearise(x, pattern, assemble_now.then_some(exact));
             let residual = g
