@@ -8,7 +8,7 @@
 //! damping force `-beta K (x - x_n) / h` of the elastic elements added to the
 //! residual. Each Newton step solves the sparse system of the Hessian with
 //! faer's Cholesky factorisation; the sparsity pattern and its symbolic
-//! analysis are built once per mesh and reused, and every element's entries
+//! analysis ([`crate::hessian`]) are built once per mesh and reused, and every element's entries
 //! go straight to their slots in the matrix.
 //!
 //! Once the iteration contracts, the last factor is kept for a chord step
@@ -20,12 +20,7 @@
 
 use crate::SolidError;
 use crate::elements::{ElementSet, Gradient, Local, NONE};
-use faer::dyn_stack::{MemBuffer, MemStack};
-use faer::sparse::linalg::cholesky::{
-    LltRef, SymbolicCholesky, SymmetricOrdering, factorize_symbolic_cholesky,
-};
-use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
-use faer::{Conj, MatMut, Par, Side};
+use crate::hessian::{Factor, Pattern, factorise};
 use rayon::prelude::*;
 
 /// A backward Euler step being solved: its length, the start positions and
@@ -68,143 +63,6 @@ pub(crate) struct Problem<'a> {
     pub position_tolerance: f64,
 }
 
-/// The sparsity pattern of the lower triangle of the Hessian over the free
-/// vertices, its symbolic factorisation, and each elastic element's slots.
-pub(crate) struct Pattern {
-    compact: Vec<u32>,
-    free: usize,
-    col_ptr: Vec<usize>,
-    row_idx: Vec<usize>,
-    symbolic: SymbolicCholesky<usize>,
-    slots: Vec<Vec<[u32; 144]>>,
-}
-
-impl std::fmt::Debug for Pattern {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Pattern")
-            .field("free", &self.free)
-            .field("nonzeros", &self.row_idx.len())
-            .finish()
-    }
-}
-
-fn failed(e: &dyn std::fmt::Debug) -> SolidError {
-    SolidError::Solver(format!("{e:?}"))
-}
-
-impl Pattern {
-    /// The pattern of `elastic` over the vertices with `free[v]`.
-    pub(crate) fn new(free: &[bool], elastic: &[&dyn ElementSet]) -> Result<Self, SolidError> {
-        let mut compact = vec![NONE; free.len()];
-        let mut count = 0u32;
-        for (v, &f) in free.iter().enumerate() {
-            if f {
-                compact[v] = count;
-                count += 1;
-            }
-        }
-        let n = count as usize;
-        let mut below: Vec<Vec<u32>> = (0..n as u32).map(|v| vec![v]).collect();
-        for set in elastic {
-            for e in 0..set.count() {
-                let s = set
-                    .stencil(e)
-                    .map(|v| if v == NONE { NONE } else { compact[v as usize] });
-                for &a in &s {
-                    for &b in &s {
-                        if a != NONE && b != NONE && a > b {
-                            below[b as usize].push(a);
-                        }
-                    }
-                }
-            }
-        }
-        let mut col_ptr = Vec::with_capacity(3 * n + 1);
-        let mut row_idx = Vec::new();
-        col_ptr.push(0);
-        for (j, rows) in below.iter_mut().enumerate() {
-            rows.sort_unstable();
-            rows.dedup();
-            for b in 0..3 {
-                for &i in rows.iter() {
-                    let first = if i as usize == j { b } else { 0 };
-                    for a in first..3 {
-                        row_idx.push(3 * i as usize + a);
-                    }
-                }
-                col_ptr.push(row_idx.len());
-            }
-        }
-        let structure =
-            SymbolicSparseColMatRef::new_checked(3 * n, 3 * n, &col_ptr, None, &row_idx);
-        let symbolic = factorize_symbolic_cholesky(
-            structure,
-            Side::Lower,
-            SymmetricOrdering::Amd,
-            Default::default(),
-        )
-        .map_err(|e| failed(&e))?;
-        let mut pattern = Self {
-            compact,
-            free: n,
-            col_ptr,
-            row_idx,
-            symbolic,
-            slots: Vec::new(),
-        };
-        pattern.slots = elastic
-            .iter()
-            .map(|set| {
-                (0..set.count())
-                    .into_par_iter()
-                    .map(|e| pattern.element_slots(&set.stencil(e)))
-                    .collect()
-            })
-            .collect();
-        Ok(pattern)
-    }
-
-    /// The compact index of vertex `v` ([`NONE`] if it is not free).
-    pub(crate) fn compact(&self, v: u32) -> u32 {
-        if v == NONE {
-            NONE
-        } else {
-            self.compact[v as usize]
-        }
-    }
-
-    /// Where entry `(row, col)` of the lower triangle lives, if it is in the
-    /// pattern.
-    fn slot(&self, row: usize, col: usize) -> Option<usize> {
-        let (start, end) = (self.col_ptr[col], self.col_ptr[col + 1]);
-        self.row_idx[start..end]
-            .binary_search(&row)
-            .ok()
-            .map(|k| start + k)
-    }
-
-    fn element_slots(&self, stencil: &[u32; 4]) -> [u32; 144] {
-        let mut slots = [NONE; 144];
-        for r in 0..12 {
-            let a = self.compact(stencil[r / 3]);
-            if a == NONE {
-                continue;
-            }
-            for c in 0..12 {
-                let b = self.compact(stencil[c / 3]);
-                if b == NONE {
-                    continue;
-                }
-                let (i, j) = (3 * a as usize + r % 3, 3 * b as usize + c % 3);
-                if i >= j {
-                    slots[12 * r + c] = self.slot(i, j).map_or(NONE, |s| s as u32);
-                }
-            }
-        }
-        slots
-    }
-}
-
 /// Adds `scale` times an element gradient to the compact residual.
 fn scatter_gradient(
     pattern: &Pattern,
@@ -236,7 +94,7 @@ impl Problem<'_> {
             })
             .sum();
         for (i, p) in x.iter().enumerate() {
-            if pattern.compact[i] == NONE {
+            if pattern.compact(i as u32) == NONE {
                 continue;
             }
             let m = self.mass[i];
@@ -260,12 +118,12 @@ impl Problem<'_> {
         pattern: &Pattern,
         hessian: Option<bool>,
     ) -> (Vec<f64>, Vec<f64>) {
-        let size = 3 * pattern.free;
+        let size = 3 * pattern.free();
         let mut g = vec![0.0; size];
         let mut values = vec![
             0.0;
             if hessian.is_some() {
-                pattern.row_idx.len()
+                pattern.value_count()
             } else {
                 0
             }
@@ -276,7 +134,7 @@ impl Problem<'_> {
             None => (1.0, 0.0),
         };
         for (i, p) in x.iter().enumerate() {
-            let row = pattern.compact[i];
+            let row = pattern.compact(i as u32);
             if row == NONE {
                 continue;
             }
@@ -333,7 +191,7 @@ impl Problem<'_> {
                     continue;
                 }
                 if elastic {
-                    for (slot, entry) in pattern.slots[set_index][e].iter().zip(k.iter().flatten())
+                    for (slot, entry) in pattern.slots(set_index, e).iter().zip(k.iter().flatten())
                     {
                         if *slot != NONE {
                             values[*slot as usize] += stiffness_scale * entry;
@@ -526,7 +384,7 @@ impl Problem<'_> {
         // rather than compress it.
         let direction: Vec<[f64; 3]> = (0..x.len())
             .map(|i| {
-                let row = pattern.compact[i];
+                let row = pattern.compact(i as u32);
                 if row == NONE {
                     [0.0; 3]
                 } else {
@@ -593,9 +451,9 @@ impl Problem<'_> {
             let (_, values) = self.linearise(x, pattern, Some(false));
             *factor = Some(factorise(pattern, &values)?);
         }
-        let mut rhs = vec![0.0; 3 * pattern.free];
+        let mut rhs = vec![0.0; 3 * pattern.free()];
         for (i, f) in forces.iter().enumerate() {
-            let row = pattern.compact[i];
+            let row = pattern.compact(i as u32);
             if row != NONE {
                 rhs[3 * row as usize..3 * row as usize + 3].copy_from_slice(f);
             }
@@ -606,7 +464,7 @@ impl Problem<'_> {
             .unwrap_or_default();
         Ok((0..x.len())
             .map(|i| {
-                let row = pattern.compact[i];
+                let row = pattern.compact(i as u32);
                 if row == NONE {
                     [0.0; 3]
                 } else {
@@ -626,53 +484,4 @@ fn largest_move(step: &[f64]) -> f64 {
     step.chunks_exact(3)
         .map(|v| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt())
         .fold(0.0, f64::max)
-}
-
-/// The Cholesky factor of a step's Hessian, kept to answer later forces:
-/// the values of `L` in the pattern's symbolic factorisation.
-pub(crate) struct Factor(Vec<f64>);
-
-/// The factorisations run on one thread: at these sizes (tens of thousands
-/// of unknowns) faer's parallel supernodal kernels spend more time
-/// synchronising than they save on two cores.
-const PARALLELISM: Par = Par::Seq;
-
-impl Factor {
-    fn solve(&self, pattern: &Pattern, rhs: &[f64]) -> Vec<f64> {
-        let mut x = rhs.to_vec();
-        let size = x.len();
-        let symbolic = &pattern.symbolic;
-        let mut scratch = MemBuffer::new(symbolic.solve_in_place_scratch::<f64>(1, PARALLELISM));
-        LltRef::new(symbolic, &self.0).solve_in_place_with_conj(
-            Conj::No,
-            MatMut::from_column_major_slice_mut(&mut x, size, 1),
-            PARALLELISM,
-            MemStack::new(&mut scratch),
-        );
-        x
-    }
-}
-
-fn factorise(pattern: &Pattern, values: &[f64]) -> Result<Factor, SolidError> {
-    let size = 3 * pattern.free;
-    let structure =
-        SymbolicSparseColMatRef::new_checked(size, size, &pattern.col_ptr, None, &pattern.row_idx);
-    let matrix = SparseColMatRef::new(structure, values);
-    let symbolic = &pattern.symbolic;
-    let mut factor = vec![0.0; symbolic.len_val()];
-    let mut scratch = MemBuffer::new(
-        symbolic.factorize_numeric_llt_scratch::<f64>(PARALLELISM, Default::default()),
-    );
-    symbolic
-        .factorize_numeric_llt(
-            &mut factor,
-            matrix,
-            Side::Lower,
-            Default::default(),
-            PARALLELISM,
-            MemStack::new(&mut scratch),
-            Default::default(),
-        )
-        .map_err(|e| failed(&e))?;
-    Ok(Factor(factor))
 }

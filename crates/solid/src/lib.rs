@@ -22,6 +22,7 @@ mod elements;
 mod embedded;
 mod error;
 mod friction;
+mod hessian;
 mod implicit;
 mod material;
 mod membrane;
