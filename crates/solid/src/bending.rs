@@ -146,6 +146,10 @@ impl ElementSet for Hinges {
         self.hinges[e]
     }
 
+    fn weak_coupling(&self) -> Option<(usize, usize)> {
+        Some((0, 3))
+    }
+
     fn energy(&self, e: usize, x: &[[f64; 3]]) -> f64 {
         let theta = angle(&self.hinges[e], x);
         self.stiffness[e] * (theta - self.rest_angle[e]).powi(2)

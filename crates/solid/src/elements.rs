@@ -35,6 +35,13 @@ pub(crate) trait ElementSet: Sync {
     fn gradient_and_hessian(&self, e: usize, x: &[[f64; 3]], exact: bool) -> (Gradient, Local) {
         (self.gradient(e, x), self.hessian(e, x, exact))
     }
+    /// Two stencil slots whose coupling is weak beside the element's other
+    /// terms and would widen the factor's separators (a hinge's two wing
+    /// tips, which no triangle joins): the Hessian's preconditioner leaves it
+    /// out. `None` for elements whose every coupling counts.
+    fn weak_coupling(&self) -> Option<(usize, usize)> {
+        None
+    }
     /// The largest fraction of the move `direction` (per vertex) from `x`
     /// that keeps element `e` from turning inside out, at most 1.
     fn inversion_free_fraction(&self, _e: usize, _x: &[[f64; 3]], _direction: &[[f64; 3]]) -> f64 {

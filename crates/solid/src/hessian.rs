@@ -2,6 +2,17 @@
 //! triangle over the free vertices, fixed by the elastic elements' stencils,
 //! with each element's slots in it, the symbolic Cholesky factorisation
 //! (AMD order) computed once per mesh, and the numeric factors built on it.
+//!
+//! A volume's Hessian is factored as it is. A sheet's is not: its hinges
+//! couple the tips of neighbouring triangles, two vertices apart, which
+//! doubles the width of every separator of the elimination and nearly
+//! triples the factor (3.57 million values against 1.38 million on the
+//! 6,561-vertex cloth benchmark). Those couplings are weak beside the
+//! membrane and the inertia, so the sheet factors a preconditioner `P` that
+//! leaves them out (moved onto the diagonal, keeping `P >= H`), in single
+//! precision, and solves `H x = b` by conjugate gradients with it: a few
+//! iterations of a triangular solve pair and a product with `H` each, in
+//! place of a factorisation of `H` three times as costly.
 
 use crate::SolidError;
 use crate::elements::{ElementSet, NONE};
@@ -10,6 +21,7 @@ use faer::sparse::linalg::cholesky::{
     LltRef, SymbolicCholesky, SymmetricOrdering, factorize_symbolic_cholesky,
 };
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
+use faer::traits::ComplexField;
 use faer::{Conj, MatMut, Par, Side};
 use rayon::prelude::*;
 
@@ -18,8 +30,11 @@ use rayon::prelude::*;
 pub(crate) struct Pattern {
     compact: Vec<u32>,
     free: usize,
-    col_ptr: Vec<usize>,
-    row_idx: Vec<usize>,
+    lower: Lower,
+    /// Where the elements have weak couplings: the preconditioner factored
+    /// in place of the Hessian.
+    sparsified: Option<Sparsified>,
+    /// The symbolic factorisation of the Hessian, or of its preconditioner.
     symbolic: SymbolicCholesky<usize>,
     slots: Vec<Vec<[u32; 144]>>,
 }
@@ -28,7 +43,8 @@ impl std::fmt::Debug for Pattern {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("Pattern")
             .field("free", &self.free)
-            .field("nonzeros", &self.row_idx.len())
+            .field("nonzeros", &self.lower.row_idx.len())
+            .field("factored", &self.symbolic.len_val())
             .finish()
     }
 }
@@ -37,27 +53,29 @@ fn failed(e: &dyn std::fmt::Debug) -> SolidError {
     SolidError::Solver(format!("{e:?}"))
 }
 
-impl Pattern {
-    /// The pattern of `elastic` over the vertices with `free[v]`.
-    pub(crate) fn new(free: &[bool], elastic: &[&dyn ElementSet]) -> Result<Self, SolidError> {
-        let mut compact = vec![NONE; free.len()];
-        let mut count = 0u32;
-        for (v, &f) in free.iter().enumerate() {
-            if f {
-                compact[v] = count;
-                count += 1;
-            }
-        }
-        let n = count as usize;
+/// The lower triangle's structure, compressed by columns.
+struct Lower {
+    col_ptr: Vec<usize>,
+    row_idx: Vec<usize>,
+}
+
+impl Lower {
+    /// The structure coupling the vertices of each stencil of `elastic`
+    /// (in compact numbering) in all three axes; without the elements' weak
+    /// couplings unless `weak`.
+    fn new(compact: &[u32], n: usize, elastic: &[&dyn ElementSet], weak: bool) -> Self {
         let mut below: Vec<Vec<u32>> = (0..n as u32).map(|v| vec![v]).collect();
         for set in elastic {
+            let skipped = if weak { None } else { set.weak_coupling() };
             for e in 0..set.count() {
                 let s = set
                     .stencil(e)
                     .map(|v| if v == NONE { NONE } else { compact[v as usize] });
-                for &a in &s {
-                    for &b in &s {
-                        if a != NONE && b != NONE && a > b {
+                for (k, &a) in s.iter().enumerate() {
+                    for (l, &b) in s.iter().enumerate() {
+                        let is_weak =
+                            skipped.is_some_and(|(p, q)| (k, l) == (p, q) || (k, l) == (q, p));
+                        if a != NONE && b != NONE && a > b && !is_weak {
                             below[b as usize].push(a);
                         }
                     }
@@ -80,10 +98,93 @@ impl Pattern {
                 col_ptr.push(row_idx.len());
             }
         }
-        let structure =
-            SymbolicSparseColMatRef::new_checked(3 * n, 3 * n, &col_ptr, None, &row_idx);
+        Self { col_ptr, row_idx }
+    }
+
+    fn structure(&self) -> SymbolicSparseColMatRef<'_, usize> {
+        let size = self.col_ptr.len() - 1;
+        SymbolicSparseColMatRef::new_checked(size, size, &self.col_ptr, None, &self.row_idx)
+    }
+}
+
+/// The Hessian less its weak couplings (a sheet's hinges between the tips
+/// of their two triangles), with each dropped entry `v` at `(i, j)` moved
+/// onto the diagonal as `|v|` at `(i, i)` and `(j, j)`. That adds the
+/// positive semidefinite `[[|v|, -v], [-v, |v|]]` to the Hessian, so the
+/// result `P` bounds it from above (`P >= H`) and is positive definite
+/// wherever `H` is. On a sheet the couplings left out are those that make
+/// the factor's separators two vertices wide: the factor of `P` holds about
+/// a third of the values of `H`'s and costs a third of the time.
+struct Sparsified {
+    lower: Lower,
+    /// For each value of the Hessian, its slot in `P` ([`NONE`]: dropped).
+    target: Vec<u32>,
+    /// For each dropped value, its slot in the Hessian and the slots of
+    /// the two diagonal entries of `P` it moves to.
+    dropped: Vec<[u32; 3]>,
+}
+
+impl Sparsified {
+    fn new(full: &Lower, lower: Lower) -> Self {
+        let mut target = vec![NONE; full.row_idx.len()];
+        let mut dropped = Vec::new();
+        for j in 0..full.col_ptr.len() - 1 {
+            let kept = &lower.row_idx[lower.col_ptr[j]..lower.col_ptr[j + 1]];
+            for s in full.col_ptr[j]..full.col_ptr[j + 1] {
+                let i = full.row_idx[s];
+                match kept.binary_search(&i) {
+                    Ok(k) => target[s] = (lower.col_ptr[j] + k) as u32,
+                    // Each column's first entry is its diagonal.
+                    Err(_) => {
+                        dropped.push([s as u32, lower.col_ptr[i] as u32, lower.col_ptr[j] as u32])
+                    }
+                }
+            }
+        }
+        Self {
+            lower,
+            target,
+            dropped,
+        }
+    }
+
+    /// The values of `P` from those of the Hessian.
+    fn values(&self, hessian: &[f64]) -> Vec<f64> {
+        let mut values = vec![0.0; self.lower.row_idx.len()];
+        for (&t, &v) in self.target.iter().zip(hessian) {
+            if t != NONE {
+                values[t as usize] += v;
+            }
+        }
+        for &[s, a, b] in &self.dropped {
+            let v = hessian[s as usize].abs();
+            values[a as usize] += v;
+            values[b as usize] += v;
+        }
+        values
+    }
+}
+
+impl Pattern {
+    /// The pattern of `elastic` over the vertices with `free[v]`.
+    pub(crate) fn new(free: &[bool], elastic: &[&dyn ElementSet]) -> Result<Self, SolidError> {
+        let mut compact = vec![NONE; free.len()];
+        let mut count = 0u32;
+        for (v, &f) in free.iter().enumerate() {
+            if f {
+                compact[v] = count;
+                count += 1;
+            }
+        }
+        let n = count as usize;
+        let lower = Lower::new(&compact, n, elastic, true);
+        let sparsified = elastic
+            .iter()
+            .any(|set| set.weak_coupling().is_some())
+            .then(|| Sparsified::new(&lower, Lower::new(&compact, n, elastic, false)));
+        let factored = sparsified.as_ref().map_or(&lower, |p| &p.lower);
         let symbolic = factorize_symbolic_cholesky(
-            structure,
+            factored.structure(),
             Side::Lower,
             SymmetricOrdering::Amd,
             Default::default(),
@@ -92,8 +193,8 @@ impl Pattern {
         let mut pattern = Self {
             compact,
             free: n,
-            col_ptr,
-            row_idx,
+            lower,
+            sparsified,
             symbolic,
             slots: Vec::new(),
         };
@@ -125,7 +226,7 @@ impl Pattern {
 
     /// How many values the lower triangle stores.
     pub(crate) fn value_count(&self) -> usize {
-        self.row_idx.len()
+        self.lower.row_idx.len()
     }
 
     /// The slots of element `e` of elastic set `set`, row-major over its
@@ -137,8 +238,8 @@ impl Pattern {
     /// Where entry `(row, col)` of the lower triangle lives, if it is in the
     /// pattern.
     pub(crate) fn slot(&self, row: usize, col: usize) -> Option<usize> {
-        let (start, end) = (self.col_ptr[col], self.col_ptr[col + 1]);
-        self.row_idx[start..end]
+        let (start, end) = (self.lower.col_ptr[col], self.lower.col_ptr[col + 1]);
+        self.lower.row_idx[start..end]
             .binary_search(&row)
             .ok()
             .map(|k| start + k)
@@ -166,40 +267,216 @@ impl Pattern {
     }
 }
 
-/// The Cholesky factor of a step's Hessian, kept to answer later forces:
-/// the values of `L` in the pattern's symbolic factorisation.
-pub(crate) struct Factor(Vec<f64>);
-
 /// The factorisations run on one thread: at these sizes (tens of thousands
 /// of unknowns) faer's parallel supernodal kernels spend more time
 /// synchronising than they save on two cores.
 const PARALLELISM: Par = Par::Seq;
 
+/// A step's Hessian `H` made ready to solve with, kept to answer later
+/// forces.
+pub(crate) enum Factor {
+    /// The Cholesky factor `L` of `H`, its values in the pattern's symbolic
+    /// factorisation.
+    Exact(Vec<f64>),
+    /// Where the pattern sparsifies the Hessian: the factor of the
+    /// preconditioner `P`, in single precision, and the values of `H` for the
+    /// conjugate gradients that solve `H x = b` with it. Rounding `L` to
+    /// single precision halves what each triangular solve reads and costs
+    /// the conjugate gradients nothing they do not already correct.
+    Preconditioner { l: Vec<f32>, hessian: Vec<f64> },
+}
+
+/// The conjugate gradients stop once the residual's `P^-1` norm is this
+/// fraction of the right-hand side's: an inexact Newton step (Dembo,
+/// Eisenstat and Steihaug 1982) close enough to the exact one that Newton's
+/// iteration counts do not change.
+const RELATIVE_RESIDUAL: f64 = 1e-2;
+
+/// Conjugate-gradient iterations at most; with `P >= H` and the two close,
+/// a solve takes a few.
+const MAX_ITERATIONS: usize = 200;
+
 impl Factor {
-    pub(crate) fn solve(&self, pattern: &Pattern, rhs: &[f64]) -> Vec<f64> {
-        let mut x = rhs.to_vec();
-        let size = x.len();
-        let symbolic = &pattern.symbolic;
-        let mut scratch = MemBuffer::new(symbolic.solve_in_place_scratch::<f64>(1, PARALLELISM));
-        LltRef::new(symbolic, &self.0).solve_in_place_with_conj(
-            Conj::No,
-            MatMut::from_column_major_slice_mut(&mut x, size, 1),
-            PARALLELISM,
-            MemStack::new(&mut scratch),
-        );
-        x
+    /// The factor of the Hessian with `values` in `pattern` (keeping them
+    /// where the factor is of its preconditioner).
+    pub(crate) fn new(pattern: &Pattern, values: Vec<f64>) -> Result<Self, SolidError> {
+        match &pattern.sparsified {
+            None => Ok(Self::Exact(factorise_numeric(
+                pattern,
+                &pattern.lower,
+                &values,
+            )?)),
+            Some(sparsified) => {
+                let preconditioner = sparsified.values(&values);
+                Ok(Self::Preconditioner {
+                    l: factorise_numeric(pattern, &sparsified.lower, &preconditioner)?,
+                    hessian: values,
+                })
+            }
+        }
+    }
+
+    /// The solution of `H x = rhs`: `L`'s triangular solves, or conjugate
+    /// gradients preconditioned by them. Fails where `H` shows a direction of
+    /// negative curvature (it is not positive definite) or the iteration does
+    /// not converge.
+    pub(crate) fn solve(&self, pattern: &Pattern, rhs: &[f64]) -> Result<Vec<f64>, SolidError> {
+        match self {
+            Self::Exact(l) => {
+                let mut scratch = Scratch::new(pattern);
+                let mut x = rhs.to_vec();
+                substitute(pattern, l, &mut x, &mut scratch);
+                Ok(x)
+            }
+            Self::Preconditioner { l, hessian } => conjugate_gradients(pattern, hessian, l, rhs),
+        }
     }
 }
 
-pub(crate) fn factorise(pattern: &Pattern, values: &[f64]) -> Result<Factor, SolidError> {
-    let size = 3 * pattern.free;
-    let structure =
-        SymbolicSparseColMatRef::new_checked(size, size, &pattern.col_ptr, None, &pattern.row_idx);
-    let matrix = SparseColMatRef::new(structure, values);
+/// Solves `H x = rhs` for the Hessian with values `hessian` by conjugate
+/// gradients preconditioned with the factor `l` (Saad 2003, algorithm 9.1).
+fn conjugate_gradients(
+    pattern: &Pattern,
+    hessian: &[f64],
+    l: &[f32],
+    rhs: &[f64],
+) -> Result<Vec<f64>, SolidError> {
+    let size = rhs.len();
+    let mut scratch = Scratch::new(pattern);
+    let mut single = vec![0.0f32; size];
+    let mut precondition = |r: &[f64], z: &mut [f64]| {
+        for (s, v) in single.iter_mut().zip(r) {
+            *s = *v as f32;
+        }
+        substitute(pattern, l, &mut single, &mut scratch);
+        for (v, s) in z.iter_mut().zip(&single) {
+            *v = f64::from(*s);
+        }
+    };
+    let mut x = vec![0.0; size];
+    let mut r = rhs.to_vec();
+    let mut z = vec![0.0; size];
+    precondition(&r, &mut z);
+    let mut p = z.clone();
+    let mut rz = dot(&r, &z);
+    let goal = RELATIVE_RESIDUAL * RELATIVE_RESIDUAL * rz;
+    let mut hp = vec![0.0; size];
+    for _ in 0..MAX_ITERATIONS {
+        if rz <= goal {
+            return Ok(x);
+        }
+        pattern.multiply(hessian, &p, &mut hp);
+        let curvature = dot(&p, &hp);
+        // NaN included: a direction of no positive curvature.
+        if curvature.is_nan() || curvature <= 0.0 {
+            return Err(SolidError::Solver(
+                "the Hessian is not positive definite".to_string(),
+            ));
+        }
+        let alpha = rz / curvature;
+        for k in 0..size {
+            x[k] += alpha * p[k];
+            r[k] -= alpha * hp[k];
+        }
+        precondition(&r, &mut z);
+        let next = dot(&r, &z);
+        let beta = next / rz;
+        rz = next;
+        for k in 0..size {
+            p[k] = z[k] + beta * p[k];
+        }
+    }
+    if rz <= goal {
+        return Ok(x);
+    }
+    Err(SolidError::Solver(format!(
+        "the preconditioned conjugate gradients did not converge in {MAX_ITERATIONS} iterations"
+    )))
+}
+
+/// Workspace for the triangular solves.
+struct Scratch(MemBuffer);
+
+impl Scratch {
+    fn new(pattern: &Pattern) -> Self {
+        // The single-precision solves need no more than the double.
+        Self(MemBuffer::new(
+            pattern
+                .symbolic
+                .solve_in_place_scratch::<f64>(1, PARALLELISM),
+        ))
+    }
+}
+
+/// `x` with `L L^T x = rhs` for the factor `l`, in place.
+fn substitute<T: ComplexField>(pattern: &Pattern, l: &[T], x: &mut [T], scratch: &mut Scratch) {
+    let size = x.len();
+    LltRef::new(&pattern.symbolic, l).solve_in_place_with_conj(
+        Conj::No,
+        MatMut::from_column_major_slice_mut(x, size, 1),
+        PARALLELISM,
+        MemStack::new(&mut scratch.0),
+    );
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+impl Pattern {
+    /// `y = H x` for the Hessian with `values` (its lower triangle).
+    fn multiply(&self, values: &[f64], x: &[f64], y: &mut [f64]) {
+        y.fill(0.0);
+        let lower = &self.lower;
+        for j in 0..x.len() {
+            let (start, end) = (lower.col_ptr[j], lower.col_ptr[j + 1]);
+            let mut column = 0.0;
+            for s in start..end {
+                let i = lower.row_idx[s];
+                let v = values[s];
+                if i == j {
+                    column += v * x[j];
+                } else {
+                    y[i] += v * x[j];
+                    column += v * x[i];
+                }
+            }
+            y[j] += column;
+        }
+    }
+}
+
+/// The floating-point types the factors are kept in.
+trait Precision: ComplexField + Copy {
+    /// `v` rounded to this precision.
+    fn round(v: f64) -> Self;
+}
+
+impl Precision for f64 {
+    fn round(v: f64) -> Self {
+        v
+    }
+}
+
+impl Precision for f32 {
+    fn round(v: f64) -> Self {
+        v as f32
+    }
+}
+
+/// The numeric Cholesky factor, in precision `T`, of the matrix with
+/// structure `lower` and `values`, in the pattern's symbolic factorisation.
+fn factorise_numeric<T: Precision>(
+    pattern: &Pattern,
+    lower: &Lower,
+    values: &[f64],
+) -> Result<Vec<T>, SolidError> {
+    let values: Vec<T> = values.iter().map(|&v| T::round(v)).collect();
+    let matrix = SparseColMatRef::new(lower.structure(), &values);
     let symbolic = &pattern.symbolic;
-    let mut factor = vec![0.0; symbolic.len_val()];
+    let mut factor = vec![T::round(0.0); symbolic.len_val()];
     let mut scratch = MemBuffer::new(
-        symbolic.factorize_numeric_llt_scratch::<f64>(PARALLELISM, Default::default()),
+        symbolic.factorize_numeric_llt_scratch::<T>(PARALLELISM, Default::default()),
     );
     symbolic
         .factorize_numeric_llt(
@@ -212,5 +489,184 @@ pub(crate) fn factorise(pattern: &Pattern, values: &[f64]) -> Result<Factor, Sol
             Default::default(),
         )
         .map_err(|e| failed(&e))?;
-    Ok(Factor(factor))
+    Ok(factor)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::bending::Hinges;
+    use crate::membrane::Membrane;
+    use nalgebra::{DMatrix, DVector};
+
+    /// A square sheet of `n x n` vertices, 1 cm apart, with alternating
+    /// diagonals, bent and rippled out of its plane.
+    fn sheet(n: usize) -> (Vec<[f64; 3]>, Membrane, Hinges) {
+        let spacing = 0.01;
+        let mut rest = Vec::new();
+        for j in 0..n {
+            for i in 0..n {
+                rest.push([i as f64 * spacing, 0.0, j as f64 * spacing]);
+            }
+        }
+        let mut triangles = Vec::new();
+        for j in 0..n - 1 {
+            for i in 0..n - 1 {
+                let v = (j * n + i) as u32;
+                let (a, b, c, d) = (v, v + 1, v + n as u32, v + n as u32 + 1);
+                if (i + j) % 2 == 0 {
+                    triangles.extend([[a, c, b], [b, c, d]]);
+                } else {
+                    triangles.extend([[a, c, d], [a, d, b]]);
+                }
+            }
+        }
+        let membrane = Membrane::new(&rest, triangles, (1.9e6, 1.6e6), 5e-4, 0.01).expect("sheet");
+        let hinges = Hinges::new(&rest, &membrane.triangles, &membrane.rest_area, 5.7e-5);
+        let x = rest
+            .iter()
+            .map(|p| {
+                let (u, w) = (p[0] / spacing, p[2] / spacing);
+                [
+                    p[0] * 0.98,
+                    0.3 * spacing * (0.7 * u).sin() * (0.4 * w).cos(),
+                    p[2] + 0.05 * spacing * (1.3 * u + w).sin(),
+                ]
+            })
+            .collect();
+        (x, membrane, hinges)
+    }
+
+    /// The Hessian's values in the pattern: the sheet's projected element
+    /// Hessians plus the inertia `m / h^2` of a step of 1/240 s.
+    fn hessian(pattern: &Pattern, sets: &[&dyn ElementSet], x: &[[f64; 3]]) -> Vec<f64> {
+        let mut values = vec![0.0; pattern.value_count()];
+        for d in 0..3 * pattern.free() {
+            values[pattern.slot(d, d).expect("diagonal")] += 1.5e-5 * 240.0 * 240.0;
+        }
+        for (index, set) in sets.iter().enumerate() {
+            for e in 0..set.count() {
+                let k = set.hessian(e, x, false);
+                for (slot, entry) in pattern.slots(index, e).iter().zip(k.iter().flatten()) {
+                    if *slot != NONE {
+                        values[*slot as usize] += entry;
+                    }
+                }
+            }
+        }
+        values
+    }
+
+    fn dense(lower: &Lower, values: &[f64]) -> DMatrix<f64> {
+        let size = lower.col_ptr.len() - 1;
+        let mut m = DMatrix::zeros(size, size);
+        for j in 0..size {
+            for s in lower.col_ptr[j]..lower.col_ptr[j + 1] {
+                let i = lower.row_idx[s];
+                m[(i, j)] = values[s];
+                m[(j, i)] = values[s];
+            }
+        }
+        m
+    }
+
+    #[test]
+    fn a_sheets_preconditioner_bounds_its_hessian_from_above() {
+        let (x, membrane, hinges) = sheet(7);
+        let sets: [&dyn ElementSet; 2] = [&membrane, &hinges];
+        let pattern = Pattern::new(&vec![true; x.len()], &sets).expect("pattern");
+        let values = hessian(&pattern, &sets, &x);
+        let sparsified = pattern.sparsified.as_ref().expect("a sheet is sparsified");
+        let h = dense(&pattern.lower, &values);
+        let p = dense(&sparsified.lower, &sparsified.values(&values));
+        let gap = (&p - &h).symmetric_eigen().eigenvalues.min();
+        assert!(gap > -1e-9 * h.norm(), "P - H has the eigenvalue {gap}");
+        // The hinges' couplings were there to leave out.
+        assert!(sparsified.lower.row_idx.len() < pattern.lower.row_idx.len());
+    }
+
+    #[test]
+    fn a_sheets_factor_holds_under_half_the_values_of_its_hessians() {
+        let (x, membrane, hinges) = sheet(30);
+        let sets: [&dyn ElementSet; 2] = [&membrane, &hinges];
+        let pattern = Pattern::new(&vec![true; x.len()], &sets).expect("pattern");
+        let full = factorize_symbolic_cholesky(
+            pattern.lower.structure(),
+            Side::Lower,
+            SymmetricOrdering::Amd,
+            Default::default(),
+        )
+        .expect("symbolic");
+        let ratio = pattern.symbolic.len_val() as f64 / full.len_val() as f64;
+        assert!(
+            ratio < 0.5,
+            "the preconditioner's factor holds {ratio} of the values"
+        );
+    }
+
+    #[test]
+    fn conjugate_gradients_solve_a_sheets_hessian() {
+        let (x, membrane, hinges) = sheet(7);
+        let sets: [&dyn ElementSet; 2] = [&membrane, &hinges];
+        let pattern = Pattern::new(&vec![true; x.len()], &sets).expect("pattern");
+        let values = hessian(&pattern, &sets, &x);
+        let h = dense(&pattern.lower, &values);
+        let b: Vec<f64> = (0..h.nrows()).map(|k| (0.37 * k as f64).sin()).collect();
+        let exact = h
+            .clone()
+            .cholesky()
+            .expect("H is positive definite")
+            .solve(&DVector::from_column_slice(&b));
+        let factor = Factor::new(&pattern, values).expect("factor");
+        assert!(matches!(factor, Factor::Preconditioner { .. }));
+        let solved = DVector::from_vec(factor.solve(&pattern, &b).expect("solve"));
+        // The energy norm of the error, against the solution's: what the
+        // preconditioned residual bounds.
+        let error = &solved - &exact;
+        let relative = (error.dot(&(&h * &error)) / exact.dot(&(&h * &exact))).sqrt();
+        assert!(
+            relative < 5.0 * RELATIVE_RESIDUAL,
+            "relative error {relative}"
+        );
+    }
+
+    #[test]
+    fn an_indefinite_hessian_is_refused() {
+        let (x, membrane, hinges) = sheet(5);
+        let sets: [&dyn ElementSet; 2] = [&membrane, &hinges];
+        let pattern = Pattern::new(&vec![true; x.len()], &sets).expect("pattern");
+        let mut values = hessian(&pattern, &sets, &x);
+        // A diagonal entry pulled far below zero: the preconditioner, which
+        // bounds the matrix only from above, factors or it does not, and
+        // either way the solve must not return a step.
+        values[pattern.slot(10, 10).expect("diagonal")] = -1e6;
+        let solved =
+            Factor::new(&pattern, values).and_then(|f| f.solve(&pattern, &vec![1.0; 3 * x.len()]));
+        assert!(solved.is_err());
+    }
+
+    #[test]
+    fn a_volumes_hessian_is_factored_exactly() {
+        let rest = vec![[0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+        let material = crate::Elastic {
+            youngs_modulus: 100.0,
+            poisson_ratio: 0.3,
+            density: 1.0,
+            mass_damping: 0.0,
+            stiffness_damping: 0.0,
+        };
+        let tets =
+            crate::tetrahedra::Tetrahedra::new(&rest, vec![[0, 1, 2, 3]], &material).expect("tet");
+        let sets: [&dyn ElementSet; 1] = [&tets];
+        let pattern = Pattern::new(&[true; 4], &sets).expect("pattern");
+        assert!(pattern.sparsified.is_none());
+        let mut values = vec![0.0; pattern.value_count()];
+        for d in 0..12 {
+            values[pattern.slot(d, d).expect("diagonal")] = 2.0;
+        }
+        let factor = Factor::new(&pattern, values).expect("factor");
+        assert!(matches!(factor, Factor::Exact(_)));
+        let solved = factor.solve(&pattern, &[1.0; 12]).expect("solve");
+        assert!(solved.iter().all(|v| (v - 0.5).abs() < 1e-14));
+    }
 }

@@ -7,20 +7,22 @@
 //! (`E` the sum of the element energies), with the stiffness-proportional
 //! damping force `-beta K (x - x_n) / h` of the elastic elements added to the
 //! residual. Each Newton step solves the sparse system of the Hessian with
-//! faer's Cholesky factorisation; the sparsity pattern and its symbolic
-//! analysis ([`crate::hessian`]) are built once per mesh and reused, and every element's entries
-//! go straight to their slots in the matrix.
+//! faer's Cholesky factorisation (a sheet's by conjugate gradients with the
+//! factor of a sparser preconditioner); the sparsity pattern and its
+//! symbolic analysis ([`crate::hessian`]) are built once per mesh and
+//! reused, and every element's entries go straight to their slots in the
+//! matrix.
 //!
 //! Once the iteration contracts, the last factor is kept for a chord step
 //! (the modified Newton method: the new residual against the old Hessian)
 //! as long as each such step is under a quarter of the one before; a time
-//! step's last iteration, which only confirms convergence, then costs two
-//! triangular solves instead of a factorisation. Static solves always
+//! step's last iteration, which only confirms convergence, then costs a
+//! solve with the kept factor instead of a factorisation. Static solves always
 //! refactor, for Newton's quadratic precision.
 
 use crate::SolidError;
 use crate::elements::{ElementSet, Gradient, Local, NONE};
-use crate::hessian::{Factor, Pattern, factorise};
+use crate::hessian::{Factor, Pattern};
 use rayon::prelude::*;
 
 /// A backward Euler step being solved: its length, the start positions and
@@ -279,12 +281,12 @@ impl Problem<'_> {
                 break;
             }
             // Near the solution the last factor still models the Hessian
-            // well: its step costs two triangular solves, not a
+            // well: its step costs a solve with it, not a
             // factorisation, and it ends the solve once it moves nothing.
             let chord = factor
                 .as_ref()
                 .filter(|_| chord_allowed)
-                .map(|f| f.solve(pattern, &g))
+                .and_then(|f| f.solve(pattern, &g).ok())
                 .filter(|step| largest_move(step) <= CHORD_CONTRACTION * last_move);
             let is_chord = chord.is_some();
             let step = match chord {
@@ -293,9 +295,10 @@ impl Problem<'_> {
                     if !assemble_now {
                         values = self.linearise(x, pattern, Some(exact)).1;
                     }
-                    match factorise(pattern, &values) {
-                        Ok(f) => {
-                            let step = f.solve(pattern, &g);
+                    let factored = Factor::new(pattern, values)
+                        .and_then(|f| f.solve(pattern, &g).map(|step| (f, step)));
+                    match factored {
+                        Ok((f, step)) => {
                             factor = Some(f);
                             step
                         }
@@ -449,7 +452,7 @@ impl Problem<'_> {
     ) -> Result<Vec<[f64; 3]>, SolidError> {
         if factor.is_none() {
             let (_, values) = self.linearise(x, pattern, Some(false));
-            *factor = Some(factorise(pattern, &values)?);
+            *factor = Some(Factor::new(pattern, values)?);
         }
         let mut rhs = vec![0.0; 3 * pattern.free()];
         for (i, f) in forces.iter().enumerate() {
@@ -461,6 +464,7 @@ impl Problem<'_> {
         let dx = factor
             .as_ref()
             .map(|f| f.solve(pattern, &rhs))
+            .transpose()?
             .unwrap_or_default();
         Ok((0..x.len())
             .map(|i| {
