@@ -21,7 +21,7 @@
 //! refactor, for Newton's quadratic precision.
 
 use crate::SolidError;
-use crate::elements::{ElementSet, Gradient, Local, NONE};
+use crate::elements::{ElementSet, Gradient, NONE};
 use crate::hessian::{Factor, Pattern};
 use rayon::prelude::*;
 
@@ -63,6 +63,16 @@ pub(crate) struct Problem<'a> {
     /// A full Newton step that moves no vertex farther than this has
     /// converged, m.
     pub position_tolerance: f64,
+}
+
+/// The parts a linearisation's elements are split into, one thread each.
+const SCATTER_PARTS: usize = 4;
+
+/// `a += b`, entry by entry.
+fn add(a: &mut [f64], b: &[f64]) {
+    for (x, y) in a.iter_mut().zip(b) {
+        *x += y;
+    }
 }
 
 /// Adds `scale` times an element gradient to the compact residual.
@@ -157,60 +167,89 @@ impl Problem<'_> {
             }
         }
         let damped = self.dynamic.is_some() && self.beta > 0.0;
-        let sets = self.elastic.iter().map(|set| (set, true));
-        let sets = sets.chain(self.constraints.iter().map(|set| (set, false)));
-        for (set_index, (set, elastic)) in sets.enumerate() {
-            let stiffness = (hessian.is_some() || (elastic && damped)).then_some(exact);
-            let local: Vec<(Gradient, Option<Local>)> = (0..set.count())
-                .into_par_iter()
-                .map(|e| match stiffness {
-                    Some(exact) => {
-                        let (g, k) = set.gradient_and_hessian(e, x, exact);
-                        (g, Some(k))
-                    }
-                    None => (set.gradient(e, x), None),
-                })
-                .collect();
-            for (e, (grad, k)) in local.iter().enumerate() {
-                let stencil = set.stencil(e);
-                scatter_gradient(pattern, &stencil, grad, 1.0, &mut g);
-                let Some(k) = k else { continue };
-                if let (Some(Increment { h, start, .. }), true) = (self.dynamic, elastic && damped)
-                {
-                    let mut damping = [[0.0; 3]; 4];
-                    for r in 0..12 {
-                        for c in 0..12 {
-                            let v = stencil[c / 3];
-                            if v != NONE {
-                                let v = v as usize;
-                                damping[r / 3][r % 3] += k[r][c] * (x[v][c % 3] - start[v][c % 3]);
+        let sets: Vec<(usize, &&dyn ElementSet, bool)> = self
+            .elastic
+            .iter()
+            .map(|set| (set, true))
+            .chain(self.constraints.iter().map(|set| (set, false)))
+            .enumerate()
+            .map(|(index, (set, elastic))| (index, set, elastic))
+            .collect();
+        // Part `part` of `parts` of every set's elements, scattered into
+        // `g` and `values`.
+        let scatter = |part: usize, parts: usize, g: &mut [f64], values: &mut [f64]| {
+            for &(set_index, set, elastic) in &sets {
+                let count = set.count();
+                let stiffness = (hessian.is_some() || (elastic && damped)).then_some(exact);
+                for e in part * count / parts..(part + 1) * count / parts {
+                    let (grad, k) = match stiffness {
+                        Some(exact) => {
+                            let (g, k) = set.gradient_and_hessian(e, x, exact);
+                            (g, Some(k))
+                        }
+                        None => (set.gradient(e, x), None),
+                    };
+                    let stencil = set.stencil(e);
+                    scatter_gradient(pattern, &stencil, &grad, 1.0, g);
+                    let Some(k) = k else { continue };
+                    if let (Some(Increment { h, start, .. }), true) =
+                        (self.dynamic, elastic && damped)
+                    {
+                        let mut damping = [[0.0; 3]; 4];
+                        for r in 0..12 {
+                            for c in 0..12 {
+                                let v = stencil[c / 3];
+                                if v != NONE {
+                                    let v = v as usize;
+                                    damping[r / 3][r % 3] +=
+                                        k[r][c] * (x[v][c % 3] - start[v][c % 3]);
+                                }
                             }
                         }
+                        scatter_gradient(pattern, &stencil, &damping, self.beta / h, g);
                     }
-                    scatter_gradient(pattern, &stencil, &damping, self.beta / h, &mut g);
-                }
-                if hessian.is_none() {
-                    continue;
-                }
-                if elastic {
-                    for (slot, entry) in pattern.slots(set_index, e).iter().zip(k.iter().flatten())
-                    {
-                        if *slot != NONE {
-                            values[*slot as usize] += stiffness_scale * entry;
-                        }
+                    if hessian.is_none() {
+                        continue;
                     }
-                } else {
-                    for (slot, entry) in pattern
-                        .element_slots(&stencil)
-                        .iter()
-                        .zip(k.iter().flatten())
-                    {
+                    let (scale, constraint_slots);
+                    let slots = if elastic {
+                        scale = stiffness_scale;
+                        pattern.slots(set_index, e)
+                    } else {
+                        scale = 1.0;
+                        constraint_slots = pattern.element_slots(&stencil);
+                        &constraint_slots
+                    };
+                    for (slot, entry) in slots.iter().zip(k.iter().flatten()) {
                         if *slot != NONE {
-                            values[*slot as usize] += entry;
+                            values[*slot as usize] += scale * entry;
                         }
                     }
                 }
             }
+        };
+        // Each of a fixed number of parts (so that the sums do not depend on
+        // the threads) scatters its share of the elements into its own copy
+        // of the residual and the Hessian, and the copies are summed in
+        // order: no element's 12 x 12 block is stored between computing it
+        // and adding it in.
+        let value_count = values.len();
+        let ((), others) = rayon::join(
+            || scatter(0, SCATTER_PARTS, &mut g, &mut values),
+            || {
+                (1..SCATTER_PARTS)
+                    .into_par_iter()
+                    .map(|part| {
+                        let mut own = (vec![0.0; size], vec![0.0; value_count]);
+                        scatter(part, SCATTER_PARTS, &mut own.0, &mut own.1);
+                        own
+                    })
+                    .collect::<Vec<_>>()
+            },
+        );
+        for (other_g, other_values) in &others {
+            add(&mut g, other_g);
+            add(&mut values, other_values);
         }
         (g, values)
     }

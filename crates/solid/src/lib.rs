@@ -5,7 +5,8 @@
 //!   damping, for volumes and for thin sheets;
 //! * [`corotated`]: the invertible corotated constitutive model;
 //! * [`Deformable`]: tetrahedral volumes and triangle sheets, backward Euler
-//!   with Newton and sparse Cholesky, contact and friction in the same solve;
+//!   with Newton and sparse Cholesky (a sheet's preconditioning conjugate
+//!   gradients), contact and friction in the same solve;
 //!   built from a material-space mesh, a body follows it as it changes;
 //! * [`Collider`]: planes, balls, boxes and closed meshes through parry;
 //! * [`RigidBody`] and [`RigidWorld`]: rigid bodies from closed meshes, with
