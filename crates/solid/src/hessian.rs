@@ -289,7 +289,8 @@ pub(crate) enum Factor {
 /// The conjugate gradients stop once the residual's `P^-1` norm is this
 /// fraction of the right-hand side's: an inexact Newton step (Dembo,
 /// Eisenstat and Steihaug 1982) close enough to the exact one that Newton's
-/// iteration counts do not change.
+/// iterations barely change (7.5 a step on the cloth benchmark with the
+/// exact solve, 7.5 to 7.9 with this).
 const RELATIVE_RESIDUAL: f64 = 1e-2;
 
 /// Conjugate-gradient iterations at most; with `P >= H` and the two close,
@@ -500,7 +501,32 @@ mod tests {
     use nalgebra::{DMatrix, DVector};
 
     /// A square sheet of `n x n` vertices, 1 cm apart, with alternating
-    /// diagonals, bent and rippled out of its plane.
+    /// diagonals, bent and rippled out of its plane to `x`.
+    struct Sheet {
+        x: Vec<[f64; 3]>,
+        membrane: Membrane,
+        hinges: Hinges,
+    }
+
+    impl Sheet {
+        fn new(n: usize) -> Self {
+            let (x, membrane, hinges) = sheet(n);
+            Self {
+                x,
+                membrane,
+                hinges,
+            }
+        }
+
+        fn sets(&self) -> [&dyn ElementSet; 2] {
+            [&self.membrane, &self.hinges]
+        }
+
+        fn pattern(&self) -> Pattern {
+            Pattern::new(&vec![true; self.x.len()], &self.sets()).expect("pattern")
+        }
+    }
+
     fn sheet(n: usize) -> (Vec<[f64; 3]>, Membrane, Hinges) {
         let spacing = 0.01;
         let mut rest = Vec::new();
@@ -572,10 +598,9 @@ mod tests {
 
     #[test]
     fn a_sheets_preconditioner_bounds_its_hessian_from_above() {
-        let (x, membrane, hinges) = sheet(7);
-        let sets: [&dyn ElementSet; 2] = [&membrane, &hinges];
-        let pattern = Pattern::new(&vec![true; x.len()], &sets).expect("pattern");
-        let values = hessian(&pattern, &sets, &x);
+        let sheet = Sheet::new(7);
+        let (x, sets, pattern) = (&sheet.x, sheet.sets(), sheet.pattern());
+        let values = hessian(&pattern, &sets, x);
         let sparsified = pattern.sparsified.as_ref().expect("a sheet is sparsified");
         let h = dense(&pattern.lower, &values);
         let p = dense(&sparsified.lower, &sparsified.values(&values));
@@ -587,9 +612,7 @@ mod tests {
 
     #[test]
     fn a_sheets_factor_holds_under_half_the_values_of_its_hessians() {
-        let (x, membrane, hinges) = sheet(30);
-        let sets: [&dyn ElementSet; 2] = [&membrane, &hinges];
-        let pattern = Pattern::new(&vec![true; x.len()], &sets).expect("pattern");
+        let pattern = Sheet::new(30).pattern();
         let full = factorize_symbolic_cholesky(
             pattern.lower.structure(),
             Side::Lower,
@@ -606,10 +629,9 @@ mod tests {
 
     #[test]
     fn conjugate_gradients_solve_a_sheets_hessian() {
-        let (x, membrane, hinges) = sheet(7);
-        let sets: [&dyn ElementSet; 2] = [&membrane, &hinges];
-        let pattern = Pattern::new(&vec![true; x.len()], &sets).expect("pattern");
-        let values = hessian(&pattern, &sets, &x);
+        let sheet = Sheet::new(7);
+        let (x, sets, pattern) = (&sheet.x, sheet.sets(), sheet.pattern());
+        let values = hessian(&pattern, &sets, x);
         let h = dense(&pattern.lower, &values);
         let b: Vec<f64> = (0..h.nrows()).map(|k| (0.37 * k as f64).sin()).collect();
         let exact = h
@@ -632,10 +654,9 @@ mod tests {
 
     #[test]
     fn an_indefinite_hessian_is_refused() {
-        let (x, membrane, hinges) = sheet(5);
-        let sets: [&dyn ElementSet; 2] = [&membrane, &hinges];
-        let pattern = Pattern::new(&vec![true; x.len()], &sets).expect("pattern");
-        let mut values = hessian(&pattern, &sets, &x);
+        let sheet = Sheet::new(5);
+        let (x, sets, pattern) = (&sheet.x, sheet.sets(), sheet.pattern());
+        let mut values = hessian(&pattern, &sets, x);
         // A diagonal entry pulled far below zero: the preconditioner, which
         // bounds the matrix only from above, factors or it does not, and
         // either way the solve must not return a step.
