@@ -65,7 +65,8 @@ pub(crate) struct Problem<'a> {
     pub position_tolerance: f64,
 }
 
-/// The parts a linearisation's elements are split into, one thread each.
+/// The parts a linearisation's elements are split into, each scattered by
+/// one task into its own copy of the residual and the Hessian.
 const SCATTER_PARTS: usize = 4;
 
 /// `a += b`, entry by entry.
