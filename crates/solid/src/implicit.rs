@@ -168,18 +168,16 @@ impl Problem<'_> {
             }
         }
         let damped = self.dynamic.is_some() && self.beta > 0.0;
-        let sets: Vec<(usize, &&dyn ElementSet, bool)> = self
+        let sets: Vec<(&dyn ElementSet, bool)> = self
             .elastic
             .iter()
-            .map(|set| (set, true))
-            .chain(self.constraints.iter().map(|set| (set, false)))
-            .enumerate()
-            .map(|(index, (set, elastic))| (index, set, elastic))
+            .map(|&set| (set, true))
+            .chain(self.constraints.iter().map(|&set| (set, false)))
             .collect();
         // Part `part` of `parts` of every set's elements, scattered into
         // `g` and `values`.
         let scatter = |part: usize, parts: usize, g: &mut [f64], values: &mut [f64]| {
-            for &(set_index, set, elastic) in &sets {
+            for (set_index, &(set, elastic)) in sets.iter().enumerate() {
                 let count = set.count();
                 let stiffness = (hessian.is_some() || (elastic && damped)).then_some(exact);
                 for e in part * count / parts..(part + 1) * count / parts {
