@@ -224,6 +224,17 @@ impl Pattern {
         self.free
     }
 
+    /// Whether a chord step, a solve with the last factor before a new
+    /// one is made, is worth trying. Where the Hessian is factored exactly
+    /// a factorisation costs many times a pair of triangular solves. A
+    /// sheet's conjugate-gradient solve costs about as much as the
+    /// factorisation of its preconditioner, and on a draping sheet most
+    /// chord steps fail the contraction test (334 of 415 over the first
+    /// eight frames of the cloth benchmark), each failure a solve lost.
+    pub(crate) fn chord_steps_pay(&self) -> bool {
+        self.sparsified.is_none()
+    }
+
     /// How many values the lower triangle stores.
     pub(crate) fn value_count(&self) -> usize {
         self.lower.row_idx.len()

@@ -373,7 +373,7 @@ impl Problem<'_> {
                 *last_factor = factor;
                 return Ok(report);
             }
-            chord_allowed = fraction == 1.0 && self.dynamic.is_some();
+            chord_allowed = fraction == 1.0 && self.dynamic.is_some() && pattern.chord_steps_pay();
             // An exact step the energy had to cut short is a poor model (an
             // element near collapse makes it nearly singular): the projected
             // Hessian takes the next step.
