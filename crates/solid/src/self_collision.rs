@@ -54,8 +54,30 @@ pub struct SelfCollisionReport {
     pub zones: usize,
 }
 
+/// The real roots in `[0, 1]` of a cubic, in increasing order: at most
+/// three, one on each interval where the cubic is monotone.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct Roots {
+    values: [f64; 3],
+    len: usize,
+}
+
+impl Roots {
+    fn push(&mut self, t: f64) {
+        if self.len > 0 && (t - self.values[self.len - 1]).abs() < 1e-12 {
+            return;
+        }
+        self.values[self.len] = t;
+        self.len += 1;
+    }
+
+    pub(crate) fn as_slice(&self) -> &[f64] {
+        &self.values[..self.len]
+    }
+}
+
 /// The real roots in `[0, 1]` of the cubic through `f(0), f(1/3), f(2/3), f(1)`.
-pub(crate) fn roots_in_unit_interval(f: [f64; 4]) -> Vec<f64> {
+pub(crate) fn roots_in_unit_interval(f: [f64; 4]) -> Roots {
     // Power-basis coefficients of the interpolating cubic.
     let d = f[0];
     let a = 4.5 * (-f[0] + 3.0 * f[1] - 3.0 * f[2] + f[3]);
@@ -63,7 +85,8 @@ pub(crate) fn roots_in_unit_interval(f: [f64; 4]) -> Vec<f64> {
     let c = -5.5 * f[0] + 9.0 * f[1] - 4.5 * f[2] + f[3];
     let eval = |t: f64| ((a * t + b) * t + c) * t + d;
     // Split [0, 1] at the critical points, where the cubic is monotone.
-    let mut breaks = vec![0.0];
+    let mut breaks = [0.0, 1.0, 1.0, 1.0];
+    let mut count = 1;
     let (qa, qb, qc) = (3.0 * a, 2.0 * b, c);
     if qa.abs() > 1e-300 {
         let disc = qb * qb - 4.0 * qa * qc;
@@ -71,19 +94,25 @@ pub(crate) fn roots_in_unit_interval(f: [f64; 4]) -> Vec<f64> {
             let s = disc.sqrt();
             let mut r = [(-qb - s) / (2.0 * qa), (-qb + s) / (2.0 * qa)];
             r.sort_by(f64::total_cmp);
-            breaks.extend(r.into_iter().filter(|&t| t > 0.0 && t < 1.0));
+            for t in r {
+                if t > 0.0 && t < 1.0 {
+                    breaks[count] = t;
+                    count += 1;
+                }
+            }
         }
     } else if qb.abs() > 1e-300 {
         let t = -qc / qb;
         if t > 0.0 && t < 1.0 {
-            breaks.push(t);
+            breaks[count] = t;
+            count += 1;
         }
     }
-    breaks.push(1.0);
+    breaks[count] = 1.0;
     let scale = f.iter().fold(0.0f64, |m, v| m.max(v.abs()));
     let tiny = 1e-12 * scale;
-    let mut roots = Vec::new();
-    for w in breaks.windows(2) {
+    let mut roots = Roots::default();
+    for w in breaks[..=count].windows(2) {
         let (mut lo, mut hi) = (w[0], w[1]);
         let (mut flo, fhi) = (eval(lo), eval(hi));
         if flo.abs() <= tiny {
@@ -109,7 +138,6 @@ pub(crate) fn roots_in_unit_interval(f: [f64; 4]) -> Vec<f64> {
         }
         roots.push(0.5 * (lo + hi));
     }
-    roots.dedup_by(|x, y| (*x - *y).abs() < 1e-12);
     roots
 }
 
@@ -248,7 +276,7 @@ fn first_contact(
     };
     let volume = |x: &[Vector3<f64>; 4]| (x[1] - x[0]).cross(&(x[2] - x[0])).dot(&(x[3] - x[0]));
     let f = [0.0, 1.0 / 3.0, 2.0 / 3.0, 1.0].map(|t| volume(&at(t)));
-    for t in roots_in_unit_interval(f) {
+    for &t in roots_in_unit_interval(f).as_slice() {
         if let Some(hit) = proximity(&at(t), delta) {
             return Some(hit);
         }
@@ -262,7 +290,124 @@ fn first_contact(
     (closing < 0.0).then_some((weights, normal))
 }
 
-type Cell = (i64, i64, i64);
+/// An axis-aligned box, `(lower, upper)`.
+type Aabb = ([f64; 3], [f64; 3]);
+
+fn boxes_meet(a: &Aabb, b: &Aabb) -> bool {
+    (0..3).all(|d| a.0[d] <= b.1[d] && b.0[d] <= a.1[d])
+}
+
+/// Boxes in a spatial hash of cubic cells (Teschner et al. 2003, "Optimized
+/// Spatial Hashing for Collision Detection of Deformable Objects"): each box
+/// is listed in the bucket of every cell it overlaps, the buckets stored one
+/// after another by a counting sort, so a query reads the buckets of its own
+/// few cells.
+struct BoxGrid<'a> {
+    boxes: &'a [Aabb],
+    /// The lowest cell each box overlaps.
+    lowest: Vec<[i64; 3]>,
+    cell: f64,
+    mask: usize,
+    /// Bucket `b` lists `members[first[b]..first[b + 1]]`, in increasing
+    /// order of box, so a box listed twice in one bucket (two of its cells
+    /// share the bucket) is listed in a row.
+    first: Vec<usize>,
+    members: Vec<u32>,
+}
+
+impl<'a> BoxGrid<'a> {
+    fn new(boxes: &'a [Aabb], cell: f64) -> Self {
+        let ranges: Vec<_> = boxes.iter().map(|b| cell_range(b, cell)).collect();
+        let listed: usize = ranges
+            .iter()
+            .map(|(lo, hi)| {
+                (0..3)
+                    .map(|d| (hi[d] - lo[d] + 1) as usize)
+                    .product::<usize>()
+            })
+            .sum();
+        // About one bucket for each listing keeps buckets short.
+        let mask = listed.next_power_of_two() - 1;
+        let mut first = vec![0usize; mask + 2];
+        for range in &ranges {
+            for_each_cell(range, |c| first[bucket(c, mask) + 1] += 1);
+        }
+        for b in 1..first.len() {
+            first[b] += first[b - 1];
+        }
+        let mut next = first.clone();
+        let mut members = vec![0u32; listed];
+        for (i, range) in ranges.iter().enumerate() {
+            for_each_cell(range, |c| {
+                let b = bucket(c, mask);
+                members[next[b]] = i as u32;
+                next[b] += 1;
+            });
+        }
+        Self {
+            boxes,
+            lowest: ranges.iter().map(|r| r.0).collect(),
+            cell,
+            mask,
+            first,
+            members,
+        }
+    }
+
+    /// Calls `visit` once with each box that meets `query`. A pair of boxes
+    /// shares every cell of their overlap; it is visited in only one, the
+    /// cell of the overlap's lower corner, so no box comes twice. That cell
+    /// is, axis by axis, the higher of the two boxes' lowest cells.
+    fn for_each_meeting(&self, query: &Aabb, mut visit: impl FnMut(u32)) {
+        let range = cell_range(query, self.cell);
+        let query_lowest = range.0;
+        for_each_cell(&range, |c| {
+            let b = bucket(c, self.mask);
+            let mut previous = None;
+            for &m in &self.members[self.first[b]..self.first[b + 1]] {
+                if previous == Some(m) {
+                    continue;
+                }
+                previous = Some(m);
+                let lowest = &self.lowest[m as usize];
+                let owned = (0..3).all(|d| query_lowest[d].max(lowest[d]) == c[d]);
+                if owned && boxes_meet(query, &self.boxes[m as usize]) {
+                    visit(m);
+                }
+            }
+        });
+    }
+}
+
+fn cell_index(p: f64, cell: f64) -> i64 {
+    (p / cell).floor() as i64
+}
+
+/// The lowest and highest cells, of size `cell`, that `b` overlaps.
+fn cell_range(b: &Aabb, cell: f64) -> ([i64; 3], [i64; 3]) {
+    (
+        b.0.map(|p| cell_index(p, cell)),
+        b.1.map(|p| cell_index(p, cell)),
+    )
+}
+
+fn for_each_cell((lo, hi): &([i64; 3], [i64; 3]), mut visit: impl FnMut([i64; 3])) {
+    for i in lo[0]..=hi[0] {
+        for j in lo[1]..=hi[1] {
+            for k in lo[2]..=hi[2] {
+                visit([i, j, k]);
+            }
+        }
+    }
+}
+
+/// The bucket of cell `c` in a table of `mask + 1` buckets.
+fn bucket(c: [i64; 3], mask: usize) -> usize {
+    let h = (c[0] as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15)
+        ^ (c[1] as u64).wrapping_mul(0xC2B2_AE3D_27D4_EB4F)
+        ^ (c[2] as u64).wrapping_mul(0x1656_67B1_9E37_79F9);
+    (h >> 32) as usize & mask
+}
 
 impl SelfCollision {
     /// The self-collision structure of a sheet of `triangles`.
@@ -303,91 +448,62 @@ impl SelfCollision {
             .sum::<f64>()
             / self.edges.len().max(1) as f64;
         let cell = (mean_edge + 2.0 * delta).max(1e-9);
-        let key = |p: f64| (p / cell).floor() as i64;
-        let cells = |lo: [f64; 3], hi: [f64; 3]| {
-            let (a, b) = (lo.map(key), hi.map(key));
-            let mut out = Vec::new();
-            for i in a[0]..=b[0] {
-                for j in a[1]..=b[1] {
-                    for k in a[2]..=b[2] {
-                        out.push((i, j, k));
-                    }
-                }
-            }
-            out
-        };
-        let boxes_meet = |a: &([f64; 3], [f64; 3]), b: &([f64; 3], [f64; 3])| {
-            (0..3).all(|d| a.0[d] <= b.1[d] && b.0[d] <= a.1[d])
-        };
-        let triangle_boxes: Vec<_> = self.triangles.iter().map(|t| bounds(t)).collect();
-        let edge_boxes: Vec<_> = self.edges.iter().map(|e| bounds(e)).collect();
-        let mut triangle_grid: FxHashMap<Cell, Vec<u32>> = FxHashMap::default();
-        for (t, b) in triangle_boxes.iter().enumerate() {
-            for c in cells(b.0, b.1) {
-                triangle_grid.entry(c).or_default().push(t as u32);
-            }
-        }
-        let mut edge_grid: FxHashMap<Cell, Vec<u32>> = FxHashMap::default();
-        for (e, b) in edge_boxes.iter().enumerate() {
-            for c in cells(b.0, b.1) {
-                edge_grid.entry(c).or_default().push(e as u32);
-            }
-        }
+        let triangle_boxes: Vec<Aabb> = self.triangles.par_iter().map(|t| bounds(t)).collect();
+        let edge_boxes: Vec<Aabb> = self.edges.par_iter().map(|e| bounds(e)).collect();
+        let triangle_grid = BoxGrid::new(&triangle_boxes, cell);
+        let edge_grid = BoxGrid::new(&edge_boxes, cell);
         let point = |v: u32| (v3(start[v as usize]), v3(end[v as usize]));
+        // Each query's hits are put in order of the other primitive, so the
+        // impulses are applied in an order that does not depend on the grid.
         let vertex_hits = (0..n as u32).into_par_iter().flat_map_iter(|v| {
             let vb = bounds(&[v]);
-            let mut candidates: Vec<u32> = cells(vb.0, vb.1)
-                .iter()
-                .filter_map(|c| triangle_grid.get(c))
-                .flatten()
-                .copied()
-                .filter(|&t| {
-                    !self.triangles[t as usize].contains(&v)
-                        && boxes_meet(&vb, &triangle_boxes[t as usize])
-                })
-                .collect();
-            candidates.sort_unstable();
-            candidates.dedup();
-            candidates.into_iter().filter_map(move |t| {
+            let mut found = Vec::new();
+            triangle_grid.for_each_meeting(&vb, |t| {
                 let tri = self.triangles[t as usize];
+                if tri.contains(&v) {
+                    return;
+                }
                 let ids = [v, tri[0], tri[1], tri[2]];
                 let s = ids.map(|k| point(k).0);
                 let e = ids.map(|k| point(k).1);
-                first_contact(&s, &e, delta, vertex_triangle).map(|(weights, normal)| Impact {
-                    vertices: ids,
-                    weights,
-                    normal,
-                })
-            })
+                if let Some((weights, normal)) = first_contact(&s, &e, delta, vertex_triangle) {
+                    found.push((
+                        t,
+                        Impact {
+                            vertices: ids,
+                            weights,
+                            normal,
+                        },
+                    ));
+                }
+            });
+            found.sort_unstable_by_key(|f| f.0);
+            found.into_iter().map(|f| f.1)
         });
         let edge_hits = (0..self.edges.len()).into_par_iter().flat_map_iter(|a| {
             let ea = self.edges[a];
-            let mut candidates: Vec<u32> = cells(edge_boxes[a].0, edge_boxes[a].1)
-                .iter()
-                .filter_map(|c| edge_grid.get(c))
-                .flatten()
-                .copied()
-                .filter(|&b| {
-                    let eb = self.edges[b as usize];
-                    b as usize > a
-                        && !eb.contains(&ea[0])
-                        && !eb.contains(&ea[1])
-                        && boxes_meet(&edge_boxes[a], &edge_boxes[b as usize])
-                })
-                .collect();
-            candidates.sort_unstable();
-            candidates.dedup();
-            candidates.into_iter().filter_map(move |b| {
+            let mut found = Vec::new();
+            edge_grid.for_each_meeting(&edge_boxes[a], |b| {
                 let eb = self.edges[b as usize];
+                if b as usize <= a || eb.contains(&ea[0]) || eb.contains(&ea[1]) {
+                    return;
+                }
                 let ids = [ea[0], ea[1], eb[0], eb[1]];
                 let s = ids.map(|k| point(k).0);
                 let e = ids.map(|k| point(k).1);
-                first_contact(&s, &e, delta, edge_edge).map(|(weights, normal)| Impact {
-                    vertices: ids,
-                    weights,
-                    normal,
-                })
-            })
+                if let Some((weights, normal)) = first_contact(&s, &e, delta, edge_edge) {
+                    found.push((
+                        b,
+                        Impact {
+                            vertices: ids,
+                            weights,
+                            normal,
+                        },
+                    ));
+                }
+            });
+            found.sort_unstable_by_key(|f| f.0);
+            found.into_iter().map(|f| f.1)
         });
         let mut hits: Vec<Impact> = vertex_hits.collect();
         hits.extend(edge_hits.collect::<Vec<_>>());
@@ -574,11 +690,44 @@ fn rigidify(
 mod tests {
     use super::*;
 
+    /// The spatial hash finds every pair of meeting boxes exactly once, as a
+    /// test of every pair does, with boxes of many sizes, some spanning
+    /// many cells and some in cells far apart that share a bucket.
+    #[test]
+    fn the_box_grid_finds_each_meeting_box_once() {
+        // A small linear congruential generator keeps the test deterministic.
+        let mut state = 12345u64;
+        let mut uniform = move || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let boxes: Vec<Aabb> = (0..400)
+            .map(|_| {
+                let lo: [f64; 3] = std::array::from_fn(|_| 4.0 * uniform() - 2.0);
+                let size = 0.02 + 0.5 * uniform() * uniform();
+                (lo, lo.map(|p| p + size))
+            })
+            .collect();
+        let grid = BoxGrid::new(&boxes, 0.1);
+        for query in &boxes {
+            let mut found = Vec::new();
+            grid.for_each_meeting(query, |m| found.push(m));
+            found.sort_unstable();
+            let expected: Vec<u32> = (0..boxes.len() as u32)
+                .filter(|&m| boxes_meet(query, &boxes[m as usize]))
+                .collect();
+            assert_eq!(found, expected);
+        }
+    }
+
     #[test]
     fn cubic_roots_are_found_in_the_unit_interval() {
         // (t - 0.2)(t - 0.5)(t - 0.9)
         let f = [0.0, 1.0 / 3.0, 2.0 / 3.0, 1.0].map(|t: f64| (t - 0.2) * (t - 0.5) * (t - 0.9));
         let roots = roots_in_unit_interval(f);
+        let roots = roots.as_slice();
         assert_eq!(roots.len(), 3, "{roots:?}");
         for (r, want) in roots.iter().zip([0.2, 0.5, 0.9]) {
             assert!((r - want).abs() < 1e-12, "{r} vs {want}");

@@ -140,7 +140,9 @@ impl ElementSet for Tetrahedra {
             return 1.0;
         }
         crate::self_collision::roots_in_unit_interval(samples)
-            .into_iter()
+            .as_slice()
+            .iter()
+            .copied()
             .find(|&t| t > 0.0)
             .unwrap_or(1.0)
     }
