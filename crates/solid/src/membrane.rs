@@ -227,18 +227,6 @@ impl Relaxation {
     }
 }
 
-/// `dF` for moving stencil slot `node` along `axis`, for rest inverse `dm_inv`.
-fn deformation_differential(node: usize, axis: usize, dm_inv: &Matrix2<f64>) -> Matrix3x2<f64> {
-    let mut dds = Matrix3x2::zeros();
-    if node == 0 {
-        dds[(axis, 0)] = -1.0;
-        dds[(axis, 1)] = -1.0;
-    } else {
-        dds[(axis, node - 1)] = 1.0;
-    }
-    dds * dm_inv
-}
-
 impl ElementSet for Membrane {
     fn count(&self) -> usize {
         self.triangles.len()
@@ -258,7 +246,27 @@ impl ElementSet for Membrane {
 
     fn gradient(&self, e: usize, x: &[[f64; 3]]) -> Gradient {
         let f = self.deformation(e, x);
+        self.gradient_at(e, &f, &self.relaxation(&f))
+    }
+
+    fn hessian(&self, e: usize, x: &[[f64; 3]], exact: bool) -> Local {
+        let f = self.deformation(e, x);
+        self.hessian_at(e, &f, &self.relaxation(&f), exact)
+    }
+
+    fn gradient_and_hessian(&self, e: usize, x: &[[f64; 3]], exact: bool) -> (Gradient, Local) {
+        let f = self.deformation(e, x);
         let relaxation = self.relaxation(&f);
+        (
+            self.gradient_at(e, &f, &relaxation),
+            self.hessian_at(e, &f, &relaxation, exact),
+        )
+    }
+}
+
+impl Membrane {
+    /// The gradient of element `e` at deformation `f`.
+    fn gradient_at(&self, e: usize, f: &Matrix3x2<f64>, relaxation: &Relaxation) -> Gradient {
         let relaxed = relaxation.stress(self.modulus);
         let stress = relaxed + self.compression * (relaxation.stress - relaxed);
         let h = self.rest_area[e] * f * stress * self.rest_inverse[e].transpose();
@@ -272,9 +280,28 @@ impl ElementSet for Membrane {
         g
     }
 
-    fn hessian(&self, e: usize, x: &[[f64; 3]], exact: bool) -> Local {
-        let f = self.deformation(e, x);
-        let relaxation = self.relaxation(&f);
+    /// The Hessian of element `e` at deformation `f`, in closed form.
+    ///
+    /// Moving vertex `i` along axis `a` changes `F` by `dF = e_a g_i^T`,
+    /// with `g_i` the gradient of vertex `i`'s shape function, so with
+    /// `f_a` the row `a` of `F` the Green strain changes by
+    /// `dE = (g_i f_a^T + f_a g_i^T) / 2`. The St. Venant-Kirchhoff block
+    /// coupling `(j, b)` to `(i, a)` is then
+    ///
+    /// `A (δ_ab g_j^T S g_i + μ ((f_b·g_i)(f_a·g_j) + (f_a·f_b)(g_i·g_j)) + λ (f_a·g_i)(f_b·g_j))`,
+    ///
+    /// `S` the stress (its positive part unless `exact`) and `A` the rest
+    /// area. A wrinkled element adds the relaxed energy `Y (c1 - 1)^2 / 8`'s
+    /// Hessian through the first principal stretch `c1 = u^T C u`, whose
+    /// derivatives are `dc1 = 2 (u·g_i)(u·f_a)` and, through the turning
+    /// of `u`, `2 (u^T dC v)^2 / (c1 - c2)`.
+    fn hessian_at(
+        &self,
+        e: usize,
+        f: &Matrix3x2<f64>,
+        relaxation: &Relaxation,
+        exact: bool,
+    ) -> Local {
         let stress = relaxation.stress;
         let geometric = if exact {
             stress
@@ -288,34 +315,50 @@ impl ElementSet for Membrane {
             _ => (self.compression, 1.0 - self.compression),
         };
         let dm_inv = self.rest_inverse[e];
-        let df: [Matrix3x2<f64>; 9] =
-            std::array::from_fn(|k| deformation_differential(k / 3, k % 3, &dm_inv));
-        let dc: [Matrix2<f64>; 9] =
-            std::array::from_fn(|k| df[k].transpose() * f + f.transpose() * df[k]);
-        let area = self.rest_area[e];
+        let (r0, r1) = (dm_inv.row(0).transpose(), dm_inv.row(1).transpose());
+        let g = [-(r0 + r1), r0, r1];
+        let rows: [Vector2<f64>; 3] = std::array::from_fn(|a| f.row(a).transpose());
+        let fg: [[f64; 3]; 3] =
+            std::array::from_fn(|a| std::array::from_fn(|i| rows[a].dot(&g[i])));
+        let ff: [[f64; 3]; 3] =
+            std::array::from_fn(|a| std::array::from_fn(|b| rows[a].dot(&rows[b])));
+        let gg: [[f64; 3]; 3] = std::array::from_fn(|j| std::array::from_fn(|i| g[j].dot(&g[i])));
+        let gsg: [[f64; 3]; 3] =
+            std::array::from_fn(|j| std::array::from_fn(|i| g[j].dot(&(geometric * g[i]))));
+        let full = self.rest_area[e] * full_weight;
+        let (mu, lambda) = (self.mu * full, self.lambda * full);
         let mut k = [[0.0; 12]; 12];
-        for c in 0..9 {
-            let dstrain = 0.5 * dc[c];
-            let dstress =
-                2.0 * self.mu * dstrain + self.lambda * dstrain.trace() * Matrix2::identity();
-            let dp = df[c] * geometric + f * dstress;
-            for r in 0..9 {
-                k[r][c] = area * full_weight * df[r].dot(&dp);
+        for j in 0..3 {
+            for b in 0..3 {
+                for i in 0..3 {
+                    for a in 0..3 {
+                        let mut value = mu * (fg[b][i] * fg[a][j] + ff[a][b] * gg[j][i])
+                            + lambda * fg[a][i] * fg[b][j];
+                        if a == b {
+                            value += full * gsg[j][i];
+                        }
+                        k[3 * j + b][3 * i + a] = value;
+                    }
+                }
             }
         }
         if let Regime::Wrinkled { e1, gap, u, v } = relaxation.regime {
             // W_r = Y (c1 - 1)^2 / 8: phi' = Y e1 / 2, phi'' = Y / 4.
+            let relaxed = self.rest_area[e] * relaxed_weight;
             let (slope, curvature) = (0.5 * self.modulus * e1, 0.25 * self.modulus);
-            let along: [f64; 9] = std::array::from_fn(|k| u.dot(&(dc[k] * u)));
-            let across: [f64; 9] = std::array::from_fn(|k| u.dot(&(dc[k] * v)));
-            let stretch: [Vector3<f64>; 9] = std::array::from_fn(|k| df[k] * u);
+            let (ug, vg) = (g.map(|gi| u.dot(&gi)), g.map(|gi| v.dot(&gi)));
+            let (uf, vf) = (rows.map(|fa| u.dot(&fa)), rows.map(|fa| v.dot(&fa)));
+            let along: [f64; 9] = std::array::from_fn(|c| 2.0 * ug[c / 3] * uf[c % 3]);
+            let across: [f64; 9] =
+                std::array::from_fn(|c| ug[c / 3] * vf[c % 3] + uf[c % 3] * vg[c / 3]);
             for r in 0..9 {
                 for c in 0..9 {
-                    let d2 = curvature * along[r] * along[c]
-                        + slope
-                            * (2.0 * stretch[r].dot(&stretch[c])
-                                + 2.0 * across[r] * across[c] / gap);
-                    k[r][c] += area * relaxed_weight * d2;
+                    let mut d2 =
+                        curvature * along[r] * along[c] + slope * 2.0 * across[r] * across[c] / gap;
+                    if r % 3 == c % 3 {
+                        d2 += slope * 2.0 * ug[r / 3] * ug[c / 3];
+                    }
+                    k[r][c] += relaxed * d2;
                 }
             }
         }
