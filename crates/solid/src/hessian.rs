@@ -15,7 +15,7 @@
 //! place of a factorisation of `H` three times as costly.
 
 use crate::SolidError;
-use crate::elements::{ElementSet, NONE};
+use crate::elements::{ElementSet, Local, NONE};
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::sparse::linalg::cholesky::{
     LltRef, SymbolicCholesky, SymmetricOrdering, factorize_symbolic_cholesky,
@@ -36,7 +36,7 @@ pub(crate) struct Pattern {
     sparsified: Option<Sparsified>,
     /// The symbolic factorisation of the Hessian, or of its preconditioner.
     symbolic: SymbolicCholesky<usize>,
-    slots: Vec<Vec<[u32; 144]>>,
+    slots: Vec<Vec<ElementSlots>>,
 }
 
 impl std::fmt::Debug for Pattern {
@@ -240,9 +240,8 @@ impl Pattern {
         self.lower.row_idx.len()
     }
 
-    /// The slots of element `e` of elastic set `set`, row-major over its
-    /// 12 x 12 Hessian ([`NONE`] above the diagonal and at fixed vertices).
-    pub(crate) fn slots(&self, set: usize, e: usize) -> &[u32; 144] {
+    /// The slots of element `e` of elastic set `set`.
+    pub(crate) fn slots(&self, set: usize, e: usize) -> &ElementSlots {
         &self.slots[set][e]
     }
 
@@ -256,31 +255,63 @@ impl Pattern {
             .map(|k| start + k)
     }
 
-    pub(crate) fn element_slots(&self, stencil: &[u32; 4]) -> [u32; 144] {
-        let mut slots = [NONE; 144];
-        for r in 0..12 {
-            let a = self.compact(stencil[r / 3]);
-            if a == NONE {
+    pub(crate) fn element_slots(&self, stencil: &[u32; 4]) -> ElementSlots {
+        debug_assert!(
+            (0..4).all(|a| (a + 1..4).all(|b| stencil[a] == NONE || stencil[a] != stencil[b])),
+            "a stencil lists a vertex twice: {stencil:?}"
+        );
+        let mut slots = [NONE; LOCAL_LOWER.len()];
+        for (slot, &(r, c)) in slots.iter_mut().zip(&LOCAL_LOWER) {
+            let (r, c) = (r as usize, c as usize);
+            let (a, b) = (self.compact(stencil[r / 3]), self.compact(stencil[c / 3]));
+            if a == NONE || b == NONE {
                 continue;
             }
-            for c in 0..12 {
-                let b = self.compact(stencil[c / 3]);
-                if b == NONE {
-                    continue;
-                }
-                let (i, j) = (3 * a as usize + r % 3, 3 * b as usize + c % 3);
-                if i >= j {
-                    slots[12 * r + c] = self.slot(i, j).map_or(NONE, |s| s as u32);
-                }
-            }
+            let (i, j) = (3 * a as usize + r % 3, 3 * b as usize + c % 3);
+            *slot = self.slot(i.max(j), i.min(j)).map_or(NONE, |s| s as u32);
         }
         slots
+    }
+
+    /// Adds `scale` times the element Hessian `k` (symmetric) into the lower
+    /// triangle `values` through the element's `slots`.
+    pub(crate) fn add_element(slots: &ElementSlots, k: &Local, scale: f64, values: &mut [f64]) {
+        for (&slot, &(r, c)) in slots.iter().zip(&LOCAL_LOWER) {
+            if slot != NONE {
+                values[slot as usize] += scale * k[r as usize][c as usize];
+            }
+        }
     }
 }
 
 /// The factorisations run on one thread: at these sizes (tens of thousands
 /// of unknowns) faer's parallel supernodal kernels spend more time
 /// synchronising than they save on two cores.
+/// The lower triangle of a 12 x 12 element Hessian, `(row, column)` with
+/// `column <= row`, row by row. An element's Hessian is symmetric, so each
+/// of its entries below the diagonal, or its mirror image, lands in the
+/// global lower triangle: the 78 entries are all an element adds.
+const LOCAL_LOWER: [(u8, u8); 78] = {
+    let mut pairs = [(0u8, 0u8); 78];
+    let (mut r, mut n) = (0u8, 0);
+    while r < 12 {
+        let mut c = 0u8;
+        while c <= r {
+            pairs[n] = (r, c);
+            n += 1;
+            c += 1;
+        }
+        r += 1;
+    }
+    pairs
+};
+
+/// Where each entry of [`LOCAL_LOWER`] of one element goes among the
+/// Hessian's values ([`NONE`]: a fixed vertex). The element's stencil must
+/// list each vertex once: an entry off the diagonal that lands on the
+/// global diagonal would need its mirror image too.
+pub(crate) type ElementSlots = [u32; 78];
+
 const PARALLELISM: Par = Par::Seq;
 
 /// A step's Hessian `H` made ready to solve with, kept to answer later
@@ -584,11 +615,7 @@ mod tests {
         for (index, set) in sets.iter().enumerate() {
             for e in 0..set.count() {
                 let k = set.hessian(e, x, false);
-                for (slot, entry) in pattern.slots(index, e).iter().zip(k.iter().flatten()) {
-                    if *slot != NONE {
-                        values[*slot as usize] += entry;
-                    }
-                }
+                Pattern::add_element(pattern.slots(index, e), &k, 1.0, &mut values);
             }
         }
         values

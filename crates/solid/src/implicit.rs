@@ -219,11 +219,7 @@ impl Problem<'_> {
                         constraint_slots = pattern.element_slots(&stencil);
                         &constraint_slots
                     };
-                    for (slot, entry) in slots.iter().zip(k.iter().flatten()) {
-                        if *slot != NONE {
-                            values[*slot as usize] += scale * entry;
-                        }
-                    }
+                    Pattern::add_element(slots, &k, scale, values);
                 }
             }
         };
