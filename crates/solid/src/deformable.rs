@@ -562,7 +562,7 @@ impl Deformable {
         for (&v, target) in &self.targets {
             self.positions[v as usize] = *target;
         }
-        let mut report = self.solve(
+        let (mut report, checked) = self.solve(
             Some(Increment {
                 h: dt,
                 start: &start,
@@ -582,10 +582,13 @@ impl Deformable {
             }
         }
         self.targets.clear();
+        // A motion the solve's own collision answer found free needs no
+        // second search.
         if let Body::Sheet {
             self_collision: Some(self_collision),
             ..
         } = &self.body
+            && !checked
         {
             let inverse_mass = self.inverse_masses();
             let delta = self.thickness;
@@ -606,7 +609,7 @@ impl Deformable {
     /// colliders hold the body).
     pub fn solve_static(&mut self, gravity: [f64; 3]) -> Result<SolveReport, SolidError> {
         let pairs = self.contacts(0.01);
-        self.solve(None, gravity, &pairs)
+        self.solve(None, gravity, &pairs).map(|(report, _)| report)
     }
 
     /// Answers a sheet's self-collisions at the end `x` of the step
@@ -615,7 +618,8 @@ impl Deformable {
     /// along the step and moves the sheet by `H dx = J / h`, so the cloth
     /// around a stopped vertex stops with it instead of stretching away
     /// from it. What is left for the impulses and impact zones of
-    /// [`SelfCollision::resolve`] after the step is then small.
+    /// [`SelfCollision::resolve`] after the step is then small. Whether the
+    /// last round found the motion to `x` free of collisions.
     fn answer_self_collisions(
         &self,
         problem: &Problem<'_>,
@@ -624,13 +628,13 @@ impl Deformable {
         Increment { h, start, .. }: Increment<'_>,
         inverse_mass: &[f64],
         x: &mut [[f64; 3]],
-    ) -> Result<(), SolidError> {
+    ) -> Result<bool, SolidError> {
         let Body::Sheet {
             self_collision: Some(self_collision),
             ..
         } = &self.body
         else {
-            return Ok(());
+            return Ok(false);
         };
         for _ in 0..ELASTIC_COLLISION_ROUNDS {
             let before: Vec<[f64; 3]> = (0..x.len())
@@ -645,7 +649,7 @@ impl Deformable {
                 self.thickness,
             );
             if hits == 0 {
-                break;
+                return Ok(true);
             }
             let forces: Vec<[f64; 3]> = (0..x.len())
                 .map(|i| {
@@ -659,15 +663,19 @@ impl Deformable {
                 }
             }
         }
-        Ok(())
+        Ok(false)
     }
 
+    /// The implicit step (`dynamic`) or the equilibrium from the current
+    /// positions, with friction and, for a sheet, the answer to its
+    /// self-collisions; and whether that answer found the motion to the new
+    /// positions free of self-collisions.
     fn solve(
         &mut self,
         dynamic: Option<Increment<'_>>,
         gravity: [f64; 3],
         pairs: &[ContactPair],
-    ) -> Result<SolveReport, SolidError> {
+    ) -> Result<(SolveReport, bool), SolidError> {
         self.ensure_pattern()?;
         let load = self.mass.iter().fold(0.0f64, |m, &v| m.max(v))
             * gravity.iter().map(|g| g * g).sum::<f64>().sqrt();
@@ -718,6 +726,7 @@ impl Deformable {
             .ok_or_else(|| SolidError::Solver("the sparsity pattern was not built".to_string()))?;
         let mut factor = None;
         let report = problem.solve(&mut x, pattern, &mut factor);
+        let mut checked = false;
         let mut reactions = vec![Reaction::default(); self.colliders.len()];
         if let (Ok(_), Some(increment @ Increment { h, start, .. })) = (&report, dynamic) {
             contacts.react(&x, h, &mut reactions);
@@ -758,7 +767,7 @@ impl Deformable {
                 }
             }
             friction.react(&touches, &x, &mut reactions);
-            self.answer_self_collisions(
+            checked = self.answer_self_collisions(
                 &problem,
                 pattern,
                 &mut factor,
@@ -771,7 +780,7 @@ impl Deformable {
             total.add_reaction(r);
         }
         self.positions = x;
-        report
+        report.map(|report| (report, checked))
     }
 }
 
