@@ -225,12 +225,13 @@ impl Pattern {
     }
 
     /// Whether a chord step, a solve with the last factor before a new
-    /// one is made, is worth trying. Where the Hessian is factored exactly
-    /// a factorisation costs many times a pair of triangular solves. A
-    /// sheet's conjugate-gradient solve costs about as much as the
-    /// factorisation of its preconditioner, and on a draping sheet most
-    /// chord steps fail the contraction test (334 of 415 over the first
-    /// eight frames of the cloth benchmark), each failure a solve lost.
+    /// one is made, is worth trying at every iteration that took a full
+    /// step. Where the Hessian is factored exactly a factorisation costs
+    /// many times a pair of triangular solves. A sheet's conjugate-gradient
+    /// solve costs about as much as the factorisation of its
+    /// preconditioner, and on a draping sheet most chord steps fail the
+    /// contraction test (334 of 415 over the first eight frames of the
+    /// cloth benchmark), each failure a solve lost.
     pub(crate) fn chord_steps_pay(&self) -> bool {
         self.sparsified.is_none()
     }

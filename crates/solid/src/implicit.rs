@@ -321,7 +321,10 @@ impl Problem<'_> {
                 .as_ref()
                 .filter(|_| chord_allowed)
                 .and_then(|f| f.solve(pattern, &g).ok())
-                .filter(|step| largest_move(step) <= CHORD_CONTRACTION * last_move);
+                .filter(|step| {
+                    let moved = largest_move(step);
+                    moved <= CHORD_CONTRACTION * last_move || moved <= self.position_tolerance
+                });
             let is_chord = chord.is_some();
             let step = match chord {
                 Some(step) => step,
@@ -369,7 +372,10 @@ impl Problem<'_> {
                 *last_factor = factor;
                 return Ok(report);
             }
-            chord_allowed = fraction == 1.0 && self.dynamic.is_some() && pattern.chord_steps_pay();
+            chord_allowed = fraction == 1.0
+                && self.dynamic.is_some()
+                && (pattern.chord_steps_pay()
+                    || last_move <= FINAL_CHORD * self.position_tolerance);
             // An exact step the energy had to cut short is a poor model (an
             // element near collapse makes it nearly singular): the projected
             // Hessian takes the next step.
@@ -469,6 +475,13 @@ const BLOCKING: f64 = 1e-2;
 /// at most this fraction of the step before it: the iteration is then
 /// contracting fast enough to need no new factorisation.
 const CHORD_CONTRACTION: f64 = 0.25;
+
+/// Where chord steps do not pay at every iteration (see
+/// [`Pattern::chord_steps_pay`]), one is still tried once a full step has
+/// moved no vertex more than this many times the position tolerance: the
+/// next step is then usually the last, which only confirms convergence, and
+/// the last factor does that as well as a new one.
+const FINAL_CHORD: f64 = 3.0;
 
 impl Problem<'_> {
     /// How the step's end `x` moves under the extra forces `forces` (per
