@@ -453,6 +453,15 @@ impl SelfCollision {
         let triangle_grid = BoxGrid::new(&triangle_boxes, cell);
         let edge_grid = BoxGrid::new(&edge_boxes, cell);
         let point = |v: u32| (v3(start[v as usize]), v3(end[v as usize]));
+        let impact = |vertices: [u32; 4], proximity: fn(&Points, f64) -> Option<Separation>| {
+            let s = vertices.map(|k| point(k).0);
+            let e = vertices.map(|k| point(k).1);
+            first_contact(&s, &e, delta, proximity).map(|(weights, normal)| Impact {
+                vertices,
+                weights,
+                normal,
+            })
+        };
         // Each query's hits are put in order of the other primitive, so the
         // impulses are applied in an order that does not depend on the grid.
         let vertex_hits = (0..n as u32).into_par_iter().flat_map_iter(|v| {
@@ -463,18 +472,8 @@ impl SelfCollision {
                 if tri.contains(&v) {
                     return;
                 }
-                let ids = [v, tri[0], tri[1], tri[2]];
-                let s = ids.map(|k| point(k).0);
-                let e = ids.map(|k| point(k).1);
-                if let Some((weights, normal)) = first_contact(&s, &e, delta, vertex_triangle) {
-                    found.push((
-                        t,
-                        Impact {
-                            vertices: ids,
-                            weights,
-                            normal,
-                        },
-                    ));
+                if let Some(hit) = impact([v, tri[0], tri[1], tri[2]], vertex_triangle) {
+                    found.push((t, hit));
                 }
             });
             found.sort_unstable_by_key(|f| f.0);
@@ -488,18 +487,8 @@ impl SelfCollision {
                 if b as usize <= a || eb.contains(&ea[0]) || eb.contains(&ea[1]) {
                     return;
                 }
-                let ids = [ea[0], ea[1], eb[0], eb[1]];
-                let s = ids.map(|k| point(k).0);
-                let e = ids.map(|k| point(k).1);
-                if let Some((weights, normal)) = first_contact(&s, &e, delta, edge_edge) {
-                    found.push((
-                        b,
-                        Impact {
-                            vertices: ids,
-                            weights,
-                            normal,
-                        },
-                    ));
+                if let Some(hit) = impact([ea[0], ea[1], eb[0], eb[1]], edge_edge) {
+                    found.push((b, hit));
                 }
             });
             found.sort_unstable_by_key(|f| f.0);
