@@ -24,6 +24,7 @@ use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::traits::ComplexField;
 use faer::{Conj, MatMut, Par, Side};
 use rayon::prelude::*;
+use std::ops::Range;
 
 /// The sparsity pattern of the lower triangle of the Hessian over the free
 /// vertices, its symbolic factorisation, and each elastic element's slots.
@@ -405,11 +406,12 @@ fn conjugate_gradients(
     let mut rz = dot(&r, &z);
     let goal = RELATIVE_RESIDUAL * RELATIVE_RESIDUAL * rz;
     let mut hp = vec![0.0; size];
+    let mut spare = vec![0.0; size];
     for _ in 0..MAX_ITERATIONS {
         if rz <= goal {
             return Ok(x);
         }
-        pattern.multiply(hessian, &p, &mut hp);
+        pattern.multiply(hessian, &p, &mut hp, &mut spare);
         let curvature = dot(&p, &hp);
         // NaN included: a direction of no positive curvature.
         if curvature.is_nan() || curvature <= 0.0 {
@@ -468,11 +470,30 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
 }
 
 impl Pattern {
-    /// `y = H x` for the Hessian with `values` (its lower triangle).
-    fn multiply(&self, values: &[f64], x: &[f64], y: &mut [f64]) {
-        y.fill(0.0);
+    /// `y = H x` for the Hessian with `values` (its lower triangle). The
+    /// columns are split in two parts of about equal stored values, one
+    /// summed into `y` and the other into `spare` on a second thread, and
+    /// the two added: the same sums on any number of threads.
+    fn multiply(&self, values: &[f64], x: &[f64], y: &mut [f64], spare: &mut [f64]) {
         let lower = &self.lower;
-        for j in 0..x.len() {
+        let columns = x.len();
+        let half = lower.col_ptr[columns] / 2;
+        let middle = lower.col_ptr.partition_point(|&s| s < half).min(columns);
+        rayon::join(
+            || self.multiply_columns(values, x, 0..middle, y),
+            || self.multiply_columns(values, x, middle..columns, spare),
+        );
+        for (a, b) in y[middle..].iter_mut().zip(&spare[middle..]) {
+            *a += b;
+        }
+    }
+
+    /// The part of `H x` that the lower triangle's `columns` store, in `y`
+    /// from the first of them on (no other entry of `y` is touched).
+    fn multiply_columns(&self, values: &[f64], x: &[f64], columns: Range<usize>, y: &mut [f64]) {
+        y[columns.start..].fill(0.0);
+        let lower = &self.lower;
+        for j in columns {
             let (start, end) = (lower.col_ptr[j], lower.col_ptr[j + 1]);
             let mut column = 0.0;
             for s in start..end {
@@ -664,6 +685,22 @@ mod tests {
             ratio < 0.5,
             "the preconditioner's factor holds {ratio} of the values"
         );
+    }
+
+    /// The product with the Hessian from its lower triangle, in two column
+    /// parts, is the dense product.
+    #[test]
+    fn the_product_with_the_hessian_is_the_dense_product() {
+        let sheet = Sheet::new(7);
+        let (x, sets, pattern) = (&sheet.x, sheet.sets(), sheet.pattern());
+        let values = hessian(&pattern, &sets, x);
+        let h = dense(&pattern.lower, &values);
+        let v: Vec<f64> = (0..h.nrows()).map(|k| (0.61 * k as f64).cos()).collect();
+        let expected = &h * DVector::from_column_slice(&v);
+        let (mut y, mut spare) = (vec![f64::NAN; v.len()], vec![f64::NAN; v.len()]);
+        pattern.multiply(&values, &v, &mut y, &mut spare);
+        let error = (DVector::from_vec(y) - &expected).amax();
+        assert!(error < 1e-12 * expected.amax(), "largest difference {error}");
     }
 
     #[test]
