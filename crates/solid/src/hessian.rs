@@ -286,9 +286,6 @@ impl Pattern {
     }
 }
 
-/// The factorisations run on one thread: at these sizes (tens of thousands
-/// of unknowns) faer's parallel supernodal kernels spend more time
-/// synchronising than they save on two cores.
 /// The lower triangle of a 12 x 12 element Hessian, `(row, column)` with
 /// `column <= row`, row by row. An element's Hessian is symmetric, so each
 /// of its entries below the diagonal, or its mirror image, lands in the
@@ -314,6 +311,9 @@ const LOCAL_LOWER: [(u8, u8); 78] = {
 /// global diagonal would need its mirror image too.
 pub(crate) type ElementSlots = [u32; 78];
 
+/// The factorisations run on one thread: at these sizes (tens of thousands
+/// of unknowns) faer's parallel supernodal kernels spend more time
+/// synchronising than they save on two cores.
 const PARALLELISM: Par = Par::Seq;
 
 /// A step's Hessian `H` made ready to solve with, kept to answer later
@@ -700,7 +700,10 @@ mod tests {
         let (mut y, mut spare) = (vec![f64::NAN; v.len()], vec![f64::NAN; v.len()]);
         pattern.multiply(&values, &v, &mut y, &mut spare);
         let error = (DVector::from_vec(y) - &expected).amax();
-        assert!(error < 1e-12 * expected.amax(), "largest difference {error}");
+        assert!(
+            error < 1e-12 * expected.amax(),
+            "largest difference {error}"
+        );
     }
 
     #[test]
