@@ -615,7 +615,8 @@ impl Deformable {
     /// Answers a sheet's self-collisions at the end `x` of the step
     /// `increment` through its Hessian, as the friction impulses are:
     /// each round gathers the inelastic impulses of the collisions found
-    /// along the step and moves the sheet by `H dx = J / h`, so the cloth
+    /// along the step and moves the sheet by `H dx = J / h` (through the
+    /// factor of its preconditioner, [`Factor::respond`]), so the cloth
     /// around a stopped vertex stops with it instead of stretching away
     /// from it. What is left for the impulses and impact zones of
     /// [`SelfCollision::resolve`] after the step is then small. Whether the

@@ -12,12 +12,13 @@
 //! with `m_p = 1 / sum_i w_i^2 / m_i` the effective mass of the point at
 //! weights `w_i` of its vertices; a point that would stop sticks. The
 //! impulses `J` reach the body through the step's own linearisation,
-//! `H dx = J / h`, so that the whole body answers them (a layer of elements
-//! stopped alone would shear through itself), and the positions and
-//! velocities move by `dx` and `dx / h`. Later rounds take what the body's
-//! answer left of each point's slip, within what is left of its budget,
-//! sized by how far the last impulse moved the point (a secant estimate of
-//! the point's share of the body's inertia).
+//! `H dx = J / h` (a sheet's through the factor of its preconditioner, with
+//! the impulses' momentum: `Factor::respond`), so that the whole body answers
+//! them (a layer of elements stopped alone would shear through itself), and
+//! the positions and velocities move by `dx` and `dx / h`. Later rounds take
+//! what the body's answer left of each point's slip, within what is left of
+//! its budget, sized by how far the last impulse moved the point (a secant
+//! estimate of the point's share of the body's inertia).
 //!
 //! The implicit solve itself is frictionless: friction's kink between
 //! sticking and sliding, inside Newton's method, slows it to a crawl where

@@ -376,6 +376,35 @@ impl Factor {
             Self::Preconditioner { l, hessian } => conjugate_gradients(pattern, hessian, l, rhs),
         }
     }
+
+    /// An approximate solution of `H x = rhs`, for the body's answer to
+    /// impulses after a solve: `L`'s triangular solves, which are `H^-1`
+    /// itself for a volume and `P^-1` for a sheet, whose answer is then
+    /// moved by a uniform translation to carry the impulses' momentum
+    /// exactly ([`Pattern::translate_to_balance`]). `P` leaves out only the
+    /// couplings of the hinges' tips, so `P^-1` spreads an impulse through
+    /// the membrane nearly as `H^-1` does (within 8% in the energy norm on
+    /// a rippled test sheet), for one pair of triangular solves and one
+    /// product with `H` in place of the conjugate gradients' several: the
+    /// friction and self-collision rounds that use it measure and correct
+    /// what each answer left.
+    pub(crate) fn respond(&self, pattern: &Pattern, rhs: &[f64]) -> Vec<f64> {
+        let mut scratch = Scratch::new(pattern);
+        match self {
+            Self::Exact(l) => {
+                let mut x = rhs.to_vec();
+                substitute(pattern, l, &mut x, &mut scratch);
+                x
+            }
+            Self::Preconditioner { l, hessian } => {
+                let mut single: Vec<f32> = rhs.iter().map(|&v| v as f32).collect();
+                substitute(pattern, l, &mut single, &mut scratch);
+                let mut x: Vec<f64> = single.into_iter().map(f64::from).collect();
+                pattern.translate_to_balance(hessian, rhs, &mut x);
+                x
+            }
+        }
+    }
 }
 
 /// Solves `H x = rhs` for the Hessian with values `hessian` by conjugate
@@ -470,6 +499,43 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
 }
 
 impl Pattern {
+    /// Moves `x` by the uniform translation that makes `H x` and `b` agree
+    /// in their sums over each axis: the Galerkin correction of `H x = b`
+    /// on the three translations `Z` (a coarse space), `x += Z (Z^T H Z)^-1
+    /// Z^T (b - H x)`. The elastic forces sum to zero under translation,
+    /// so `Z^T H` holds only the inertia (and any contact's stiffness), and
+    /// the correction gives the answer to an impulse the impulse's momentum.
+    fn translate_to_balance(&self, values: &[f64], b: &[f64], x: &mut [f64]) {
+        let size = x.len();
+        let (mut hx, mut spare) = (vec![0.0; size], vec![0.0; size]);
+        self.multiply(values, x, &mut hx, &mut spare);
+        // `Z^T H Z`, from the entries coupling two unknowns of one axis.
+        let mut coarse = [[0.0; 3]; 3];
+        let lower = &self.lower;
+        for j in 0..size {
+            for s in lower.col_ptr[j]..lower.col_ptr[j + 1] {
+                let i = lower.row_idx[s];
+                coarse[i % 3][j % 3] += values[s];
+                if i != j {
+                    coarse[j % 3][i % 3] += values[s];
+                }
+            }
+        }
+        let mut defect = [0.0; 3];
+        for k in 0..size {
+            defect[k % 3] += b[k] - hx[k];
+        }
+        let Some(shift) = nalgebra::Matrix3::from_fn(|r, c| coarse[r][c])
+            .try_inverse()
+            .map(|inverse| inverse * nalgebra::Vector3::from(defect))
+        else {
+            return;
+        };
+        for (k, v) in x.iter_mut().enumerate() {
+            *v += shift[k % 3];
+        }
+    }
+
     /// `y = H x` for the Hessian with `values` (its lower triangle). The
     /// columns are split in two parts of about equal stored values, one
     /// summed into `y` and the other into `spare` on a second thread, and
@@ -729,6 +795,40 @@ mod tests {
             relative < 5.0 * RELATIVE_RESIDUAL,
             "relative error {relative}"
         );
+    }
+
+    /// A sheet answers an impulse through its preconditioner: near the
+    /// exact answer `H^-1 f`, and with the same momentum, which `P`'s extra
+    /// diagonal alone would lose (by 30% of this impulse's).
+    #[test]
+    fn a_sheets_answer_to_an_impulse_is_near_the_exact_one() {
+        let sheet = Sheet::new(9);
+        let (x, sets, pattern) = (&sheet.x, sheet.sets(), sheet.pattern());
+        let values = hessian(&pattern, &sets, x);
+        let h = dense(&pattern.lower, &values);
+        // A sideways push on the middle vertex, and a smaller one on the
+        // next.
+        let mut f = vec![0.0; h.nrows()];
+        f[3 * 40] = 1e-3;
+        f[3 * 41 + 2] = -4e-4;
+        let exact = h
+            .clone()
+            .cholesky()
+            .expect("H is positive definite")
+            .solve(&DVector::from_column_slice(&f));
+        let factor = Factor::new(&pattern, values).expect("factor");
+        let answer = DVector::from_vec(factor.respond(&pattern, &f));
+        let error = &answer - &exact;
+        let relative = (error.dot(&(&h * &error)) / exact.dot(&(&h * &exact))).sqrt();
+        let inertia = 1.5e-5 * 240.0 * 240.0;
+        let momentum = |dx: &DVector<f64>, a: usize| -> f64 {
+            (0..x.len()).map(|v| inertia * dx[3 * v + a]).sum()
+        };
+        let drift = (0..3)
+            .map(|a| (momentum(&answer, a) - momentum(&exact, a)).abs())
+            .fold(0.0, f64::max);
+        assert!(relative < 0.12, "relative error {relative}");
+        assert!(drift < 1e-12 * 1e-3, "momentum differs by {drift}");
     }
 
     #[test]

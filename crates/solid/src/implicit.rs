@@ -487,7 +487,8 @@ impl Problem<'_> {
     /// How the step's end `x` moves under the extra forces `forces` (per
     /// vertex, N), to first order: `H dx = f` with the step's Hessian `H`
     /// (inertia, elasticity and contact together), factored as `factor` at
-    /// the solve's last iterate, or afresh (projected) when there is none.
+    /// the solve's last iterate, or afresh (projected) when there is none;
+    /// a sheet answers through its preconditioner ([`Factor::respond`]).
     /// Impulses applied after a solve go through this, so the body answers
     /// them elastically within the step instead of at the vertices alone.
     pub(crate) fn respond(
@@ -510,8 +511,7 @@ impl Problem<'_> {
         }
         let dx = factor
             .as_ref()
-            .map(|f| f.solve(pattern, &rhs))
-            .transpose()?
+            .map(|f| f.respond(pattern, &rhs))
             .unwrap_or_default();
         Ok((0..x.len())
             .map(|i| {
