@@ -3,7 +3,11 @@
 //! with each element's slots in it, the symbolic Cholesky factorisation
 //! (AMD order) computed once per mesh, and the numeric factors built on it.
 //!
-//! A volume's Hessian is factored as it is. A sheet's is not: its hinges
+//! A volume's Hessian is factored as it is: exactly for a static
+//! equilibrium, and in a time step in single precision, as the
+//! preconditioner of conjugate gradients with the Hessian in double
+//! precision, which converge in a few iterations because the inertia keeps
+//! the Hessian well conditioned ([`Purpose`]). A sheet's is not: its hinges
 //! couple the tips of neighbouring triangles, two vertices apart, which
 //! doubles the width of every separator of the elimination and nearly
 //! triples the factor (3.57 million values against 1.38 million on the
@@ -227,10 +231,10 @@ impl Pattern {
 
     /// Whether a chord step, a solve with the last factor before a new
     /// one is made, is worth trying at every iteration that took a full
-    /// step. Where the Hessian is factored exactly a factorisation costs
-    /// many times a pair of triangular solves. A sheet's conjugate-gradient
-    /// solve costs about as much as the factorisation of its
-    /// preconditioner, and on a draping sheet most chord steps fail the
+    /// step. Where the factor is of the Hessian itself a factorisation costs
+    /// many times the few triangular solves of a solve. A sheet's
+    /// conjugate-gradient solve costs about as much as the factorisation of
+    /// its preconditioner, and on a draping sheet most chord steps fail the
     /// contraction test (334 of 415 over the first eight frames of the
     /// cloth benchmark), each failure a solve lost.
     pub(crate) fn chord_steps_pay(&self) -> bool {
@@ -322,12 +326,37 @@ pub(crate) enum Factor {
     /// The Cholesky factor `L` of `H`, its values in the pattern's symbolic
     /// factorisation.
     Exact(Vec<f64>),
-    /// Where the pattern sparsifies the Hessian: the factor of the
-    /// preconditioner `P`, in single precision, and the values of `H` for the
+    /// The factor, in single precision, of a preconditioner `P`: `H` itself
+    /// for a volume in a time step, the Hessian less its weak couplings
+    /// where the pattern sparsifies it; and the values of `H` for the
     /// conjugate gradients that solve `H x = b` with it. Rounding `L` to
-    /// single precision halves what each triangular solve reads and costs
-    /// the conjugate gradients nothing they do not already correct.
+    /// single precision halves the factorisation's work and what each
+    /// triangular solve reads, and costs the conjugate gradients nothing
+    /// they do not already correct.
     Preconditioner { l: Vec<f32>, hessian: Vec<f64> },
+}
+
+/// What a Hessian is factored for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Purpose {
+    /// A Newton step of a time step: the inertia `M / h^2` bounds the
+    /// Hessian's condition number, and a volume's single-precision factor
+    /// preconditions it to a few conjugate-gradient iterations (the
+    /// 22,524-tetrahedron torus: the same 4.0 Newton iterations a step,
+    /// 27% less time per frame than with the exact factor).
+    Step,
+    /// A static equilibrium: no inertia, a stiff body's Hessian as
+    /// ill-conditioned as its elements make it, so a volume's is factored
+    /// exactly, in double precision.
+    Equilibrium,
+}
+
+/// Why the conjugate gradients stopped short.
+enum Breakdown {
+    /// A direction of no positive curvature: `H` is not positive definite.
+    Indefinite,
+    /// No convergence in [`MAX_ITERATIONS`].
+    Stalled,
 }
 
 /// The conjugate gradients stop once the residual's `P^-1` norm is this
@@ -343,9 +372,26 @@ const MAX_ITERATIONS: usize = 200;
 
 impl Factor {
     /// The factor of the Hessian with `values` in `pattern` (keeping them
-    /// where the factor is of its preconditioner).
-    pub(crate) fn new(pattern: &Pattern, values: Vec<f64>) -> Result<Self, SolidError> {
+    /// where the factor is of a preconditioner), for `purpose`. Where
+    /// rounding to single precision makes a volume's Hessian lose its
+    /// positive pivots, it is factored exactly instead, which then tells a
+    /// Hessian that is not positive definite from one that is.
+    pub(crate) fn new(
+        pattern: &Pattern,
+        values: Vec<f64>,
+        purpose: Purpose,
+    ) -> Result<Self, SolidError> {
         match &pattern.sparsified {
+            None if purpose == Purpose::Step => {
+                match factorise_numeric::<f32>(pattern, &pattern.lower, &values) {
+                    Ok(l) => Ok(Self::Preconditioner { l, hessian: values }),
+                    Err(_) => Ok(Self::Exact(factorise_numeric(
+                        pattern,
+                        &pattern.lower,
+                        &values,
+                    )?)),
+                }
+            }
             None => Ok(Self::Exact(factorise_numeric(
                 pattern,
                 &pattern.lower,
@@ -363,23 +409,40 @@ impl Factor {
 
     /// The solution of `H x = rhs`: `L`'s triangular solves, or conjugate
     /// gradients preconditioned by them. Fails where `H` shows a direction of
-    /// negative curvature (it is not positive definite) or the iteration does
-    /// not converge.
+    /// negative curvature (it is not positive definite) or, for a sheet, the
+    /// iteration does not converge; a volume's Hessian that defeats its
+    /// single-precision factor is factored exactly.
     pub(crate) fn solve(&self, pattern: &Pattern, rhs: &[f64]) -> Result<Vec<f64>, SolidError> {
+        let exact = |l: &[f64]| {
+            let mut scratch = Scratch::new(pattern);
+            let mut x = rhs.to_vec();
+            substitute(pattern, l, &mut x, &mut scratch);
+            x
+        };
         match self {
-            Self::Exact(l) => {
-                let mut scratch = Scratch::new(pattern);
-                let mut x = rhs.to_vec();
-                substitute(pattern, l, &mut x, &mut scratch);
-                Ok(x)
+            Self::Exact(l) => Ok(exact(l)),
+            Self::Preconditioner { l, hessian } => {
+                match conjugate_gradients(pattern, hessian, l, rhs) {
+                    Ok(x) => Ok(x),
+                    Err(Breakdown::Stalled) if pattern.sparsified.is_none() => {
+                        Ok(exact(&factorise_numeric(pattern, &pattern.lower, hessian)?))
+                    }
+                    Err(Breakdown::Stalled) => Err(SolidError::Solver(format!(
+                        "the preconditioned conjugate gradients did not converge in \
+                         {MAX_ITERATIONS} iterations"
+                    ))),
+                    Err(Breakdown::Indefinite) => Err(SolidError::Solver(
+                        "the Hessian is not positive definite".to_string(),
+                    )),
+                }
             }
-            Self::Preconditioner { l, hessian } => conjugate_gradients(pattern, hessian, l, rhs),
         }
     }
 
     /// An approximate solution of `H x = rhs`, for the body's answer to
     /// impulses after a solve: `L`'s triangular solves, which are `H^-1`
-    /// itself for a volume and `P^-1` for a sheet, whose answer is then
+    /// itself for a volume (to single-precision rounding in a time step) and
+    /// `P^-1` for a sheet, whose answer is then
     /// moved by a uniform translation to carry the impulses' momentum
     /// exactly ([`Pattern::translate_to_balance`]). `P` leaves out only the
     /// couplings of the hinges' tips, so `P^-1` spreads an impulse through
@@ -414,7 +477,7 @@ fn conjugate_gradients(
     hessian: &[f64],
     l: &[f32],
     rhs: &[f64],
-) -> Result<Vec<f64>, SolidError> {
+) -> Result<Vec<f64>, Breakdown> {
     let size = rhs.len();
     let mut scratch = Scratch::new(pattern);
     let mut single = vec![0.0f32; size];
@@ -444,9 +507,7 @@ fn conjugate_gradients(
         let curvature = dot(&p, &hp);
         // NaN included: a direction of no positive curvature.
         if curvature.is_nan() || curvature <= 0.0 {
-            return Err(SolidError::Solver(
-                "the Hessian is not positive definite".to_string(),
-            ));
+            return Err(Breakdown::Indefinite);
         }
         let alpha = rz / curvature;
         for k in 0..size {
@@ -464,9 +525,7 @@ fn conjugate_gradients(
     if rz <= goal {
         return Ok(x);
     }
-    Err(SolidError::Solver(format!(
-        "the preconditioned conjugate gradients did not converge in {MAX_ITERATIONS} iterations"
-    )))
+    Err(Breakdown::Stalled)
 }
 
 /// Workspace for the triangular solves.
@@ -784,7 +843,7 @@ mod tests {
             .cholesky()
             .expect("H is positive definite")
             .solve(&DVector::from_column_slice(&b));
-        let factor = Factor::new(&pattern, values).expect("factor");
+        let factor = Factor::new(&pattern, values, Purpose::Step).expect("factor");
         assert!(matches!(factor, Factor::Preconditioner { .. }));
         let solved = DVector::from_vec(factor.solve(&pattern, &b).expect("solve"));
         // The energy norm of the error, against the solution's: what the
@@ -816,7 +875,7 @@ mod tests {
             .cholesky()
             .expect("H is positive definite")
             .solve(&DVector::from_column_slice(&f));
-        let factor = Factor::new(&pattern, values).expect("factor");
+        let factor = Factor::new(&pattern, values, Purpose::Step).expect("factor");
         let answer = DVector::from_vec(factor.respond(&pattern, &f));
         let error = &answer - &exact;
         let relative = (error.dot(&(&h * &error)) / exact.dot(&(&h * &exact))).sqrt();
@@ -840,9 +899,82 @@ mod tests {
         // bounds the matrix only from above, factors or it does not, and
         // either way the solve must not return a step.
         values[pattern.slot(10, 10).expect("diagonal")] = -1e6;
-        let solved =
-            Factor::new(&pattern, values).and_then(|f| f.solve(&pattern, &vec![1.0; 3 * x.len()]));
+        let solved = Factor::new(&pattern, values, Purpose::Step)
+            .and_then(|f| f.solve(&pattern, &vec![1.0; 3 * x.len()]));
         assert!(solved.is_err());
+    }
+
+    /// In a time step a volume's Hessian is factored in single precision,
+    /// and the conjugate gradients bring its solve to their tolerance: a
+    /// cube of five stiff tetrahedra, stretched and sheared, with the
+    /// inertia of a step of 1/48 s.
+    #[test]
+    fn a_volumes_step_solves_through_its_single_precision_factor() {
+        let rest: Vec<[f64; 3]> = (0..8)
+            .map(|k| [(k & 1) as f64, ((k >> 1) & 1) as f64, ((k >> 2) & 1) as f64])
+            .map(|p| p.map(|c| 0.1 * c))
+            .collect();
+        // The five tetrahedra of a cube, each turned to positive volume.
+        let p = |v: u32| nalgebra::Vector3::from(rest[v as usize]);
+        let cube: Vec<[u32; 4]> = [
+            [0, 1, 2, 4],
+            [1, 2, 3, 7],
+            [1, 4, 5, 7],
+            [2, 4, 6, 7],
+            [1, 2, 4, 7],
+        ]
+        .into_iter()
+        .map(|[a, b, c, d]: [u32; 4]| {
+            let volume = (p(b) - p(a)).cross(&(p(c) - p(a))).dot(&(p(d) - p(a)));
+            if volume > 0.0 {
+                [a, b, c, d]
+            } else {
+                [b, a, c, d]
+            }
+        })
+        .collect();
+        let material = crate::Elastic {
+            youngs_modulus: 1e6,
+            poisson_ratio: 0.45,
+            density: 1000.0,
+            mass_damping: 0.0,
+            stiffness_damping: 0.0,
+        };
+        let tets = crate::tetrahedra::Tetrahedra::new(&rest, cube, &material).expect("tets");
+        let sets: [&dyn ElementSet; 1] = [&tets];
+        let pattern = Pattern::new(&[true; 8], &sets).expect("pattern");
+        let x: Vec<[f64; 3]> = rest
+            .iter()
+            .map(|p| [1.1 * p[0] + 0.02 * p[1], p[1] - 0.03 * p[2], 0.95 * p[2]])
+            .collect();
+        let mut values = vec![0.0; pattern.value_count()];
+        for d in 0..24 {
+            values[pattern.slot(d, d).expect("diagonal")] += 0.125 * 48.0 * 48.0;
+        }
+        for e in 0..tets.count() {
+            let k = tets.hessian(e, &x, false);
+            Pattern::add_element(pattern.slots(0, e), &k, 1.0, &mut values);
+        }
+        let h = dense(&pattern.lower, &values);
+        let b: Vec<f64> = (0..24).map(|k| (0.7 * k as f64).sin()).collect();
+        let exact = h
+            .clone()
+            .cholesky()
+            .expect("H is positive definite")
+            .solve(&DVector::from_column_slice(&b));
+        let factor = Factor::new(&pattern, values, Purpose::Step).expect("factor");
+        assert!(matches!(factor, Factor::Preconditioner { .. }));
+        let energy = |v: &DVector<f64>| v.dot(&(&h * v)).sqrt();
+        let solved = DVector::from_vec(factor.solve(&pattern, &b).expect("solve"));
+        let relative = energy(&(&solved - &exact)) / energy(&exact);
+        assert!(
+            relative < 5.0 * RELATIVE_RESIDUAL,
+            "relative error {relative}"
+        );
+        // The answer to an impulse is the single-precision solve itself.
+        let answer = DVector::from_vec(factor.respond(&pattern, &b));
+        let relative = energy(&(&answer - &exact)) / energy(&exact);
+        assert!(relative < 1e-4, "relative error of the answer {relative}");
     }
 
     #[test]
@@ -864,7 +996,7 @@ mod tests {
         for d in 0..12 {
             values[pattern.slot(d, d).expect("diagonal")] = 2.0;
         }
-        let factor = Factor::new(&pattern, values).expect("factor");
+        let factor = Factor::new(&pattern, values, Purpose::Equilibrium).expect("factor");
         assert!(matches!(factor, Factor::Exact(_)));
         let solved = factor.solve(&pattern, &[1.0; 12]).expect("solve");
         assert!(solved.iter().all(|v| (v - 0.5).abs() < 1e-14));

@@ -7,8 +7,10 @@
 //! (`E` the sum of the element energies), with the stiffness-proportional
 //! damping force `-beta K (x - x_n) / h` of the elastic elements added to the
 //! residual. Each Newton step solves the sparse system of the Hessian with
-//! faer's Cholesky factorisation (a sheet's by conjugate gradients with the
-//! factor of a sparser preconditioner); the sparsity pattern and its
+//! faer's Cholesky factorisation: exactly for an equilibrium, and in a time
+//! step by conjugate gradients preconditioned with a single-precision
+//! factor, of the Hessian itself for a volume and of a sparser matrix for a
+//! sheet ([`crate::hessian::Purpose`]); the sparsity pattern and its
 //! symbolic analysis ([`crate::hessian`]) are built once per mesh and
 //! reused, and every element's entries go straight to their slots in the
 //! matrix.
@@ -22,7 +24,7 @@
 
 use crate::SolidError;
 use crate::elements::{ElementSet, Gradient, NONE};
-use crate::hessian::{Factor, Pattern};
+use crate::hessian::{Factor, Pattern, Purpose};
 use rayon::prelude::*;
 
 /// A backward Euler step being solved: its length, the start positions and
@@ -95,6 +97,15 @@ fn scatter_gradient(
 }
 
 impl Problem<'_> {
+    /// What this solve's Hessians are factored for.
+    fn purpose(&self) -> Purpose {
+        if self.dynamic.is_some() {
+            Purpose::Step
+        } else {
+            Purpose::Equilibrium
+        }
+    }
+
     /// The incremental potential at `x`.
     pub(crate) fn merit(&self, x: &[[f64; 3]], pattern: &Pattern) -> f64 {
         let sets = self.elastic.iter().chain(self.constraints);
@@ -332,7 +343,7 @@ impl Problem<'_> {
                     if !assemble_now {
                         values = self.linearise(x, pattern, Some(exact)).1;
                     }
-                    let factored = Factor::new(pattern, values)
+                    let factored = Factor::new(pattern, values, self.purpose())
                         .and_then(|f| f.solve(pattern, &g).map(|step| (f, step)));
                     match factored {
                         Ok((f, step)) => {
@@ -500,7 +511,7 @@ impl Problem<'_> {
     ) -> Result<Vec<[f64; 3]>, SolidError> {
         if factor.is_none() {
             let (_, values) = self.linearise(x, pattern, Some(false));
-            *factor = Some(Factor::new(pattern, values)?);
+            *factor = Some(Factor::new(pattern, values, self.purpose())?);
         }
         let mut rhs = vec![0.0; 3 * pattern.free()];
         for (i, f) in forces.iter().enumerate() {
