@@ -752,12 +752,17 @@ mod tests {
         (x, membrane, hinges)
     }
 
-    /// The Hessian's values in the pattern: the sheet's projected element
-    /// Hessians plus the inertia `m / h^2` of a step of 1/240 s.
-    fn hessian(pattern: &Pattern, sets: &[&dyn ElementSet], x: &[[f64; 3]]) -> Vec<f64> {
+    /// The Hessian's values in the pattern: the projected element Hessians
+    /// of `sets` plus the inertia `m / h^2` on the diagonal.
+    fn step_hessian(
+        pattern: &Pattern,
+        sets: &[&dyn ElementSet],
+        x: &[[f64; 3]],
+        inertia: f64,
+    ) -> Vec<f64> {
         let mut values = vec![0.0; pattern.value_count()];
         for d in 0..3 * pattern.free() {
-            values[pattern.slot(d, d).expect("diagonal")] += 1.5e-5 * 240.0 * 240.0;
+            values[pattern.slot(d, d).expect("diagonal")] += inertia;
         }
         for (index, set) in sets.iter().enumerate() {
             for e in 0..set.count() {
@@ -766,6 +771,12 @@ mod tests {
             }
         }
         values
+    }
+
+    /// A sheet's [`step_hessian`] in a step of 1/240 s (vertex masses of
+    /// 15 mg).
+    fn hessian(pattern: &Pattern, sets: &[&dyn ElementSet], x: &[[f64; 3]]) -> Vec<f64> {
+        step_hessian(pattern, sets, x, 1.5e-5 * 240.0 * 240.0)
     }
 
     fn dense(lower: &Lower, values: &[f64]) -> DMatrix<f64> {
@@ -779,6 +790,20 @@ mod tests {
             }
         }
         m
+    }
+
+    /// `H^-1 b` by a dense Cholesky factorisation.
+    fn exact_solution(h: &DMatrix<f64>, b: &[f64]) -> DVector<f64> {
+        h.clone()
+            .cholesky()
+            .expect("H is positive definite")
+            .solve(&DVector::from_column_slice(b))
+    }
+
+    /// The energy norm of the error of `solved`, against the solution's.
+    fn relative_energy_error(h: &DMatrix<f64>, solved: &DVector<f64>, exact: &DVector<f64>) -> f64 {
+        let energy = |v: &DVector<f64>| v.dot(&(h * v)).sqrt();
+        energy(&(solved - exact)) / energy(exact)
     }
 
     #[test]
@@ -836,24 +861,32 @@ mod tests {
         let sheet = Sheet::new(7);
         let (x, sets, pattern) = (&sheet.x, sheet.sets(), sheet.pattern());
         let values = hessian(&pattern, &sets, x);
+        let b: Vec<f64> = (0..3 * pattern.free())
+            .map(|k| (0.37 * k as f64).sin())
+            .collect();
+        solve_by_conjugate_gradients(&pattern, values, &b);
+    }
+
+    /// Solves `H x = b` in a time step through the pattern's
+    /// preconditioner, and checks the energy norm of the error against the
+    /// solution's, what the preconditioned residual bounds; the factor,
+    /// `H` dense and the exact solution.
+    fn solve_by_conjugate_gradients(
+        pattern: &Pattern,
+        values: Vec<f64>,
+        b: &[f64],
+    ) -> (Factor, DMatrix<f64>, DVector<f64>) {
         let h = dense(&pattern.lower, &values);
-        let b: Vec<f64> = (0..h.nrows()).map(|k| (0.37 * k as f64).sin()).collect();
-        let exact = h
-            .clone()
-            .cholesky()
-            .expect("H is positive definite")
-            .solve(&DVector::from_column_slice(&b));
-        let factor = Factor::new(&pattern, values, Purpose::Step).expect("factor");
+        let exact = exact_solution(&h, b);
+        let factor = Factor::new(pattern, values, Purpose::Step).expect("factor");
         assert!(matches!(factor, Factor::Preconditioner { .. }));
-        let solved = DVector::from_vec(factor.solve(&pattern, &b).expect("solve"));
-        // The energy norm of the error, against the solution's: what the
-        // preconditioned residual bounds.
-        let error = &solved - &exact;
-        let relative = (error.dot(&(&h * &error)) / exact.dot(&(&h * &exact))).sqrt();
+        let solved = DVector::from_vec(factor.solve(pattern, b).expect("solve"));
+        let relative = relative_energy_error(&h, &solved, &exact);
         assert!(
             relative < 5.0 * RELATIVE_RESIDUAL,
             "relative error {relative}"
         );
+        (factor, h, exact)
     }
 
     /// A sheet answers an impulse through its preconditioner: near the
@@ -870,15 +903,10 @@ mod tests {
         let mut f = vec![0.0; h.nrows()];
         f[3 * 40] = 1e-3;
         f[3 * 41 + 2] = -4e-4;
-        let exact = h
-            .clone()
-            .cholesky()
-            .expect("H is positive definite")
-            .solve(&DVector::from_column_slice(&f));
+        let exact = exact_solution(&h, &f);
         let factor = Factor::new(&pattern, values, Purpose::Step).expect("factor");
         let answer = DVector::from_vec(factor.respond(&pattern, &f));
-        let error = &answer - &exact;
-        let relative = (error.dot(&(&h * &error)) / exact.dot(&(&h * &exact))).sqrt();
+        let relative = relative_energy_error(&h, &answer, &exact);
         let inertia = 1.5e-5 * 240.0 * 240.0;
         let momentum = |dx: &DVector<f64>, a: usize| -> f64 {
             (0..x.len()).map(|v| inertia * dx[3 * v + a]).sum()
@@ -947,33 +975,12 @@ mod tests {
             .iter()
             .map(|p| [1.1 * p[0] + 0.02 * p[1], p[1] - 0.03 * p[2], 0.95 * p[2]])
             .collect();
-        let mut values = vec![0.0; pattern.value_count()];
-        for d in 0..24 {
-            values[pattern.slot(d, d).expect("diagonal")] += 0.125 * 48.0 * 48.0;
-        }
-        for e in 0..tets.count() {
-            let k = tets.hessian(e, &x, false);
-            Pattern::add_element(pattern.slots(0, e), &k, 1.0, &mut values);
-        }
-        let h = dense(&pattern.lower, &values);
+        let values = step_hessian(&pattern, &sets, &x, 0.125 * 48.0 * 48.0);
         let b: Vec<f64> = (0..24).map(|k| (0.7 * k as f64).sin()).collect();
-        let exact = h
-            .clone()
-            .cholesky()
-            .expect("H is positive definite")
-            .solve(&DVector::from_column_slice(&b));
-        let factor = Factor::new(&pattern, values, Purpose::Step).expect("factor");
-        assert!(matches!(factor, Factor::Preconditioner { .. }));
-        let energy = |v: &DVector<f64>| v.dot(&(&h * v)).sqrt();
-        let solved = DVector::from_vec(factor.solve(&pattern, &b).expect("solve"));
-        let relative = energy(&(&solved - &exact)) / energy(&exact);
-        assert!(
-            relative < 5.0 * RELATIVE_RESIDUAL,
-            "relative error {relative}"
-        );
+        let (factor, h, exact) = solve_by_conjugate_gradients(&pattern, values, &b);
         // The answer to an impulse is the single-precision solve itself.
         let answer = DVector::from_vec(factor.respond(&pattern, &b));
-        let relative = energy(&(&answer - &exact)) / energy(&exact);
+        let relative = relative_energy_error(&h, &answer, &exact);
         assert!(relative < 1e-4, "relative error of the answer {relative}");
     }
 
