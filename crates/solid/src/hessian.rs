@@ -382,21 +382,18 @@ impl Factor {
         purpose: Purpose,
     ) -> Result<Self, SolidError> {
         match &pattern.sparsified {
-            None if purpose == Purpose::Step => {
-                match factorise_numeric::<f32>(pattern, &pattern.lower, &values) {
-                    Ok(l) => Ok(Self::Preconditioner { l, hessian: values }),
-                    Err(_) => Ok(Self::Exact(factorise_numeric(
-                        pattern,
-                        &pattern.lower,
-                        &values,
-                    )?)),
+            None => {
+                if purpose == Purpose::Step
+                    && let Ok(l) = factorise_numeric::<f32>(pattern, &pattern.lower, &values)
+                {
+                    return Ok(Self::Preconditioner { l, hessian: values });
                 }
+                Ok(Self::Exact(factorise_numeric(
+                    pattern,
+                    &pattern.lower,
+                    &values,
+                )?))
             }
-            None => Ok(Self::Exact(factorise_numeric(
-                pattern,
-                &pattern.lower,
-                &values,
-            )?)),
             Some(sparsified) => {
                 let preconditioner = sparsified.values(&values);
                 Ok(Self::Preconditioner {
@@ -413,20 +410,16 @@ impl Factor {
     /// iteration does not converge; a volume's Hessian that defeats its
     /// single-precision factor is factored exactly.
     pub(crate) fn solve(&self, pattern: &Pattern, rhs: &[f64]) -> Result<Vec<f64>, SolidError> {
-        let exact = |l: &[f64]| {
-            let mut scratch = Scratch::new(pattern);
-            let mut x = rhs.to_vec();
-            substitute(pattern, l, &mut x, &mut scratch);
-            x
-        };
         match self {
-            Self::Exact(l) => Ok(exact(l)),
+            Self::Exact(l) => Ok(solve_exactly(pattern, l, rhs)),
             Self::Preconditioner { l, hessian } => {
                 match conjugate_gradients(pattern, hessian, l, rhs) {
                     Ok(x) => Ok(x),
-                    Err(Breakdown::Stalled) if pattern.sparsified.is_none() => {
-                        Ok(exact(&factorise_numeric(pattern, &pattern.lower, hessian)?))
-                    }
+                    Err(Breakdown::Stalled) if pattern.sparsified.is_none() => Ok(solve_exactly(
+                        pattern,
+                        &factorise_numeric(pattern, &pattern.lower, hessian)?,
+                        rhs,
+                    )),
                     Err(Breakdown::Stalled) => Err(SolidError::Solver(format!(
                         "the preconditioned conjugate gradients did not converge in \
                          {MAX_ITERATIONS} iterations"
@@ -442,7 +435,7 @@ impl Factor {
     /// An approximate solution of `H x = rhs`, for the body's answer to
     /// impulses after a solve: `L`'s triangular solves, which are `H^-1`
     /// itself for a volume (to single-precision rounding in a time step) and
-    /// `P^-1` for a sheet, whose answer is then
+    /// `P^-1` for a sheet. An answer from a single-precision factor is then
     /// moved by a uniform translation to carry the impulses' momentum
     /// exactly ([`Pattern::translate_to_balance`]). `P` leaves out only the
     /// couplings of the hinges' tips, so `P^-1` spreads an impulse through
@@ -452,17 +445,13 @@ impl Factor {
     /// friction and self-collision rounds that use it measure and correct
     /// what each answer left.
     pub(crate) fn respond(&self, pattern: &Pattern, rhs: &[f64]) -> Vec<f64> {
-        let mut scratch = Scratch::new(pattern);
         match self {
-            Self::Exact(l) => {
-                let mut x = rhs.to_vec();
-                substitute(pattern, l, &mut x, &mut scratch);
-                x
-            }
+            Self::Exact(l) => solve_exactly(pattern, l, rhs),
             Self::Preconditioner { l, hessian } => {
-                let mut single: Vec<f32> = rhs.iter().map(|&v| v as f32).collect();
-                substitute(pattern, l, &mut single, &mut scratch);
-                let mut x: Vec<f64> = single.into_iter().map(f64::from).collect();
+                let mut x = vec![0.0; rhs.len()];
+                let mut single = vec![0.0f32; rhs.len()];
+                let mut scratch = Scratch::new(pattern);
+                solve_in_single(pattern, l, rhs, &mut x, &mut single, &mut scratch);
                 pattern.translate_to_balance(hessian, rhs, &mut x);
                 x
             }
@@ -481,15 +470,8 @@ fn conjugate_gradients(
     let size = rhs.len();
     let mut scratch = Scratch::new(pattern);
     let mut single = vec![0.0f32; size];
-    let mut precondition = |r: &[f64], z: &mut [f64]| {
-        for (s, v) in single.iter_mut().zip(r) {
-            *s = *v as f32;
-        }
-        substitute(pattern, l, &mut single, &mut scratch);
-        for (v, s) in z.iter_mut().zip(&single) {
-            *v = f64::from(*s);
-        }
-    };
+    let mut precondition =
+        |r: &[f64], z: &mut [f64]| solve_in_single(pattern, l, r, z, &mut single, &mut scratch);
     let mut x = vec![0.0; size];
     let mut r = rhs.to_vec();
     let mut z = vec![0.0; size];
@@ -551,6 +533,31 @@ fn substitute<T: ComplexField>(pattern: &Pattern, l: &[T], x: &mut [T], scratch:
         PARALLELISM,
         MemStack::new(&mut scratch.0),
     );
+}
+
+/// `L^-T L^-1 rhs` for a double-precision factor `l`.
+fn solve_exactly(pattern: &Pattern, l: &[f64], rhs: &[f64]) -> Vec<f64> {
+    let mut x = rhs.to_vec();
+    substitute(pattern, l, &mut x, &mut Scratch::new(pattern));
+    x
+}
+
+/// `x = L^-T L^-1 rhs` for a single-precision factor `l`, through `single`.
+fn solve_in_single(
+    pattern: &Pattern,
+    l: &[f32],
+    rhs: &[f64],
+    x: &mut [f64],
+    single: &mut [f32],
+    scratch: &mut Scratch,
+) {
+    for (s, v) in single.iter_mut().zip(rhs) {
+        *s = *v as f32;
+    }
+    substitute(pattern, l, single, scratch);
+    for (v, s) in x.iter_mut().zip(single.iter()) {
+        *v = f64::from(*s);
+    }
 }
 
 fn dot(a: &[f64], b: &[f64]) -> f64 {
