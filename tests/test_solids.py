@@ -136,12 +136,14 @@ def test_an_elastic_slab_holds_up_a_rigid_box_dropped_on_it():
     assert box.vertices()[:, 1].min() == pytest.approx(top, abs=0.01)
 
 
-def test_cloth_drapes_over_a_sphere_without_passing_through_it():
+@pytest.mark.parametrize("newton_iterations", [None, 2])
+def test_cloth_drapes_over_a_sphere_without_passing_through_it(newton_iterations):
+    """Converged steps, and steps cut short after two Newton iterations."""
     scene = room()
     ball = mb.shapes.sphere((0, 0.3, 0), 0.15)
     scene.add_obstacle(ball)
     sheet = mb.shapes.sheet((0, 0.5, 0), (0.5, 0.5), spacing=0.025)
-    scene.add_shell(sheet, mb.Cloth())
+    scene.add_shell(sheet, mb.Cloth(), newton_iterations=newton_iterations)
     sim = mb.Simulation(scene)
     closest = np.inf
     while sim.time < 0.75:
@@ -230,6 +232,9 @@ def test_bad_solids_are_refused():
     sheet = mb.shapes.sheet((0, 0.5, 0), (0.2, 0.2), spacing=0.05)
     with pytest.raises(ValueError, match="pinned vertex 1000 does not exist"):
         scene.add_shell(sheet, pinned=[1000])
+    for iterations in (0, -1, 2.5, True):
+        with pytest.raises(ValueError, match="newton_iterations"):
+            scene.add_shell(sheet, newton_iterations=iterations)
     with pytest.raises(TypeError, match="Surface"):
         scene.add_shell(mb.shapes.sphere((0, 0.5, 0), 0.1))
     with pytest.raises(TypeError, match="Elastic"):

@@ -204,6 +204,7 @@ class ShellBody:
     velocity: tuple[float, ...]
     self_collision: bool
     max_step: float
+    newton_iterations: int | None
     name: str
 
 
@@ -216,6 +217,15 @@ class SmokeSource:
     density: float
     temperature: float
     velocity: tuple[float, ...] | None = None
+
+
+def _iterations(name: str, value: int | None) -> int | None:
+    """``value`` as a positive whole number of iterations, or None."""
+    if value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 1:
+        raise ValueError(f"{name} must be a positive whole number or None, got {value!r}")
+    return int(value)
 
 
 def _walls(walls: str | Mapping[str, str], dimension: int) -> list[list[str]]:
@@ -524,6 +534,7 @@ class Scene:
         velocity: Sequence[float] = (0.0, 0.0, 0.0),
         self_collision: bool = True,
         max_step: float = 1.0 / 120.0,
+        newton_iterations: int | None = None,
         name: str | None = None,
     ) -> ShellBody:
         """Adds a sheet of cloth, or a shell when its rest shape is curved, with the
@@ -531,7 +542,15 @@ class Scene:
         returns it. ``pinned`` holds vertices where they are: their indices, or a
         shape holding them. It starts moving at ``velocity`` (m/s), collides with
         itself unless ``self_collision`` is False, and its solver takes steps of at
-        most ``max_step`` seconds."""
+        most ``max_step`` seconds.
+
+        Each step is solved by Newton's method to a thousandth of an element
+        (``newton_iterations=None``), or stopped after at most
+        ``newton_iterations`` iterations: the truncated backward Euler of
+        production cloth solvers, several times faster on a sheet folding
+        over an obstacle, with a little more stretch (``benches/RESULTS.md``
+        measures both). Either way nothing passes through the obstacles or
+        through the sheet itself."""
         if not isinstance(surface, Surface):
             raise TypeError(
                 "a shell's surface is a meltburn.solids.Surface (mb.shapes.sheet or "
@@ -564,6 +583,7 @@ class Scene:
             vector("velocity", velocity, 3),
             bool(self_collision),
             positive("max_step", max_step, " (seconds)"),
+            _iterations("newton_iterations", newton_iterations),
             name,
         )
         self.shells.append(body)
@@ -623,6 +643,7 @@ class Scene:
                     "velocity": list(s.velocity),
                     "self_collision": s.self_collision,
                     "max_step": s.max_step,
+                    "newton_iterations": s.newton_iterations,
                     "name": s.name,
                 }
                 for s in self.shells

@@ -720,6 +720,19 @@ fn shell(at: &str, s: &ShellSpec, meshes: &[TriangleMesh]) -> Result<Elastic3, S
     let mut body = Deformable::sheet(mesh.vertices.clone(), triangles, material)
         .map_err(|e| solid_error(at, e))?;
     body.set_self_collision(s.self_collision);
+    let iterations = s
+        .newton_iterations
+        .map(|n| {
+            usize::try_from(n).ok().filter(|&n| n > 0).ok_or_else(|| {
+                SceneError::invalid(
+                    format!("{at}.newton_iterations"),
+                    format!("must be a positive number of iterations or None, got {n}"),
+                )
+            })
+        })
+        .transpose()?;
+    body.set_newton_iterations(iterations)
+        .map_err(|e| solid_error(&format!("{at}.newton_iterations"), e))?;
     let mut pinned: Vec<usize> = Vec::with_capacity(s.pinned.len());
     for &v in &s.pinned {
         pinned.push(usize::try_from(v).map_err(|_| {

@@ -174,6 +174,9 @@ pub struct ShellSpec {
     pub self_collision: bool,
     /// Longest step of its solver, s.
     pub max_step: f64,
+    /// Newton iterations a step takes at most (`None`: to convergence).
+    #[serde(default)]
+    pub newton_iterations: Option<i64>,
     /// Its name in the output.
     pub name: String,
 }

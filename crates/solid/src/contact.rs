@@ -18,6 +18,7 @@
 use crate::collider::Collider;
 use crate::elements::{ElementSet, Gradient, Local, NONE, Stencil};
 use nalgebra::{Matrix3, Vector3};
+use rayon::prelude::*;
 
 /// A point of a body's collision surface: a fixed combination of up to four
 /// vertices (a vertex, or a point of the embedded boundary inside an element).
@@ -133,6 +134,69 @@ impl Reaction {
     }
 }
 
+/// Moves every surface point that ends a step more than `tolerance` inside a
+/// collider back onto the collider's surface. This is the last guard that
+/// nothing passes into a collider: where the penalty was not converged (a
+/// time step cut short after a few Newton iterations), or where a point came
+/// faster than its contact was looked for. A point at signed distance
+/// `d < 0` (outward normal `n`) moves by `-d n`, shared over its free
+/// vertices as the least-norm change (`w_k / sum w_j^2` of it to vertex `k`
+/// of weight `w_k`). Over a step of `h` the body gains the impulse
+/// `sum m_k dx_k / h`, and the collider gets it back as its reaction.
+/// Returns the number of points moved.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn push_out(
+    points: &[SurfacePoint],
+    colliders: &[Collider],
+    mass: &[f64],
+    free: &[bool],
+    x: &mut [[f64; 3]],
+    h: f64,
+    tolerance: f64,
+    reactions: &mut [Reaction],
+) -> usize {
+    let mut moved = 0;
+    for (c, collider) in colliders.iter().enumerate() {
+        let inside: Vec<usize> = points
+            .par_iter()
+            .enumerate()
+            .filter(|(_, point)| collider.signed_distance(&point.position(x)).0 < -tolerance)
+            .map(|(i, _)| i)
+            .collect();
+        for i in inside {
+            // Again at the current positions: a point sharing a vertex with
+            // one moved before it has moved with it.
+            let p = points[i].position(x);
+            let (d, n) = collider.signed_distance(&p);
+            if d >= -tolerance {
+                continue;
+            }
+            let offset = -d * n;
+            let point = &points[i];
+            let vertices = (0..4).filter(|&k| {
+                let v = point.vertices[k];
+                v != NONE && free[v as usize] && point.weights[k] != 0.0
+            });
+            let norm: f64 = vertices.clone().map(|k| point.weights[k].powi(2)).sum();
+            if norm == 0.0 {
+                continue;
+            }
+            let mut impulse = Vector3::zeros();
+            for k in vertices {
+                let v = point.vertices[k] as usize;
+                let dx = offset * (point.weights[k] / norm);
+                for a in 0..3 {
+                    x[v][a] += dx[a];
+                }
+                impulse += mass[v] * dx / h;
+            }
+            reactions[c].add(-impulse, p);
+            moved += 1;
+        }
+    }
+    moved
+}
+
 /// A point that may touch a collider during a step.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct ContactPair {
@@ -200,5 +264,60 @@ impl ElementSet for Contacts<'_> {
         let point = &self.points[self.pairs[e].point as usize];
         let (_, _, stiffness) = penalty(self.pairs[e].stiffness, self.smoothing, gap);
         spread_block(point, &(stiffness * n * n.transpose()))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A vertex that ended a step inside a ball is put back on its surface
+    /// along the normal, and the ball takes back the impulse `m dx / h` that
+    /// the move gives the body; a point between two vertices moves both
+    /// equally (the least-norm change), and a pinned vertex stays put.
+    #[test]
+    fn points_inside_a_collider_are_pushed_onto_its_surface() {
+        let ball = Collider::ball([0.0, 0.0, 0.0], 1.0).expect("ball");
+        let mut x = vec![
+            [0.0, 0.9, 0.0],
+            [0.3, 0.8, 0.0],
+            [-0.3, 0.8, 0.0],
+            [0.0, 0.5, 0.0],
+        ];
+        let mass = [2.0, 1.0, 1.0, 1.0];
+        let free = [true, true, true, false];
+        let points = [
+            SurfacePoint::vertex(0),
+            SurfacePoint::on_edge(1, 2, 0.5),
+            SurfacePoint::vertex(3),
+            SurfacePoint::vertex(1),
+        ];
+        let h = 0.01;
+        let mut reactions = vec![Reaction::default()];
+        // Vertex 1 is also a point of its own, inside the ball where it
+        // started, but the edge's move has taken it out.
+        let moved = push_out(
+            &points,
+            &[ball],
+            &mass,
+            &free,
+            &mut x,
+            h,
+            1e-9,
+            &mut reactions,
+        );
+        assert_eq!(moved, 2);
+        assert!((x[0][1] - 1.0).abs() < 1e-12 && x[0][0] == 0.0);
+        // The edge's midpoint was at 0.8 along y: each end moved 0.2 up.
+        assert!((x[2][1] - 1.0).abs() < 1e-12 && x[2][0] == -0.3);
+        assert!((x[1][1] - 1.0).abs() < 1e-12 && x[1][0] == 0.3);
+        assert_eq!(x[3], [0.0, 0.5, 0.0]);
+        // The ball's reaction is minus the momentum the moves gave the body.
+        let before = [[0.0, 0.9, 0.0], [0.3, 0.8, 0.0], [-0.3, 0.8, 0.0]];
+        let mut gained = Vector3::zeros();
+        for v in 0..3 {
+            gained += mass[v] * (Vector3::from(x[v]) - Vector3::from(before[v])) / h;
+        }
+        assert!((reactions[0].impulse + gained).norm() < 1e-9 * gained.norm());
     }
 }

@@ -12,7 +12,7 @@
 use crate::SolidError;
 use crate::bending::Hinges;
 use crate::collider::Collider;
-use crate::contact::{ContactPair, Contacts, Reaction, SurfacePoint};
+use crate::contact::{ContactPair, Contacts, Reaction, SurfacePoint, push_out};
 use crate::elements::ElementSet;
 use crate::friction::FrictionPass;
 use crate::hessian::{Factor, Pattern};
@@ -82,6 +82,8 @@ pub struct Deformable {
     reactions: Vec<Reaction>,
     thickness: f64,
     pattern: Option<Pattern>,
+    /// Newton steps a time step takes at most (`None`: to convergence).
+    newton_iterations: Option<usize>,
 }
 
 /// The boundary of a tetrahedral mesh: its vertices as collision points and
@@ -164,6 +166,7 @@ impl Deformable {
             reactions: Vec::new(),
             thickness: 0.0,
             pattern: None,
+            newton_iterations: None,
         };
         deformable.compute_mass();
         deformable
@@ -358,6 +361,40 @@ impl Deformable {
         {
             *self_collision = on.then(|| SelfCollision::new(&membrane.triangles));
         }
+    }
+
+    /// Caps the Newton iterations of each of a sheet's time steps at
+    /// `iterations` (`None`, the default: each step is solved to its
+    /// tolerance). A capped step is the truncated backward Euler of
+    /// production cloth solvers (Baraff and Witkin 1998 take a single
+    /// Newton step): much faster where the sheet folds over an obstacle,
+    /// and a stiff sheet stretches a little more. Its Newton iteration
+    /// starts from where each vertex would fly freely, and a surface point
+    /// that would end a step inside a collider is put back on its surface. A
+    /// volume's steps are always solved to their tolerance.
+    pub fn set_newton_iterations(&mut self, iterations: Option<usize>) -> Result<(), SolidError> {
+        if iterations == Some(0) {
+            return Err(SolidError::Parameter {
+                parameter: "newton_iterations",
+                value: 0.0,
+                requirement: "a time step takes at least one Newton iteration",
+            });
+        }
+        if iterations.is_some() && matches!(self.body, Body::Volume { .. }) {
+            return Err(SolidError::Parameter {
+                parameter: "newton_iterations",
+                value: iterations.unwrap_or_default() as f64,
+                requirement: "only a sheet's time steps can be cut short; a volume's are \
+                              solved to their tolerance",
+            });
+        }
+        self.newton_iterations = iterations;
+        Ok(())
+    }
+
+    /// The cap on the Newton iterations of a time step, if any.
+    pub fn newton_iterations(&self) -> Option<usize> {
+        self.newton_iterations
     }
 
     /// The tetrahedra (empty for a sheet).
@@ -667,6 +704,49 @@ impl Deformable {
         Ok(false)
     }
 
+    /// Moves the start `x` of a truncated step's Newton iteration to where
+    /// each free vertex would be in free flight, `x = (x_n + h v_n + alpha h
+    /// x_n + h^2 g) / (1 + alpha h)` (the step's exact solution for a body
+    /// moving without strain), with the points that would end inside a
+    /// collider put back on its surface, where that lowers the incremental
+    /// potential. From `x_n`, a line search that cuts the first Newton step
+    /// where the sheet meets an obstacle would cut it for the whole sheet,
+    /// and an iteration stopped after a few steps would hold back the parts
+    /// still falling freely.
+    fn start_in_flight(
+        &self,
+        problem: &Problem<'_>,
+        pattern: &Pattern,
+        Increment { h, start, inertia }: Increment<'_>,
+        free: &[bool],
+        x: &mut [[f64; 3]],
+    ) {
+        let (alpha, _) = self.damping();
+        let mut flight = x.to_vec();
+        for (i, p) in flight.iter_mut().enumerate() {
+            if free[i] {
+                *p = std::array::from_fn(|a| {
+                    (inertia[i][a] + alpha * h * start[i][a] + h * h * problem.gravity[a])
+                        / (1.0 + alpha * h)
+                });
+            }
+        }
+        let mut ignored = vec![Reaction::default(); self.colliders.len()];
+        push_out(
+            &self.surface,
+            &self.colliders,
+            &self.mass,
+            free,
+            &mut flight,
+            h,
+            0.0,
+            &mut ignored,
+        );
+        if problem.merit(&flight, pattern) < problem.merit(x, pattern) {
+            x.copy_from_slice(&flight);
+        }
+    }
+
     /// The implicit step (`dynamic`) or the equilibrium from the current
     /// positions, with friction and, for a sheet, the answer to its
     /// self-collisions; and whether that answer found the motion to the new
@@ -719,12 +799,19 @@ impl Deformable {
             } else {
                 TIGHT_TOLERANCE
             } * length,
+            iteration_limit: self.newton_iterations,
         };
         let mut x = self.positions.clone();
         let pattern = self
             .pattern
             .as_ref()
             .ok_or_else(|| SolidError::Solver("the sparsity pattern was not built".to_string()))?;
+        let free: Vec<bool> = (0..x.len())
+            .map(|i| !self.pinned[i] && self.mass[i] > 0.0)
+            .collect();
+        if let (Some(increment), Some(_)) = (dynamic, self.newton_iterations) {
+            self.start_in_flight(&problem, pattern, increment, &free, &mut x);
+        }
         let mut factor = None;
         let report = problem.solve(&mut x, pattern, &mut factor);
         let mut checked = false;
@@ -776,6 +863,18 @@ impl Deformable {
                 &inverse_mass,
                 &mut x,
             )?;
+            let pushed = push_out(
+                &self.surface,
+                &self.colliders,
+                &self.mass,
+                &free,
+                &mut x,
+                h,
+                problem.position_tolerance,
+                &mut reactions,
+            );
+            // The motion the self-collision answer checked has changed.
+            checked &= pushed == 0;
         }
         for (total, r) in self.reactions.iter_mut().zip(&reactions) {
             total.add_reaction(r);

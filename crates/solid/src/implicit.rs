@@ -65,6 +65,9 @@ pub(crate) struct Problem<'a> {
     /// A full Newton step that moves no vertex farther than this has
     /// converged, m.
     pub position_tolerance: f64,
+    /// A time step ends after this many Newton steps, converged or not
+    /// (`None`: it runs to the tolerance).
+    pub iteration_limit: Option<usize>,
 }
 
 /// The parts a linearisation's elements are split into, each scattered by
@@ -301,6 +304,8 @@ impl Problem<'_> {
         let mut blocked = false;
         let mut merit = self.merit(x, pattern);
         let damped = self.dynamic.is_some() && self.beta > 0.0;
+        let iteration_limit = self.iteration_limit.filter(|_| self.dynamic.is_some());
+        let mut steps_accepted = 0;
         for iteration in 0..100 {
             // After a few failures the exact Hessian is tried again every
             // few iterations: the projected one converges only linearly,
@@ -379,7 +384,13 @@ impl Problem<'_> {
                 break;
             };
             last_move = fraction * full_move;
+            steps_accepted += 1;
             if fraction == 1.0 && full_move <= self.position_tolerance {
+                *last_factor = factor;
+                return Ok(report);
+            }
+            if iteration_limit.is_some_and(|limit| steps_accepted >= limit) {
+                report.iterations = iteration + 1;
                 *last_factor = factor;
                 return Ok(report);
             }

@@ -219,6 +219,93 @@ fn cloth_folding_onto_itself_does_not_tear_at_the_collisions() {
     assert!(stretch < 0.15, "an edge stretched by {stretch}");
 }
 
+/// A step cut short after a few Newton iterations starts from where each
+/// vertex would fly freely, which for a sheet falling without strain is the
+/// step's exact solution: backward Euler's free fall with mass damping
+/// `alpha`, `v' = (v + h g) / (1 + alpha h)`, `x' = x + h v'`, reached with
+/// no Newton iteration at all.
+#[test]
+fn a_sheet_falling_freely_in_capped_steps_follows_backward_euler_exactly() {
+    let (rest, triangles) = square(8, 0.5, 1.0);
+    let mut body = Deformable::sheet(rest.clone(), triangles, cotton()).unwrap();
+    body.set_newton_iterations(Some(2)).unwrap();
+    let (h, g, alpha) = (0.01, -9.81, cotton().mass_damping);
+    let (mut fall, mut speed) = (0.0, 0.0);
+    for _ in 0..20 {
+        let report = body.step(h, [0.0, g, 0.0]).unwrap();
+        assert_eq!(report.iterations, 0);
+        speed = (speed + h * g) / (1.0 + alpha * h);
+        fall += h * speed;
+    }
+    for (p, r) in body.positions.iter().zip(&rest) {
+        assert!((p[0] - r[0]).abs() < 1e-12 && (p[2] - r[2]).abs() < 1e-12);
+        assert!(
+            (p[1] - (r[1] + fall)).abs() < 1e-12,
+            "{} against {}",
+            p[1],
+            r[1] + fall
+        );
+    }
+    for u in &body.velocities {
+        assert!((u[1] - speed).abs() < 1e-9, "{} against {speed}", u[1]);
+    }
+}
+
+/// Cloth dropped on a ball in steps cut short after two Newton iterations
+/// (Baraff and Witkin 1998's truncated backward Euler, with one more
+/// iteration) never passes into the ball nor through itself, and comes to
+/// rest draped where the converged cloth does.
+#[test]
+fn cloth_in_capped_steps_drapes_over_a_sphere_like_converged_cloth() {
+    let n = 20;
+    let (rest, triangles) = square(n, 1.2, 0.6);
+    let radius = 0.3;
+    let centre = [0.0, 0.25, 0.0];
+    let drape = |iterations: Option<usize>| {
+        let mut body = Deformable::sheet(rest.clone(), triangles.clone(), cotton()).unwrap();
+        body.set_newton_iterations(iterations).unwrap();
+        body.set_colliders(vec![
+            Collider::ball(centre, radius)
+                .unwrap()
+                .with_friction(0.3)
+                .unwrap(),
+        ]);
+        let mut deepest = f64::INFINITY;
+        let mut iterations = 0;
+        for _ in 0..150 {
+            iterations += body
+                .step(1.0 / 100.0, [0.0, -9.81, 0.0])
+                .unwrap()
+                .iterations;
+            for p in &body.positions {
+                deepest = deepest.min((v(*p) - v(centre)).norm() - radius);
+            }
+        }
+        (body.positions, deepest, iterations)
+    };
+    let (converged, _, converged_iterations) = drape(None);
+    let (capped, deepest, capped_iterations) = drape(Some(2));
+    let apart = converged
+        .iter()
+        .zip(&capped)
+        .map(|(a, b)| (v(*a) - v(*b)).norm())
+        .collect::<Vec<_>>();
+    let mean = apart.iter().sum::<f64>() / apart.len() as f64;
+    println!(
+        "Newton iterations {capped_iterations} capped, {converged_iterations} converged; \
+         closest approach {deepest:.2e} m; apart by {mean:.2e} m on average"
+    );
+    assert!(deepest > -1e-4, "the cloth went {deepest} m into the ball");
+    assert_eq!(self_intersections(&capped, &triangles), 0);
+    assert!(capped_iterations < converged_iterations);
+    // 1.8 cm on average on this 1.2 m sheet, whose folds fall where they
+    // may: each run's are its own.
+    assert!(
+        mean < 0.03,
+        "the capped drape is {mean} m from the converged one"
+    );
+}
+
 /// Bad sheets are refused with what to fix.
 #[test]
 fn bad_sheets_are_refused() {
@@ -232,4 +319,5 @@ fn bad_sheets_are_refused() {
     let mut body = Deformable::sheet(rest, triangles, cotton()).unwrap();
     let error = body.pin(&[100]).unwrap_err().to_string();
     assert!(error.contains("100"), "{error}");
+    assert!(body.set_newton_iterations(Some(0)).is_err());
 }
