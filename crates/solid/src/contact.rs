@@ -135,13 +135,12 @@ impl Reaction {
 }
 
 /// Moves every surface point that ends a step more than `tolerance` inside a
-/// collider back onto the collider's surface. This is the last guard that
-/// nothing passes into a collider: where the penalty was not converged (a
-/// time step cut short after a few Newton iterations), or where a point came
-/// faster than its contact was looked for. A point at signed distance
-/// `d < 0` (outward normal `n`) moves by `-d n`, shared over its free
-/// vertices as the least-norm change (`w_k / sum w_j^2` of it to vertex `k`
-/// of weight `w_k`). Over a step of `h` the body gains the impulse
+/// collider back onto the collider's surface: a time step cut short after a
+/// few Newton iterations ends before its penalty has pushed every point out,
+/// and a point may have come faster than its contact was looked for. A point
+/// at signed distance `d < 0` (outward normal `n`) moves by `-d n`, shared
+/// over its free vertices as the least-norm change (`w_k / sum w_j^2` of it
+/// to vertex `k` of weight `w_k`). Over a step of `h` the body gains the impulse
 /// `sum m_k dx_k / h`, and the collider gets it back as its reaction.
 /// Returns the number of points moved.
 #[allow(clippy::too_many_arguments)]

@@ -863,18 +863,24 @@ impl Deformable {
                 &inverse_mass,
                 &mut x,
             )?;
-            let pushed = push_out(
-                &self.surface,
-                &self.colliders,
-                &self.mass,
-                &free,
-                &mut x,
-                h,
-                problem.position_tolerance,
-                &mut reactions,
-            );
-            // The motion the self-collision answer checked has changed.
-            checked &= pushed == 0;
+            // A converged step's penalty holds its points: where a hard
+            // impact presses them deeper than the tolerance for a moment,
+            // the penalty's force, not a push, must stop them (a push there
+            // cost the torus a Newton iteration a step).
+            if self.newton_iterations.is_some() {
+                let pushed = push_out(
+                    &self.surface,
+                    &self.colliders,
+                    &self.mass,
+                    &free,
+                    &mut x,
+                    h,
+                    problem.position_tolerance,
+                    &mut reactions,
+                );
+                // The motion the self-collision answer checked has changed.
+                checked &= pushed == 0;
+            }
         }
         for (total, r) in self.reactions.iter_mut().zip(&reactions) {
             total.add_reaction(r);
