@@ -151,17 +151,22 @@ def test_cloth_drapes_over_a_sphere_without_passing_through_it(newton_iterations
         points = sim.solids[0].vertices()
         closest = min(closest, (np.linalg.norm(points - (0, 0.3, 0), axis=1) - 0.15).min())
     points = sim.solids[0].vertices()
-    # It rests on the ball's top and hangs down its sides.
-    assert closest > -1e-3
+    # It rests on the ball's top and hangs down its sides. The converged
+    # steps' penalty holds it within a millimetre; a capped step puts any
+    # vertex left inside back on the surface.
+    assert closest > (-1e-3 if newton_iterations is None else -1e-4)
     assert points[:, 1].max() < 0.47
     assert points[:, 1].min() < 0.3
 
 
-def test_pinned_vertices_hold_a_hanging_sheet():
+@pytest.mark.parametrize("newton_iterations", [None, 2])
+def test_pinned_vertices_hold_a_hanging_sheet(newton_iterations):
     scene = room()
     sheet = mb.shapes.sheet((0, 0.8, 0), (0.3, 0.3), spacing=0.05, normal="z")
     top = mb.shapes.box((-1, 0.94, -1), (1, 1, 1))
-    scene.add_shell(sheet, mb.Cloth(mass_damping=1.0), pinned=top)
+    scene.add_shell(
+        sheet, mb.Cloth(mass_damping=1.0), pinned=top, newton_iterations=newton_iterations
+    )
     sim = mb.Simulation(scene)
     pinned = sheet.vertices[:, 1] > 0.94
     assert pinned.sum() == 7
@@ -232,7 +237,7 @@ def test_bad_solids_are_refused():
     sheet = mb.shapes.sheet((0, 0.5, 0), (0.2, 0.2), spacing=0.05)
     with pytest.raises(ValueError, match="pinned vertex 1000 does not exist"):
         scene.add_shell(sheet, pinned=[1000])
-    for iterations in (0, -1, 2.5, True):
+    for iterations in (0, -1, 101, 2.5, True):
         with pytest.raises(ValueError, match="newton_iterations"):
             scene.add_shell(sheet, newton_iterations=iterations)
     with pytest.raises(TypeError, match="Surface"):

@@ -220,11 +220,11 @@ class SmokeSource:
 
 
 def _iterations(name: str, value: int | None) -> int | None:
-    """``value`` as a positive whole number of iterations, or None."""
+    """``value`` as a whole number of iterations from 1 to 100, or None."""
     if value is None:
         return None
-    if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 1:
-        raise ValueError(f"{name} must be a positive whole number or None, got {value!r}")
+    if isinstance(value, bool) or not isinstance(value, int | np.integer) or not 1 <= value <= 100:
+        raise ValueError(f"{name} must be a whole number from 1 to 100, or None, got {value!r}")
     return int(value)
 
 
@@ -546,11 +546,15 @@ class Scene:
 
         Each step is solved by Newton's method to a thousandth of an element
         (``newton_iterations=None``), or stopped after at most
-        ``newton_iterations`` iterations: the truncated backward Euler of
-        production cloth solvers, several times faster on a sheet folding
-        over an obstacle, with a little more stretch (``benches/RESULTS.md``
-        measures both). Either way nothing passes through the obstacles or
-        through the sheet itself."""
+        ``newton_iterations`` iterations (1 to 100): the truncated backward
+        Euler of production cloth solvers, four to five times faster on a
+        sheet folding over an obstacle, with more stretch at its free edges
+        (``benches/RESULTS.md`` measures both). A capped step starts from
+        where each vertex would fly freely, stopped where its way meets an
+        obstacle, and puts a vertex it leaves inside an obstacle back where
+        it came in; a converged step is held out by the contact's penalty.
+        No Newton step carries a vertex through an obstacle, and the sheet
+        does not pass through itself."""
         if not isinstance(surface, Surface):
             raise TypeError(
                 "a shell's surface is a meltburn.solids.Surface (mb.shapes.sheet or "

@@ -6,6 +6,7 @@
 use crate::SolidError;
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use parry3d_f64::math::Vector;
+use parry3d_f64::query::Ray;
 use parry3d_f64::shape::{SharedShape, TriMeshFlags};
 
 /// A rigid collision object: its shape in its own frame, where that frame is
@@ -151,6 +152,24 @@ impl Collider {
         Ok(self)
     }
 
+    /// The fraction of the way from `from` to `to` at which the segment
+    /// first meets the collider's surface (`None`: it does not), for a
+    /// `from` outside the collider. A thin collider that a move would cross
+    /// whole is met here though both ends are outside it.
+    pub fn first_hit(&self, from: &Vector3<f64>, to: &Vector3<f64>) -> Option<f64> {
+        let inverse = self.pose.inverse();
+        let origin = inverse.transform_point(&(*from).into());
+        let direction = inverse.transform_vector(&(to - from));
+        if direction.norm_squared() == 0.0 {
+            return None;
+        }
+        let ray = Ray::new(
+            Vector::new(origin.x, origin.y, origin.z),
+            Vector::new(direction.x, direction.y, direction.z),
+        );
+        self.shape.cast_local_ray(&ray, 1.0, false)
+    }
+
     /// Signed distance from `p` to the surface (negative inside) and the
     /// outward unit normal of the nearest surface point.
     pub fn signed_distance(&self, p: &Vector3<f64>) -> (f64, Vector3<f64>) {
@@ -253,6 +272,20 @@ mod tests {
             (d + 0.5).abs() < 1e-12 && (n - Vector3::z()).norm() < 1e-12,
             "{d} {n}"
         );
+    }
+
+    /// A segment that crosses a thin slab whole meets it at its near face;
+    /// one that stops short, or passes beside it, does not.
+    #[test]
+    fn a_segment_through_a_thin_slab_meets_its_near_face() {
+        let slab = Collider::cuboid([0.0, 0.5, 0.0], [1.0, 0.005, 1.0]).expect("slab");
+        let from = Vector3::new(0.2, 0.6, 0.0);
+        let t = slab
+            .first_hit(&from, &Vector3::new(0.2, 0.4, 0.0))
+            .expect("a hit");
+        assert!((t - 0.475).abs() < 1e-12, "{t}");
+        assert_eq!(slab.first_hit(&from, &Vector3::new(0.2, 0.51, 0.0)), None);
+        assert_eq!(slab.first_hit(&from, &Vector3::new(3.0, 0.4, 0.0)), None);
     }
 
     /// On the surface of an unbounded half-space the normal is still its own.

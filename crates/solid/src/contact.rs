@@ -134,21 +134,24 @@ impl Reaction {
     }
 }
 
-/// Moves every surface point that ends a step more than `tolerance` inside a
-/// collider back onto the collider's surface: a time step cut short after a
-/// few Newton iterations ends before its penalty has pushed every point out,
-/// and a point may have come faster than its contact was looked for. A point
-/// at signed distance `d < 0` (outward normal `n`) moves by `-d n`, shared
-/// over its free vertices as the least-norm change (`w_k / sum w_j^2` of it
-/// to vertex `k` of weight `w_k`). Over a step of `h` the body gains the impulse
-/// `sum m_k dx_k / h`, and the collider gets it back as its reaction.
-/// Returns the number of points moved.
+/// Moves every surface point that ends a move from `from` to `x` more than
+/// `tolerance` inside a collider back onto the collider's surface: a time
+/// step cut short after a few Newton iterations ends before its penalty has
+/// pushed every point out. A point that started outside goes back to where
+/// its way entered (so a thin collider is never left by its far side); one
+/// that started inside goes to the nearest surface point, by `-d n` for
+/// signed distance `d` and outward normal `n`. The move is shared over the
+/// point's free vertices as the least-norm change (`w_k / sum w_j^2` of it
+/// to vertex `k` of weight `w_k`). Over a step of `h` the body gains the
+/// impulse `sum m_k dx_k / h`, and the collider gets it back as its
+/// reaction. Returns the number of points moved.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn push_out(
     points: &[SurfacePoint],
     colliders: &[Collider],
     mass: &[f64],
     free: &[bool],
+    from: &[[f64; 3]],
     x: &mut [[f64; 3]],
     h: f64,
     tolerance: f64,
@@ -170,7 +173,14 @@ pub(crate) fn push_out(
             if d >= -tolerance {
                 continue;
             }
-            let offset = -d * n;
+            let start = points[i].position(from);
+            let entry = (collider.signed_distance(&start).0 > 0.0)
+                .then(|| collider.first_hit(&start, &p))
+                .flatten();
+            let offset = match entry {
+                Some(t) => start + t * (p - start) - p,
+                None => -d * n,
+            };
             let point = &points[i];
             let vertices = (0..4).filter(|&k| {
                 let v = point.vertices[k];
@@ -264,6 +274,30 @@ impl ElementSet for Contacts<'_> {
         let (_, _, stiffness) = penalty(self.pairs[e].stiffness, self.smoothing, gap);
         spread_block(point, &(stiffness * n * n.transpose()))
     }
+
+    /// A point outside its collider that the move would take into it and
+    /// out again, or past the middle to where the nearest surface is the
+    /// far one (whose penalty would push it on through), goes only as far
+    /// as the surface it meets.
+    fn crossing_free_fraction(&self, e: usize, x: &[[f64; 3]], direction: &[[f64; 3]]) -> f64 {
+        let pair = self.pairs[e];
+        let point = &self.points[pair.point as usize];
+        let collider = &self.colliders[pair.collider as usize];
+        let from = point.position(x);
+        let to = from + point.position(direction);
+        if collider.signed_distance(&from).0 <= 0.0 {
+            return 1.0;
+        }
+        let Some(t) = collider.first_hit(&from, &to) else {
+            return 1.0;
+        };
+        let (d, n) = collider.signed_distance(&to);
+        if d > 0.0 || n.dot(&(to - from)) > 0.0 {
+            t
+        } else {
+            1.0
+        }
+    }
 }
 
 #[cfg(test)]
@@ -293,6 +327,7 @@ mod tests {
         ];
         let h = 0.01;
         let mut reactions = vec![Reaction::default()];
+        let from = x.clone();
         // Vertex 1 is also a point of its own, inside the ball where it
         // started, but the edge's move has taken it out.
         let moved = push_out(
@@ -300,6 +335,7 @@ mod tests {
             &[ball],
             &mass,
             &free,
+            &from,
             &mut x,
             h,
             1e-9,
@@ -318,5 +354,29 @@ mod tests {
             gained += mass[v] * (Vector3::from(x[v]) - Vector3::from(before[v])) / h;
         }
         assert!((reactions[0].impulse + gained).norm() < 1e-9 * gained.norm());
+    }
+
+    /// A point that came down into a thin slab past its middle goes back out
+    /// of the top, where it came in, not out of the nearer bottom.
+    #[test]
+    fn a_point_goes_back_out_where_it_came_in() {
+        let slab = Collider::cuboid([0.0, 0.5, 0.0], [1.0, 0.005, 1.0]).expect("slab");
+        let from = [[0.1, 0.52, 0.0]];
+        let mut x = [[0.1, 0.497, 0.0]];
+        let mut reactions = vec![Reaction::default()];
+        let moved = push_out(
+            &[SurfacePoint::vertex(0)],
+            &[slab],
+            &[1.0],
+            &[true],
+            &from,
+            &mut x,
+            0.01,
+            0.0,
+            &mut reactions,
+        );
+        assert_eq!(moved, 1);
+        assert!((x[0][1] - 0.505).abs() < 1e-12, "{:?}", x[0]);
+        assert!(reactions[0].impulse.y < 0.0);
     }
 }

@@ -13,14 +13,15 @@ use crate::SolidError;
 use crate::bending::Hinges;
 use crate::collider::Collider;
 use crate::contact::{ContactPair, Contacts, Reaction, SurfacePoint, push_out};
-use crate::elements::ElementSet;
+use crate::elements::{ElementSet, NONE};
 use crate::friction::FrictionPass;
 use crate::hessian::{Factor, Pattern};
-use crate::implicit::{Increment, Problem, SolveReport};
+use crate::implicit::{Increment, MAX_NEWTON_ITERATIONS, Problem, SolveReport};
 use crate::material::{Cloth, Elastic};
 use crate::membrane::Membrane;
 use crate::self_collision::SelfCollision;
 use crate::tetrahedra::Tetrahedra;
+use rayon::prelude::*;
 use std::collections::HashMap;
 
 /// Rounds of friction impulses after each solve, at most.
@@ -373,11 +374,13 @@ impl Deformable {
     /// that would end a step inside a collider is put back on its surface. A
     /// volume's steps are always solved to their tolerance.
     pub fn set_newton_iterations(&mut self, iterations: Option<usize>) -> Result<(), SolidError> {
-        if iterations == Some(0) {
+        if let Some(n) = iterations
+            && !(1..=MAX_NEWTON_ITERATIONS).contains(&n)
+        {
             return Err(SolidError::Parameter {
                 parameter: "newton_iterations",
-                value: 0.0,
-                requirement: "a time step takes at least one Newton iteration",
+                value: n as f64,
+                requirement: "a time step takes from 1 to 100 Newton iterations",
             });
         }
         if iterations.is_some() && matches!(self.body, Body::Volume { .. }) {
@@ -707,12 +710,13 @@ impl Deformable {
     /// Moves the start `x` of a truncated step's Newton iteration to where
     /// each free vertex would be in free flight, `x = (x_n + h v_n + alpha h
     /// x_n + h^2 g) / (1 + alpha h)` (the step's exact solution for a body
-    /// moving without strain), with the points that would end inside a
-    /// collider put back on its surface, where that lowers the incremental
-    /// potential. From `x_n`, a line search that cuts the first Newton step
-    /// where the sheet meets an obstacle would cut it for the whole sheet,
-    /// and an iteration stopped after a few steps would hold back the parts
-    /// still falling freely.
+    /// moving without strain), stopping each surface point where its way
+    /// first meets a collider (so that none crosses a thin one whole) and
+    /// putting one that started inside back on its surface, and only where
+    /// that lowers the incremental potential. From `x_n`, a line
+    /// search that cuts the first Newton step where the sheet meets an
+    /// obstacle would cut it for the whole sheet, and an iteration stopped
+    /// after a few steps would hold back the parts still falling freely.
     fn start_in_flight(
         &self,
         problem: &Problem<'_>,
@@ -721,7 +725,7 @@ impl Deformable {
         free: &[bool],
         x: &mut [[f64; 3]],
     ) {
-        let (alpha, _) = self.damping();
+        let alpha = problem.alpha;
         let mut flight = x.to_vec();
         for (i, p) in flight.iter_mut().enumerate() {
             if free[i] {
@@ -731,12 +735,44 @@ impl Deformable {
                 });
             }
         }
+        // The fraction of its way each surface point may fly: as far as
+        // where it first meets a collider. One inside already flies, and is
+        // put back on the surface below.
+        let reach: Vec<f64> = self
+            .surface
+            .par_iter()
+            .map(|point| {
+                let (from, to) = (point.position(x), point.position(&flight));
+                self.colliders
+                    .iter()
+                    .map(|c| {
+                        if c.signed_distance(&from).0 <= 0.0 {
+                            1.0
+                        } else {
+                            c.first_hit(&from, &to).unwrap_or(1.0)
+                        }
+                    })
+                    .fold(1.0, f64::min)
+            })
+            .collect();
+        for (point, &t) in self.surface.iter().zip(&reach) {
+            if t < 1.0 {
+                for k in 0..4 {
+                    let v = point.vertices[k];
+                    if v != NONE && free[v as usize] {
+                        let v = v as usize;
+                        flight[v] = std::array::from_fn(|a| x[v][a] + t * (flight[v][a] - x[v][a]));
+                    }
+                }
+            }
+        }
         let mut ignored = vec![Reaction::default(); self.colliders.len()];
         push_out(
             &self.surface,
             &self.colliders,
             &self.mass,
             free,
+            x,
             &mut flight,
             h,
             0.0,
@@ -863,16 +899,18 @@ impl Deformable {
                 &inverse_mass,
                 &mut x,
             )?;
-            // A converged step's penalty holds its points: where a hard
-            // impact presses them deeper than the tolerance for a moment,
-            // the penalty's force, not a push, must stop them (a push there
-            // cost the torus a Newton iteration a step).
+            // A body whose steps are solved to their tolerance is held out
+            // by its penalty: where a hard impact presses points deeper
+            // than the tolerance for a moment, the penalty's force, not a
+            // push, must stop them (a push there cost the torus a Newton
+            // iteration a step).
             if self.newton_iterations.is_some() {
                 let pushed = push_out(
                     &self.surface,
                     &self.colliders,
                     &self.mass,
                     &free,
+                    start,
                     &mut x,
                     h,
                     problem.position_tolerance,

@@ -47,4 +47,11 @@ pub(crate) trait ElementSet: Sync {
     fn inversion_free_fraction(&self, _e: usize, _x: &[[f64; 3]], _direction: &[[f64; 3]]) -> f64 {
         1.0
     }
+    /// The largest fraction of the move `direction` from `x` that does not
+    /// carry element `e` through a collider (in at one side and out at, or
+    /// nearer to, another), at most 1: an energy evaluated only at the
+    /// move's ends would not see a thin collider crossed whole.
+    fn crossing_free_fraction(&self, _e: usize, _x: &[[f64; 3]], _direction: &[[f64; 3]]) -> f64 {
+        1.0
+    }
 }

@@ -277,6 +277,20 @@ impl Problem<'_> {
             .fold(1.0, f64::min)
     }
 
+    /// The largest fraction of the move `direction` from `x` that carries no
+    /// contact point through its collider.
+    fn crossing_free_fraction(&self, x: &[[f64; 3]], direction: &[[f64; 3]]) -> f64 {
+        self.constraints
+            .iter()
+            .map(|set| {
+                (0..set.count())
+                    .into_par_iter()
+                    .map(|e| set.crossing_free_fraction(e, x, direction))
+                    .reduce(|| 1.0, f64::min)
+            })
+            .fold(1.0, f64::min)
+    }
+
     /// Minimises the potential from `x`, in place.
     /// The factor of the last Hessian factored is left in `last_factor`.
     pub(crate) fn solve(
@@ -306,7 +320,7 @@ impl Problem<'_> {
         let damped = self.dynamic.is_some() && self.beta > 0.0;
         let iteration_limit = self.iteration_limit.filter(|_| self.dynamic.is_some());
         let mut steps_accepted = 0;
-        for iteration in 0..100 {
+        for iteration in 0..MAX_NEWTON_ITERATIONS {
             // After a few failures the exact Hessian is tried again every
             // few iterations: the projected one converges only linearly,
             // and the state that defeated the exact one may have passed.
@@ -433,7 +447,9 @@ impl Problem<'_> {
     /// does. The residual's norm is no guide: a bent beam's linear solution
     /// leaves large axial residuals that the next step removes. Unless
     /// `let_through`, no element turns inside out along the step; `blocked`
-    /// is set when one nearly flat already held the step to a sliver.
+    /// is set when one nearly flat already held the step to a sliver. No
+    /// contact point passes through its collider along the step, blocked or
+    /// not.
     fn line_search(
         &self,
         x: &mut Vec<[f64; 3]>,
@@ -463,6 +479,8 @@ impl Problem<'_> {
             self.inversion_free_fraction(x, &direction)
         };
         *blocked = safe < BLOCKING;
+        // Not even a blocked element lets a point through a collider.
+        let safe = safe.min(self.crossing_free_fraction(x, &direction));
         let mut fraction = if safe < 1.0 { 0.9 * safe } else { 1.0 };
         for _ in 0..12 {
             let trial: Vec<[f64; 3]> = x
@@ -484,6 +502,9 @@ impl Problem<'_> {
         None
     }
 }
+
+/// Newton iterations a solve takes at most.
+pub(crate) const MAX_NEWTON_ITERATIONS: usize = 100;
 
 /// Once the exact Hessian has failed a few times it is tried every this
 /// many iterations.

@@ -291,19 +291,67 @@ fn cloth_in_capped_steps_drapes_over_a_sphere_like_converged_cloth() {
         .map(|(a, b)| (v(*a) - v(*b)).norm())
         .collect::<Vec<_>>();
     let mean = apart.iter().sum::<f64>() / apart.len() as f64;
+    let extent = |x: &[[f64; 3]]| {
+        let heights = x.iter().map(|p| p[1]);
+        (
+            heights.clone().fold(f64::NEG_INFINITY, f64::max),
+            heights.fold(f64::INFINITY, f64::min),
+        )
+    };
+    let ((top, lowest), (converged_top, converged_lowest)) = (extent(&capped), extent(&converged));
     println!(
         "Newton iterations {capped_iterations} capped, {converged_iterations} converged; \
-         closest approach {deepest:.2e} m; apart by {mean:.2e} m on average"
+         closest approach {deepest:.2e} m; apart by {mean:.2e} m on average; top {top:.4} \
+         against {converged_top:.4} m, lowest {lowest:.4} against {converged_lowest:.4} m"
     );
     assert!(deepest > -1e-4, "the cloth went {deepest} m into the ball");
     assert_eq!(self_intersections(&capped, &triangles), 0);
     assert!(capped_iterations < converged_iterations);
-    // 1.8 cm on average on this 1.2 m sheet, whose folds fall where they
-    // may: each run's are its own.
+    // It rests on the ball's top and hangs as far down its sides; its folds
+    // fall where they may (3.4 cm from the converged ones on average on this
+    // 1.2 m sheet; 1.1 and 1.3 cm with three and six iterations a step).
     assert!(
-        mean < 0.03,
+        (top - converged_top).abs() < 5e-3,
+        "top {top} against {converged_top}"
+    );
+    assert!(
+        (lowest - converged_lowest).abs() < 5e-3,
+        "lowest {lowest} against {converged_lowest}"
+    );
+    assert!(
+        mean < 0.05,
         "the capped drape is {mean} m from the converged one"
     );
+}
+
+/// A sheet thrown at a slab a centimetre thick at 6 m/s would cross it
+/// whole in one 1/120 s step (5 cm). Its capped steps' flight stops where
+/// each vertex's way meets the slab, so the sheet lands on it instead of
+/// passing through, whether its steps are capped or converged.
+#[test]
+fn a_fast_sheet_does_not_pass_through_a_thin_slab() {
+    let (rest, triangles) = square(8, 0.3, 0.6);
+    let top = 0.505;
+    for iterations in [Some(2), None] {
+        let mut body = Deformable::sheet(rest.clone(), triangles.clone(), cotton()).unwrap();
+        body.set_newton_iterations(iterations).unwrap();
+        body.set_colliders(vec![
+            Collider::cuboid([0.0, 0.5, 0.0], [1.0, 0.005, 1.0]).unwrap(),
+        ]);
+        for u in &mut body.velocities {
+            *u = [0.0, -6.0, 0.0];
+        }
+        let mut lowest = f64::INFINITY;
+        for _ in 0..30 {
+            body.step(1.0 / 120.0, [0.0, -9.81, 0.0]).unwrap();
+            lowest = body.positions.iter().map(|p| p[1]).fold(lowest, f64::min);
+        }
+        println!("{iterations:?} iterations: lowest point {lowest:.4} m");
+        assert!(
+            lowest > top - 1e-4,
+            "with {iterations:?} iterations the sheet reached {lowest} m, below the slab's top {top} m"
+        );
+    }
 }
 
 /// Bad sheets are refused with what to fix.
@@ -320,4 +368,5 @@ fn bad_sheets_are_refused() {
     let error = body.pin(&[100]).unwrap_err().to_string();
     assert!(error.contains("100"), "{error}");
     assert!(body.set_newton_iterations(Some(0)).is_err());
+    assert!(body.set_newton_iterations(Some(101)).is_err());
 }

@@ -225,6 +225,14 @@ fn bad_bodies_are_refused() {
         body.pin(&[99]),
         Err(SolidError::Pin { vertex: 99, .. })
     ));
+    // Only a sheet's steps can be cut short.
+    assert!(matches!(
+        body.set_newton_iterations(Some(2)),
+        Err(SolidError::Parameter {
+            parameter: "newton_iterations",
+            ..
+        })
+    ));
     elements[0][1] = 42;
     assert!(matches!(
         Deformable::new(rest, elements, steel_like(1e5, 0.3)),
