@@ -307,9 +307,9 @@ fn cloth_in_capped_steps_drapes_over_a_sphere_like_converged_cloth() {
     assert!(deepest > -1e-4, "the cloth went {deepest} m into the ball");
     assert_eq!(self_intersections(&capped, &triangles), 0);
     assert!(capped_iterations < converged_iterations);
-    // It rests on the ball's top and hangs as far down its sides; its folds
-    // fall where they may (3.4 cm from the converged ones on average on this
-    // 1.2 m sheet; 1.1 and 1.3 cm with three and six iterations a step).
+    // It rests on the ball's top and hangs as far down its sides (3.7 mm
+    // higher); its folds fall where they may (1.7 cm from the converged ones
+    // on average on this 1.2 m sheet).
     assert!(
         (top - converged_top).abs() < 5e-3,
         "top {top} against {converged_top}"
