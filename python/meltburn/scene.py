@@ -548,7 +548,7 @@ class Scene:
         (``newton_iterations=None``), or stopped after at most
         ``newton_iterations`` iterations (1 to 100): the truncated backward
         Euler of production cloth solvers, four to five times faster on a
-        sheet folding over an obstacle, with more stretch at its free edges
+        sheet folding over an obstacle, whose folds then fall differently
         (``benches/RESULTS.md`` measures both). A capped step starts from
         where each vertex would fly freely, stopped where its way meets an
         obstacle, and puts a vertex it leaves inside an obstacle back where

@@ -723,15 +723,12 @@ fn shell(at: &str, s: &ShellSpec, meshes: &[TriangleMesh]) -> Result<Elastic3, S
     let iterations = s
         .newton_iterations
         .map(|n| {
-            usize::try_from(n)
-                .ok()
-                .filter(|n| (1..=100).contains(n))
-                .ok_or_else(|| {
-                    SceneError::invalid(
-                        format!("{at}.newton_iterations"),
-                        format!("must be a whole number from 1 to 100, or None, got {n}"),
-                    )
-                })
+            usize::try_from(n).map_err(|_| {
+                SceneError::invalid(
+                    format!("{at}.newton_iterations"),
+                    format!("must be a positive whole number or None, got {n}"),
+                )
+            })
         })
         .transpose()?;
     body.set_newton_iterations(iterations)

@@ -369,9 +369,9 @@ impl Deformable {
     /// tolerance). A capped step is the truncated backward Euler of
     /// production cloth solvers (Baraff and Witkin 1998 take a single
     /// Newton step): much faster where the sheet folds over an obstacle,
-    /// and a stiff sheet stretches a little more. Its Newton iteration
-    /// starts from where each vertex would fly freely, and a surface point
-    /// that would end a step inside a collider is put back on its surface. A
+    /// whose folds then fall differently. Its Newton iteration starts from
+    /// where each vertex would fly freely, and a surface point that would
+    /// end a step inside a collider goes back out where it came in. A
     /// volume's steps are always solved to their tolerance.
     pub fn set_newton_iterations(&mut self, iterations: Option<usize>) -> Result<(), SolidError> {
         if let Some(n) = iterations
@@ -393,11 +393,6 @@ impl Deformable {
         }
         self.newton_iterations = iterations;
         Ok(())
-    }
-
-    /// The cap on the Newton iterations of a time step, if any.
-    pub fn newton_iterations(&self) -> Option<usize> {
-        self.newton_iterations
     }
 
     /// The tetrahedra (empty for a sheet).
@@ -574,12 +569,16 @@ impl Deformable {
         pairs
     }
 
+    /// Which vertices the solve moves: neither pinned nor massless.
+    fn free_vertices(&self) -> Vec<bool> {
+        (0..self.positions.len())
+            .map(|i| !self.pinned[i] && self.mass[i] > 0.0)
+            .collect()
+    }
+
     fn ensure_pattern(&mut self) -> Result<(), SolidError> {
         if self.pattern.is_none() {
-            let free: Vec<bool> = (0..self.positions.len())
-                .map(|i| !self.pinned[i] && self.mass[i] > 0.0)
-                .collect();
-            self.pattern = Some(Pattern::new(&free, &self.elastic_sets())?);
+            self.pattern = Some(Pattern::new(&self.free_vertices(), &self.elastic_sets())?);
         }
         Ok(())
     }
@@ -842,9 +841,7 @@ impl Deformable {
             .pattern
             .as_ref()
             .ok_or_else(|| SolidError::Solver("the sparsity pattern was not built".to_string()))?;
-        let free: Vec<bool> = (0..x.len())
-            .map(|i| !self.pinned[i] && self.mass[i] > 0.0)
-            .collect();
+        let free = self.free_vertices();
         if let (Some(increment), Some(_)) = (dynamic, self.newton_iterations) {
             self.start_in_flight(&problem, pattern, increment, &free, &mut x);
         }

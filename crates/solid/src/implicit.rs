@@ -266,29 +266,17 @@ impl Problem<'_> {
     /// The largest fraction of the move `direction` from `x` that turns no
     /// elastic element inside out.
     fn inversion_free_fraction(&self, x: &[[f64; 3]], direction: &[[f64; 3]]) -> f64 {
-        self.elastic
-            .iter()
-            .map(|set| {
-                (0..set.count())
-                    .into_par_iter()
-                    .map(|e| set.inversion_free_fraction(e, x, direction))
-                    .reduce(|| 1.0, f64::min)
-            })
-            .fold(1.0, f64::min)
+        smallest_fraction(self.elastic, |set, e| {
+            set.inversion_free_fraction(e, x, direction)
+        })
     }
 
     /// The largest fraction of the move `direction` from `x` that carries no
     /// contact point through its collider.
     fn crossing_free_fraction(&self, x: &[[f64; 3]], direction: &[[f64; 3]]) -> f64 {
-        self.constraints
-            .iter()
-            .map(|set| {
-                (0..set.count())
-                    .into_par_iter()
-                    .map(|e| set.crossing_free_fraction(e, x, direction))
-                    .reduce(|| 1.0, f64::min)
-            })
-            .fold(1.0, f64::min)
+        smallest_fraction(self.constraints, |set, e| {
+            set.crossing_free_fraction(e, x, direction)
+        })
     }
 
     /// Minimises the potential from `x`, in place.
@@ -572,6 +560,22 @@ impl Problem<'_> {
 /// Iterations moving vertices less than this many position tolerances end
 /// a solve that has run out of iterations.
 const STALLED: f64 = 100.0;
+
+/// The smallest of `fraction(set, e)` over every element `e` of the sets,
+/// and 1.
+fn smallest_fraction(
+    sets: &[&dyn ElementSet],
+    fraction: impl Fn(&dyn ElementSet, usize) -> f64 + Sync,
+) -> f64 {
+    sets.iter()
+        .map(|&set| {
+            (0..set.count())
+                .into_par_iter()
+                .map(|e| fraction(set, e))
+                .reduce(|| 1.0, f64::min)
+        })
+        .fold(1.0, f64::min)
+}
 
 /// The largest vertex displacement of a Newton step.
 fn largest_move(step: &[f64]) -> f64 {
