@@ -7,7 +7,9 @@
 
 mod error;
 pub mod fire;
+mod flow;
 pub mod forces;
+mod gas;
 pub mod liquid;
 pub mod obstacles;
 mod parameters;
@@ -15,6 +17,7 @@ mod smoke;
 
 pub use error::FluidError;
 pub use fire::{DivergenceBand, Fire, FireParameters, FireState, FireStep, FuelSource};
+pub use flow::{Flow, FlowSettings, Interface, Projected};
 pub use liquid::{Droplets, Liquid, LiquidParameters, LiquidSource, LiquidState, LiquidStep};
 pub use meltburn_levelset::advection::{self, AdvectionScheme};
 pub use parameters::{GasParameters, SmokeSource};

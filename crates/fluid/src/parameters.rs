@@ -136,9 +136,3 @@ impl<const D: usize> SmokeSource<D> {
         Ok(())
     }
 }
-
-/// Which sides of the domain open to the outside, in the form an advection
-/// [`Layout`](meltburn_levelset::advection::Layout) takes.
-pub(crate) fn open_walls<const D: usize>(walls: &[[Wall; 2]; D]) -> [[bool; 2]; D] {
-    std::array::from_fn(|a| std::array::from_fn(|side| walls[a][side] == Wall::Open))
-}

@@ -11,6 +11,7 @@
 
 mod build;
 mod error;
+mod fluid;
 mod parameters;
 mod shapes;
 mod solids;
@@ -18,10 +19,11 @@ mod spec;
 mod world;
 
 pub use error::SceneError;
+pub use fluid::{Fluid, FluidState};
 pub use shapes::{TriangleMesh, build_shape};
 pub use solids::{RigidState, SheetState, Solid, SolidKind, Solids, SolidsState, SolidsStep};
 pub use spec::{
     ClothSpec, DeformableSpec, ElasticSpec, FireSpec, FuelSourceSpec, GasSpec, LiquidSourceSpec,
     LiquidSpec, RigidSpec, SceneSpec, ShapeSpec, ShellSpec, SmokeSourceSpec, WallSpec,
 };
-pub use world::{Fluid, FluidState, World, WorldState, WorldStep};
+pub use world::{World, WorldState, WorldStep};

@@ -1,17 +1,17 @@
 //! The world and its time step.
 
 use crate::build;
+use crate::fluid::{Fluid, FluidState};
 use crate::parameters::{array, domain_check, gas_parameters, non_negative, positive};
 use crate::solids::{Solids, SolidsState, SolidsStep};
 use crate::spec::WallSpec;
 use crate::{SceneError, SceneSpec, TriangleMesh, build_shape};
-use meltburn_fluid::{
-    DivergenceBand, Fire, FireState, Liquid, LiquidState, Smoke, SmokeSource, SmokeState,
-};
+use meltburn_fluid::{DivergenceBand, Fire, Liquid, Smoke, SmokeSource};
 use meltburn_levelset::shapes::SignedDistance;
 use meltburn_levelset::{Array, Grid};
 use meltburn_pressure::ProjectionReport;
 use meltburn_pressure::Wall;
+use std::time::Instant;
 
 /// What one step of the world did.
 #[derive(Clone, Debug, PartialEq)]
@@ -35,28 +35,6 @@ pub struct WorldStep {
     pub seconds: f64,
     /// Wall-clock seconds of its projection.
     pub projection_seconds: f64,
-}
-
-/// The fluid that fills the domain.
-#[derive(Debug)]
-pub enum Fluid<const D: usize> {
-    /// Air with smoke and heat.
-    Gas(Box<Smoke<D>>),
-    /// Burning gaseous fuel in air: a blue core, hot products and smoke.
-    Fire(Box<Fire<D>>),
-    /// A liquid with a free surface (the rest is air at rest, at zero pressure).
-    Liquid(Box<Liquid<D>>),
-}
-
-/// What the fluid evolves.
-#[derive(Clone, Debug, PartialEq)]
-pub enum FluidState<const D: usize> {
-    /// A gas's state.
-    Gas(SmokeState<D>),
-    /// A fire's state.
-    Fire(Box<FireState<D>>),
-    /// A liquid's state.
-    Liquid(Box<LiquidState<D>>),
 }
 
 /// Everything that evolves: enough to continue exactly where the world was.
@@ -215,12 +193,7 @@ impl<const D: usize> World<D> {
                 ),
             ));
         }
-        let solid = match &fluid {
-            Fluid::Gas(gas) => gas.solid(),
-            Fluid::Fire(fire) => fire.solid(),
-            Fluid::Liquid(liquid) => liquid.solid(),
-        };
-        if solid.as_slice().iter().all(|&s| s) {
+        if fluid.solid().as_slice().iter().all(|&s| s) {
             return Err(SceneError::invalid(
                 "obstacles",
                 "fill the whole domain: no cell is left for the fluid",
@@ -361,15 +334,11 @@ impl<const D: usize> World<D> {
         if self.fluid_idle {
             return self.spec.max_time_step;
         }
-        let stable = match &self.fluid {
-            Fluid::Gas(gas) => gas.max_stable_dt(cfl),
-            Fluid::Fire(fire) => fire.max_stable_dt(cfl),
-            Fluid::Liquid(liquid) => liquid.max_stable_dt(cfl),
-        };
-        stable.min(self.spec.max_time_step)
+        self.fluid.max_stable_dt(cfl).min(self.spec.max_time_step)
     }
 
-    /// Advances by `dt`, s.
+    /// Advances by `dt`, s, in the stages of Losasso et al. 2006, section
+    /// VIII, one call each (`docs/ARCHITECTURE.md`, "One time step").
     pub fn step(&mut self, dt: f64) -> Result<WorldStep, SceneError> {
         if !(dt.is_finite() && dt > 0.0) {
             return Err(SceneError::invalid(
@@ -377,52 +346,58 @@ impl<const D: usize> World<D> {
                 format!("must be a positive number of seconds, got {dt}"),
             ));
         }
-        // DESIGN.md, "One time step": the solids first, then the fluid.
-        let solids = self.solids.as_mut().map(|s| s.step(dt)).transpose()?;
-        let report = |projection, max_speed, seconds, projection_seconds| WorldStep {
-            time: 0.0,
-            dt,
-            projection: Some(projection),
-            solids: solids.clone(),
-            max_speed,
-            particles: 0,
-            droplets: 0,
-            seconds,
-            projection_seconds,
-        };
-        let mut step = match &mut self.fluid {
-            _ if self.fluid_idle => WorldStep {
-                time: 0.0,
-                dt,
-                projection: None,
-                solids: solids.clone(),
-                max_speed: 0.0,
-                particles: 0,
-                droplets: 0,
-                seconds: solids.as_ref().map_or(0.0, |s| s.seconds),
-                projection_seconds: 0.0,
-            },
-            Fluid::Gas(gas) => {
-                let r = gas.step(dt)?;
-                report(r.projection, r.max_speed, r.seconds, r.projection_seconds)
-            }
-            Fluid::Fire(fire) => {
-                let r = fire.step(dt)?;
-                report(r.projection, r.max_speed, r.seconds, r.projection_seconds)
-            }
-            Fluid::Liquid(liquid) => {
-                let r = liquid.step(dt)?;
-                WorldStep {
-                    particles: r.particles,
-                    droplets: r.droplets,
-                    ..report(r.projection, r.max_speed, r.seconds, r.projection_seconds)
+        let started = Instant::now();
+        let solids = self.advance_solids(dt)?;
+        let projection = match self.moving_fluid() {
+            Some(fluid) => {
+                fluid.advect_and_force(dt)?;
+                let projection = fluid.project(dt)?;
+                if let Some(liquid) = fluid.liquid_mut() {
+                    liquid.correct_and_reseed(dt);
                 }
+                Some(projection)
             }
+            None => None,
         };
         self.time += dt;
         self.steps += 1;
-        step.time = self.time;
-        Ok(step)
+        Ok(self.report(dt, solids, projection, started))
+    }
+
+    /// Stage 1: the solids over the step (DESIGN.md, "One time step").
+    fn advance_solids(&mut self, dt: f64) -> Result<Option<SolidsStep>, SceneError> {
+        self.solids.as_mut().map(|s| s.step(dt)).transpose()
+    }
+
+    /// The fluid, unless it is a gas with nothing to move it.
+    fn moving_fluid(&mut self) -> Option<&mut Fluid<D>> {
+        (!self.fluid_idle).then_some(&mut self.fluid)
+    }
+
+    /// What the step `dt` begun at `started` did.
+    fn report(
+        &self,
+        dt: f64,
+        solids: Option<SolidsStep>,
+        projection: Option<meltburn_fluid::Projected>,
+        started: Instant,
+    ) -> WorldStep {
+        let liquid = self.liquid();
+        WorldStep {
+            time: self.time,
+            dt,
+            projection_seconds: projection.as_ref().map_or(0.0, |p| p.seconds),
+            projection: projection.map(|p| p.report),
+            solids,
+            max_speed: if self.fluid_idle {
+                0.0
+            } else {
+                self.fluid.velocity().max_speed()
+            },
+            particles: liquid.map_or(0, |l| l.particles().len()),
+            droplets: liquid.map_or(0, |l| l.droplets().len()),
+            seconds: started.elapsed().as_secs_f64(),
+        }
     }
 
     /// One stable step toward `target` time that never passes it: when the
@@ -457,11 +432,7 @@ impl<const D: usize> World<D> {
         WorldState {
             time: self.time,
             steps: self.steps,
-            fluid: match &self.fluid {
-                Fluid::Gas(gas) => FluidState::Gas(gas.state()),
-                Fluid::Fire(fire) => FluidState::Fire(Box::new(fire.state())),
-                Fluid::Liquid(liquid) => FluidState::Liquid(Box::new(liquid.state())),
-            },
+            fluid: self.fluid.state(),
             solids: self.solids.as_ref().map(Solids::state),
         }
     }
@@ -474,17 +445,7 @@ impl<const D: usize> World<D> {
                 format!("must be a non-negative number, got {}", state.time),
             ));
         }
-        match (&mut self.fluid, state.fluid) {
-            (Fluid::Gas(gas), FluidState::Gas(s)) => gas.set_state(s)?,
-            (Fluid::Fire(fire), FluidState::Fire(s)) => fire.set_state(*s)?,
-            (Fluid::Liquid(liquid), FluidState::Liquid(s)) => liquid.set_state(*s)?,
-            _ => {
-                return Err(SceneError::invalid(
-                    "state",
-                    "belongs to a scene with another fluid (gas, fire and liquid differ)",
-                ));
-            }
-        }
+        self.fluid.set_state(state.fluid)?;
         match (&mut self.solids, state.solids) {
             (Some(solids), Some(s)) => solids.set_state(s)?,
             (None, None) => {}

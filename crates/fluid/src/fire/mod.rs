@@ -33,21 +33,20 @@
 //! that pushes new fuel out of the band (how burning solids will feed the fire).
 
 use crate::error::{check, check_cell_field};
-use crate::forces::{Buoyancy, VorticityConfinement};
+use crate::flow::Interface;
+use crate::gas::Gas;
 use crate::obstacles::solid_cells;
-use crate::smoke::{PreparedSource, prepare_source};
 use crate::{FluidError, SmokeSource};
 
 mod parameters;
 mod sources;
 
-use meltburn_levelset::advection::{AdvectionScratch, Carried, Layout, advect_fields};
+use meltburn_levelset::advection::Layout;
 use meltburn_levelset::geometry::curvature;
 use meltburn_levelset::reinit::reinitialize;
 use meltburn_levelset::shapes::SignedDistance;
-use meltburn_levelset::velocity_advection::{NodeScratch, advect_velocity_at_nodes};
 use meltburn_levelset::{Array, Grid, MacVelocity};
-use meltburn_pressure::{CellKind, Density, Domain, Front, Projection, ProjectionReport};
+use meltburn_pressure::{Front, ProjectionReport};
 pub use parameters::FireParameters;
 use rayon::prelude::*;
 pub use sources::{DivergenceBand, FuelSource};
@@ -88,34 +87,23 @@ pub struct FireStep {
     pub projection_seconds: f64,
 }
 
-/// A fire.
+/// A fire: the gas ([`Gas`]) with a flame front in it.
 #[derive(Debug)]
 pub struct Fire<const D: usize> {
     grid: Grid<D>,
     parameters: FireParameters<D>,
-    velocity: MacVelocity<D>,
+    gas: Gas<D>,
     phi: Array<f32, D>,
-    temperature: Array<f32, D>,
-    smoke: Array<f32, D>,
-    solid: Array<bool, D>,
-    cells: Array<CellKind, D>,
     fuel_sources: Vec<PreparedFuelSource<D>>,
-    smoke_sources: Vec<PreparedSource<D>>,
     band: Option<DivergenceBand<D>>,
-    projection: Projection<D>,
-    confinement: VorticityConfinement<D>,
     steps: u64,
     scratch: Scratch<D>,
 }
 
 #[derive(Debug)]
 struct Scratch<const D: usize> {
-    velocity: MacVelocity<D>,
-    nodes: NodeScratch<D>,
-    cell: AdvectionScratch<D>,
-    cell_out: Array<f32, D>,
-    /// The smoke while it is advected.
-    smoke_out: Array<f32, D>,
+    /// The fuel level set while it is advected.
+    phi: Array<f32, D>,
     ghost: MacVelocity<D>,
 }
 
@@ -153,9 +141,6 @@ impl<const D: usize> Fire<D> {
                 "must be zero or positive (m/s)",
             )?;
         }
-        for s in smoke_sources {
-            s.validate()?;
-        }
         let mut all: Vec<&dyn SignedDistance<D>> = obstacles.to_vec();
         for s in fuel_sources {
             all.push(s.shape.as_ref());
@@ -188,17 +173,6 @@ impl<const D: usize> Fire<D> {
                 index,
             });
         }
-        let smoke_prepared = smoke_sources
-            .iter()
-            .map(|s| prepare_source(grid, &solid, s))
-            .collect();
-        let cells = Array::from_fn_par(grid.cells(), |i| {
-            if solid[i] {
-                CellKind::Solid
-            } else {
-                CellKind::Fluid
-            }
-        });
         let ambient = parameters.gas.buoyancy.ambient_temperature as f32;
         let fuel_t = parameters.fuel_temperature as f32;
         let temperature =
@@ -206,33 +180,32 @@ impl<const D: usize> Fire<D> {
                 grid.cells(),
                 |i| if phi[i] < 0.0 { fuel_t } else { ambient },
             );
-        let projection = Projection::new(
+        let mut gas = Gas::new(
             grid,
-            &fire_domain(&cells, &parameters, &phi),
-            parameters.gas.solver,
-            parameters.gas.tolerance,
+            parameters.gas.clone(),
+            parameters.fuel_density,
+            solid,
+            Some(Interface::Front(front(&parameters, &phi))),
+            smoke_sources,
+            temperature,
         )?;
+        // The fuel leaves the sources through their faces at their rate.
+        gas.flow.set_moving_faces(
+            prepared
+                .iter()
+                .flat_map(|s| s.faces.iter().copied())
+                .collect(),
+        );
         let fire = Self {
             grid: grid.clone(),
-            velocity: MacVelocity::zeros(grid),
-            smoke: Array::new(grid.cells(), 0.0),
-            temperature,
-            phi,
-            cells,
-            confinement: VorticityConfinement::new(grid.cells()),
+            gas,
             scratch: Scratch {
-                velocity: MacVelocity::zeros(grid),
-                nodes: NodeScratch::new(grid.cells()),
-                cell: AdvectionScratch::new(grid.cells()),
-                cell_out: Array::new(grid.cells(), 0.0),
-                smoke_out: Array::new(grid.cells(), 0.0),
+                phi: Array::new(grid.cells(), 0.0),
                 ghost: MacVelocity::zeros(grid),
             },
-            solid,
+            phi,
             fuel_sources: prepared,
-            smoke_sources: smoke_prepared,
             band: None,
-            projection,
             steps: 0,
             parameters,
         };
@@ -251,7 +224,7 @@ impl<const D: usize> Fire<D> {
 
     /// Face velocities, m/s.
     pub fn velocity(&self) -> &MacVelocity<D> {
-        &self.velocity
+        self.gas.flow.velocity()
     }
 
     /// The fuel level set, negative in the fuel, m.
@@ -261,22 +234,22 @@ impl<const D: usize> Fire<D> {
 
     /// Temperature, K.
     pub fn temperature(&self) -> &Array<f32, D> {
-        &self.temperature
+        &self.gas.temperature
     }
 
     /// Smoke density.
     pub fn smoke(&self) -> &Array<f32, D> {
-        &self.smoke
+        &self.gas.smoke
     }
 
     /// Pressure of the last projection, Pa.
     pub fn pressure(&self) -> &[f64] {
-        self.projection.pressure()
+        self.gas.flow.pressure()
     }
 
     /// Cells inside obstacles and fuel sources.
     pub fn solid(&self) -> &Array<bool, D> {
-        &self.solid
+        self.gas.flow.solid()
     }
 
     /// The flame's emission, `((T - T_air) / (T_max - T_air))^4` in `[0, 1]`: what
@@ -286,8 +259,9 @@ impl<const D: usize> Fire<D> {
             self.parameters.gas.buoyancy.ambient_temperature,
             self.parameters.max_temperature,
         );
+        let temperature = &self.gas.temperature;
         Array::from_fn_par(self.grid.cells(), |i| {
-            (((f64::from(self.temperature[i]) - air) / (max - air))
+            (((f64::from(temperature[i]) - air) / (max - air))
                 .clamp(0.0, 1.0)
                 .powi(4)) as f32
         })
@@ -318,17 +292,18 @@ impl<const D: usize> Fire<D> {
         meltburn_levelset::measure::negative_measure(&self.phi, &self.grid)
     }
 
-    /// The largest stable step: `cfl dx / (|u|_max + (rho_f/rho_h) S + sqrt(dx a))`,
-    /// `a` bounding the buoyant acceleration of the hottest gas.
+    /// The largest stable step ([`Flow::stable_dt`](crate::Flow::stable_dt)):
+    /// the fastest speed is `|u|_max + (rho_f/rho_h) S` or a source's, and the
+    /// acceleration that of the hottest gas's buoyancy.
     pub fn max_stable_dt(&self, cfl: f64) -> f64 {
         let p = &self.parameters;
         let b = &p.gas.buoyancy;
         let g = b.gravity.iter().map(|v| v * v).sum::<f64>().sqrt();
         let acceleration = g
-            * (b.smoke_weight * p.smoke_yield.max(f64::from(self.smoke.max_abs()))
+            * (b.smoke_weight * p.smoke_yield.max(f64::from(self.gas.smoke.max_abs()))
                 + b.thermal_expansion * (p.max_temperature - b.ambient_temperature));
         let mut speed =
-            self.velocity.max_speed() + p.fuel_density / p.burnt_density * p.flame_speed;
+            self.velocity().max_speed() + p.fuel_density / p.burnt_density * p.flame_speed;
         for s in &self.fuel_sources {
             speed = speed.max(
                 s.faces
@@ -337,68 +312,62 @@ impl<const D: usize> Fire<D> {
                     .fold(0.0, f64::max),
             );
         }
-        let dx = self.grid.dx();
-        let bound = speed + (dx * acceleration).sqrt();
-        if bound > 0.0 {
-            cfl * dx / bound
-        } else {
-            f64::INFINITY
-        }
+        self.gas.flow.stable_dt(cfl, speed, acceleration)
     }
 
     /// A copy of the evolving state.
     pub fn state(&self) -> FireState<D> {
         FireState {
-            velocity: self.velocity.clone(),
+            velocity: self.velocity().clone(),
             phi: self.phi.clone(),
-            temperature: self.temperature.clone(),
-            smoke: self.smoke.clone(),
-            pressure: self.projection.pressure().to_vec(),
+            temperature: self.gas.temperature.clone(),
+            smoke: self.gas.smoke.clone(),
+            pressure: self.pressure().to_vec(),
             steps: self.steps,
         }
     }
 
     /// Replaces the evolving state, after checking shapes and values.
     pub fn set_state(&mut self, state: FireState<D>) -> Result<(), FluidError> {
-        let velocity = MacVelocity::from_components(&self.grid, state.velocity.into_components())
-            .map_err(|source| FluidError::Shape {
-            field: "velocity",
-            source,
-        })?;
-        if !velocity.all_finite() {
-            return Err(FluidError::NonFinite("velocity"));
-        }
+        let velocity = self.gas.flow.checked_velocity(state.velocity)?;
         check_cell_field("fuel level set", &state.phi, &self.grid)?;
         check_cell_field("temperature", &state.temperature, &self.grid)?;
         check_cell_field("smoke", &state.smoke, &self.grid)?;
-        self.projection.set_pressure(&state.pressure)?;
-        self.velocity = velocity;
+        self.gas.flow.restore(velocity, &state.pressure)?;
         self.phi = state.phi;
-        self.temperature = state.temperature;
-        self.smoke = state.smoke;
+        self.gas.temperature = state.temperature;
+        self.gas.smoke = state.smoke;
         self.steps = state.steps;
         Ok(())
     }
 
-    /// Advances the fire by `dt` seconds.
+    /// Advances the fire by `dt` seconds: [`Fire::advect_and_force`], then
+    /// [`Fire::project`].
     pub fn step(&mut self, dt: f64) -> Result<FireStep, FluidError> {
-        check("dt", dt, |v| v > 0.0, "the time step must be positive")?;
         let started = Instant::now();
+        self.advect_and_force(dt)?;
+        let mut report = self.project(dt)?;
+        report.seconds = started.elapsed().as_secs_f64();
+        Ok(report)
+    }
+
+    /// The fuel level set moved with the fuel and burnt into it at `S`; the
+    /// gas advected (near the front each velocity face from its own side's
+    /// ghost field); the fuel's and products' temperatures and smoke; buoyancy
+    /// and vorticity confinement.
+    pub fn advect_and_force(&mut self, dt: f64) -> Result<(), FluidError> {
+        check("dt", dt, |v| v > 0.0, "the time step must be positive")?;
         self.add_fuel_and_smoke();
-        let p = self.parameters.clone();
-        let scheme = p.gas.advection;
-        let open = crate::parameters::open_walls(&p.gas.walls);
-        let ambient = p.gas.buoyancy.ambient_temperature as f32;
         // The fuel level set moves with the fuel and burns into it at S.
-        let jump = p.velocity_jump() as f32;
+        let jump = self.parameters.velocity_jump() as f32;
         if jump != 0.0 {
             self.ghost_velocity(true);
         } else {
-            self.scratch.ghost.clone_from(&self.velocity);
+            self.scratch.ghost.clone_from(self.gas.flow.velocity());
         }
-        self.scratch.cell_out.clone_from(&self.phi);
+        self.scratch.phi.clone_from(&self.phi);
         meltburn_levelset::weno::advect_weno_band(
-            &mut self.scratch.cell_out,
+            &mut self.scratch.phi,
             &self.grid,
             &self.scratch.ghost,
             dt,
@@ -408,25 +377,19 @@ impl<const D: usize> Fire<D> {
         self.burn(dt);
         // The velocity; near the front each face then takes the value carried by
         // the ghost field of the side it is on at the end of the step.
-        advect_velocity_at_nodes(
-            scheme,
-            &self.velocity,
-            dt,
-            open,
-            &mut self.scratch.velocity,
-            &mut self.scratch.nodes,
-        );
+        self.gas.advect_velocity(dt);
         if jump != 0.0 {
             for fuel_side in [true, false] {
                 self.ghost_velocity(fuel_side);
                 let ghost = &self.scratch.ghost;
-                let next_phi = &self.scratch.cell_out;
+                let next_phi = &self.scratch.phi;
                 let band = FRONT_FACES_CELLS * self.grid.dx();
                 let grid = &self.grid;
                 for a in 0..D {
                     let layout = Layout::faces(a);
-                    self.scratch
-                        .velocity
+                    self.gas
+                        .flow
+                        .advected_mut()
                         .component_mut(a)
                         .par_update(|face, value| {
                             let (below, above) = beside_face(next_phi, a, face);
@@ -445,77 +408,47 @@ impl<const D: usize> Fire<D> {
                 }
             }
         }
-        std::mem::swap(&mut self.phi, &mut self.scratch.cell_out);
+        std::mem::swap(&mut self.phi, &mut self.scratch.phi);
         // Temperature and smoke ride the flow.
-        {
-            let (temperature_out, smoke_out) =
-                (&mut self.scratch.cell_out, &mut self.scratch.smoke_out);
-            advect_fields(
-                scheme,
-                &mut [
-                    Carried::new(&self.temperature, temperature_out, ambient),
-                    Carried::new(&self.smoke, smoke_out, 0.0),
-                ],
-                Layout::cells().open_at(open),
-                &self.velocity,
-                dt,
-                &mut self.scratch.cell,
-            );
-        }
-        std::mem::swap(&mut self.temperature, &mut self.scratch.cell_out);
-        std::mem::swap(&mut self.smoke, &mut self.scratch.smoke_out);
-        std::mem::swap(&mut self.velocity, &mut self.scratch.velocity);
+        self.gas.advect_scalars(dt);
+        self.gas.flow.finish_advection();
         self.steps += 1;
-        if self.steps.is_multiple_of(p.reinitialize_every) {
+        if self
+            .steps
+            .is_multiple_of(self.parameters.reinitialize_every)
+        {
             reinitialize(&mut self.phi, &self.grid, BAND_CELLS * self.grid.dx());
         }
         self.add_fuel_and_smoke();
         self.combust(dt);
-        // Forces.
-        let buoyancy: Buoyancy<D> = p.gas.buoyancy;
-        buoyancy.apply(&mut self.velocity, &self.smoke, &self.temperature, dt);
-        self.confinement.apply(
-            &mut self.velocity,
-            p.gas.vorticity,
-            dt,
-            self.solid.as_slice(),
-        );
-        // Projection with the front's jumps and the bands' divergence.
-        let projection_started = Instant::now();
-        self.projection
-            .set_domain(&fire_domain(&self.cells, &p, &self.phi))?;
-        let injections: Vec<&Vec<(usize, usize, f32)>> =
-            self.fuel_sources.iter().map(|s| &s.faces).collect();
-        self.projection
-            .apply_solid_velocity(&mut self.velocity, |_, _| 0.0);
-        for faces in injections {
-            for &(a, f, v) in faces {
-                self.velocity.component_mut(a).as_mut_slice()[f] = v;
-            }
-        }
+        self.gas.apply_forces(dt);
+        Ok(())
+    }
+
+    /// The projection with the front's jumps, the sources' injection and the
+    /// bands' divergence.
+    pub fn project(&mut self, dt: f64) -> Result<FireStep, FluidError> {
         let source = self.band.as_ref().map(|b| {
             Array::from_fn_par(self.grid.cells(), |i| {
                 if b.band[i] < 0.0 { b.rate[i] } else { 0.0 }
             })
         });
-        let projection = self
-            .projection
-            .project(&mut self.velocity, dt, source.as_ref())?;
-        let projection_seconds = projection_started.elapsed().as_secs_f64();
-        if !self.velocity.all_finite() {
-            return Err(FluidError::Unstable("infinite or NaN"));
-        }
+        let front = front(&self.parameters, &self.phi);
+        let projected =
+            self.gas
+                .flow
+                .project(dt, Some(Interface::Front(front)), source.as_ref())?;
         Ok(FireStep {
             dt,
-            projection,
-            max_speed: self.velocity.max_speed(),
+            projection: projected.report,
+            max_speed: self.velocity().max_speed(),
             fuel_volume: self.fuel_volume(),
-            seconds: started.elapsed().as_secs_f64(),
-            projection_seconds,
+            seconds: projected.seconds,
+            projection_seconds: projected.seconds,
         })
     }
 
-    /// `scratch.cell_out += S (1 - L kappa) dt`: the front burning into the fuel
+    /// `scratch.phi += S (1 - L kappa) dt`: the front burning into the fuel
     /// (the advected level set is a distance, `|grad phi| = 1`, near the front).
     fn burn(&mut self, dt: f64) {
         let p = &self.parameters;
@@ -524,7 +457,7 @@ impl<const D: usize> Fire<D> {
         if p.markstein_length == 0.0 {
             let burn = burn as f32;
             self.scratch
-                .cell_out
+                .phi
                 .as_mut_slice()
                 .par_iter_mut()
                 .for_each(|phi| *phi = (*phi + burn).min(far));
@@ -535,7 +468,7 @@ impl<const D: usize> Fire<D> {
         let (grid, phi) = (&self.grid, &self.phi);
         let (length, near) = (p.markstein_length, FRONT_FACES_CELLS * grid.dx());
         let limit = 1.0 / grid.dx();
-        self.scratch.cell_out.par_update(|index, value| {
+        self.scratch.phi.par_update(|index, value| {
             let mut speed = 1.0;
             if f64::from(phi[index]).abs() < near {
                 let kappa_fuel = -curvature(phi, grid, index).clamp(-limit, limit);
@@ -557,16 +490,15 @@ impl<const D: usize> Fire<D> {
                 *phi = phi.min(*band);
             }
         }
-        for s in &self.smoke_sources {
-            for &c in &s.cells {
-                let d = &mut self.smoke.as_mut_slice()[c];
-                *d = d.max(s.density);
-                self.temperature.as_mut_slice()[c] = s.temperature;
-            }
-        }
-        for c in 0..self.solid.len() {
-            if self.solid.as_slice()[c] {
-                self.phi.as_mut_slice()[c] = self.phi.as_slice()[c].max(0.0);
+        self.gas.hold_sources();
+        for (phi, solid) in self
+            .phi
+            .as_mut_slice()
+            .iter_mut()
+            .zip(self.gas.flow.solid().as_slice())
+        {
+            if *solid {
+                *phi = phi.max(0.0);
             }
         }
     }
@@ -579,8 +511,9 @@ impl<const D: usize> Fire<D> {
         let (fuel_t, max32, yield_) = (p.fuel_temperature as f32, max as f32, p.smoke_yield as f32);
         let (cooling, dx) = (p.cooling, self.grid.dx() as f32);
         let phi = &self.phi;
-        let solid = &self.solid;
-        self.smoke
+        let gas = &mut self.gas;
+        let solid = gas.flow.solid();
+        gas.smoke
             .as_mut_slice()
             .par_iter_mut()
             .zip(phi.as_slice().par_iter())
@@ -589,7 +522,7 @@ impl<const D: usize> Fire<D> {
                     *s = s.max(yield_);
                 }
             });
-        self.temperature.par_update(|i, t| {
+        gas.temperature.par_update(|i, t| {
             if solid[i] {
                 *t = air as f32;
             } else if phi[i] < 0.0 {
@@ -614,7 +547,7 @@ impl<const D: usize> Fire<D> {
         let grid = &self.grid;
         let phi = &self.phi;
         let band = GHOST_BAND_CELLS * grid.dx();
-        self.scratch.ghost.clone_from(&self.velocity);
+        self.scratch.ghost.clone_from(self.gas.flow.velocity());
         for a in 0..D {
             self.scratch.ghost.component_mut(a).par_update(|face, u| {
                 let (below, above) = beside_face(phi, a, face);
@@ -644,23 +577,14 @@ fn beside_face<const D: usize>(phi: &Array<f32, D>, axis: usize, face: [usize; D
     (f64::from(phi[below]), f64::from(phi[above]))
 }
 
-fn fire_domain<'a, const D: usize>(
-    cells: &'a Array<CellKind, D>,
-    p: &FireParameters<D>,
-    phi: &'a Array<f32, D>,
-) -> Domain<'a, D> {
-    Domain {
-        cells,
-        walls: p.gas.walls,
-        density: Density::Uniform(p.fuel_density),
-        free_surface: None,
-        front: Some(Front {
-            phi,
-            pressure_jump: p.pressure_jump(),
-            velocity_jump: p.velocity_jump(),
-            fuel_density: p.fuel_density,
-            burnt_density: p.burnt_density,
-        }),
+/// The flame front of `phi` with the jumps of the fire's parameters `p`.
+fn front<'a, const D: usize>(p: &FireParameters<D>, phi: &'a Array<f32, D>) -> Front<'a, D> {
+    Front {
+        phi,
+        pressure_jump: p.pressure_jump(),
+        velocity_jump: p.velocity_jump(),
+        fuel_density: p.fuel_density,
+        burnt_density: p.burnt_density,
     }
 }
 

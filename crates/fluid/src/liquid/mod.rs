@@ -5,13 +5,19 @@
 //!
 //! 1. sources add liquid (`phi = min(phi, phi_source)`) and set their velocity;
 //! 2. the velocity (extrapolated into the air) advects itself, the level set and
-//!    its marker particles;
-//! 3. the particles correct the level set; periodically it is reinitialised and
+//!    its marker particles; gravity;
+//! 3. the projection with the second-order ghost fluid condition `p = 0` on the
+//!    free surface (Gibou et al. 2002) and Neumann faces at obstacles; the new
+//!    velocity is extrapolated a few cells into the air;
+//! 4. the particles correct the level set; periodically it is reinitialised and
 //!    the band reseeded, and inside particles that escaped far become droplets;
-//! 4. droplets fly ballistically and rejoin where they land in the liquid;
-//! 5. gravity; the projection with the second-order ghost fluid condition `p = 0`
-//!    on the free surface (Gibou et al. 2002) and Neumann faces at obstacles;
-//! 6. the new velocity is extrapolated a few cells into the air.
+//!    droplets fly ballistically and rejoin where they land in the liquid.
+//!
+//! These are the stages [`Liquid::advect_and_force`], [`Liquid::project`] and
+//! [`Liquid::correct_and_reseed`], in the order of Losasso et al. 2006,
+//! section VIII: the correction comes last, after the projection, so that
+//! liquid released into the particle level set by other parts of the world
+//! (melting) is corrected with it.
 
 mod droplets;
 
@@ -19,17 +25,15 @@ pub use droplets::Droplets;
 
 use crate::FluidError;
 use crate::error::{check, check_cell_field};
+use crate::flow::{Flow, FlowSettings, Interface};
 use crate::obstacles::solid_cells;
-use meltburn_levelset::advection::{AdvectionScheme, AdvectionScratch, Carried, Layout, advect};
-use meltburn_levelset::extrapolate::extrapolate;
+use meltburn_levelset::advection::{AdvectionScheme, AdvectionScratch};
 use meltburn_levelset::particle_level_set::{
     LevelSetScheme, ParticleLevelSet, ParticleParameters, Particles,
 };
 use meltburn_levelset::shapes::SignedDistance;
 use meltburn_levelset::{Array, Grid, MacVelocity};
-use meltburn_pressure::{
-    CellKind, Domain, FaceRole, Projection, ProjectionReport, SolverKind, Tolerance, Wall,
-};
+use meltburn_pressure::{ProjectionReport, SolverKind, Tolerance, Wall};
 use std::sync::Arc;
 use std::time::Instant;
 
@@ -162,16 +166,14 @@ pub struct LiquidStep {
 pub struct Liquid<const D: usize> {
     grid: Grid<D>,
     parameters: LiquidParameters<D>,
-    velocity: MacVelocity<D>,
+    flow: Flow<D>,
     pls: ParticleLevelSet<D>,
     droplets: Droplets<D>,
-    solid: Array<bool, D>,
     solid_distance: Array<f32, D>,
     sources: Vec<PreparedSource<D>>,
-    projection: Projection<D>,
-    cells: Array<CellKind, D>,
     steps: u64,
-    scratch: Scratch<D>,
+    /// Work arrays of the velocity's advection.
+    advection: AdvectionScratch<D>,
 }
 
 #[derive(Debug)]
@@ -181,12 +183,6 @@ struct PreparedSource<const D: usize> {
     /// Faces inside it.
     faces: [Vec<usize>; D],
     velocity: [f32; D],
-}
-
-#[derive(Debug)]
-struct Scratch<const D: usize> {
-    velocity: MacVelocity<D>,
-    face: AdvectionScratch<D>,
 }
 
 impl<const D: usize> Liquid<D> {
@@ -239,46 +235,30 @@ impl<const D: usize> Liquid<D> {
             })
             .collect::<Result<Vec<_>, FluidError>>()?;
         let pls = ParticleLevelSet::new(grid, phi, parameters.particles);
-        let cells = Self::kinds(&solid, pls.phi());
-        let projection = Projection::new(
+        let settings = FlowSettings {
+            walls: parameters.walls,
+            density: parameters.density,
+            solver: parameters.solver,
+            tolerance: parameters.tolerance,
+        };
+        let flow = Flow::new(
             grid,
-            &Domain {
-                free_surface: Some(pls.phi()),
-                ..Domain::new(&cells, parameters.walls, parameters.density)
-            },
-            parameters.solver,
-            parameters.tolerance,
+            settings,
+            solid,
+            Some(Interface::FreeSurface(pls.phi())),
         )?;
         let liquid = Self {
             grid: grid.clone(),
-            velocity: MacVelocity::zeros(grid),
+            flow,
             pls,
             droplets: Droplets::default(),
             solid_distance,
             sources,
-            projection,
-            cells,
             steps: 0,
-            scratch: Scratch {
-                velocity: MacVelocity::zeros(grid),
-                face: AdvectionScratch::new(grid.face_shape(0)),
-            },
-            solid,
+            advection: AdvectionScratch::new(grid.face_shape(0)),
             parameters,
         };
         Ok((liquid, covered))
-    }
-
-    fn kinds(solid: &Array<bool, D>, phi: &Array<f32, D>) -> Array<CellKind, D> {
-        Array::from_fn_par(solid.shape(), |i| {
-            if solid[i] {
-                CellKind::Solid
-            } else if phi[i] < 0.0 {
-                CellKind::Fluid
-            } else {
-                CellKind::Air
-            }
-        })
     }
 
     /// The grid.
@@ -293,7 +273,7 @@ impl<const D: usize> Liquid<D> {
 
     /// Face velocities, m/s (extrapolated into the air).
     pub fn velocity(&self) -> &MacVelocity<D> {
-        &self.velocity
+        self.flow.velocity()
     }
 
     /// The liquid's level set, negative inside, m.
@@ -340,12 +320,12 @@ impl<const D: usize> Liquid<D> {
 
     /// Pressure per cell of the last projection, Pa.
     pub fn pressure(&self) -> &[f64] {
-        self.projection.pressure()
+        self.flow.pressure()
     }
 
     /// Which cells are inside obstacles.
     pub fn solid(&self) -> &Array<bool, D> {
-        &self.solid
+        self.flow.solid()
     }
 
     /// The liquid's volume (area in 2D): inside the level set plus the droplets.
@@ -353,9 +333,10 @@ impl<const D: usize> Liquid<D> {
         self.pls.inside_measure() + self.droplets.volume()
     }
 
-    /// The largest step the CFL condition allows: `cfl dx / (|u|_max + sqrt(5 dx |g|))`,
-    /// the second term bounding the speed gravity adds within a step (Bridson,
-    /// *Fluid Simulation for Computer Graphics*, section 3.2).
+    /// The largest step the CFL condition allows
+    /// ([`Flow::stable_dt`](crate::Flow::stable_dt)) for the fastest of the
+    /// liquid, its droplets and its sources, with `5 |g|` bounding the speed
+    /// gravity adds within a step.
     pub fn max_stable_dt(&self, cfl: f64) -> f64 {
         let g = self
             .parameters
@@ -364,7 +345,7 @@ impl<const D: usize> Liquid<D> {
             .map(|v| v * v)
             .sum::<f64>()
             .sqrt();
-        let mut speed = self.velocity.max_speed();
+        let mut speed = self.flow.velocity().max_speed();
         for v in &self.droplets.velocity {
             speed = speed.max(v.iter().map(|c| c * c).sum::<f64>().sqrt());
         }
@@ -377,23 +358,17 @@ impl<const D: usize> Liquid<D> {
                     .sqrt(),
             );
         }
-        let dx = self.grid.dx();
-        let bound = speed + (5.0 * dx * g).sqrt();
-        if bound > 0.0 {
-            cfl * dx / bound
-        } else {
-            f64::INFINITY
-        }
+        self.flow.stable_dt(cfl, speed, 5.0 * g)
     }
 
     /// A copy of the evolving state.
     pub fn state(&self) -> LiquidState<D> {
         LiquidState {
-            velocity: self.velocity.clone(),
+            velocity: self.flow.velocity().clone(),
             phi: self.pls.phi().clone(),
             particles: self.pls.particles().clone(),
             droplets: self.droplets.clone(),
-            pressure: self.projection.pressure().to_vec(),
+            pressure: self.flow.pressure().to_vec(),
             steps: self.steps,
             reseeds: self.pls.reseeds(),
         }
@@ -401,14 +376,7 @@ impl<const D: usize> Liquid<D> {
 
     /// Replaces the evolving state, after checking shapes and values.
     pub fn set_state(&mut self, state: LiquidState<D>) -> Result<(), FluidError> {
-        let velocity = MacVelocity::from_components(&self.grid, state.velocity.into_components())
-            .map_err(|source| FluidError::Shape {
-            field: "velocity",
-            source,
-        })?;
-        if !velocity.all_finite() {
-            return Err(FluidError::NonFinite("velocity"));
-        }
+        let velocity = self.flow.checked_velocity(state.velocity)?;
         check_cell_field("liquid level set", &state.phi, &self.grid)?;
         let p = &state.particles;
         if p.position.len() != p.radius.len() || p.position.len() != p.sign.len() {
@@ -432,40 +400,67 @@ impl<const D: usize> Liquid<D> {
                 requirement: "need one velocity and one radius per position",
             });
         }
-        self.projection.set_pressure(&state.pressure)?;
-        self.velocity = velocity;
+        self.flow.restore(velocity, &state.pressure)?;
         self.pls
             .set_state(state.phi, state.particles, state.reseeds);
         self.droplets = state.droplets;
         self.steps = state.steps;
-        self.cells = Self::kinds(&self.solid, self.pls.phi());
         Ok(())
     }
 
-    /// Advances the liquid by `dt` seconds.
+    /// Advances the liquid by `dt` seconds: [`Liquid::advect_and_force`],
+    /// [`Liquid::project`], then [`Liquid::correct_and_reseed`].
     pub fn step(&mut self, dt: f64) -> Result<LiquidStep, FluidError> {
-        check("dt", dt, |v| v > 0.0, "the time step must be positive")?;
         let started = Instant::now();
+        self.advect_and_force(dt)?;
+        let mut report = self.project(dt)?;
+        self.correct_and_reseed(dt);
+        report.particles = self.pls.particles().len();
+        report.droplets = self.droplets.len();
+        report.seconds = started.elapsed().as_secs_f64();
+        Ok(report)
+    }
+
+    /// Sources, then the transport of the velocity, the level set and its
+    /// particles, all by the velocity of time n, then gravity.
+    pub fn advect_and_force(&mut self, dt: f64) -> Result<(), FluidError> {
+        check("dt", dt, |v| v > 0.0, "the time step must be positive")?;
         self.apply_sources();
-        // Transport: velocity, level set, particles, all by the velocity of time n.
-        for a in 0..D {
-            advect(
-                self.parameters.advection,
-                Carried::new(
-                    self.velocity.component(a),
-                    self.scratch.velocity.component_mut(a),
-                    0.0,
-                ),
-                Layout::faces(a),
-                &self.velocity,
-                dt,
-                &mut self.scratch.face,
-            );
-        }
+        self.flow
+            .advect_faces(self.parameters.advection, dt, &mut self.advection);
         self.pls
-            .advect(&self.velocity, dt, self.parameters.level_set);
-        std::mem::swap(&mut self.velocity, &mut self.scratch.velocity);
+            .advect(self.flow.velocity(), dt, self.parameters.level_set);
+        self.flow.finish_advection();
         self.apply_sources();
+        self.flow.add_gravity(self.parameters.gravity, dt);
+        Ok(())
+    }
+
+    /// The projection with the free surface where the level set now is; the
+    /// new velocity is then extrapolated into the air.
+    pub fn project(&mut self, dt: f64) -> Result<LiquidStep, FluidError> {
+        let projected =
+            self.flow
+                .project(dt, Some(Interface::FreeSurface(self.pls.phi())), None)?;
+        self.flow
+            .extrapolate_into_air(self.parameters.extrapolation_layers);
+        Ok(LiquidStep {
+            dt,
+            projection: projected.report,
+            max_speed: self.flow.velocity().max_speed(),
+            particles: self.pls.particles().len(),
+            droplets: self.droplets.len(),
+            seconds: projected.seconds,
+            projection_seconds: projected.seconds,
+        })
+    }
+
+    /// The particle level set's correction by its escaped particles
+    /// (Enright et al. 2002); every `reinitialize_every` steps its
+    /// reinitialisation and reseeding, with inside particles that escaped far
+    /// turned into droplets at the liquid's velocity; then the droplets'
+    /// flight over `dt`, and those now inside the liquid rejoin it as markers.
+    pub fn correct_and_reseed(&mut self, dt: f64) {
         self.pls.correct();
         self.steps += 1;
         if self
@@ -473,16 +468,14 @@ impl<const D: usize> Liquid<D> {
             .is_multiple_of(self.parameters.reinitialize_every)
         {
             let escapees = self.pls.reinitialize(true);
-            let velocities: Vec<[f64; D]> = escapees
-                .iter()
-                .map(|(x, _)| self.velocity.sample(*x))
-                .collect();
+            let velocity = self.flow.velocity();
+            let velocities: Vec<[f64; D]> =
+                escapees.iter().map(|(x, _)| velocity.sample(*x)).collect();
             let positions: Vec<[f64; D]> = escapees.iter().map(|(x, _)| *x).collect();
             let radii: Vec<f32> = escapees.iter().map(|(_, r)| *r).collect();
             self.droplets.inject(&positions, &velocities, &radii);
             self.pls.reseed();
         }
-        // Droplets fly, and those now inside the liquid rejoin it as markers.
         self.droplets.fly(
             &self.grid,
             self.parameters.gravity,
@@ -496,39 +489,6 @@ impl<const D: usize> Liquid<D> {
         let rejoined: Vec<([f64; D], f32, i8)> =
             landed.into_iter().map(|(x, r)| (x, r, -1)).collect();
         self.pls.add_particles(&rejoined);
-        // Forces and projection.
-        for a in 0..D {
-            let g = (self.parameters.gravity[a] * dt) as f32;
-            if g != 0.0 {
-                for u in self.velocity.component_mut(a).as_mut_slice() {
-                    *u += g;
-                }
-            }
-        }
-        self.cells = Self::kinds(&self.solid, self.pls.phi());
-        let domain = Domain {
-            free_surface: Some(self.pls.phi()),
-            ..Domain::new(&self.cells, self.parameters.walls, self.parameters.density)
-        };
-        let projection_started = Instant::now();
-        self.projection.set_domain(&domain)?;
-        self.projection
-            .apply_solid_velocity(&mut self.velocity, |_, _| 0.0);
-        let projection = self.projection.project(&mut self.velocity, dt, None)?;
-        let projection_seconds = projection_started.elapsed().as_secs_f64();
-        self.extrapolate_velocity();
-        if !self.velocity.all_finite() {
-            return Err(FluidError::Unstable("infinite or NaN"));
-        }
-        Ok(LiquidStep {
-            dt,
-            projection,
-            max_speed: self.velocity.max_speed(),
-            particles: self.pls.particles().len(),
-            droplets: self.droplets.len(),
-            seconds: started.elapsed().as_secs_f64(),
-            projection_seconds,
-        })
     }
 
     fn apply_sources(&mut self) {
@@ -543,46 +503,11 @@ impl<const D: usize> Liquid<D> {
                 *phi = phi.min(*source);
             }
             for a in 0..D {
-                let u = self.velocity.component_mut(a).as_mut_slice();
+                let u = self.flow.velocity_mut().component_mut(a).as_mut_slice();
                 for &f in &s.faces[a] {
                     u[f] = s.velocity[a];
                 }
             }
         }
-    }
-
-    /// Carries the velocity from the faces the projection updated into the air,
-    /// then zeroes it in the solids.
-    fn extrapolate_velocity(&mut self) {
-        let assembly = self.projection.assembly();
-        for a in 0..D {
-            let mut known: Vec<bool> = (0..self.velocity.component(a).len())
-                .map(|f| {
-                    matches!(
-                        assembly.role(a, f),
-                        FaceRole::Interior | FaceRole::Dirichlet
-                    )
-                })
-                .collect();
-            extrapolate(
-                self.velocity.component_mut(a),
-                &mut known,
-                self.parameters.extrapolation_layers,
-            );
-            // Beyond the layers the air's velocity is not needed; hold it at zero.
-            for (u, k) in self
-                .velocity
-                .component_mut(a)
-                .as_mut_slice()
-                .iter_mut()
-                .zip(&known)
-            {
-                if !k {
-                    *u = 0.0;
-                }
-            }
-        }
-        self.projection
-            .apply_solid_velocity(&mut self.velocity, |_, _| 0.0);
     }
 }

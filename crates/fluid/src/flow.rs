@@ -1,0 +1,377 @@
+//! The incompressible flow every fluid shares: the MAC grid's face velocities,
+//! the cells solids cover and the velocities they impose on their faces, the
+//! pressure projection, and the CFL limit (`docs/ARCHITECTURE.md`, "The flow
+//! core").
+//!
+//! The gas, the fire and the liquid each hold one [`Flow`] and add what is
+//! theirs: the gas its smoke, heat and forces, the fire its front, the liquid
+//! its particle level set. A step of any of them writes the advected velocity
+//! into [`Flow::advected_mut`], swaps it in with [`Flow::finish_advection`], adds its
+//! forces to [`Flow::velocity_mut`], and ends in [`Flow::project`], which
+//! imposes the solid boundary ([`Flow::impose_boundary`], the one place where
+//! solids set the fluid's Neumann faces) and makes the velocity divergence free.
+
+use crate::FluidError;
+use meltburn_levelset::advection::{AdvectionScheme, AdvectionScratch, Carried, Layout, advect};
+use meltburn_levelset::extrapolate::extrapolate;
+use meltburn_levelset::velocity_advection::{NodeScratch, advect_velocity_at_nodes};
+use meltburn_levelset::{Array, Grid, MacVelocity};
+use meltburn_pressure::{
+    CellKind, Density, Domain, FaceRole, Front, Projection, ProjectionReport, SolverKind,
+    Tolerance, Wall,
+};
+use std::time::Instant;
+
+/// How the flow is solved: what the projection needs to know besides the cells.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FlowSettings<const D: usize> {
+    /// The domain's sides: `walls[a][0]` at the lower end of axis `a`.
+    pub walls: [[Wall; 2]; D],
+    /// Density of the fluid in the projection, kg/m^3 (the fuel's for a fire).
+    pub density: f64,
+    /// Pressure solver.
+    pub solver: SolverKind,
+    /// When the pressure solve stops.
+    pub tolerance: Tolerance,
+}
+
+/// What separates two fluids inside the domain, for the projection.
+#[derive(Clone, Copy, Debug)]
+pub enum Interface<'a, const D: usize> {
+    /// A liquid's free surface, the zero level of `phi` (negative in the
+    /// liquid): the cells outside are air at zero pressure, with the second
+    /// order ghost fluid condition at the surface (Gibou et al. 2002).
+    FreeSurface(&'a Array<f32, D>),
+    /// A flame front with its jumps (Nguyen et al. 2002, equations 3 and 4).
+    Front(Front<'a, D>),
+}
+
+/// What a projection did.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Projected {
+    /// The projection's report.
+    pub report: ProjectionReport,
+    /// Wall-clock seconds of it, assembly included.
+    pub seconds: f64,
+}
+
+/// The flow on a MAC grid: face velocities, the cells obstacles cover, the
+/// face velocities the solids impose, and the pressure projection.
+#[derive(Debug)]
+pub struct Flow<const D: usize> {
+    grid: Grid<D>,
+    settings: FlowSettings<D>,
+    velocity: MacVelocity<D>,
+    /// The velocity at the end of the step, as advection builds it.
+    advected: MacVelocity<D>,
+    /// Cells whose centre lies inside an obstacle.
+    solid: Array<bool, D>,
+    /// Faces of kinematic solids that move the fluid: `(axis, face, velocity)`.
+    moving_faces: Vec<(usize, usize, f32)>,
+    /// The cells' kinds in the last assembly.
+    cells: Array<CellKind, D>,
+    projection: Projection<D>,
+}
+
+impl<const D: usize> Flow<D> {
+    /// Fluid at rest on `grid` around the cells `solid` covers, with the
+    /// projection assembled for `interface` (none: one fluid fills the domain).
+    pub fn new(
+        grid: &Grid<D>,
+        settings: FlowSettings<D>,
+        solid: Array<bool, D>,
+        interface: Option<Interface<'_, D>>,
+    ) -> Result<Self, FluidError> {
+        if solid.shape() != grid.cells() {
+            return Err(FluidError::Shape {
+                field: "obstacles",
+                source: meltburn_levelset::array::ShapeError {
+                    shape: grid.cells().to_vec(),
+                    expected: grid.cell_count(),
+                    actual: solid.len(),
+                },
+            });
+        }
+        let cells = kinds(&solid, interface.as_ref());
+        let projection = Projection::new(
+            grid,
+            &domain(&cells, &settings, interface),
+            settings.solver,
+            settings.tolerance,
+        )?;
+        Ok(Self {
+            grid: grid.clone(),
+            settings,
+            velocity: MacVelocity::zeros(grid),
+            advected: MacVelocity::zeros(grid),
+            solid,
+            moving_faces: Vec::new(),
+            cells,
+            projection,
+        })
+    }
+
+    /// The grid.
+    pub fn grid(&self) -> &Grid<D> {
+        &self.grid
+    }
+
+    /// How the flow is solved.
+    pub fn settings(&self) -> &FlowSettings<D> {
+        &self.settings
+    }
+
+    /// Face velocities, m/s.
+    pub fn velocity(&self) -> &MacVelocity<D> {
+        &self.velocity
+    }
+
+    /// Face velocities, to add forces to, m/s.
+    pub fn velocity_mut(&mut self) -> &mut MacVelocity<D> {
+        &mut self.velocity
+    }
+
+    /// Face velocities, to add forces to, with the cells obstacles cover.
+    pub fn velocity_and_solid_mut(&mut self) -> (&mut MacVelocity<D>, &Array<bool, D>) {
+        (&mut self.velocity, &self.solid)
+    }
+
+    /// The velocity being built for the end of the step (advection's output).
+    pub fn advected_mut(&mut self) -> &mut MacVelocity<D> {
+        &mut self.advected
+    }
+
+    /// Makes the velocity built in [`Flow::advected_mut`] the current one.
+    pub fn finish_advection(&mut self) {
+        std::mem::swap(&mut self.velocity, &mut self.advected);
+    }
+
+    /// Which cells are inside obstacles.
+    pub fn solid(&self) -> &Array<bool, D> {
+        &self.solid
+    }
+
+    /// The projection (cell kinds, assembled system, last pressure).
+    pub fn projection(&self) -> &Projection<D> {
+        &self.projection
+    }
+
+    /// Pressure per cell of the last projection, Pa.
+    pub fn pressure(&self) -> &[f64] {
+        self.projection.pressure()
+    }
+
+    /// Which sides of the domain open to the outside, as advection takes them.
+    pub fn open_walls(&self) -> [[bool; 2]; D] {
+        std::array::from_fn(|a| {
+            std::array::from_fn(|side| self.settings.walls[a][side] == Wall::Open)
+        })
+    }
+
+    /// Sets the faces through which kinematic solids move the fluid, `(axis,
+    /// face, velocity)` with `face` the flat index of the face normal to
+    /// `axis`: each projection holds them at that velocity.
+    pub fn set_moving_faces(&mut self, faces: Vec<(usize, usize, f32)>) {
+        self.moving_faces = faces;
+    }
+
+    /// Writes into [`Flow::advected_mut`] the velocity carried by itself over `dt`,
+    /// advected at the grid nodes (one characteristic per node for all
+    /// components; each face adds the mean change of its corner nodes, Losasso
+    /// et al. 2006, section VIII).
+    pub fn advect_at_nodes(
+        &mut self,
+        scheme: AdvectionScheme,
+        dt: f64,
+        nodes: &mut NodeScratch<D>,
+    ) {
+        let open = self.open_walls();
+        advect_velocity_at_nodes(scheme, &self.velocity, dt, open, &mut self.advected, nodes);
+    }
+
+    /// Writes into [`Flow::advected_mut`] each velocity component carried by the flow
+    /// over `dt`, face by face (a liquid's, whose velocity beyond the surface
+    /// is an extrapolation).
+    pub fn advect_faces(
+        &mut self,
+        scheme: AdvectionScheme,
+        dt: f64,
+        scratch: &mut AdvectionScratch<D>,
+    ) {
+        for a in 0..D {
+            advect(
+                scheme,
+                Carried::new(
+                    self.velocity.component(a),
+                    self.advected.component_mut(a),
+                    0.0,
+                ),
+                Layout::faces(a),
+                &self.velocity,
+                dt,
+                scratch,
+            );
+        }
+    }
+
+    /// Adds `dt g` to every face.
+    pub fn add_gravity(&mut self, gravity: [f64; D], dt: f64) {
+        for (a, g) in gravity.iter().enumerate() {
+            let g = (g * dt) as f32;
+            if g != 0.0 {
+                for u in self.velocity.component_mut(a).as_mut_slice() {
+                    *u += g;
+                }
+            }
+        }
+    }
+
+    /// The solid boundary: every Neumann face, and every face inside a solid
+    /// or a closed wall, takes the velocity of the solid it belongs to (zero
+    /// for static obstacles and walls), and the faces of kinematic solids the
+    /// velocity they move at.
+    pub fn impose_boundary(&mut self) {
+        self.projection
+            .apply_solid_velocity(&mut self.velocity, |_, _| 0.0);
+        for &(a, f, v) in &self.moving_faces {
+            self.velocity.component_mut(a).as_mut_slice()[f] = v;
+        }
+    }
+
+    /// The pressure projection of the step: reassembles for `interface` where
+    /// it moves (`None`: the domain is as last assembled), imposes the solid
+    /// boundary, and makes `div u = source` in every fluid cell (zero without
+    /// a source). Fails if the velocity is not finite afterwards.
+    pub fn project(
+        &mut self,
+        dt: f64,
+        interface: Option<Interface<'_, D>>,
+        source: Option<&Array<f32, D>>,
+    ) -> Result<Projected, FluidError> {
+        let started = Instant::now();
+        if let Some(interface) = interface {
+            self.cells = kinds(&self.solid, Some(&interface));
+            self.projection
+                .set_domain(&domain(&self.cells, &self.settings, Some(interface)))?;
+        }
+        self.impose_boundary();
+        let report = self.projection.project(&mut self.velocity, dt, source)?;
+        let seconds = started.elapsed().as_secs_f64();
+        if !self.velocity.all_finite() {
+            return Err(FluidError::Unstable("infinite or NaN"));
+        }
+        Ok(Projected { report, seconds })
+    }
+
+    /// Carries the velocity from the faces the projection updated `layers`
+    /// cells into the air (zero beyond), then imposes the solid boundary again.
+    pub fn extrapolate_into_air(&mut self, layers: usize) {
+        let assembly = self.projection.assembly();
+        for a in 0..D {
+            let mut known: Vec<bool> = (0..self.velocity.component(a).len())
+                .map(|f| {
+                    matches!(
+                        assembly.role(a, f),
+                        FaceRole::Interior | FaceRole::Dirichlet
+                    )
+                })
+                .collect();
+            extrapolate(self.velocity.component_mut(a), &mut known, layers);
+            // Beyond the layers the air's velocity is not needed; hold it at zero.
+            for (u, k) in self
+                .velocity
+                .component_mut(a)
+                .as_mut_slice()
+                .iter_mut()
+                .zip(&known)
+            {
+                if !k {
+                    *u = 0.0;
+                }
+            }
+        }
+        self.impose_boundary();
+    }
+
+    /// The largest step the CFL condition allows for CFL number `cfl`, with
+    /// `speed` the fastest the fluid moves or is made to move and
+    /// `acceleration` a bound on its body forces: `cfl dx / (speed + sqrt(dx
+    /// a))`, the second term the speed the forces add within a step (Bridson,
+    /// *Fluid Simulation for Computer Graphics*, section 3.2). Infinite for a
+    /// fluid at rest with nothing to move it.
+    pub fn stable_dt(&self, cfl: f64, speed: f64, acceleration: f64) -> f64 {
+        let dx = self.grid.dx();
+        let bound = speed + (dx * acceleration).sqrt();
+        if bound > 0.0 {
+            cfl * dx / bound
+        } else {
+            f64::INFINITY
+        }
+    }
+
+    /// `velocity` as face velocities of this grid, if it has their shapes and
+    /// finite values (to restore a state).
+    pub fn checked_velocity(&self, velocity: MacVelocity<D>) -> Result<MacVelocity<D>, FluidError> {
+        let velocity = MacVelocity::from_components(&self.grid, velocity.into_components())
+            .map_err(|source| FluidError::Shape {
+                field: "velocity",
+                source,
+            })?;
+        if !velocity.all_finite() {
+            return Err(FluidError::NonFinite("velocity"));
+        }
+        Ok(velocity)
+    }
+
+    /// Restores the velocity (from [`Flow::checked_velocity`]) and the kept
+    /// pressure; nothing changes if the pressure is refused.
+    pub fn restore(
+        &mut self,
+        velocity: MacVelocity<D>,
+        pressure: &[f64],
+    ) -> Result<(), FluidError> {
+        self.projection.set_pressure(pressure)?;
+        self.velocity = velocity;
+        Ok(())
+    }
+}
+
+/// The cells' kinds: solid inside obstacles, air outside a free surface, fluid
+/// elsewhere.
+fn kinds<const D: usize>(
+    solid: &Array<bool, D>,
+    interface: Option<&Interface<'_, D>>,
+) -> Array<CellKind, D> {
+    let surface = match interface {
+        Some(Interface::FreeSurface(phi)) => Some(*phi),
+        _ => None,
+    };
+    Array::from_fn_par(solid.shape(), |i| {
+        if solid[i] {
+            CellKind::Solid
+        } else if surface.is_none_or(|phi| phi[i] < 0.0) {
+            CellKind::Fluid
+        } else {
+            CellKind::Air
+        }
+    })
+}
+
+fn domain<'a, const D: usize>(
+    cells: &'a Array<CellKind, D>,
+    settings: &FlowSettings<D>,
+    interface: Option<Interface<'a, D>>,
+) -> Domain<'a, D> {
+    let (free_surface, front) = match interface {
+        None => (None, None),
+        Some(Interface::FreeSurface(phi)) => (Some(phi), None),
+        Some(Interface::Front(front)) => (None, Some(front)),
+    };
+    Domain {
+        cells,
+        walls: settings.walls,
+        density: Density::Uniform(settings.density),
+        free_surface,
+        front,
+    }
+}
