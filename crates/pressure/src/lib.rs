@@ -40,7 +40,6 @@ mod pcg;
 mod preconditioner;
 mod solver;
 mod system;
-mod vector;
 
 pub use cholesky::CholeskySolver;
 pub use error::PressureError;

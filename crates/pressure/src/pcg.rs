@@ -3,12 +3,14 @@
 use crate::multigrid::Multigrid;
 use crate::preconditioner::Preconditioner;
 use crate::solver::{PoissonSolver, StopReason, Tolerance};
-use crate::vector::{axpy, dot, max_abs, xpby};
 use crate::{Mic0, PoissonSystem, PressureError};
+use meltburn_linalg::vector::max_abs;
+use meltburn_linalg::{self as linalg, Breakdown, Operator, Start, Stop, conjugate_gradients};
 
-/// Conjugate gradients (Hestenes and Stiefel 1952) with preconditioner `P`,
-/// matrix free on the grid stencil; the stencil products and vector kernels run
-/// in parallel. The preconditioner is rebuilt only when the system changes
+/// Conjugate gradients (Hestenes and Stiefel 1952; the one implementation,
+/// [`meltburn_linalg::conjugate_gradients`]) with preconditioner `P`, matrix
+/// free on the grid stencil; the stencil products and vector kernels run in
+/// parallel. The preconditioner is rebuilt only when the system changes
 /// ([`PoissonSystem::id`]).
 ///
 /// On floating components the preconditioned residual is projected onto the
@@ -52,65 +54,72 @@ impl<P: Preconditioner<D>, const D: usize> PoissonSolver<D> for Pcg<P, D> {
         if self.preconditioner.as_ref().map(P::system_id) != Some(system.id()) {
             self.preconditioner = Some(P::build(system));
         }
-        let Some(precon) = self.preconditioner.as_mut() else {
+        let Some(preconditioner) = self.preconditioner.as_mut() else {
             return Err(PressureError::Factorization(
                 "no preconditioner was built".into(),
             ));
         };
-        let n = system.cell_count();
-        self.work.resize(3 * n, 0.0);
-        let (r, rest) = self.work.split_at_mut(n);
-        let (z, s) = rest.split_at_mut(n);
         let rhs_norm = max_abs(rhs);
         let target = tolerance.target(rhs_norm);
         system.remove_null_space(x);
-        let mut residual = system.residual(x, rhs, r);
-        if residual <= target {
-            return Ok((0, StopReason::Converged));
+        let solved = conjugate_gradients(
+            &mut Stencil(system),
+            &mut InRange {
+                preconditioner,
+                system,
+            },
+            rhs,
+            x,
+            Start::Guess,
+            Stop::MaxResidual(target),
+            tolerance.max_iterations,
+            &mut self.work,
+        );
+        match solved {
+            Ok(solved) => Ok((solved.iterations, StopReason::Converged)),
+            // Only a zero search direction has no curvature: the residual is
+            // below rounding.
+            Err(Breakdown::NoCurvature { iteration }) => Ok((iteration, StopReason::Converged)),
+            Err(Breakdown::NonFinite { what }) => Err(PressureError::NonFinite { what, index: 0 }),
+            Err(Breakdown::NotConverged {
+                iterations,
+                residual,
+            }) => Err(PressureError::NotConverged {
+                solver: P::NAME,
+                iterations,
+                residual,
+                relative: residual / rhs_norm,
+                target,
+            }),
         }
-        precon.apply(system, r, z);
-        system.remove_null_space(z);
-        s.copy_from_slice(z);
-        let mut rho = dot(r, z);
-        for iteration in 1..=tolerance.max_iterations {
-            system.apply(s, z);
-            let curvature = dot(s, z);
-            if curvature.is_nan() {
-                return Err(PressureError::NonFinite {
-                    what: "the search direction",
-                    index: 0,
-                });
-            }
-            if curvature <= 0.0 {
-                // Only a zero search direction has no curvature: the residual is
-                // below rounding.
-                return Ok((iteration, StopReason::Converged));
-            }
-            let alpha = rho / curvature;
-            axpy(alpha, s, x);
-            axpy(-alpha, z, r);
-            residual = max_abs(r);
-            if residual <= target {
-                return Ok((iteration, StopReason::Converged));
-            }
-            if !residual.is_finite() {
-                return Err(PressureError::NonFinite {
-                    what: "the residual",
-                    index: 0,
-                });
-            }
-            precon.apply(system, r, z);
-            system.remove_null_space(z);
-            let rho_next = dot(r, z);
-            xpby(z, rho_next / rho, s);
-            rho = rho_next;
-        }
-        Err(PressureError::NotConverged {
-            solver: P::NAME,
-            iterations: tolerance.max_iterations,
-            residual,
-            relative: residual / rhs_norm,
-            target,
-        })
+    }
+}
+
+/// The Poisson matrix as conjugate gradients' operator, matrix free on the
+/// grid stencil.
+struct Stencil<'a, const D: usize>(&'a PoissonSystem<D>);
+
+impl<const D: usize> Operator for Stencil<'_, D> {
+    fn apply(&mut self, x: &[f64], y: &mut [f64]) {
+        self.0.apply(x, y);
+    }
+
+    fn residual(&mut self, x: &[f64], b: &[f64], r: &mut [f64]) {
+        self.0.residual(x, b, r);
+    }
+}
+
+/// A Poisson preconditioner whose output is projected onto the complement of
+/// the constants on floating components, so the iterates stay in the range of
+/// the singular matrix.
+struct InRange<'a, P, const D: usize> {
+    preconditioner: &'a mut P,
+    system: &'a PoissonSystem<D>,
+}
+
+impl<P: Preconditioner<D>, const D: usize> linalg::Preconditioner for InRange<'_, P, D> {
+    fn apply(&mut self, r: &[f64], z: &mut [f64]) {
+        self.preconditioner.apply(self.system, r, z);
+        self.system.remove_null_space(z);
     }
 }

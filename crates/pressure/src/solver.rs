@@ -1,7 +1,7 @@
 //! The solver trait, tolerances and reports.
 
-use crate::vector::max_abs;
 use crate::{CholeskySolver, MgpcgSolver, PcgSolver, PoissonSystem, PressureError};
+use meltburn_linalg::vector::max_abs;
 use std::fmt::Debug;
 
 /// When an iterative solve may stop: once the max-norm residual

@@ -355,7 +355,7 @@ impl<const D: usize> PoissonSystem<D> {
             && only.size == self.unknown_count
         {
             // The common case of a closed domain: one component, every unknown.
-            let sum = crate::vector::masked_sum(v, &self.unknown);
+            let sum = meltburn_linalg::vector::masked_sum(v, &self.unknown);
             let mean = sum / only.size as f64;
             v.par_iter_mut()
                 .zip(self.unknown.par_iter())

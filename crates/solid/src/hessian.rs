@@ -27,6 +27,7 @@ use faer::sparse::linalg::cholesky::{
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::traits::ComplexField;
 use faer::{Conj, MatMut, Par, Side};
+use meltburn_linalg::{self as linalg, Start, Stop};
 use rayon::prelude::*;
 use std::ops::Range;
 
@@ -460,7 +461,8 @@ impl Factor {
 }
 
 /// Solves `H x = rhs` for the Hessian with values `hessian` by conjugate
-/// gradients preconditioned with the factor `l` (Saad 2003, algorithm 9.1).
+/// gradients ([`meltburn_linalg::conjugate_gradients`]) preconditioned with
+/// the factor `l`, from zero.
 fn conjugate_gradients(
     pattern: &Pattern,
     hessian: &[f64],
@@ -468,46 +470,68 @@ fn conjugate_gradients(
     rhs: &[f64],
 ) -> Result<Vec<f64>, Breakdown> {
     let size = rhs.len();
-    let mut scratch = Scratch::new(pattern);
-    let mut single = vec![0.0f32; size];
-    let mut precondition =
-        |r: &[f64], z: &mut [f64]| solve_in_single(pattern, l, r, z, &mut single, &mut scratch);
     let mut x = vec![0.0; size];
-    let mut r = rhs.to_vec();
-    let mut z = vec![0.0; size];
-    precondition(&r, &mut z);
-    let mut p = z.clone();
-    let mut rz = dot(&r, &z);
-    let goal = RELATIVE_RESIDUAL * RELATIVE_RESIDUAL * rz;
-    let mut hp = vec![0.0; size];
-    let mut spare = vec![0.0; size];
-    for _ in 0..MAX_ITERATIONS {
-        if rz <= goal {
-            return Ok(x);
-        }
-        pattern.multiply(hessian, &p, &mut hp, &mut spare);
-        let curvature = dot(&p, &hp);
+    let solved = linalg::conjugate_gradients(
+        &mut Product {
+            pattern,
+            values: hessian,
+            spare: vec![0.0; size],
+        },
+        &mut SingleFactor {
+            pattern,
+            l,
+            single: vec![0.0; size],
+            scratch: Scratch::new(pattern),
+        },
+        rhs,
+        &mut x,
+        Start::Zero,
+        Stop::RelativePreconditioned(RELATIVE_RESIDUAL),
+        MAX_ITERATIONS,
+        &mut Vec::new(),
+    );
+    match solved {
+        Ok(_) => Ok(x),
         // NaN included: a direction of no positive curvature.
-        if curvature.is_nan() || curvature <= 0.0 {
-            return Err(Breakdown::Indefinite);
+        Err(linalg::Breakdown::NoCurvature { .. } | linalg::Breakdown::NonFinite { .. }) => {
+            Err(Breakdown::Indefinite)
         }
-        let alpha = rz / curvature;
-        for k in 0..size {
-            x[k] += alpha * p[k];
-            r[k] -= alpha * hp[k];
-        }
-        precondition(&r, &mut z);
-        let next = dot(&r, &z);
-        let beta = next / rz;
-        rz = next;
-        for k in 0..size {
-            p[k] = z[k] + beta * p[k];
-        }
+        Err(linalg::Breakdown::NotConverged { .. }) => Err(Breakdown::Stalled),
     }
-    if rz <= goal {
-        return Ok(x);
+}
+
+/// The Hessian with values `values` in `pattern`, as an operator.
+struct Product<'a> {
+    pattern: &'a Pattern,
+    values: &'a [f64],
+    spare: Vec<f64>,
+}
+
+impl linalg::Operator for Product<'_> {
+    fn apply(&mut self, x: &[f64], y: &mut [f64]) {
+        self.pattern.multiply(self.values, x, y, &mut self.spare);
     }
-    Err(Breakdown::Stalled)
+}
+
+/// `L^-T L^-1` for a single-precision factor `l`, as a preconditioner.
+struct SingleFactor<'a> {
+    pattern: &'a Pattern,
+    l: &'a [f32],
+    single: Vec<f32>,
+    scratch: Scratch,
+}
+
+impl linalg::Preconditioner for SingleFactor<'_> {
+    fn apply(&mut self, r: &[f64], z: &mut [f64]) {
+        solve_in_single(
+            self.pattern,
+            self.l,
+            r,
+            z,
+            &mut self.single,
+            &mut self.scratch,
+        );
+    }
 }
 
 /// Workspace for the triangular solves.
@@ -558,10 +582,6 @@ fn solve_in_single(
     for (v, s) in x.iter_mut().zip(single.iter()) {
         *v = f64::from(*s);
     }
-}
-
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
 impl Pattern {

@@ -242,7 +242,7 @@ impl<const D: usize> Projection<D> {
                 });
         }
         self.rhs = rhs;
-        let divergence_before = crate::vector::max_abs(&self.rhs) / scale;
+        let divergence_before = meltburn_linalg::vector::max_abs(&self.rhs) / scale;
         self.add_jump_terms();
         let solve = self.solver.solve(
             self.assembly.system(),
