@@ -6,10 +6,12 @@
 //! iteration takes the step along the search direction `s` that minimises the
 //! energy norm of the error, `alpha = (r . z) / (s . A s)` with `z = M^-1 r`,
 //! and makes the next direction `A`-conjugate to the last, `s <- z + beta s`,
-//! `beta = (r' . z') / (r . z)`. The vector kernels are [`crate::vector`]'s,
-//! so a solve gives the same bits on any number of threads.
+//! `beta = (r' . z') / (r . z)`. The vector kernels are a parameter
+//! ([`Kernels`]): the parallel ones for a grid's millions of unknowns, plain
+//! loops for a solid's tens of thousands; either gives the same bits on any
+//! number of threads.
 
-use crate::vector::{axpy, dot, max_abs, xpby};
+use crate::vector::Kernels;
 
 /// A symmetric linear operator `A`.
 pub trait Operator {
@@ -51,6 +53,17 @@ pub enum Stop {
     RelativePreconditioned(f64),
 }
 
+/// How a solve starts, when it stops, and how long it may take.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Settings {
+    /// Where the iteration starts.
+    pub start: Start,
+    /// When it has converged.
+    pub stop: Stop,
+    /// Iterations at most.
+    pub max_iterations: usize,
+}
+
 /// A converged solve.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Solved {
@@ -84,21 +97,24 @@ pub enum Breakdown {
     },
 }
 
-/// Solves `A x = b` by conjugate gradients preconditioned by `m`, from `start`
-/// until `stop` holds, in at most `max_iterations`. `work` is resized to hold
-/// the residual, the preconditioned residual and the search direction (three
+/// Solves `A x = b` by conjugate gradients preconditioned by `m`, as
+/// `settings` say, on the vector `kernels`. `work` is resized to hold the
+/// residual, the preconditioned residual and the search direction (three
 /// vectors of `b`'s length); keeping it between solves saves the allocation.
-#[allow(clippy::too_many_arguments)]
-pub fn conjugate_gradients<A: Operator, M: Preconditioner>(
+pub fn conjugate_gradients<A: Operator, M: Preconditioner, K: Kernels>(
     a: &mut A,
     m: &mut M,
     b: &[f64],
     x: &mut [f64],
-    start: Start,
-    stop: Stop,
-    max_iterations: usize,
+    settings: Settings,
+    kernels: K,
     work: &mut Vec<f64>,
 ) -> Result<Solved, Breakdown> {
+    let Settings {
+        start,
+        stop,
+        max_iterations,
+    } = settings;
     let n = b.len();
     work.resize(3 * n, 0.0);
     let (r, rest) = work.split_at_mut(n);
@@ -111,7 +127,7 @@ pub fn conjugate_gradients<A: Operator, M: Preconditioner>(
         Start::Guess => a.residual(x, b, r),
     }
     if let Stop::MaxResidual(target) = stop {
-        let residual = max_abs(r);
+        let residual = kernels.max_abs(r);
         if residual <= target {
             return Ok(Solved {
                 iterations: 0,
@@ -121,7 +137,7 @@ pub fn conjugate_gradients<A: Operator, M: Preconditioner>(
     }
     m.apply(r, z);
     s.copy_from_slice(z);
-    let mut rho = dot(r, z);
+    let mut rho = kernels.dot(r, z);
     let goal = match stop {
         Stop::RelativePreconditioned(relative) => relative * relative * rho,
         Stop::MaxResidual(_) => f64::NAN,
@@ -136,7 +152,7 @@ pub fn conjugate_gradients<A: Operator, M: Preconditioner>(
     for iteration in 1..=max_iterations {
         // `z` holds `A s` until the preconditioner overwrites it.
         a.apply(s, z);
-        let curvature = dot(s, z);
+        let curvature = kernels.dot(s, z);
         if curvature.is_nan() {
             return Err(Breakdown::NonFinite {
                 what: "the search direction's curvature",
@@ -146,10 +162,10 @@ pub fn conjugate_gradients<A: Operator, M: Preconditioner>(
             return Err(Breakdown::NoCurvature { iteration });
         }
         let alpha = rho / curvature;
-        axpy(alpha, s, x);
-        axpy(-alpha, z, r);
+        kernels.axpy(alpha, s, x);
+        kernels.axpy(-alpha, z, r);
         if let Stop::MaxResidual(target) = stop {
-            residual = max_abs(r);
+            residual = kernels.max_abs(r);
             if residual <= target {
                 return Ok(Solved {
                     iterations: iteration,
@@ -163,14 +179,14 @@ pub fn conjugate_gradients<A: Operator, M: Preconditioner>(
             }
         }
         m.apply(r, z);
-        let rho_next = dot(r, z);
+        let rho_next = kernels.dot(r, z);
         if rho_next <= goal {
             return Ok(Solved {
                 iterations: iteration,
                 residual: rho_next,
             });
         }
-        xpby(z, rho_next / rho, s);
+        kernels.xpby(z, rho_next / rho, s);
         rho = rho_next;
         if matches!(stop, Stop::RelativePreconditioned(_)) {
             residual = rho;
@@ -185,6 +201,7 @@ pub fn conjugate_gradients<A: Operator, M: Preconditioner>(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::vector::{Kernels, Parallel, Serial};
 
     /// The 1D Dirichlet Laplacian `tridiag(-1, 2, -1)` of size `n`.
     struct Laplacian;
@@ -213,14 +230,18 @@ mod tests {
 
     /// The Laplacian's solve with Jacobi, in at most 1000 iterations.
     fn solve(b: &[f64], x: &mut [f64], start: Start, stop: Stop) -> Result<Solved, Breakdown> {
+        let settings = Settings {
+            start,
+            stop,
+            max_iterations: 1000,
+        };
         conjugate_gradients(
             &mut Laplacian,
             &mut Jacobi,
             b,
             x,
-            start,
-            stop,
-            1000,
+            settings,
+            Serial,
             &mut Vec::new(),
         )
     }
@@ -255,8 +276,8 @@ mod tests {
         let mut ax = vec![0.0; n];
         Laplacian.apply(&x, &mut ax);
         let r: Vec<f64> = b.iter().zip(&ax).map(|(b, a)| b - a).collect();
-        let first = 0.5 * dot(&b, &b);
-        let last = 0.5 * dot(&r, &r);
+        let first = 0.5 * Serial.dot(&b, &b);
+        let last = 0.5 * Serial.dot(&r, &r);
         assert!(
             last <= 1e-12 * first * (1.0 + 1e-6),
             "{last} against {first}"
@@ -274,36 +295,37 @@ mod tests {
                 }
             }
         }
+        let settings = |max_iterations| Settings {
+            start: Start::Zero,
+            stop: Stop::MaxResidual(1e-12),
+            max_iterations,
+        };
         let b = vec![1.0; 8];
         let mut x = vec![0.0; 8];
         let mut work = Vec::new();
-        let stop = Stop::MaxResidual(1e-12);
-        assert_eq!(
-            conjugate_gradients(
-                &mut Negative,
-                &mut Jacobi,
-                &b,
-                &mut x,
-                Start::Zero,
-                stop,
-                10,
-                &mut work
-            ),
-            Err(Breakdown::NoCurvature { iteration: 1 })
+        let negative = conjugate_gradients(
+            &mut Negative,
+            &mut Jacobi,
+            &b,
+            &mut x,
+            settings(10),
+            Parallel,
+            &mut work,
         );
+        assert_eq!(negative, Err(Breakdown::NoCurvature { iteration: 1 }));
         let b: Vec<f64> = (0..50).map(|i| f64::from(i % 7)).collect();
         let mut x = vec![0.0; 50];
+        let short = conjugate_gradients(
+            &mut Laplacian,
+            &mut Jacobi,
+            &b,
+            &mut x,
+            settings(3),
+            Parallel,
+            &mut work,
+        );
         assert!(matches!(
-            conjugate_gradients(
-                &mut Laplacian,
-                &mut Jacobi,
-                &b,
-                &mut x,
-                Start::Zero,
-                stop,
-                3,
-                &mut work
-            ),
+            short,
             Err(Breakdown::NotConverged { iterations: 3, .. })
         ));
     }

@@ -11,4 +11,7 @@
 pub mod cg;
 pub mod vector;
 
-pub use cg::{Breakdown, Operator, Preconditioner, Solved, Start, Stop, conjugate_gradients};
+pub use cg::{
+    Breakdown, Operator, Preconditioner, Settings, Solved, Start, Stop, conjugate_gradients,
+};
+pub use vector::{Kernels, Parallel, Serial};

@@ -63,6 +63,64 @@ pub fn xpby(x: &[f64], beta: f64, y: &mut [f64]) {
         });
 }
 
+/// The vector kernels conjugate gradients runs on.
+pub trait Kernels {
+    /// `sum_i x_i y_i`.
+    fn dot(&self, x: &[f64], y: &[f64]) -> f64;
+    /// `max_i |x_i|`.
+    fn max_abs(&self, x: &[f64]) -> f64;
+    /// `y += alpha x`.
+    fn axpy(&self, alpha: f64, x: &[f64], y: &mut [f64]);
+    /// `y = x + beta y`.
+    fn xpby(&self, x: &[f64], beta: f64, y: &mut [f64]);
+}
+
+/// The parallel kernels above, for systems of a grid's size: their
+/// reductions add fixed chunks in a fixed order.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Parallel;
+
+impl Kernels for Parallel {
+    fn dot(&self, x: &[f64], y: &[f64]) -> f64 {
+        dot(x, y)
+    }
+    fn max_abs(&self, x: &[f64]) -> f64 {
+        max_abs(x)
+    }
+    fn axpy(&self, alpha: f64, x: &[f64], y: &mut [f64]) {
+        axpy(alpha, x, y);
+    }
+    fn xpby(&self, x: &[f64], beta: f64, y: &mut [f64]) {
+        xpby(x, beta, y);
+    }
+}
+
+/// Plain loops in order on one thread, for systems a few tens of thousands
+/// of unknowns in size (a solid's Newton step, whose products and
+/// triangular solves take the threads), where the parallel kernels' work
+/// items are too few to pay for themselves.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Serial;
+
+impl Kernels for Serial {
+    fn dot(&self, x: &[f64], y: &[f64]) -> f64 {
+        x.iter().zip(y).map(|(a, b)| a * b).sum()
+    }
+    fn max_abs(&self, x: &[f64]) -> f64 {
+        x.iter().fold(0.0f64, |m, v| m.max(v.abs()))
+    }
+    fn axpy(&self, alpha: f64, x: &[f64], y: &mut [f64]) {
+        for (yi, xi) in y.iter_mut().zip(x) {
+            *yi += alpha * xi;
+        }
+    }
+    fn xpby(&self, x: &[f64], beta: f64, y: &mut [f64]) {
+        for (yi, xi) in y.iter_mut().zip(x) {
+            *yi = xi + beta * *yi;
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -79,6 +137,16 @@ mod tests {
         assert_eq!(z[10], y[10] + 2.0 * x[10]);
         xpby(&x, 0.5, &mut z);
         assert_eq!(z[10], x[10] + 0.5 * (y[10] + 2.0 * x[10]));
+        // The serial kernels agree, the sum to rounding (it is added in
+        // another order).
+        assert!((Serial.dot(&x, &y) - exact).abs() <= 1e-12 * exact.abs().max(1.0));
+        assert_eq!(Serial.max_abs(&x), 3.0);
+        let (mut parallel, mut serial) = (y.clone(), y.clone());
+        Parallel.axpy(0.5, &x, &mut parallel);
+        Serial.axpy(0.5, &x, &mut serial);
+        Parallel.xpby(&x, 0.25, &mut parallel);
+        Serial.xpby(&x, 0.25, &mut serial);
+        assert_eq!(parallel, serial);
         let mask: Vec<bool> = (0..100_000).map(|i| i % 2 == 0).collect();
         let even: f64 = x.iter().step_by(2).sum();
         assert_eq!(masked_sum(&x, &mask), even);

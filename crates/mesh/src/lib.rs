@@ -10,13 +10,15 @@
 //! * [`boundary`]: marching triangles / tetrahedra, the material's measure, and
 //!   which elements hold material;
 //! * [`components`]: the connected pieces of the material;
-//! * [`quality`]: angles and conformity checks.
+//! * [`quality`]: angles and conformity checks;
+//! * [`primitives`]: closed triangle meshes of simple solids.
 
 pub mod boundary;
 pub mod components;
 mod error;
 pub mod lattice;
 pub mod patterns;
+pub mod primitives;
 pub mod quality;
 pub mod red_green;
 pub mod simplex;

@@ -5,7 +5,9 @@ use crate::preconditioner::Preconditioner;
 use crate::solver::{PoissonSolver, StopReason, Tolerance};
 use crate::{Mic0, PoissonSystem, PressureError};
 use meltburn_linalg::vector::max_abs;
-use meltburn_linalg::{self as linalg, Breakdown, Operator, Start, Stop, conjugate_gradients};
+use meltburn_linalg::{
+    self as linalg, Breakdown, Operator, Parallel, Settings, Start, Stop, conjugate_gradients,
+};
 
 /// Conjugate gradients (Hestenes and Stiefel 1952; the one implementation,
 /// [`meltburn_linalg::conjugate_gradients`]) with preconditioner `P`, matrix
@@ -70,9 +72,12 @@ impl<P: Preconditioner<D>, const D: usize> PoissonSolver<D> for Pcg<P, D> {
             },
             rhs,
             x,
-            Start::Guess,
-            Stop::MaxResidual(target),
-            tolerance.max_iterations,
+            Settings {
+                start: Start::Guess,
+                stop: Stop::MaxResidual(target),
+                max_iterations: tolerance.max_iterations,
+            },
+            Parallel,
             &mut self.work,
         );
         match solved {

@@ -210,28 +210,7 @@ mod tests {
 
     /// A unit cube's surface, from `lower`.
     fn cube(lower: [f64; 3]) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
-        let v = (0..8u32)
-            .map(|i| {
-                [
-                    lower[0] + f64::from(i & 1),
-                    lower[1] + f64::from(i >> 1 & 1),
-                    lower[2] + f64::from(i >> 2 & 1),
-                ]
-            })
-            .collect();
-        let quads = [
-            [0, 2, 3, 1],
-            [4, 5, 7, 6],
-            [0, 1, 5, 4],
-            [2, 6, 7, 3],
-            [0, 4, 6, 2],
-            [1, 3, 7, 5],
-        ];
-        let t = quads
-            .iter()
-            .flat_map(|q| [[q[0], q[1], q[2]], [q[0], q[2], q[3]]])
-            .collect();
-        (v, t)
+        meltburn_mesh::primitives::box_surface(lower, lower.map(|c| c + 1.0))
     }
 
     #[test]

@@ -235,26 +235,7 @@ mod tests {
     /// A closed mesh gives the signed distance of a solid: negative inside.
     #[test]
     fn a_mesh_collider_knows_its_inside() {
-        let mut v = Vec::new();
-        for i in 0..8u32 {
-            v.push([
-                f64::from(i & 1) - 0.5,
-                f64::from(i >> 1 & 1) - 0.5,
-                f64::from(i >> 2 & 1) - 0.5,
-            ]);
-        }
-        let quads = [
-            [0, 2, 3, 1],
-            [4, 5, 7, 6],
-            [0, 1, 5, 4],
-            [2, 6, 7, 3],
-            [0, 4, 6, 2],
-            [1, 3, 7, 5],
-        ];
-        let t: Vec<[u32; 3]> = quads
-            .iter()
-            .flat_map(|q| [[q[0], q[1], q[2]], [q[0], q[2], q[3]]])
-            .collect();
+        let (v, t) = meltburn_mesh::primitives::box_surface([-0.5; 3], [0.5; 3]);
         let cube = Collider::mesh(&v, &t, Isometry3::translation(0.0, 1.0, 0.0)).expect("cube");
         let (d, n) = cube.signed_distance(&Vector3::new(0.1, 1.45, 0.0));
         assert!(

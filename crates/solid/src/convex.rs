@@ -119,28 +119,9 @@ mod tests {
     use super::*;
 
     fn cube(side: f64) -> (Vec<Vector3<f64>>, Vec<[u32; 3]>) {
-        let points = (0..8u32)
-            .map(|i| {
-                Vector3::new(
-                    f64::from(i & 1) - 0.5,
-                    f64::from(i >> 1 & 1) - 0.5,
-                    f64::from(i >> 2 & 1) - 0.5,
-                ) * side
-            })
-            .collect();
-        let quads = [
-            [0, 2, 3, 1],
-            [4, 5, 7, 6],
-            [0, 1, 5, 4],
-            [2, 6, 7, 3],
-            [0, 4, 6, 2],
-            [1, 3, 7, 5],
-        ];
-        let triangles = quads
-            .iter()
-            .flat_map(|q| [[q[0], q[1], q[2]], [q[0], q[2], q[3]]])
-            .collect();
-        (points, triangles)
+        let (corners, triangles) =
+            meltburn_mesh::primitives::box_surface([-0.5 * side; 3], [0.5 * side; 3]);
+        (corners.into_iter().map(Vector3::from).collect(), triangles)
     }
 
     #[test]

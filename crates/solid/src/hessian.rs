@@ -27,7 +27,7 @@ use faer::sparse::linalg::cholesky::{
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::traits::ComplexField;
 use faer::{Conj, MatMut, Par, Side};
-use meltburn_linalg::{self as linalg, Start, Stop};
+use meltburn_linalg::{self as linalg, Serial, Settings, Start, Stop};
 use rayon::prelude::*;
 use std::ops::Range;
 
@@ -485,9 +485,12 @@ fn conjugate_gradients(
         },
         rhs,
         &mut x,
-        Start::Zero,
-        Stop::RelativePreconditioned(RELATIVE_RESIDUAL),
-        MAX_ITERATIONS,
+        Settings {
+            start: Start::Zero,
+            stop: Stop::RelativePreconditioned(RELATIVE_RESIDUAL),
+            max_iterations: MAX_ITERATIONS,
+        },
+        Serial,
         &mut Vec::new(),
     );
     match solved {

@@ -13,6 +13,7 @@
 //!   restitution, friction and stacking against the ground, kinematic
 //!   colliders and each other (Guendelman et al. 2003, shock propagation).
 
+mod backward_euler;
 mod bending;
 mod collider;
 mod contact;
@@ -24,7 +25,6 @@ mod embedded;
 mod error;
 mod friction;
 mod hessian;
-mod implicit;
 mod material;
 mod membrane;
 mod rigid;
@@ -32,11 +32,11 @@ mod rigid_world;
 mod self_collision;
 mod tetrahedra;
 
+pub use backward_euler::SolveReport;
 pub use collider::Collider;
 pub use contact::{Reaction, SurfacePoint};
 pub use deformable::Deformable;
 pub use error::SolidError;
-pub use implicit::SolveReport;
-pub use material::{Cloth, Elastic};
+pub use material::{Cloth, Elastic, RigidMaterial};
 pub use rigid::{Ground, RigidBody};
 pub use rigid_world::RigidWorld;

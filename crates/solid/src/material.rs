@@ -24,8 +24,8 @@ impl Elastic {
             "poisson_ratio",
             self.poisson_ratio,
             self.poisson_ratio > -1.0 && self.poisson_ratio < 0.5,
-            "Poisson's ratio must lie in (-1, 0.5); 0.5 is incompressible, which linear \
-             tetrahedra cannot represent",
+            "must lie in (-1, 0.5): 0.5 is incompressible, which linear tetrahedra cannot \
+             represent",
         )?;
         check_common(
             self.youngs_modulus,
@@ -44,6 +44,47 @@ impl Elastic {
             e * nu / ((1.0 + nu) * (1.0 - 2.0 * nu)),
         )
     }
+}
+
+/// A rigid body's material.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RigidMaterial {
+    /// Density, kg/m^3.
+    pub density: f64,
+    /// Coefficient of restitution: the share of the approach speed a
+    /// collision leaves, in `[0, 1]`.
+    pub restitution: f64,
+    /// Coefficient of Coulomb friction.
+    pub friction: f64,
+}
+
+impl RigidMaterial {
+    /// Checks every parameter.
+    pub fn validate(&self) -> Result<(), SolidError> {
+        check_density(self.density)?;
+        check(
+            "restitution",
+            self.restitution,
+            (0.0..=1.0).contains(&self.restitution),
+            "must lie in [0, 1]",
+        )?;
+        check(
+            "friction",
+            self.friction,
+            self.friction >= 0.0,
+            "must be zero or positive",
+        )
+    }
+}
+
+/// The one rule for a density: positive, in kg/m^3.
+pub(crate) fn check_density(density: f64) -> Result<(), SolidError> {
+    check(
+        "density",
+        density,
+        density > 0.0,
+        "must be positive (kg/m^3)",
+    )
 }
 
 fn check(
@@ -74,25 +115,20 @@ fn check_common(
         "youngs_modulus",
         youngs_modulus,
         youngs_modulus > 0.0,
-        "Young's modulus must be a positive stiffness in pascals",
+        "must be positive (Pa)",
     )?;
-    check(
-        "density",
-        density,
-        density > 0.0,
-        "density must be positive, in kg/m^3",
-    )?;
+    check_density(density)?;
     check(
         "mass_damping",
         mass_damping,
         mass_damping >= 0.0,
-        "damping must be zero or positive",
+        "must be zero or positive (1/s)",
     )?;
     check(
         "stiffness_damping",
         stiffness_damping,
         stiffness_damping >= 0.0,
-        "damping must be zero or positive",
+        "must be zero or positive (s)",
     )
 }
 
@@ -128,26 +164,26 @@ impl Cloth {
             "poisson_ratio",
             self.poisson_ratio,
             self.poisson_ratio > -1.0 && self.poisson_ratio <= 0.5,
-            "a sheet's Poisson's ratio must lie in (-1, 0.5]",
+            "must lie in (-1, 0.5]",
         )?;
         check(
             "thickness",
             self.thickness,
             self.thickness > 0.0,
-            "the sheet's thickness must be positive, in metres",
+            "must be positive (m)",
         )?;
         check(
             "compression",
             self.compression,
             (0.0..=1.0).contains(&self.compression),
-            "the fraction of the energy of compression kept must lie in [0, 1]",
+            "must lie in [0, 1] (the fraction of the energy of compression kept)",
         )?;
         if let Some(d) = self.bending_stiffness {
             check(
                 "bending_stiffness",
                 d,
                 d >= 0.0,
-                "the bending stiffness must be zero or positive, in N m",
+                "must be zero or positive (N m)",
             )?;
         }
         check_common(

@@ -50,13 +50,7 @@ impl RigidBody {
         triangles: &[[u32; 3]],
         density: f64,
     ) -> Result<Self, SolidError> {
-        if !(density.is_finite() && density > 0.0) {
-            return Err(SolidError::Parameter {
-                parameter: "density",
-                value: density,
-                requirement: "density must be positive, in kg/m^3",
-            });
-        }
+        crate::material::check_density(density)?;
         for (t, tri) in triangles.iter().enumerate() {
             if let Some(&v) = tri.iter().find(|&&v| v as usize >= vertices.len()) {
                 return Err(SolidError::Index {

@@ -6,27 +6,7 @@ use meltburn_solid::{Collider, Ground, RigidBody, RigidWorld};
 use nalgebra::{Rotation3, Vector3};
 
 fn cube(side: f64) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
-    let mut v = Vec::new();
-    for i in 0..8u32 {
-        v.push([
-            f64::from(i & 1) * side,
-            f64::from(i >> 1 & 1) * side,
-            f64::from(i >> 2 & 1) * side,
-        ]);
-    }
-    let quads = [
-        [0, 2, 3, 1],
-        [4, 5, 7, 6],
-        [0, 1, 5, 4],
-        [2, 6, 7, 3],
-        [0, 4, 6, 2],
-        [1, 3, 7, 5],
-    ];
-    let t = quads
-        .iter()
-        .flat_map(|q| [[q[0], q[1], q[2]], [q[0], q[2], q[3]]])
-        .collect();
-    (v, t)
+    meltburn_mesh::primitives::box_surface([0.0; 3], [side; 3])
 }
 
 /// An octahedron subdivided `levels` times and pushed onto the sphere.
