@@ -31,6 +31,12 @@ class StepReport:
     solid_substeps: int
     solid_seconds: float
 
+def check_parameters(owner: str, part: str, json: str) -> None:
+    """Checks a part of a scene description (``"gas"``, ``"liquid"``,
+    ``"fire"``, ``"elastic"``, ``"cloth"``, ``"rigid"``, ``"smoke_source"`` or
+    ``"fuel_source"``) by the core's rules; ValueError names the first
+    parameter out of range, after ``owner``."""
+
 class World:
     """A scene being simulated."""
 

@@ -2,10 +2,15 @@
 
 from __future__ import annotations
 
+import json
 import math
 from collections.abc import Sequence
+from dataclasses import asdict, fields
+from typing import Any
 
 import numpy as np
+
+from . import _core
 
 
 def finite(name: str, value: float) -> float:
@@ -56,3 +61,36 @@ def as_points(name: str, value: object) -> np.ndarray:
     if not np.isfinite(array).all():
         raise ValueError(f"{name} holds values that are not finite numbers")
     return array
+
+
+def part_spec(parameters: Any) -> dict:
+    """The scene description's part for the dataclass ``parameters``, as JSON
+    carries it: numbers finite (JSON has no NaN), whole numbers as ints;
+    ValueError naming a field that is neither. Values are otherwise kept as
+    given, so a scene's description (and the fingerprint of its runs) does
+    not change."""
+    owner = type(parameters).__name__
+    values = asdict(parameters)
+    for field in fields(parameters):
+        value = values[field.name]
+        kind = str(field.type).split(" | ")[0]
+        if value is None or kind not in ("int", "float"):
+            continue
+        where = f"{owner} {field.name}"
+        if isinstance(value, bool):
+            raise ValueError(f"{where} must be a number, got {value!r}")
+        number = finite(where, value)
+        if kind == "int":
+            if not number.is_integer():
+                raise ValueError(f"{where} must be a whole number, got {value!r}")
+            values[field.name] = int(value)
+    return values
+
+
+def check_parameters(parameters: Any, part: str) -> None:
+    """Checks the dataclass ``parameters`` (a ``part`` of the scene: ``"gas"``,
+    ``"liquid"``, ``"fire"``, ``"elastic"``, ``"cloth"`` or ``"rigid"``) by the
+    core's rules, the one definition of what each may be: ValueError naming
+    the first out of range."""
+    owner = type(parameters).__name__
+    _core.check_parameters(owner, part, json.dumps(part_spec(parameters)))

@@ -10,14 +10,14 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from ._validate import finite, non_negative, positive, vector
+from . import _core
+from ._validate import check_parameters, finite, non_negative, part_spec, positive, vector
 from .errors import SceneError
 from .shapes import Box, Mesh, MeshData, Shape, Sphere
 from .solids import Cloth, Elastic, Rigid, Surface
 
 _NAME = re.compile(r"^[A-Za-z0-9_-]+$")
 
-ADVECTION_SCHEMES = ("maccormack", "semi-lagrangian")
 PRESSURE_SOLVERS = ("mgpcg", "pcg", "cholesky")
 _SIDES = ("x-", "x+", "y-", "y+", "z-", "z+")
 
@@ -44,26 +44,7 @@ class Gas:
     max_iterations: int = 5000
 
     def __post_init__(self) -> None:
-        positive("Gas ambient_temperature", self.ambient_temperature, " (kelvin)")
-        if self.thermal_expansion is not None:
-            non_negative("Gas thermal_expansion", self.thermal_expansion)
-        non_negative("Gas smoke_weight", self.smoke_weight)
-        non_negative("Gas vorticity", self.vorticity)
-        positive("Gas density", self.density, " (kg/m^3)")
-        if self.advection not in ADVECTION_SCHEMES:
-            raise ValueError(
-                f"Gas advection must be one of {ADVECTION_SCHEMES}, got {self.advection!r}"
-            )
-        if self.solver not in PRESSURE_SOLVERS:
-            raise ValueError(f"Gas solver must be one of {PRESSURE_SOLVERS}, got {self.solver!r}")
-        tolerance = finite("Gas tolerance", self.tolerance)
-        if not 0 < tolerance < 1:
-            raise ValueError(f"Gas tolerance must lie between 0 and 1, got {self.tolerance!r}")
-        if int(self.max_iterations) < 1:
-            raise ValueError(f"Gas max_iterations must be at least 1, got {self.max_iterations!r}")
-
-
-LEVEL_SET_SCHEMES = ("semi-lagrangian", "weno5")
+        check_parameters(self, "gas")
 
 
 @dataclass(frozen=True)
@@ -87,23 +68,7 @@ class Liquid:
     seed: int = 1
 
     def __post_init__(self) -> None:
-        positive("Liquid density", self.density, " (kg/m^3)")
-        if self.advection not in ADVECTION_SCHEMES:
-            raise ValueError(
-                f"Liquid advection must be one of {ADVECTION_SCHEMES}, got {self.advection!r}"
-            )
-        if self.level_set not in LEVEL_SET_SCHEMES:
-            raise ValueError(
-                f"Liquid level_set must be one of {LEVEL_SET_SCHEMES}, got {self.level_set!r}"
-            )
-        if self.particles_per_cell is not None and int(self.particles_per_cell) < 1:
-            raise ValueError(
-                f"Liquid particles_per_cell must be at least 1, got {self.particles_per_cell!r}"
-            )
-        if int(self.reinitialize_every) < 1:
-            raise ValueError(
-                f"Liquid reinitialize_every must be at least 1, got {self.reinitialize_every!r}"
-            )
+        check_parameters(self, "liquid")
 
 
 @dataclass(frozen=True)
@@ -131,23 +96,7 @@ class Fire:
     reinitialize_every: int = 2
 
     def __post_init__(self) -> None:
-        non_negative("Fire flame_speed", self.flame_speed)
-        finite("Fire markstein_length", self.markstein_length)
-        positive("Fire fuel_density", self.fuel_density, " (kg/m^3)")
-        positive("Fire burnt_density", self.burnt_density, " (kg/m^3)")
-        if self.burnt_density >= self.fuel_density:
-            raise ValueError(
-                f"Fire burnt_density {self.burnt_density} kg/m^3 must be below fuel_density "
-                f"{self.fuel_density} kg/m^3: burning expands the gas"
-            )
-        positive("Fire fuel_temperature", self.fuel_temperature, " (kelvin)")
-        positive("Fire max_temperature", self.max_temperature, " (kelvin)")
-        non_negative("Fire cooling", self.cooling)
-        non_negative("Fire smoke_yield", self.smoke_yield)
-        if int(self.reinitialize_every) < 1:
-            raise ValueError(
-                f"Fire reinitialize_every must be at least 1, got {self.reinitialize_every!r}"
-            )
+        check_parameters(self, "fire")
 
 
 @dataclass(frozen=True)
@@ -405,7 +354,9 @@ class Scene:
         burns as it leaves, at the fire's flame speed. Returns the source."""
         self._check_shape("fuel source", shape)
         self._no_fire_with_liquid()
-        source = FuelSource(shape, non_negative("fuel source rate", rate))
+        rate = finite("fuel source rate", rate)
+        _core.check_parameters("", "fuel_source", json.dumps({"rate": rate}))
+        source = FuelSource(shape, rate)
         self.fuel_sources.append(source)
         return source
 
@@ -425,10 +376,15 @@ class Scene:
         optionally blowing at ``velocity`` (m/s); returns it."""
         if self.has_liquid:
             raise SceneError("a scene cannot hold both liquid and smoke sources yet")
+        values = {
+            "density": finite("smoke source density", density),
+            "temperature": finite("smoke source temperature", temperature),
+        }
+        _core.check_parameters("", "smoke_source", json.dumps(values))
         source = SmokeSource(
             self._check_shape("smoke source", shape),
-            non_negative("smoke source density", density),
-            positive("smoke source temperature", temperature, " (kelvin)"),
+            values["density"],
+            values["temperature"],
             None if velocity is None else vector("smoke source velocity", velocity, self.dimension),
         )
         self.smoke_sources.append(source)
@@ -659,8 +615,7 @@ class Scene:
     def spec(self) -> tuple[dict, list[MeshData]]:
         """The description the core reads, and the meshes it refers to."""
         meshes: list[MeshData] = []
-        gas = asdict(self.gas)
-        gas["max_iterations"] = int(gas["max_iterations"])
+        gas = part_spec(self.gas)
         spec = {
             "lower": list(self.lower),
             "upper": list(self.upper),
@@ -687,18 +642,14 @@ class Scene:
             ],
         }
         if self.has_fire:
-            fire = asdict(self.fire)
-            fire["reinitialize_every"] = int(fire["reinitialize_every"])
-            spec["fire"] = fire
+            spec["fire"] = part_spec(self.fire)
             spec["fuels"] = [shape.spec(meshes) for shape in self.fuels]
             spec["ignitions"] = [shape.spec(meshes) for shape in self.ignitions]
             spec["fuel_sources"] = [
                 {"shape": s.shape.spec(meshes), "rate": s.rate} for s in self.fuel_sources
             ]
         if self.has_liquid:
-            liquid = asdict(self.liquid)
-            liquid["reinitialize_every"] = int(liquid["reinitialize_every"])
-            spec["liquid"] = liquid
+            spec["liquid"] = part_spec(self.liquid)
         if self.has_solids:
             spec.update(self._solid_specs(meshes))
         return spec, meshes

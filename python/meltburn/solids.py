@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import trimesh
 
-from ._validate import as_points, finite, non_negative, positive
+from ._validate import as_points, check_parameters
 
 
 @dataclass(frozen=True)
@@ -38,16 +38,7 @@ class Elastic:
     stiffness_damping: float = 0.0
 
     def __post_init__(self) -> None:
-        positive("youngs_modulus", self.youngs_modulus, " (Pa)")
-        nu = finite("poisson_ratio", self.poisson_ratio)
-        if not -1.0 < nu < 0.5:
-            raise ValueError(
-                f"poisson_ratio must lie in (-1, 0.5), got {self.poisson_ratio!r}: 0.5 is "
-                "incompressible, which tetrahedra cannot represent"
-            )
-        positive("density", self.density, " (kg/m^3)")
-        non_negative("mass_damping", self.mass_damping)
-        non_negative("stiffness_damping", self.stiffness_damping)
+        check_parameters(self, "elastic")
 
 
 @dataclass(frozen=True)
@@ -61,11 +52,7 @@ class Rigid:
     friction: float = 0.5
 
     def __post_init__(self) -> None:
-        positive("density", self.density, " (kg/m^3)")
-        e = finite("restitution", self.restitution)
-        if not 0.0 <= e <= 1.0:
-            raise ValueError(f"restitution must lie in [0, 1], got {self.restitution!r}")
-        non_negative("friction", self.friction)
+        check_parameters(self, "rigid")
 
 
 @dataclass(frozen=True)
@@ -95,18 +82,7 @@ class Cloth:
     compression: float = 0.01
 
     def __post_init__(self) -> None:
-        positive("youngs_modulus", self.youngs_modulus, " (Pa)")
-        nu = finite("poisson_ratio", self.poisson_ratio)
-        if not -1.0 < nu <= 0.5:
-            raise ValueError(f"poisson_ratio must lie in (-1, 0.5], got {self.poisson_ratio!r}")
-        if not 0.0 <= finite("compression", self.compression) <= 1.0:
-            raise ValueError(f"compression must lie in [0, 1], got {self.compression!r}")
-        positive("thickness", self.thickness, " (m)")
-        positive("density", self.density, " (kg/m^3)")
-        if self.bending_stiffness is not None:
-            non_negative("bending_stiffness", self.bending_stiffness)
-        non_negative("mass_damping", self.mass_damping)
-        non_negative("stiffness_damping", self.stiffness_damping)
+        check_parameters(self, "cloth")
 
 
 @dataclass(frozen=True)

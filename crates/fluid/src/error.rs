@@ -17,6 +17,24 @@ pub enum FluidError {
         /// What it must satisfy.
         requirement: &'static str,
     },
+    /// A parameter out of range for another's value.
+    #[error("{name} {message}")]
+    Relation {
+        /// The parameter.
+        name: &'static str,
+        /// Its value, the other's, and why they do not go together.
+        message: String,
+    },
+    /// A named choice that is not one of those offered.
+    #[error("{name} must be one of {choices:?}, got {value:?}")]
+    Choice {
+        /// The parameter.
+        name: &'static str,
+        /// The name given.
+        value: String,
+        /// The names offered.
+        choices: &'static [&'static str],
+    },
     /// A state array does not match the grid.
     #[error("{field}: {source}")]
     Shape {
@@ -73,7 +91,43 @@ pub(crate) fn check_cell_field<const D: usize>(
     Ok(())
 }
 
-/// Fails unless `value` is finite and satisfies `ok`.
+impl FluidError {
+    /// For an error in a parameter, its name and what is wrong with it, in
+    /// words that follow the name (`"must be positive (kg/m^3), got -1"`).
+    pub fn parameter(&self) -> Option<(&'static str, String)> {
+        match self {
+            Self::Parameter {
+                name,
+                value,
+                requirement,
+            } => Some((name, format!("{requirement}, got {value}"))),
+            Self::Relation { name, message } => Some((name, message.clone())),
+            Self::Choice {
+                name,
+                value,
+                choices,
+            } => Some((name, format!("must be one of {choices:?}, got {value:?}"))),
+            _ => None,
+        }
+    }
+}
+
+/// `name` parsed by `parse`, or the error that lists the `choices`.
+pub fn choice<T>(
+    name: &'static str,
+    value: &str,
+    parse: impl Fn(&str) -> Option<T>,
+    choices: &'static [&'static str],
+) -> Result<T, FluidError> {
+    parse(value).ok_or_else(|| FluidError::Choice {
+        name,
+        value: value.to_string(),
+        choices,
+    })
+}
+
+/// Fails unless `value` is finite and satisfies `ok` (a value that is not
+/// finite is told so, whatever `requirement` says).
 pub(crate) fn check(
     name: &'static str,
     value: f64,
@@ -86,7 +140,11 @@ pub(crate) fn check(
         Err(FluidError::Parameter {
             name,
             value,
-            requirement,
+            requirement: if value.is_finite() {
+                requirement
+            } else {
+                "must be a finite number"
+            },
         })
     }
 }

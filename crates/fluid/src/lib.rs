@@ -15,7 +15,7 @@ pub mod obstacles;
 mod parameters;
 mod smoke;
 
-pub use error::FluidError;
+pub use error::{FluidError, choice};
 pub use fire::{DivergenceBand, Fire, FireParameters, FireState, FireStep, FuelSource};
 pub use flow::{Flow, FlowSettings, Interface, Projected};
 pub use liquid::{Droplets, Liquid, LiquidParameters, LiquidSource, LiquidState, LiquidStep};

@@ -48,16 +48,17 @@ impl<const D: usize> GasParameters<D> {
         }
     }
 
-    /// Checks every value for range and finiteness.
+    /// Checks every value for range and finiteness: the one definition of
+    /// what a gas's parameters may be.
     pub fn validate(&self) -> Result<(), FluidError> {
         for g in self.buoyancy.gravity {
             check("gravity", g, |_| true, "must be a finite number")?;
         }
         check(
-            "smoke_weight",
-            self.buoyancy.smoke_weight,
-            |v| v >= 0.0,
-            "must be zero or positive",
+            "ambient_temperature",
+            self.buoyancy.ambient_temperature,
+            |v| v > 0.0,
+            "must be positive (kelvin)",
         )?;
         check(
             "thermal_expansion",
@@ -66,10 +67,10 @@ impl<const D: usize> GasParameters<D> {
             "must be zero or positive (1/K)",
         )?;
         check(
-            "ambient_temperature",
-            self.buoyancy.ambient_temperature,
-            |v| v > 0.0,
-            "must be positive (kelvin)",
+            "smoke_weight",
+            self.buoyancy.smoke_weight,
+            |v| v >= 0.0,
+            "must be zero or positive",
         )?;
         check(
             "vorticity",
@@ -87,7 +88,7 @@ impl<const D: usize> GasParameters<D> {
             "tolerance",
             self.tolerance.relative,
             |v| v > 0.0 && v < 1.0,
-            "must lie in (0, 1)",
+            "must lie between 0 and 1",
         )?;
         if self.tolerance.max_iterations == 0 {
             return Err(FluidError::Parameter {
@@ -114,24 +115,32 @@ pub struct SmokeSource<const D: usize> {
 }
 
 impl<const D: usize> SmokeSource<D> {
-    /// Checks the values for range and finiteness.
+    /// Checks the values for range and finiteness ([`SmokeSource::check`]).
     pub fn validate(&self) -> Result<(), FluidError> {
+        Self::check(self.density, self.temperature, self.velocity.as_ref())
+    }
+
+    /// The one definition of what a source's smoke density, temperature and
+    /// velocity may be.
+    pub fn check(
+        density: f64,
+        temperature: f64,
+        velocity: Option<&[f64; D]>,
+    ) -> Result<(), FluidError> {
         check(
             "smoke source density",
-            self.density,
+            density,
             |v| v >= 0.0,
             "must be zero or positive",
         )?;
         check(
             "smoke source temperature",
-            self.temperature,
+            temperature,
             |v| v > 0.0,
             "must be positive (kelvin)",
         )?;
-        if let Some(v) = self.velocity {
-            for c in v {
-                check("smoke source velocity", c, |_| true, "must be finite")?;
-            }
+        for c in velocity.into_iter().flatten() {
+            check("smoke source velocity", *c, |_| true, "must be finite")?;
         }
         Ok(())
     }

@@ -48,6 +48,20 @@ pub enum LevelSetScheme {
     Weno5,
 }
 
+impl LevelSetScheme {
+    /// The scheme called `name` (`"semi-lagrangian"` or `"weno5"`).
+    pub fn parse(name: &str) -> Option<Self> {
+        match name {
+            "semi-lagrangian" => Some(Self::SemiLagrangian),
+            "weno5" => Some(Self::Weno5),
+            _ => None,
+        }
+    }
+
+    /// The names [`LevelSetScheme::parse`] knows.
+    pub const NAMES: &'static [&'static str] = &["semi-lagrangian", "weno5"];
+}
+
 /// Parameters of the particle level set.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ParticleParameters {

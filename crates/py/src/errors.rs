@@ -25,9 +25,10 @@ pub fn to_py(error: CoreSceneError) -> PyErr {
             SceneError::new_err(error.to_string())
         }
         CoreSceneError::Solver(fluid) => match fluid {
-            FluidError::Parameter { .. } | FluidError::EmptySource { .. } => {
-                SceneError::new_err(error.to_string())
-            }
+            FluidError::Parameter { .. }
+            | FluidError::Relation { .. }
+            | FluidError::Choice { .. }
+            | FluidError::EmptySource { .. } => SceneError::new_err(error.to_string()),
             FluidError::Shape { .. } | FluidError::NonFinite(_) => {
                 PyValueError::new_err(error.to_string())
             }

@@ -6,9 +6,11 @@
 mod conv;
 mod errors;
 mod material;
+mod parameters;
 mod pressure;
 mod render;
 mod solids;
+mod state;
 mod world;
 
 use pyo3::prelude::*;
@@ -19,6 +21,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("SceneError", m.py().get_type::<errors::SceneError>())?;
     m.add("SolverError", m.py().get_type::<errors::SolverError>())?;
+    m.add_function(wrap_pyfunction!(parameters::check_parameters, m)?)?;
     m.add_class::<world::World>()?;
     m.add_class::<world::StepReport>()?;
     m.add_function(wrap_pyfunction!(render::render_volume, m)?)?;

@@ -2,14 +2,11 @@
 
 use crate::conv::{from_numpy, to_numpy};
 use crate::errors::to_py;
-use meltburn_fluid::{DivergenceBand, Droplets, FireState, LiquidState, SmokeState};
-use meltburn_levelset::particle_level_set::Particles;
-use meltburn_levelset::{Array, MacVelocity};
-use meltburn_sim::{
-    Fluid, FluidState, SceneSpec, TriangleMesh, World as CoreWorld, WorldState, WorldStep,
-};
+use crate::state::{DictReader, DictWriter};
+use meltburn_fluid::DivergenceBand;
+use meltburn_sim::{Fluid, SceneSpec, TriangleMesh, World as CoreWorld, WorldStep};
 use numpy::{PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
-use pyo3::exceptions::{PyKeyError, PyValueError};
+use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -28,9 +25,6 @@ macro_rules! dispatch {
         }
     };
 }
-
-/// Names of the velocity components.
-const AXES: [&str; 3] = ["x", "y", "z"];
 
 /// A scene being simulated: the compiled core behind `meltburn.Simulation`.
 #[pyclass(module = "meltburn._core", name = "World")]
@@ -182,7 +176,10 @@ pub(crate) fn points_from_numpy<const D: usize>(
         .collect())
 }
 
-fn flat<T: numpy::Element + Copy>(array: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<T>> {
+pub(crate) fn flat<T: numpy::Element + Copy>(
+    array: &Bound<'_, PyAny>,
+    name: &str,
+) -> PyResult<Vec<T>> {
     let view: numpy::PyReadonlyArray1<'_, T> = array.extract().map_err(|_| {
         PyValueError::new_err(format!(
             "{name} must be a one-dimensional array of {}",
@@ -192,240 +189,61 @@ fn flat<T: numpy::Element + Copy>(array: &Bound<'_, PyAny>, name: &str) -> PyRes
     Ok(view.as_array().iter().copied().collect())
 }
 
-fn velocity_items<'py, const D: usize>(
-    py: Python<'py>,
-    out: &Bound<'py, PyDict>,
-    velocity: &MacVelocity<D>,
-) -> PyResult<()> {
-    for (a, name) in AXES.iter().take(D).enumerate() {
-        let u = velocity.component(a);
-        out.set_item(
-            format!("velocity_{name}"),
-            to_numpy(py, u.as_slice().to_vec(), u.shape())?,
-        )?;
-    }
-    Ok(())
-}
-
+/// The fields a frame is written with: the fluid's state on the grid (face
+/// velocities, its cell fields, the pressure), a fire's emission, the solid
+/// cells and the signed distance to the obstacles.
 fn fields_of<'py, const D: usize>(
     py: Python<'py>,
     world: &CoreWorld<D>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let grid = world.grid();
-    let out = PyDict::new(py);
-    let cells = |v: &Array<f32, D>| to_numpy(py, v.as_slice().to_vec(), grid.cells());
-    match world.fluid() {
-        Fluid::Gas(gas) => {
-            velocity_items(py, &out, gas.velocity())?;
-            out.set_item("density", cells(gas.density())?)?;
-            out.set_item("temperature", cells(gas.temperature())?)?;
-            out.set_item(
-                "pressure",
-                to_numpy(py, gas.pressure().to_vec(), grid.cells())?,
-            )?;
-            out.set_item(
-                "solid",
-                to_numpy(py, gas.solid().as_slice().to_vec(), grid.cells())?,
-            )?;
-        }
-        Fluid::Fire(fire) => {
-            velocity_items(py, &out, fire.velocity())?;
-            out.set_item("fuel_phi", cells(fire.phi())?)?;
-            out.set_item("density", cells(fire.smoke())?)?;
-            out.set_item("temperature", cells(fire.temperature())?)?;
-            out.set_item("emission", cells(&fire.emission())?)?;
-            out.set_item(
-                "pressure",
-                to_numpy(py, fire.pressure().to_vec(), grid.cells())?,
-            )?;
-            out.set_item(
-                "solid",
-                to_numpy(py, fire.solid().as_slice().to_vec(), grid.cells())?,
-            )?;
-        }
-        Fluid::Liquid(liquid) => {
-            velocity_items(py, &out, liquid.velocity())?;
-            out.set_item("liquid_phi", cells(liquid.phi())?)?;
-            out.set_item(
-                "pressure",
-                to_numpy(py, liquid.pressure().to_vec(), grid.cells())?,
-            )?;
-            out.set_item(
-                "solid",
-                to_numpy(py, liquid.solid().as_slice().to_vec(), grid.cells())?,
-            )?;
-        }
+    let cells = world.grid().cells();
+    let mut writer = DictWriter {
+        py,
+        dict: PyDict::new(py),
+        cells,
+        grid_only: true,
+    };
+    world.fluid().state().visit(&mut writer)?;
+    let out = writer.dict;
+    if let Some(fire) = world.fire() {
+        out.set_item("emission", to_numpy(py, fire.emission().into_vec(), cells)?)?;
     }
-    out.set_item("obstacle_distance", cells(world.obstacle_distance())?)?;
+    let solid = world.fluid().solid();
+    out.set_item("solid", to_numpy(py, solid.as_slice().to_vec(), cells)?)?;
+    out.set_item(
+        "obstacle_distance",
+        to_numpy(py, world.obstacle_distance().as_slice().to_vec(), cells)?,
+    )?;
     Ok(out)
 }
 
+/// Every part of the world's state, under its key.
 fn state_of<'py, const D: usize>(
     py: Python<'py>,
     world: &CoreWorld<D>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let state = world.state();
-    let grid = world.grid();
-    let out = PyDict::new(py);
-    out.set_item("time", state.time)?;
-    out.set_item("steps", state.steps)?;
-    if let Some(solids) = &state.solids {
-        crate::solids::state_items(py, &out, solids)?;
-    }
-    match state.fluid {
-        FluidState::Gas(gas) => {
-            out.set_item("fluid", "gas")?;
-            velocity_items(py, &out, &gas.velocity)?;
-            out.set_item(
-                "density",
-                to_numpy(py, gas.density.into_vec(), grid.cells())?,
-            )?;
-            out.set_item(
-                "temperature",
-                to_numpy(py, gas.temperature.into_vec(), grid.cells())?,
-            )?;
-            out.set_item("pressure", to_numpy(py, gas.pressure, grid.cells())?)?;
-        }
-        FluidState::Fire(fire) => {
-            out.set_item("fluid", "fire")?;
-            velocity_items(py, &out, &fire.velocity)?;
-            out.set_item("fuel_phi", to_numpy(py, fire.phi.into_vec(), grid.cells())?)?;
-            out.set_item(
-                "density",
-                to_numpy(py, fire.smoke.into_vec(), grid.cells())?,
-            )?;
-            out.set_item(
-                "temperature",
-                to_numpy(py, fire.temperature.into_vec(), grid.cells())?,
-            )?;
-            out.set_item("pressure", to_numpy(py, fire.pressure, grid.cells())?)?;
-            out.set_item("fire_steps", fire.steps)?;
-        }
-        FluidState::Liquid(liquid) => {
-            out.set_item("fluid", "liquid")?;
-            velocity_items(py, &out, &liquid.velocity)?;
-            out.set_item(
-                "liquid_phi",
-                to_numpy(py, liquid.phi.into_vec(), grid.cells())?,
-            )?;
-            out.set_item("pressure", to_numpy(py, liquid.pressure, grid.cells())?)?;
-            out.set_item(
-                "particle_position",
-                points_to_numpy(py, &liquid.particles.position)?,
-            )?;
-            out.set_item(
-                "particle_radius",
-                numpy::PyArray1::from_vec(py, liquid.particles.radius),
-            )?;
-            out.set_item(
-                "particle_sign",
-                numpy::PyArray1::from_vec(py, liquid.particles.sign),
-            )?;
-            out.set_item(
-                "droplet_position",
-                points_to_numpy(py, &liquid.droplets.position)?,
-            )?;
-            out.set_item(
-                "droplet_velocity",
-                points_to_numpy(py, &liquid.droplets.velocity)?,
-            )?;
-            out.set_item(
-                "droplet_radius",
-                numpy::PyArray1::from_vec(py, liquid.droplets.radius),
-            )?;
-            out.set_item("liquid_steps", liquid.steps)?;
-            out.set_item("reseeds", liquid.reseeds)?;
-        }
-    }
-    Ok(out)
+    let mut writer = DictWriter {
+        py,
+        dict: PyDict::new(py),
+        cells: world.grid().cells(),
+        grid_only: false,
+    };
+    world.state().visit(&mut writer)?;
+    Ok(writer.dict)
 }
 
-fn item<'py>(state: &Bound<'py, PyDict>, key: &str) -> PyResult<Bound<'py, PyAny>> {
-    state
-        .get_item(key)?
-        .ok_or_else(|| PyKeyError::new_err(format!("the state has no entry {key:?}")))
-}
-
+/// Continues `world` from a state dict: the world's own state gives the
+/// parts expected and their shapes, each replaced by the dict's entry.
 fn set_state_of<const D: usize>(
     world: &mut CoreWorld<D>,
     state: &Bound<'_, PyDict>,
 ) -> PyResult<()> {
-    let grid = world.grid().clone();
-    let time: f64 = item(state, "time")?.extract()?;
-    let steps: u64 = item(state, "steps")?.extract()?;
-    let mut faces = Vec::with_capacity(D);
-    for (a, name) in AXES.iter().take(D).enumerate() {
-        let key = format!("velocity_{name}");
-        faces.push(from_numpy::<f32, D>(
-            &item(state, &key)?,
-            &key,
-            grid.face_shape(a),
-        )?);
-    }
-    let faces: [_; D] = faces
-        .try_into()
-        .map_err(|_| PyValueError::new_err("wrong number of velocity components"))?;
-    let velocity = MacVelocity::from_components(&grid, faces)
-        .map_err(|e| PyValueError::new_err(e.to_string()))?;
-    let pressure =
-        from_numpy::<f64, D>(&item(state, "pressure")?, "pressure", grid.cells())?.into_vec();
-    let fluid = match world.fluid() {
-        Fluid::Gas(_) => FluidState::Gas(SmokeState {
-            velocity,
-            density: from_numpy::<f32, D>(&item(state, "density")?, "density", grid.cells())?,
-            temperature: from_numpy::<f32, D>(
-                &item(state, "temperature")?,
-                "temperature",
-                grid.cells(),
-            )?,
-            pressure,
-        }),
-        Fluid::Fire(_) => FluidState::Fire(Box::new(FireState {
-            velocity,
-            phi: from_numpy::<f32, D>(&item(state, "fuel_phi")?, "fuel_phi", grid.cells())?,
-            temperature: from_numpy::<f32, D>(
-                &item(state, "temperature")?,
-                "temperature",
-                grid.cells(),
-            )?,
-            smoke: from_numpy::<f32, D>(&item(state, "density")?, "density", grid.cells())?,
-            pressure,
-            steps: item(state, "fire_steps")?.extract()?,
-        })),
-        Fluid::Liquid(_) => FluidState::Liquid(Box::new(LiquidState {
-            velocity,
-            phi: from_numpy::<f32, D>(&item(state, "liquid_phi")?, "liquid_phi", grid.cells())?,
-            particles: Particles {
-                position: points_from_numpy(
-                    &item(state, "particle_position")?,
-                    "particle_position",
-                )?,
-                radius: flat::<f32>(&item(state, "particle_radius")?, "particle_radius")?,
-                sign: flat::<i8>(&item(state, "particle_sign")?, "particle_sign")?,
-            },
-            droplets: Droplets {
-                position: points_from_numpy(&item(state, "droplet_position")?, "droplet_position")?,
-                velocity: points_from_numpy(&item(state, "droplet_velocity")?, "droplet_velocity")?,
-                radius: flat::<f32>(&item(state, "droplet_radius")?, "droplet_radius")?,
-            },
-            pressure,
-            steps: item(state, "liquid_steps")?.extract()?,
-            reseeds: item(state, "reseeds")?.extract()?,
-        })),
-    };
-    let solids = world
-        .solids()
-        .is_some()
-        .then(|| crate::solids::state_from(state))
-        .transpose()?;
-    world
-        .set_state(WorldState {
-            time,
-            steps,
-            fluid,
-            solids,
-        })
-        .map_err(to_py)
+    let mut restored = world.state();
+    restored.visit(&mut DictReader {
+        dict: state,
+        cells: world.grid().cells(),
+    })?;
+    world.set_state(restored).map_err(to_py)
 }
 
 #[pymethods]
@@ -557,11 +375,7 @@ impl World {
     /// `"gas"`, `"fire"` or `"liquid"`.
     #[getter]
     fn fluid(&self) -> &'static str {
-        dispatch!(&self.inner, w => match w.fluid() {
-            Fluid::Gas(_) => "gas",
-            Fluid::Fire(_) => "fire",
-            Fluid::Liquid(_) => "liquid",
-        })
+        dispatch!(&self.inner, w => w.fluid().kind())
     }
 
     /// The fire's fuel volume (area in 2D), m^3, or None without fire.

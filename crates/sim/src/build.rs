@@ -1,7 +1,7 @@
 //! Building the fluid a scene describes: a gas, a fire or a liquid, each from
 //! its own part of the scene description.
 
-use crate::parameters::{array, domain_check, fire_parameters, liquid_parameters, non_negative};
+use crate::parameters::{array, domain_check, fire_parameters, liquid_parameters, of_source};
 use crate::shapes::shared;
 use crate::{SceneError, SceneSpec, TriangleMesh, build_shape};
 use meltburn_fluid::{
@@ -65,7 +65,7 @@ pub(crate) fn liquid<const D: usize>(
              not simulated",
         ));
     }
-    let parameters = liquid_parameters(spec, gas.buoyancy.gravity, gas.walls, gas)?;
+    let parameters = liquid_parameters(spec, gas)?;
     let initial = shapes(&spec.liquids, "liquids", meshes, grid)?;
     let mut sources = Vec::with_capacity(spec.liquid_sources.len());
     for (i, s) in spec.liquid_sources.iter().enumerate() {
@@ -123,8 +123,11 @@ pub(crate) fn fire<const D: usize>(
     for (i, s) in spec.fuel_sources.iter().enumerate() {
         let at = format!("fuel_sources[{i}]");
         let shape = source_shape(&s.shape, &at, meshes, grid)?;
-        let rate = non_negative(&format!("{at}.rate"), s.rate)?;
-        sources.push(FuelSource { shape, rate });
+        FuelSource::<D>::check(s.rate).map_err(|e| of_source(&at, e))?;
+        sources.push(FuelSource {
+            shape,
+            rate: s.rate,
+        });
     }
     let built = Fire::new(
         grid,

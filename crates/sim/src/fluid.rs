@@ -27,6 +27,15 @@ pub enum FluidState<const D: usize> {
 }
 
 impl<const D: usize> Fluid<D> {
+    /// `"gas"`, `"fire"` or `"liquid"`.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Self::Gas(_) => "gas",
+            Self::Fire(_) => "fire",
+            Self::Liquid(_) => "liquid",
+        }
+    }
+
     /// Face velocities, m/s.
     pub fn velocity(&self) -> &MacVelocity<D> {
         match self {

@@ -13,6 +13,7 @@ mod build;
 mod error;
 mod fluid;
 mod parameters;
+mod record;
 mod shapes;
 mod solids;
 mod spec;
@@ -20,6 +21,8 @@ mod world;
 
 pub use error::SceneError;
 pub use fluid::{Fluid, FluidState};
+pub use parameters::check_parameters;
+pub use record::{StateVisitor, VELOCITY_KEYS};
 pub use shapes::{TriangleMesh, build_shape};
 pub use solids::{RigidState, SheetState, Solid, SolidKind, Solids, SolidsState, SolidsStep};
 pub use spec::{

@@ -1,12 +1,22 @@
-//! Physical parameters from the scene description, each checked with the path
-//! of the value that is wrong.
+//! Physical parameters from the scene description. Each is defined and
+//! checked once, by the solver that uses it (`GasParameters::validate`,
+//! `LiquidParameters::validate`, `FireParameters::validate`); here the
+//! description's values become those parameters (names into choices, whole
+//! numbers into counts), and the solver's error gains the path of the value
+//! at fault.
 
+use crate::solids;
+use crate::spec::{ClothSpec, ElasticSpec, FireSpec, GasSpec, LiquidSpec};
 use crate::{SceneError, SceneSpec};
-use meltburn_fluid::{AdvectionScheme, FireParameters, GasParameters, LiquidParameters};
+use meltburn_fluid::{
+    AdvectionScheme, FireParameters, FluidError, FuelSource, GasParameters, LiquidParameters,
+    SmokeSource, choice,
+};
 use meltburn_levelset::Grid;
 use meltburn_levelset::particle_level_set::LevelSetScheme;
 use meltburn_levelset::shapes::Aabb;
 use meltburn_pressure::{SolverKind, Tolerance, Wall};
+use meltburn_solid::{RigidMaterial, SolidError};
 
 pub(crate) fn array<const D: usize>(at: &str, v: &[f64]) -> Result<[f64; D], SceneError> {
     <[f64; D]>::try_from(v).map_err(|_| {
@@ -61,177 +71,243 @@ pub(crate) fn domain_check<const D: usize>(
     }
 }
 
-/// The gas's parameters from the scene.
-pub(crate) fn gas_parameters<const D: usize>(
-    spec: &SceneSpec,
-    gravity: [f64; D],
-    walls: [[Wall; 2]; D],
-) -> Result<GasParameters<D>, SceneError> {
-    let gas = &spec.gas;
-    let ambient = positive(
-        "gas.ambient_temperature",
-        gas.ambient_temperature,
-        " (kelvin)",
-    )?;
-    let mut parameters = GasParameters::air(gravity);
-    parameters.buoyancy.ambient_temperature = ambient;
-    parameters.buoyancy.thermal_expansion = match gas.thermal_expansion {
-        Some(beta) => non_negative("gas.thermal_expansion", beta)?,
-        None => 1.0 / ambient,
-    };
-    parameters.buoyancy.smoke_weight = non_negative("gas.smoke_weight", gas.smoke_weight)?;
-    parameters.vorticity = non_negative("gas.vorticity", gas.vorticity)?;
-    parameters.density = positive("gas.density", gas.density, " (kg/m^3)")?;
-    parameters.advection = AdvectionScheme::parse(&gas.advection).ok_or_else(|| {
-        SceneError::invalid(
-            "gas.advection",
-            format!(
-                "{:?} is not one of {:?}",
-                gas.advection,
-                AdvectionScheme::NAMES
-            ),
-        )
-    })?;
-    parameters.solver = SolverKind::parse(&gas.solver).ok_or_else(|| {
-        SceneError::invalid(
-            "gas.solver",
-            format!("{:?} is not one of {:?}", gas.solver, SolverKind::NAMES),
-        )
-    })?;
-    if !(gas.tolerance.is_finite() && gas.tolerance > 0.0 && gas.tolerance < 1.0) {
-        return Err(SceneError::invalid(
-            "gas.tolerance",
-            format!("must lie between 0 and 1, got {}", gas.tolerance),
-        ));
-    }
-    let max_iterations = usize::try_from(gas.max_iterations)
-        .ok()
-        .filter(|&n| n > 0)
-        .ok_or_else(|| {
-            SceneError::invalid(
-                "gas.max_iterations",
-                format!("must be at least 1, got {}", gas.max_iterations),
-            )
-        })?;
-    parameters.tolerance = Tolerance {
-        relative: gas.tolerance,
-        absolute: 0.0,
-        max_iterations,
-    };
-    parameters.walls = walls;
-    Ok(parameters)
+/// A whole number from the description as a count, or the error that says
+/// it must be one.
+fn count<T: TryFrom<i64>>(at: &'static str, value: i64) -> Result<T, FluidError> {
+    T::try_from(value).map_err(|_| FluidError::Relation {
+        name: at,
+        message: format!("must be a whole number from 0 up, got {value}"),
+    })
 }
 
-/// The liquid's parameters from the scene; the pressure solver's settings are
-/// the gas's (one solver for the scene).
-pub(crate) fn liquid_parameters<const D: usize>(
-    spec: &SceneSpec,
+/// `error` with the path `part.name` of the parameter at fault, where it is
+/// one.
+fn at(part: &str, error: FluidError) -> SceneError {
+    match error.parameter() {
+        Some((name, what)) => SceneError::invalid(format!("{part}.{name}"), what),
+        None => SceneError::from(error),
+    }
+}
+
+/// `error` from the source at `at` (`smoke_sources[2]`), naming the value.
+pub(crate) fn of_source(at: &str, error: FluidError) -> SceneError {
+    match error.parameter() {
+        Some((name, what)) => SceneError::invalid(at, format!("{name} {what}")),
+        None => SceneError::from(error),
+    }
+}
+
+/// The gas's parameters from its description (not yet checked).
+fn gas<const D: usize>(
+    gas: &GasSpec,
     gravity: [f64; D],
     walls: [[Wall; 2]; D],
-    gas: &GasParameters<D>,
-) -> Result<LiquidParameters<D>, SceneError> {
-    let mut p = LiquidParameters::water(gravity);
+) -> Result<GasParameters<D>, FluidError> {
+    let mut p = GasParameters::air(gravity);
+    p.buoyancy.ambient_temperature = gas.ambient_temperature;
+    p.buoyancy.thermal_expansion = gas
+        .thermal_expansion
+        .unwrap_or(1.0 / gas.ambient_temperature);
+    p.buoyancy.smoke_weight = gas.smoke_weight;
+    p.vorticity = gas.vorticity;
+    p.density = gas.density;
+    p.advection = choice(
+        "advection",
+        &gas.advection,
+        AdvectionScheme::parse,
+        AdvectionScheme::NAMES,
+    )?;
+    p.solver = choice("solver", &gas.solver, SolverKind::parse, SolverKind::NAMES)?;
+    p.tolerance = Tolerance {
+        relative: gas.tolerance,
+        absolute: 0.0,
+        max_iterations: count("max_iterations", gas.max_iterations)?,
+    };
     p.walls = walls;
+    Ok(p)
+}
+
+/// The liquid's parameters from its description (not yet checked); the
+/// pressure solver's settings are the gas's (one solver for the scene).
+fn liquid<const D: usize>(
+    spec: Option<&LiquidSpec>,
+    gas: &GasParameters<D>,
+) -> Result<LiquidParameters<D>, FluidError> {
+    let mut p = LiquidParameters::water(gas.buoyancy.gravity);
+    p.walls = gas.walls;
     p.solver = gas.solver;
     p.tolerance = gas.tolerance;
-    if let Some(l) = &spec.liquid {
-        p.density = positive("liquid.density", l.density, " (kg/m^3)")?;
-        p.advection = AdvectionScheme::parse(&l.advection).ok_or_else(|| {
-            SceneError::invalid(
-                "liquid.advection",
-                format!(
-                    "{:?} is not one of {:?}",
-                    l.advection,
-                    AdvectionScheme::NAMES
-                ),
-            )
-        })?;
-        p.level_set = match l.level_set.as_str() {
-            "semi-lagrangian" => LevelSetScheme::SemiLagrangian,
-            "weno5" => LevelSetScheme::Weno5,
-            other => {
-                return Err(SceneError::invalid(
-                    "liquid.level_set",
-                    format!("{other:?} is not one of [\"semi-lagrangian\", \"weno5\"]"),
-                ));
-            }
-        };
+    if let Some(l) = spec {
+        p.density = l.density;
+        p.advection = choice(
+            "advection",
+            &l.advection,
+            AdvectionScheme::parse,
+            AdvectionScheme::NAMES,
+        )?;
+        p.level_set = choice(
+            "level_set",
+            &l.level_set,
+            LevelSetScheme::parse,
+            LevelSetScheme::NAMES,
+        )?;
         if let Some(n) = l.particles_per_cell {
-            p.particles.per_cell = usize::try_from(n).ok().filter(|&n| n > 0).ok_or_else(|| {
-                SceneError::invalid(
-                    "liquid.particles_per_cell",
-                    format!("must be at least 1, got {n}"),
-                )
-            })?;
+            p.particles.per_cell = count("particles_per_cell", n)?;
         }
-        p.reinitialize_every = u64::try_from(l.reinitialize_every)
-            .ok()
-            .filter(|&n| n > 0)
-            .ok_or_else(|| {
-                SceneError::invalid(
-                    "liquid.reinitialize_every",
-                    format!("must be at least 1, got {}", l.reinitialize_every),
-                )
-            })?;
+        p.reinitialize_every = count("reinitialize_every", l.reinitialize_every)?;
         p.particles.seed = l.seed;
     }
     Ok(p)
 }
 
-/// The fire's parameters from the scene; the gas's settings (buoyancy,
-/// confinement, walls, solver) are the scene's gas.
+/// The fire's parameters from its description (not yet checked), in `gas`.
+fn fire<const D: usize>(
+    spec: Option<&FireSpec>,
+    gas: &GasParameters<D>,
+) -> Result<FireParameters<D>, FluidError> {
+    let mut p = FireParameters::typical(gas.buoyancy.gravity);
+    p.gas = gas.clone();
+    if let Some(f) = spec {
+        p.flame_speed = f.flame_speed;
+        p.markstein_length = f.markstein_length;
+        p.fuel_density = f.fuel_density;
+        p.burnt_density = f.burnt_density;
+        p.fuel_temperature = f.fuel_temperature;
+        p.max_temperature = f.max_temperature;
+        p.cooling = f.cooling;
+        p.smoke_yield = f.smoke_yield;
+        p.reinitialize_every = count("reinitialize_every", f.reinitialize_every)?;
+    }
+    Ok(p)
+}
+
+/// The scene's gas, checked.
+pub(crate) fn gas_parameters<const D: usize>(
+    spec: &SceneSpec,
+    gravity: [f64; D],
+    walls: [[Wall; 2]; D],
+) -> Result<GasParameters<D>, SceneError> {
+    let p = gas(&spec.gas, gravity, walls).map_err(|e| at("gas", e))?;
+    p.validate().map_err(|e| at("gas", e))?;
+    Ok(p)
+}
+
+/// The scene's liquid, checked, with the gas's pressure solver.
+pub(crate) fn liquid_parameters<const D: usize>(
+    spec: &SceneSpec,
+    gas: &GasParameters<D>,
+) -> Result<LiquidParameters<D>, SceneError> {
+    let p = liquid(spec.liquid.as_ref(), gas).map_err(|e| at("liquid", e))?;
+    p.validate().map_err(|e| at("liquid", e))?;
+    Ok(p)
+}
+
+/// The scene's fire, checked, in the scene's gas.
 pub(crate) fn fire_parameters<const D: usize>(
     spec: &SceneSpec,
     gas: &GasParameters<D>,
 ) -> Result<FireParameters<D>, SceneError> {
-    let mut p = FireParameters::typical(gas.buoyancy.gravity);
-    p.gas = gas.clone();
-    if let Some(f) = &spec.fire {
-        p.flame_speed = non_negative("fire.flame_speed", f.flame_speed)?;
-        if !f.markstein_length.is_finite() {
-            return Err(SceneError::invalid(
-                "fire.markstein_length",
-                format!(
-                    "must be a finite length in metres, got {}",
-                    f.markstein_length
-                ),
-            ));
-        }
-        p.markstein_length = f.markstein_length;
-        p.fuel_density = positive("fire.fuel_density", f.fuel_density, " (kg/m^3)")?;
-        p.burnt_density = positive("fire.burnt_density", f.burnt_density, " (kg/m^3)")?;
-        if p.burnt_density >= p.fuel_density {
-            return Err(SceneError::invalid(
-                "fire.burnt_density",
-                format!(
-                    "{} kg/m^3 must be below the fuel's density {} kg/m^3: burning expands the gas",
-                    p.burnt_density, p.fuel_density
-                ),
-            ));
-        }
-        p.fuel_temperature = positive("fire.fuel_temperature", f.fuel_temperature, " (kelvin)")?;
-        p.max_temperature = positive("fire.max_temperature", f.max_temperature, " (kelvin)")?;
-        if p.max_temperature <= gas.buoyancy.ambient_temperature {
-            return Err(SceneError::invalid(
-                "fire.max_temperature",
-                format!(
-                    "{} K must exceed the ambient temperature {} K",
-                    p.max_temperature, gas.buoyancy.ambient_temperature
-                ),
-            ));
-        }
-        p.cooling = non_negative("fire.cooling", f.cooling)?;
-        p.smoke_yield = non_negative("fire.smoke_yield", f.smoke_yield)?;
-        p.reinitialize_every = u64::try_from(f.reinitialize_every)
-            .ok()
-            .filter(|&n| n > 0)
-            .ok_or_else(|| {
-                SceneError::invalid(
-                    "fire.reinitialize_every",
-                    format!("must be at least 1, got {}", f.reinitialize_every),
-                )
-            })?;
-    }
-    p.validate()?;
+    let p = fire(spec.fire.as_ref(), gas).map_err(|e| at("fire", e))?;
+    p.validate().map_err(|e| at("fire", e))?;
     Ok(p)
+}
+
+/// A source's values, as a user sets them.
+#[derive(serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SourceValues {
+    #[serde(default)]
+    density: f64,
+    #[serde(default)]
+    temperature: f64,
+    #[serde(default)]
+    rate: f64,
+}
+
+/// A rigid body's material, as a user sets it.
+#[derive(serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RigidValues {
+    density: f64,
+    restitution: f64,
+    friction: f64,
+}
+
+/// Checks a gas's, a liquid's or a fire's parameters, a solid's material, or a smoke or fuel
+/// source's values, on their own (`part` `"gas"`, `"liquid"`, `"fire"`,
+/// `"elastic"`, `"cloth"`, `"rigid"`, `"smoke_source"` or `"fuel_source"`,
+/// `json` its description), as a user sets them: the error's `at` names the
+/// parameter. A fire is checked without the
+/// gas around it (a scene checks that its products are hotter than its air).
+pub fn check_parameters(part: &str, json: &str) -> Result<(), SceneError> {
+    let format = |e: serde_json::Error| SceneError::Format(e.to_string());
+    let named = |e: FluidError| match e.parameter() {
+        Some((name, what)) => SceneError::invalid(name, what),
+        None => SceneError::from(e),
+    };
+    let walls = [[Wall::Closed; 2]; 3];
+    let air = GasParameters::air([0.0; 3]);
+    match part {
+        "gas" => {
+            let spec: GasSpec = serde_json::from_str(json).map_err(format)?;
+            gas(&spec, [0.0; 3], walls)
+                .and_then(|p| p.validate())
+                .map_err(named)
+        }
+        "liquid" => {
+            let spec: LiquidSpec = serde_json::from_str(json).map_err(format)?;
+            liquid(Some(&spec), &air)
+                .and_then(|p| p.validate())
+                .map_err(named)
+        }
+        "fire" => {
+            let spec: FireSpec = serde_json::from_str(json).map_err(format)?;
+            fire(Some(&spec), &air)
+                .and_then(|p| p.validate_flame())
+                .map_err(named)
+        }
+        "elastic" | "cloth" | "rigid" => {
+            let checked = match part {
+                "elastic" => {
+                    let spec: ElasticSpec = serde_json::from_str(json).map_err(format)?;
+                    solids::elastic_material(&spec).validate()
+                }
+                "cloth" => {
+                    let spec: ClothSpec = serde_json::from_str(json).map_err(format)?;
+                    solids::cloth_material(&spec).validate()
+                }
+                _ => {
+                    let values: RigidValues = serde_json::from_str(json).map_err(format)?;
+                    RigidMaterial {
+                        density: values.density,
+                        restitution: values.restitution,
+                        friction: values.friction,
+                    }
+                    .validate()
+                }
+            };
+            checked.map_err(|e| match e {
+                SolidError::Parameter {
+                    parameter,
+                    value,
+                    requirement,
+                } => SceneError::invalid(parameter, format!("{requirement}, got {value}")),
+                other => SceneError::SolidSolver(other.to_string()),
+            })
+        }
+        "smoke_source" | "fuel_source" => {
+            let values: SourceValues = serde_json::from_str(json).map_err(format)?;
+            match part {
+                "smoke_source" => SmokeSource::<3>::check(values.density, values.temperature, None),
+                _ => FuelSource::<3>::check(values.rate),
+            }
+            .map_err(named)
+        }
+        other => Err(SceneError::invalid(
+            "part",
+            format!(
+                "{other:?} is not one of [\"gas\", \"liquid\", \"fire\", \"elastic\", \"cloth\", \"rigid\", \"smoke_source\", \"fuel_source\"]"
+            ),
+        )),
+    }
 }

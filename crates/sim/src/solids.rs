@@ -16,7 +16,9 @@ use crate::spec::{ClothSpec, DeformableSpec, ElasticSpec, RigidSpec, ShellSpec};
 use crate::{SceneError, SceneSpec, ShapeSpec, TriangleMesh, build_shape};
 use meltburn_levelset::material::{MaterialBody, Resolution};
 use meltburn_levelset::shapes::{SignedDistance, TriangleMeshShape};
-use meltburn_solid::{Cloth, Collider, Deformable, Elastic, RigidBody, RigidWorld, SolidError};
+use meltburn_solid::{
+    Cloth, Collider, Deformable, Elastic, RigidBody, RigidMaterial, RigidWorld, SolidError,
+};
 use nalgebra::{UnitQuaternion, Vector3};
 use std::time::Instant;
 
@@ -206,22 +208,29 @@ fn triangles_u32(at: &str, mesh: &TriangleMesh) -> Result<Vec<[u32; 3]>, SceneEr
         .collect()
 }
 
-fn elastic(at: &str, m: &ElasticSpec) -> Result<Elastic, SceneError> {
-    let material = Elastic {
+/// A rigid body's material as its description gives it.
+pub(crate) fn rigid_material(r: &RigidSpec) -> RigidMaterial {
+    RigidMaterial {
+        density: r.density,
+        restitution: r.restitution,
+        friction: r.friction,
+    }
+}
+
+/// An elastic material as its description gives it (not yet checked).
+pub(crate) fn elastic_material(m: &ElasticSpec) -> Elastic {
+    Elastic {
         youngs_modulus: m.youngs_modulus,
         poisson_ratio: m.poisson_ratio,
         density: m.density,
         mass_damping: m.mass_damping,
         stiffness_damping: m.stiffness_damping,
-    };
-    material
-        .validate()
-        .map_err(|e| solid_error(&format!("{at}.material"), e))?;
-    Ok(material)
+    }
 }
 
-fn cloth(at: &str, m: &ClothSpec) -> Result<Cloth, SceneError> {
-    let material = Cloth {
+/// A sheet's material as its description gives it (not yet checked).
+pub(crate) fn cloth_material(m: &ClothSpec) -> Cloth {
+    Cloth {
         youngs_modulus: m.youngs_modulus,
         poisson_ratio: m.poisson_ratio,
         thickness: m.thickness,
@@ -230,7 +239,19 @@ fn cloth(at: &str, m: &ClothSpec) -> Result<Cloth, SceneError> {
         mass_damping: m.mass_damping,
         stiffness_damping: m.stiffness_damping,
         compression: m.compression,
-    };
+    }
+}
+
+fn elastic(at: &str, m: &ElasticSpec) -> Result<Elastic, SceneError> {
+    let material = elastic_material(m);
+    material
+        .validate()
+        .map_err(|e| solid_error(&format!("{at}.material"), e))?;
+    Ok(material)
+}
+
+fn cloth(at: &str, m: &ClothSpec) -> Result<Cloth, SceneError> {
+    let material = cloth_material(m);
     material
         .validate()
         .map_err(|e| solid_error(&format!("{at}.material"), e))?;
@@ -697,17 +718,12 @@ fn rigid(
     TriangleMeshShape::new(&mesh.vertices, &mesh.triangles)
         .map_err(|e| SceneError::invalid(at, format!("the mesh cannot bound a rigid body: {e}")))?;
     inside_domain(at, spec, &mesh.vertices)?;
+    let material = rigid_material(r);
+    material.validate().map_err(|e| solid_error(at, e))?;
     let mut body = RigidBody::from_mesh(&mesh.vertices, &triangles_u32(at, mesh)?, r.density)
         .map_err(|e| solid_error(at, e))?;
-    let restitution = r.restitution;
-    if !(0.0..=1.0).contains(&restitution) {
-        return Err(SceneError::invalid(
-            format!("{at}.restitution"),
-            format!("must lie in [0, 1], got {restitution}"),
-        ));
-    }
-    body.restitution = restitution;
-    body.friction = non_negative(&format!("{at}.friction"), r.friction)?;
+    body.restitution = material.restitution;
+    body.friction = material.friction;
     body.velocity = vector3(&format!("{at}.velocity"), &r.velocity)?.into();
     body.angular_velocity = vector3(&format!("{at}.angular_velocity"), &r.angular_velocity)?.into();
     Ok(body)

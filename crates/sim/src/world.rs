@@ -2,7 +2,7 @@
 
 use crate::build;
 use crate::fluid::{Fluid, FluidState};
-use crate::parameters::{array, domain_check, gas_parameters, non_negative, positive};
+use crate::parameters::{self, array, domain_check, gas_parameters, positive};
 use crate::solids::{Solids, SolidsState, SolidsStep};
 use crate::spec::WallSpec;
 use crate::{SceneError, SceneSpec, TriangleMesh, build_shape};
@@ -134,18 +134,16 @@ impl<const D: usize> World<D> {
                 .as_deref()
                 .map(|v| array::<D>(&format!("{at}.velocity"), v))
                 .transpose()?;
-            if velocity.is_some_and(|v| v.iter().any(|c| !c.is_finite())) {
-                return Err(SceneError::invalid(
-                    format!("{at}.velocity"),
-                    "must be finite",
-                ));
-            }
-            sources.push(SmokeSource {
+            let source = SmokeSource {
                 shape,
-                density: non_negative(&format!("{at}.density"), s.density)?,
-                temperature: positive(&format!("{at}.temperature"), s.temperature, " (kelvin)")?,
+                density: s.density,
+                temperature: s.temperature,
                 velocity,
-            });
+            };
+            source
+                .validate()
+                .map_err(|e| parameters::of_source(&at, e))?;
+            sources.push(source);
         }
         let obstacle_refs: Vec<&dyn SignedDistance<D>> =
             obstacles.iter().map(|o| o.as_ref()).collect();

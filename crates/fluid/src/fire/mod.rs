@@ -134,12 +134,7 @@ impl<const D: usize> Fire<D> {
     ) -> Result<(Self, Vec<usize>), FluidError> {
         parameters.validate()?;
         for s in fuel_sources {
-            check(
-                "fuel source rate",
-                s.rate,
-                |v| v >= 0.0,
-                "must be zero or positive (m/s)",
-            )?;
+            FuelSource::<D>::check(s.rate)?;
         }
         let mut all: Vec<&dyn SignedDistance<D>> = obstacles.to_vec();
         for s in fuel_sources {

@@ -51,14 +51,32 @@ impl<const D: usize> FireParameters<D> {
         }
     }
 
-    /// Checks every value.
+    /// Checks every value, the gas's included, and that the products are
+    /// hotter than the air.
     pub fn validate(&self) -> Result<(), FluidError> {
         self.gas.validate()?;
+        self.validate_flame()?;
+        let ambient = self.gas.buoyancy.ambient_temperature;
+        if self.max_temperature <= ambient {
+            return Err(FluidError::Relation {
+                name: "max_temperature",
+                message: format!(
+                    "{} K must exceed the ambient temperature {ambient} K",
+                    self.max_temperature
+                ),
+            });
+        }
+        Ok(())
+    }
+
+    /// Checks the flame's own values (not the gas's): the one definition of
+    /// what they may be.
+    pub fn validate_flame(&self) -> Result<(), FluidError> {
         check(
             "flame_speed",
             self.flame_speed,
             |v| v >= 0.0,
-            "must not be below zero (m/s)",
+            "must be zero or positive",
         )?;
         check(
             "markstein_length",
@@ -79,10 +97,12 @@ impl<const D: usize> FireParameters<D> {
             "must be positive (kg/m^3)",
         )?;
         if self.burnt_density >= self.fuel_density {
-            return Err(FluidError::Parameter {
+            return Err(FluidError::Relation {
                 name: "burnt_density",
-                value: self.burnt_density,
-                requirement: "must be below the fuel's density: burning expands the gas",
+                message: format!(
+                    "{} kg/m^3 must be below fuel_density {} kg/m^3: burning expands the gas",
+                    self.burnt_density, self.fuel_density
+                ),
             });
         }
         check(
@@ -94,8 +114,8 @@ impl<const D: usize> FireParameters<D> {
         check(
             "max_temperature",
             self.max_temperature,
-            |v| v > self.gas.buoyancy.ambient_temperature,
-            "must exceed the ambient temperature (kelvin)",
+            |v| v > 0.0,
+            "must be positive (kelvin)",
         )?;
         check(
             "cooling",

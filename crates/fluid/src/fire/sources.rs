@@ -1,6 +1,8 @@
 //! Where fuel comes from: kinematic objects injecting it through their surface,
 //! and divergence bands.
 
+use crate::FluidError;
+use crate::error::check;
 use meltburn_levelset::array::{strides_of, unravel};
 use meltburn_levelset::shapes::SignedDistance;
 use meltburn_levelset::{Array, Grid};
@@ -13,6 +15,18 @@ pub struct FuelSource<const D: usize> {
     pub shape: Arc<dyn SignedDistance<D>>,
     /// Speed of the fuel leaving its surface, along the outward normal, m/s.
     pub rate: f64,
+}
+
+impl<const D: usize> FuelSource<D> {
+    /// The one definition of what a fuel source's rate may be.
+    pub fn check(rate: f64) -> Result<(), FluidError> {
+        check(
+            "fuel source rate",
+            rate,
+            |v| v >= 0.0,
+            "must be zero or positive (m/s)",
+        )
+    }
 }
 
 /// A band that makes new fuel: `div u = rate` in the cells where `band < 0`,

@@ -79,20 +79,21 @@ impl<const D: usize> LiquidParameters<D> {
         }
     }
 
-    /// Checks values for range and finiteness.
+    /// Checks values for range and finiteness: the one definition of what a
+    /// liquid's parameters may be.
     pub fn validate(&self) -> Result<(), FluidError> {
         for g in self.gravity {
             check("gravity", g, |_| true, "must be finite")?;
         }
         check(
-            "liquid density",
+            "density",
             self.density,
             |v| v > 0.0,
             "must be positive (kg/m^3)",
         )?;
         if self.particles.per_cell == 0 {
             return Err(FluidError::Parameter {
-                name: "particles per cell",
+                name: "particles_per_cell",
                 value: 0.0,
                 requirement: "must be at least 1 (the particle level set needs particles)",
             });

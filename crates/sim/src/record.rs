@@ -1,0 +1,168 @@
+//! The named parts of the world's state, enumerated once: the same walk writes
+//! a state out (to a checkpoint, to `fields()`) and reads one back, each part
+//! under the key it is stored by.
+
+use crate::fluid::FluidState;
+use crate::solids::{SheetState, SolidsState};
+use crate::world::WorldState;
+use meltburn_levelset::{Array, MacVelocity};
+
+/// Names of the velocity components' keys, by axis.
+pub const VELOCITY_KEYS: [&str; 3] = ["velocity_x", "velocity_y", "velocity_z"];
+
+/// What walks a state: a writer copies each part out under its key, a reader
+/// replaces each part with what is stored under it (the state it walks gives
+/// the shapes expected). Every method is one kind of part.
+pub trait StateVisitor<const D: usize> {
+    /// What goes wrong (a part missing or of the wrong shape, when reading).
+    type Error;
+
+    /// A label that must match, such as which fluid the state is of.
+    fn label(&mut self, key: &str, value: &'static str) -> Result<(), Self::Error>;
+
+    /// A counter.
+    fn count(&mut self, key: &str, value: &mut u64) -> Result<(), Self::Error>;
+
+    /// A real number.
+    fn number(&mut self, key: &str, value: &mut f64) -> Result<(), Self::Error>;
+
+    /// A field per cell.
+    fn cells(&mut self, key: &str, field: &mut Array<f32, D>) -> Result<(), Self::Error>;
+
+    /// A double-precision field per cell, in the cells' flat order.
+    fn cell_values(&mut self, key: &str, values: &mut Vec<f64>) -> Result<(), Self::Error>;
+
+    /// The velocity on the faces normal to one axis.
+    fn faces(&mut self, key: &str, faces: &mut Array<f32, D>) -> Result<(), Self::Error>;
+
+    /// Points of the grid's dimension.
+    fn points(&mut self, key: &str, points: &mut Vec<[f64; D]>) -> Result<(), Self::Error>;
+
+    /// Points in space (the solids').
+    fn points3(&mut self, key: &str, points: &mut Vec<[f64; 3]>) -> Result<(), Self::Error>;
+
+    /// Single-precision numbers, one per item of a list.
+    fn floats(&mut self, key: &str, values: &mut Vec<f32>) -> Result<(), Self::Error>;
+
+    /// Signs, one per item of a list.
+    fn signs(&mut self, key: &str, values: &mut Vec<i8>) -> Result<(), Self::Error>;
+
+    /// A fixed number of real numbers.
+    fn numbers(&mut self, key: &str, values: &mut [f64]) -> Result<(), Self::Error>;
+}
+
+fn velocity<const D: usize, V: StateVisitor<D>>(
+    v: &mut V,
+    velocity: &mut MacVelocity<D>,
+) -> Result<(), V::Error> {
+    for (key, faces) in VELOCITY_KEYS.iter().zip(velocity.components_mut()) {
+        v.faces(key, faces)?;
+    }
+    Ok(())
+}
+
+impl<const D: usize> FluidState<D> {
+    /// Which fluid this is a state of, as stored under `"fluid"`.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Self::Gas(_) => "gas",
+            Self::Fire(_) => "fire",
+            Self::Liquid(_) => "liquid",
+        }
+    }
+
+    /// Walks every part of the state.
+    pub fn visit<V: StateVisitor<D>>(&mut self, v: &mut V) -> Result<(), V::Error> {
+        v.label("fluid", self.kind())?;
+        match self {
+            Self::Gas(gas) => {
+                velocity(v, &mut gas.velocity)?;
+                v.cells("density", &mut gas.density)?;
+                v.cells("temperature", &mut gas.temperature)?;
+                v.cell_values("pressure", &mut gas.pressure)?;
+            }
+            Self::Fire(fire) => {
+                velocity(v, &mut fire.velocity)?;
+                v.cells("fuel_phi", &mut fire.phi)?;
+                v.cells("density", &mut fire.smoke)?;
+                v.cells("temperature", &mut fire.temperature)?;
+                v.cell_values("pressure", &mut fire.pressure)?;
+                v.count("fire_steps", &mut fire.steps)?;
+            }
+            Self::Liquid(liquid) => {
+                velocity(v, &mut liquid.velocity)?;
+                v.cells("liquid_phi", &mut liquid.phi)?;
+                v.cell_values("pressure", &mut liquid.pressure)?;
+                let particles = &mut liquid.particles;
+                v.points("particle_position", &mut particles.position)?;
+                v.floats("particle_radius", &mut particles.radius)?;
+                v.signs("particle_sign", &mut particles.sign)?;
+                let droplets = &mut liquid.droplets;
+                v.points("droplet_position", &mut droplets.position)?;
+                v.points("droplet_velocity", &mut droplets.velocity)?;
+                v.floats("droplet_radius", &mut droplets.radius)?;
+                v.count("liquid_steps", &mut liquid.steps)?;
+                v.count("reseeds", &mut liquid.reseeds)?;
+            }
+        }
+        Ok(())
+    }
+}
+
+impl SolidsState {
+    /// Walks every part of the state: each deformable or sheet's positions
+    /// and velocities, and each rigid body's position, orientation (a unit
+    /// quaternion `[w, x, y, z]`), velocity and angular velocity in one row
+    /// of 13 numbers.
+    pub fn visit<const D: usize, V: StateVisitor<D>>(&mut self, v: &mut V) -> Result<(), V::Error> {
+        let mut bodies = self.bodies.len() as u64;
+        v.count("solid_bodies", &mut bodies)?;
+        let mut rigids = self.rigids.len() as u64;
+        v.count("rigid_bodies", &mut rigids)?;
+        for (
+            k,
+            SheetState {
+                positions,
+                velocities,
+            },
+        ) in self.bodies.iter_mut().enumerate()
+        {
+            v.points3(&format!("solid_positions_{k}"), positions)?;
+            v.points3(&format!("solid_velocities_{k}"), velocities)?;
+        }
+        for (k, rigid) in self.rigids.iter_mut().enumerate() {
+            let mut row = [0.0; 13];
+            let parts = [
+                &mut rigid.position[..],
+                &mut rigid.orientation[..],
+                &mut rigid.velocity[..],
+                &mut rigid.angular_velocity[..],
+            ];
+            let mut at = 0;
+            for part in &parts {
+                row[at..at + part.len()].copy_from_slice(part);
+                at += part.len();
+            }
+            v.numbers(&format!("rigid_{k}"), &mut row)?;
+            let mut at = 0;
+            for part in parts {
+                let n = part.len();
+                part.copy_from_slice(&row[at..at + n]);
+                at += n;
+            }
+        }
+        Ok(())
+    }
+}
+
+impl<const D: usize> WorldState<D> {
+    /// Walks every part of the state: time, steps, the fluid's, the solids'.
+    pub fn visit<V: StateVisitor<D>>(&mut self, v: &mut V) -> Result<(), V::Error> {
+        v.number("time", &mut self.time)?;
+        v.count("steps", &mut self.steps)?;
+        if let Some(solids) = &mut self.solids {
+            solids.visit(v)?;
+        }
+        self.fluid.visit(v)
+    }
+}
