@@ -126,6 +126,23 @@ pub fn choice<T>(
     })
 }
 
+/// Fails unless the count `value` is at least 1 (`requirement` says why).
+pub(crate) fn at_least_one(
+    name: &'static str,
+    value: u64,
+    requirement: &'static str,
+) -> Result<(), FluidError> {
+    if value >= 1 {
+        Ok(())
+    } else {
+        Err(FluidError::Parameter {
+            name,
+            value: 0.0,
+            requirement,
+        })
+    }
+}
+
 /// Fails unless `value` is finite and satisfies `ok` (a value that is not
 /// finite is told so, whatever `requirement` says).
 pub(crate) fn check(

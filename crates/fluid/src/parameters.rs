@@ -1,6 +1,6 @@
 //! Physical and numerical parameters of a gas simulation.
 
-use crate::error::check;
+use crate::error::{at_least_one, check};
 use crate::forces::Buoyancy;
 use crate::{AdvectionScheme, FluidError};
 use meltburn_levelset::shapes::SignedDistance;
@@ -90,14 +90,11 @@ impl<const D: usize> GasParameters<D> {
             |v| v > 0.0 && v < 1.0,
             "must lie between 0 and 1",
         )?;
-        if self.tolerance.max_iterations == 0 {
-            return Err(FluidError::Parameter {
-                name: "max_iterations",
-                value: 0.0,
-                requirement: "must be at least 1",
-            });
-        }
-        Ok(())
+        at_least_one(
+            "max_iterations",
+            self.tolerance.max_iterations as u64,
+            "must be at least 1",
+        )
     }
 }
 

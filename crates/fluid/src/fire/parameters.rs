@@ -2,7 +2,7 @@
 
 use crate::FluidError;
 use crate::GasParameters;
-use crate::error::check;
+use crate::error::{at_least_one, check};
 
 /// The fire's physics, on top of the gas's.
 #[derive(Clone, Debug, PartialEq)]
@@ -129,14 +129,11 @@ impl<const D: usize> FireParameters<D> {
             |v| v >= 0.0,
             "must be zero or positive",
         )?;
-        if self.reinitialize_every == 0 {
-            return Err(FluidError::Parameter {
-                name: "reinitialize_every",
-                value: 0.0,
-                requirement: "must be at least 1",
-            });
-        }
-        Ok(())
+        at_least_one(
+            "reinitialize_every",
+            self.reinitialize_every,
+            "must be at least 1",
+        )
     }
 
     /// The normal velocity jump `(rho_f / rho_h - 1) S`, m/s.

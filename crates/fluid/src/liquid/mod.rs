@@ -24,7 +24,7 @@ mod droplets;
 pub use droplets::Droplets;
 
 use crate::FluidError;
-use crate::error::{check, check_cell_field};
+use crate::error::{at_least_one, check, check_cell_field};
 use crate::flow::{Flow, FlowSettings, Interface};
 use crate::obstacles::solid_cells;
 use meltburn_levelset::advection::{AdvectionScheme, AdvectionScratch};
@@ -91,27 +91,22 @@ impl<const D: usize> LiquidParameters<D> {
             |v| v > 0.0,
             "must be positive (kg/m^3)",
         )?;
-        if self.particles.per_cell == 0 {
-            return Err(FluidError::Parameter {
-                name: "particles_per_cell",
-                value: 0.0,
-                requirement: "must be at least 1 (the particle level set needs particles)",
-            });
-        }
+        at_least_one(
+            "particles_per_cell",
+            self.particles.per_cell as u64,
+            "must be at least 1 (the particle level set needs particles)",
+        )?;
         check(
             "particle band",
             self.particles.band,
             |v| v >= 1.0,
             "must be at least one cell",
         )?;
-        if self.reinitialize_every == 0 {
-            return Err(FluidError::Parameter {
-                name: "reinitialize_every",
-                value: 0.0,
-                requirement: "must be at least 1",
-            });
-        }
-        Ok(())
+        at_least_one(
+            "reinitialize_every",
+            self.reinitialize_every,
+            "must be at least 1",
+        )
     }
 }
 
