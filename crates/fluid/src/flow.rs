@@ -250,7 +250,10 @@ impl<const D: usize> Flow<D> {
     ) -> Result<Projected, FluidError> {
         let started = Instant::now();
         if let Some(interface) = interface {
-            self.cells = kinds(&self.solid, Some(&interface));
+            // Only a free surface changes which cells are fluid.
+            if let Interface::FreeSurface(_) = interface {
+                self.cells = kinds(&self.solid, Some(&interface));
+            }
             self.projection
                 .set_domain(&domain(&self.cells, &self.settings, Some(interface)))?;
         }

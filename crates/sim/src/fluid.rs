@@ -76,23 +76,23 @@ impl<const D: usize> Fluid<D> {
 
     /// Stage 3: the pressure projection, with the solids' boundary on its
     /// Neumann faces, a fire's front and divergence bands, a liquid's free
-    /// surface.
-    pub fn project(&mut self, dt: f64) -> Result<Projected, SceneError> {
-        let (report, seconds) = match self {
+    /// surface; and the largest speed after it, m/s.
+    pub fn project(&mut self, dt: f64) -> Result<(Projected, f64), SceneError> {
+        let (report, seconds, max_speed) = match self {
             Self::Gas(gas) => {
                 let r = gas.project(dt)?;
-                (r.projection, r.projection_seconds)
+                (r.projection, r.projection_seconds, r.max_speed)
             }
             Self::Fire(fire) => {
                 let r = fire.project(dt)?;
-                (r.projection, r.projection_seconds)
+                (r.projection, r.projection_seconds, r.max_speed)
             }
             Self::Liquid(liquid) => {
                 let r = liquid.project(dt)?;
-                (r.projection, r.projection_seconds)
+                (r.projection, r.projection_seconds, r.max_speed)
             }
         };
-        Ok(Projected { report, seconds })
+        Ok((Projected { report, seconds }, max_speed))
     }
 
     /// The liquid, if the fluid is one.

@@ -372,26 +372,23 @@ impl<const D: usize> World<D> {
         (!self.fluid_idle).then_some(&mut self.fluid)
     }
 
-    /// What the step `dt` begun at `started` did.
+    /// What the step `dt` begun at `started` did, with the fluid's
+    /// projection and the largest speed after it (none for a fluid at rest).
     fn report(
         &self,
         dt: f64,
         solids: Option<SolidsStep>,
-        projection: Option<meltburn_fluid::Projected>,
+        projection: Option<(meltburn_fluid::Projected, f64)>,
         started: Instant,
     ) -> WorldStep {
         let liquid = self.liquid();
         WorldStep {
             time: self.time,
             dt,
-            projection_seconds: projection.as_ref().map_or(0.0, |p| p.seconds),
-            projection: projection.map(|p| p.report),
+            projection_seconds: projection.as_ref().map_or(0.0, |(p, _)| p.seconds),
+            max_speed: projection.as_ref().map_or(0.0, |(_, speed)| *speed),
+            projection: projection.map(|(p, _)| p.report),
             solids,
-            max_speed: if self.fluid_idle {
-                0.0
-            } else {
-                self.fluid.velocity().max_speed()
-            },
             particles: liquid.map_or(0, |l| l.particles().len()),
             droplets: liquid.map_or(0, |l| l.droplets().len()),
             seconds: started.elapsed().as_secs_f64(),
