@@ -116,11 +116,6 @@ impl<const D: usize> Flow<D> {
         &self.grid
     }
 
-    /// How the flow is solved.
-    pub fn settings(&self) -> &FlowSettings<D> {
-        &self.settings
-    }
-
     /// Face velocities, m/s.
     pub fn velocity(&self) -> &MacVelocity<D> {
         &self.velocity

@@ -2,7 +2,7 @@
 
 use crate::SceneError;
 use meltburn_fluid::{Fire, FireState, Liquid, LiquidState, Projected, Smoke, SmokeState};
-use meltburn_levelset::{Array, MacVelocity};
+use meltburn_levelset::Array;
 
 /// The fluid that fills the domain.
 #[derive(Debug)]
@@ -33,15 +33,6 @@ impl<const D: usize> Fluid<D> {
             Self::Gas(_) => "gas",
             Self::Fire(_) => "fire",
             Self::Liquid(_) => "liquid",
-        }
-    }
-
-    /// Face velocities, m/s.
-    pub fn velocity(&self) -> &MacVelocity<D> {
-        match self {
-            Self::Gas(gas) => gas.velocity(),
-            Self::Fire(fire) => fire.velocity(),
-            Self::Liquid(liquid) => liquid.velocity(),
         }
     }
 

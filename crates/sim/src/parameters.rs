@@ -73,19 +73,21 @@ pub(crate) fn domain_check<const D: usize>(
 
 /// A whole number from the description as a count, or the error that says
 /// it must be one.
-fn count<T: TryFrom<i64>>(at: &'static str, value: i64) -> Result<T, FluidError> {
-    T::try_from(value).map_err(|_| FluidError::Relation {
-        name: at,
-        message: format!("must be a whole number from 0 up, got {value}"),
+fn count<T: TryFrom<i64>>(name: &'static str, value: i64) -> Result<T, FluidError> {
+    T::try_from(value).map_err(|_| FluidError::Parameter {
+        name,
+        value: value as f64,
+        requirement: "must be a whole number from 0 up",
     })
 }
 
-/// `error` with the path `part.name` of the parameter at fault, where it is
-/// one.
-fn at(part: &str, error: FluidError) -> SceneError {
-    match error.parameter() {
-        Some((name, what)) => SceneError::invalid(format!("{part}.{name}"), what),
-        None => SceneError::from(error),
+/// `error` with the path `part.name` of the parameter at fault (just its
+/// name without a `part`), where it is one.
+fn at(part: Option<&str>, error: FluidError) -> SceneError {
+    match (error.parameter(), part) {
+        (Some((name, what)), Some(part)) => SceneError::invalid(format!("{part}.{name}"), what),
+        (Some((name, what)), None) => SceneError::invalid(name, what),
+        (None, _) => SceneError::from(error),
     }
 }
 
@@ -187,8 +189,8 @@ pub(crate) fn gas_parameters<const D: usize>(
     gravity: [f64; D],
     walls: [[Wall; 2]; D],
 ) -> Result<GasParameters<D>, SceneError> {
-    let p = gas(&spec.gas, gravity, walls).map_err(|e| at("gas", e))?;
-    p.validate().map_err(|e| at("gas", e))?;
+    let p = gas(&spec.gas, gravity, walls).map_err(|e| at(Some("gas"), e))?;
+    p.validate().map_err(|e| at(Some("gas"), e))?;
     Ok(p)
 }
 
@@ -197,8 +199,8 @@ pub(crate) fn liquid_parameters<const D: usize>(
     spec: &SceneSpec,
     gas: &GasParameters<D>,
 ) -> Result<LiquidParameters<D>, SceneError> {
-    let p = liquid(spec.liquid.as_ref(), gas).map_err(|e| at("liquid", e))?;
-    p.validate().map_err(|e| at("liquid", e))?;
+    let p = liquid(spec.liquid.as_ref(), gas).map_err(|e| at(Some("liquid"), e))?;
+    p.validate().map_err(|e| at(Some("liquid"), e))?;
     Ok(p)
 }
 
@@ -207,8 +209,8 @@ pub(crate) fn fire_parameters<const D: usize>(
     spec: &SceneSpec,
     gas: &GasParameters<D>,
 ) -> Result<FireParameters<D>, SceneError> {
-    let p = fire(spec.fire.as_ref(), gas).map_err(|e| at("fire", e))?;
-    p.validate().map_err(|e| at("fire", e))?;
+    let p = fire(spec.fire.as_ref(), gas).map_err(|e| at(Some("fire"), e))?;
+    p.validate().map_err(|e| at(Some("fire"), e))?;
     Ok(p)
 }
 
@@ -241,10 +243,7 @@ struct RigidValues {
 /// gas around it (a scene checks that its products are hotter than its air).
 pub fn check_parameters(part: &str, json: &str) -> Result<(), SceneError> {
     let format = |e: serde_json::Error| SceneError::Format(e.to_string());
-    let named = |e: FluidError| match e.parameter() {
-        Some((name, what)) => SceneError::invalid(name, what),
-        None => SceneError::from(e),
-    };
+    let named = |e: FluidError| at(None, e);
     let walls = [[Wall::Closed; 2]; 3];
     let air = GasParameters::air([0.0; 3]);
     match part {
