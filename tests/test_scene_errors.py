@@ -21,6 +21,8 @@ from conftest import small_scene
         ({"upper": (0.5, math.nan, 0.5)}, "upper[1] must be a finite number"),
         ({"resolution": (12, 12, 12)}, "cells must be cubes"),
         ({"cfl": -1.0}, "cfl must be positive"),
+        ({"max_time_step": 0.0}, "max_time_step must be positive (seconds), got 0"),
+        ({"wall_friction": -0.2}, "wall_friction must be zero or positive, got -0.2"),
         ({"walls": {"top": "open"}}, "unknown side 'top'"),
     ],
 )

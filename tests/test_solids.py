@@ -3,6 +3,8 @@ resume and errors."""
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 import trimesh
@@ -240,6 +242,19 @@ def test_bad_solids_are_refused():
     for iterations in (0, -1, 101, 2.5, True):
         with pytest.raises(ValueError, match="newton_iterations"):
             scene.add_shell(sheet, newton_iterations=iterations)
+    ball = mb.shapes.sphere((0, 0.5, 0), 0.1)
+    for options, words in (
+        ({"levels": 5}, "levels must be a whole number from 0 to 4, got 5"),
+        ({"levels": 1.5}, "levels must be a whole number, got 1.5"),
+        ({"spacing": -0.1}, "spacing must be positive (metres), got -0.1"),
+        ({"max_step": 0.0}, "max_step must be positive (seconds), got 0"),
+    ):
+        with pytest.raises(ValueError, match=re.escape(words)):
+            scene.add_deformable(ball, **options)
+    with pytest.raises(ValueError, match=re.escape("max_step must be positive (seconds)")):
+        scene.add_rigid(ball, max_step=-1.0)
+    with pytest.raises(ValueError, match=re.escape("max_step must be positive (seconds)")):
+        scene.add_shell(sheet, max_step=0.0)
     with pytest.raises(TypeError, match="Surface"):
         scene.add_shell(mb.shapes.sphere((0, 0.5, 0), 0.1))
     with pytest.raises(TypeError, match="Elastic"):

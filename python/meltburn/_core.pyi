@@ -33,9 +33,10 @@ class StepReport:
 
 def check_parameters(owner: str, part: str, json: str) -> None:
     """Checks a part of a scene description (``"gas"``, ``"liquid"``,
-    ``"fire"``, ``"elastic"``, ``"cloth"``, ``"rigid"``, ``"smoke_source"`` or
-    ``"fuel_source"``) by the core's rules; ValueError names the first
-    parameter out of range, after ``owner``."""
+    ``"fire"``, ``"elastic"``, ``"cloth"``, ``"rigid"``, ``"smoke_source"``,
+    ``"fuel_source"``, or the options of ``"time_step"``, ``"deformable"``,
+    ``"rigid_body"`` or ``"shell"``) by the core's rules; ValueError names the
+    first parameter out of range, after ``owner``."""
 
 class World:
     """A scene being simulated."""

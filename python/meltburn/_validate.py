@@ -87,6 +87,21 @@ def part_spec(parameters: Any) -> dict:
     return values
 
 
+def whole(name: str, value: int) -> int:
+    """``value`` as an int, or ValueError unless it is a whole number."""
+    if isinstance(value, bool) or not isinstance(value, int | np.integer):
+        raise ValueError(f"{name} must be a whole number, got {value!r}")
+    return int(value)
+
+
+def check_options(part: str, **values: float | int | None) -> None:
+    """Checks the options of the time step or of one solid (``part``:
+    ``"time_step"``, ``"deformable"``, ``"rigid_body"`` or ``"shell"``),
+    already numbers of the right kind, by the core's rules: ValueError naming
+    the first out of range."""
+    _core.check_parameters("", part, json.dumps(values))
+
+
 def check_parameters(parameters: Any, part: str) -> None:
     """Checks the dataclass ``parameters`` (a ``part`` of the scene: ``"gas"``,
     ``"liquid"``, ``"fire"``, ``"elastic"``, ``"cloth"`` or ``"rigid"``) by the

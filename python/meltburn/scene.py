@@ -11,7 +11,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from . import _core
-from ._validate import check_parameters, finite, non_negative, part_spec, positive, vector
+from ._validate import check_options, check_parameters, finite, part_spec, positive, vector, whole
 from .errors import SceneError
 from .shapes import Box, Mesh, MeshData, Shape, Sphere
 from .solids import Cloth, Elastic, Rigid, Surface
@@ -168,15 +168,6 @@ class SmokeSource:
     velocity: tuple[float, ...] | None = None
 
 
-def _iterations(name: str, value: int | None) -> int | None:
-    """``value`` as a whole number of iterations from 1 to 100, or None."""
-    if value is None:
-        return None
-    if isinstance(value, bool) or not isinstance(value, int | np.integer) or not 1 <= value <= 100:
-        raise ValueError(f"{name} must be a whole number from 1 to 100, or None, got {value!r}")
-    return int(value)
-
-
 def _walls(walls: str | Mapping[str, str], dimension: int) -> list[list[str]]:
     """Per axis ``[lower, upper]`` wall kinds from ``"closed"``, ``"open"`` or a
     mapping of sides (``"y+": "open"``) over closed walls."""
@@ -197,10 +188,16 @@ def _walls(walls: str | Mapping[str, str], dimension: int) -> list[list[str]]:
 def _resolution(
     resolution: int | Sequence[int], lower: tuple[float, ...], upper: tuple[float, ...]
 ) -> tuple[int, ...]:
+    """Cells along each axis: ``resolution`` per axis, or along the longest
+    side when one number, checked with the domain by the core's rules."""
     extents = [b - a for a, b in zip(lower, upper, strict=True)]
-    if isinstance(resolution, int | np.integer):
-        if resolution <= 0:
-            raise ValueError(f"resolution must be positive, got {resolution}")
+    if not isinstance(resolution, int | np.integer):
+        cells = tuple(whole(f"resolution[{axis}]", n) for axis, n in enumerate(resolution))
+    elif resolution <= 0:
+        raise ValueError(f"resolution must be positive, got {resolution}")
+    elif min(extents) <= 0:
+        cells = (int(resolution),) * len(extents)  # the domain's check names the axis
+    else:
         dx = max(extents) / int(resolution)
         cells = tuple(max(1, round(e / dx)) for e in extents)
         for axis, (n, e) in enumerate(zip(cells, extents, strict=True)):
@@ -210,20 +207,8 @@ def _resolution(
                     f"which do not tile axis {axis} (extent {e:.6g} m); choose a domain whose "
                     f"sides are whole multiples of the cell size, or give the resolution per axis"
                 )
-        return cells
-    cells = tuple(resolution)
-    if len(cells) != len(lower):
-        raise ValueError(f"resolution has {len(cells)} entries, the domain has {len(lower)} axes")
-    for axis, n in enumerate(cells):
-        if not isinstance(n, int | np.integer) or n <= 0:
-            raise ValueError(f"resolution[{axis}] must be a positive integer, got {n!r}")
-    spacings = [e / n for e, n in zip(extents, cells, strict=True)]
-    if max(spacings) - min(spacings) > 1e-6 * max(spacings):
-        raise ValueError(
-            f"cells must be cubes: resolution {cells} over extents {extents} gives spacings "
-            f"{[round(s, 9) for s in spacings]}; make resolution proportional to the extents"
-        )
-    return tuple(int(n) for n in cells)
+    check_options("domain", lower=lower, upper=upper, resolution=cells)
+    return cells
 
 
 class Scene:
@@ -259,9 +244,6 @@ class Scene:
         self.lower = vector("lower", lower)
         self.dimension = len(self.lower)
         self.upper = vector("upper", upper, self.dimension)
-        for axis, (a, b) in enumerate(zip(self.lower, self.upper, strict=True)):
-            if b <= a:
-                raise ValueError(f"upper[{axis}] = {b} must exceed lower[{axis}] = {a}")
         self.resolution = _resolution(resolution, self.lower, self.upper)
         self.walls = _walls({"y+": "open"} if walls is None else walls, self.dimension)
         self.gas = gas if gas is not None else Gas()
@@ -269,8 +251,15 @@ class Scene:
         self.fire = fire if fire is not None else Fire()
         default_gravity = (0.0, -9.81, 0.0)[: self.dimension]
         self.gravity = vector("gravity", gravity or default_gravity, self.dimension)
-        self.cfl = positive("cfl", cfl)
-        self.max_time_step = positive("max_time_step", max_time_step, " (seconds)")
+        self.cfl = finite("cfl", cfl)
+        self.max_time_step = finite("max_time_step", max_time_step)
+        self.wall_friction = finite("wall_friction", wall_friction)
+        check_options(
+            "time_step",
+            cfl=self.cfl,
+            max_time_step=self.max_time_step,
+            wall_friction=self.wall_friction,
+        )
         self.obstacles: list[Shape] = []
         self.smoke_sources: list[SmokeSource] = []
         self.liquids: list[Shape] = []
@@ -278,7 +267,6 @@ class Scene:
         self.fuels: list[Shape] = []
         self.ignitions: list[Shape] = []
         self.fuel_sources: list[FuelSource] = []
-        self.wall_friction = non_negative("wall_friction", wall_friction)
         self.deformables: list[DeformableBody] = []
         self.rigids: list[RigidBody] = []
         self.shells: list[ShellBody] = []
@@ -438,16 +426,20 @@ class Scene:
         material = Elastic() if material is None else material
         if not isinstance(material, Elastic):
             raise TypeError(f"a deformable's material is a meltburn.Elastic, got {material!r}")
-        if isinstance(levels, bool) or not isinstance(levels, int) or not 0 <= levels <= 4:
-            raise ValueError(f"levels must be an integer from 0 to 4, got {levels!r}")
+        options = {
+            "spacing": finite("spacing", self.dx if spacing is None else spacing),
+            "levels": whole("levels", levels),
+            "max_step": finite("max_step", max_step),
+        }
+        check_options("deformable", **options)
         body = DeformableBody(
             shape,
             material,
-            positive("spacing", self.dx if spacing is None else spacing, " (metres)"),
-            levels,
+            options["spacing"],
+            options["levels"],
             vector("velocity", velocity, 3),
             vector("angular_velocity", angular_velocity, 3),
-            positive("max_step", max_step, " (seconds)"),
+            options["max_step"],
             name,
         )
         self.deformables.append(body)
@@ -471,12 +463,14 @@ class Scene:
         material = Rigid() if material is None else material
         if not isinstance(material, Rigid):
             raise TypeError(f"a rigid body's material is a meltburn.Rigid, got {material!r}")
+        max_step = finite("max_step", max_step)
+        check_options("rigid_body", max_step=max_step)
         body = RigidBody(
             shape,
             material,
             vector("velocity", velocity, 3),
             vector("angular_velocity", angular_velocity, 3),
-            positive("max_step", max_step, " (seconds)"),
+            max_step,
             name,
         )
         self.rigids.append(body)
@@ -535,6 +529,10 @@ class Scene:
                     f"pinned vertex {bad[0]} does not exist: the surface has "
                     f"{len(surface.vertices)} vertices"
                 )
+        max_step = finite("max_step", max_step)
+        if newton_iterations is not None:
+            newton_iterations = whole("newton_iterations", newton_iterations)
+        check_options("shell", max_step=max_step, newton_iterations=newton_iterations)
         body = ShellBody(
             surface,
             material,
@@ -542,8 +540,8 @@ class Scene:
             region,
             vector("velocity", velocity, 3),
             bool(self_collision),
-            positive("max_step", max_step, " (seconds)"),
-            _iterations("newton_iterations", newton_iterations),
+            max_step,
+            newton_iterations,
             name,
         )
         self.shells.append(body)

@@ -1,11 +1,11 @@
-//! The core's checks of a gas's, a liquid's and a fire's parameters, for the
-//! Python classes that hold them.
+//! The core's checks of the scene's parameters and options, for the Python
+//! classes and calls that set them.
 
 use meltburn_sim::SceneError;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
-/// Checks the parameters of `part` (`"gas"`, `"liquid"` or `"fire"`) given as
+/// Checks the parameters of `part` (one of `meltburn_sim::PARTS`) given as
 /// the JSON of the scene description; raises ValueError naming the first
 /// that is out of range, prefixed by `owner` (the Python class's name, or
 /// none for a source, whose parameters' names say what they are of).

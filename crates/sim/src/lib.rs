@@ -12,6 +12,7 @@
 mod build;
 mod error;
 mod fluid;
+mod options;
 mod parameters;
 mod record;
 mod shapes;
@@ -21,7 +22,7 @@ mod world;
 
 pub use error::SceneError;
 pub use fluid::{Fluid, FluidState};
-pub use parameters::check_parameters;
+pub use parameters::{PARTS, check_parameters};
 pub use record::{StateVisitor, VELOCITY_KEYS};
 pub use shapes::{TriangleMesh, build_shape};
 pub use solids::{RigidState, SheetState, Solid, SolidKind, Solids, SolidsState, SolidsStep};

@@ -5,9 +5,9 @@
 //! numbers into counts), and the solver's error gains the path of the value
 //! at fault.
 
-use crate::solids;
 use crate::spec::{ClothSpec, ElasticSpec, FireSpec, GasSpec, LiquidSpec};
 use crate::{SceneError, SceneSpec};
+use crate::{options, solids};
 use meltburn_fluid::{
     AdvectionScheme, FireParameters, FluidError, FuelSource, GasParameters, LiquidParameters,
     SmokeSource, choice,
@@ -25,28 +25,6 @@ pub(crate) fn array<const D: usize>(at: &str, v: &[f64]) -> Result<[f64; D], Sce
             format!("has {} entries, the scene has {D} dimensions", v.len()),
         )
     })
-}
-
-pub(crate) fn positive(at: &str, v: f64, unit: &str) -> Result<f64, SceneError> {
-    if v.is_finite() && v > 0.0 {
-        Ok(v)
-    } else {
-        Err(SceneError::invalid(
-            at,
-            format!("must be a positive number{unit}, got {v}"),
-        ))
-    }
-}
-
-pub(crate) fn non_negative(at: &str, v: f64) -> Result<f64, SceneError> {
-    if v.is_finite() && v >= 0.0 {
-        Ok(v)
-    } else {
-        Err(SceneError::invalid(
-            at,
-            format!("must be zero or positive, got {v}"),
-        ))
-    }
 }
 
 pub(crate) fn domain_check<const D: usize>(
@@ -214,6 +192,23 @@ pub(crate) fn fire_parameters<const D: usize>(
     Ok(p)
 }
 
+/// The parts of a scene [`check_parameters`] checks.
+pub const PARTS: [&str; 13] = [
+    "gas",
+    "liquid",
+    "fire",
+    "elastic",
+    "cloth",
+    "rigid",
+    "smoke_source",
+    "fuel_source",
+    "domain",
+    "time_step",
+    "deformable",
+    "rigid_body",
+    "shell",
+];
+
 /// A source's values, as a user sets them.
 #[derive(serde::Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -226,6 +221,39 @@ struct SourceValues {
     rate: f64,
 }
 
+/// A domain's box and resolution, as a user sets them.
+#[derive(serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct DomainValues {
+    lower: Vec<f64>,
+    upper: Vec<f64>,
+    resolution: Vec<i64>,
+}
+
+/// The options of a scene's time step, or of one solid, as a user sets them.
+#[derive(serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct OptionValues {
+    #[serde(default = "one")]
+    cfl: f64,
+    #[serde(default = "one")]
+    max_time_step: f64,
+    #[serde(default)]
+    wall_friction: Option<f64>,
+    #[serde(default = "one")]
+    spacing: f64,
+    #[serde(default)]
+    levels: i64,
+    #[serde(default = "one")]
+    max_step: f64,
+    #[serde(default)]
+    newton_iterations: Option<i64>,
+}
+
+fn one() -> f64 {
+    1.0
+}
+
 /// A rigid body's material, as a user sets it.
 #[derive(serde::Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -235,13 +263,19 @@ struct RigidValues {
     friction: f64,
 }
 
-/// Checks a gas's, a liquid's or a fire's parameters, a solid's material, or a smoke or fuel
-/// source's values, on their own (`part` `"gas"`, `"liquid"`, `"fire"`,
-/// `"elastic"`, `"cloth"`, `"rigid"`, `"smoke_source"` or `"fuel_source"`,
-/// `json` its description), as a user sets them: the error's `at` names the
-/// parameter. A fire is checked without the
-/// gas around it (a scene checks that its products are hotter than its air).
+/// Checks a gas's, a liquid's or a fire's parameters, a solid's material, a
+/// smoke or fuel source's values, or the options of the time step or of a
+/// solid, on their own (`part` one of [`PARTS`], `json` its description), as
+/// a user sets them: the error's `at` names the parameter. A fire is checked
+/// without the gas around it (a scene checks that its products are hotter
+/// than its air).
 pub fn check_parameters(part: &str, json: &str) -> Result<(), SceneError> {
+    if !PARTS.contains(&part) {
+        return Err(SceneError::invalid(
+            "part",
+            format!("{part:?} is not one of {PARTS:?}"),
+        ));
+    }
     let format = |e: serde_json::Error| SceneError::Format(e.to_string());
     let named = |e: FluidError| at(None, e);
     let walls = [[Wall::Closed; 2]; 3];
@@ -302,11 +336,35 @@ pub fn check_parameters(part: &str, json: &str) -> Result<(), SceneError> {
             }
             .map_err(named)
         }
-        other => Err(SceneError::invalid(
-            "part",
-            format!(
-                "{other:?} is not one of [\"gas\", \"liquid\", \"fire\", \"elastic\", \"cloth\", \"rigid\", \"smoke_source\", \"fuel_source\"]"
-            ),
-        )),
+        "domain" => {
+            let values: DomainValues = serde_json::from_str(json).map_err(format)?;
+            match values.lower.len() {
+                2 => options::domain::<2>(
+                    array("lower", &values.lower)?,
+                    array("upper", &values.upper)?,
+                    &values.resolution,
+                )
+                .map(|_| ()),
+                _ => options::domain::<3>(
+                    array("lower", &values.lower)?,
+                    array("upper", &values.upper)?,
+                    &values.resolution,
+                )
+                .map(|_| ()),
+            }
+        }
+        "time_step" => {
+            let values: OptionValues = serde_json::from_str(json).map_err(format)?;
+            options::time_step(values.cfl, values.max_time_step)
+                .and(options::wall_friction(values.wall_friction).map(|_| ()))
+        }
+        _ => {
+            let values: OptionValues = serde_json::from_str(json).map_err(format)?;
+            if part == "deformable" {
+                options::lattice("", values.spacing, values.levels)?;
+            }
+            options::newton_iterations("", values.newton_iterations)?;
+            options::max_step("", values.max_step).map(|_| ())
+        }
     }
 }

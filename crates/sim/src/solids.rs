@@ -11,20 +11,16 @@
 //! Newton's third law, and its next step carries the change: a staggered
 //! coupling, one step behind, like the fluid's forces on the solids.
 
-use crate::parameters::{non_negative, positive};
+use crate::options;
 use crate::spec::{ClothSpec, DeformableSpec, ElasticSpec, RigidSpec, ShellSpec};
 use crate::{SceneError, SceneSpec, ShapeSpec, TriangleMesh, build_shape};
-use meltburn_levelset::material::{MaterialBody, Resolution};
+use meltburn_levelset::material::MaterialBody;
 use meltburn_levelset::shapes::{SignedDistance, TriangleMeshShape};
 use meltburn_solid::{
     Cloth, Collider, Deformable, Elastic, RigidBody, RigidMaterial, RigidWorld, SolidError,
 };
 use nalgebra::{UnitQuaternion, Vector3};
 use std::time::Instant;
-
-/// Elements a red-refined material-space body is refined within, in its own
-/// spacings of the boundary.
-const REFINEMENT_BAND: f64 = 1.5;
 
 /// What kind of solid a [`Solid`] is.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -337,7 +333,7 @@ impl Solids {
         if spec.deformables.is_empty() && spec.rigids.is_empty() && spec.shells.is_empty() {
             return Ok(None);
         }
-        let friction = non_negative("wall_friction", spec.wall_friction.unwrap_or(0.5))?;
+        let friction = options::wall_friction(spec.wall_friction)?;
         let mut statics = walls(spec, friction)?;
         for (i, shape) in spec.solid_obstacles.iter().enumerate() {
             statics.push(obstacle(
@@ -364,11 +360,7 @@ impl Solids {
         for (i, r) in spec.rigids.iter().enumerate() {
             let at = format!("rigids[{i}]");
             let body = rigid(&at, r, spec, meshes)?;
-            solids.rigid_step = solids.rigid_step.min(positive(
-                &format!("{at}.max_step"),
-                r.max_step,
-                " (seconds)",
-            )?);
+            solids.rigid_step = solids.rigid_step.min(options::max_step(&at, r.max_step)?);
             solids.rigid.add(body);
             solids.rigid_names.push(r.name.clone());
         }
@@ -663,16 +655,7 @@ fn deformable(
 ) -> Result<Elastic3, SceneError> {
     let material = elastic(at, &d.material)?;
     let shape = build_shape::<3>(&d.shape, meshes, &format!("{at}.shape"))?;
-    let resolution = Resolution {
-        spacing: positive(&format!("{at}.spacing"), d.spacing, " (m)")?,
-        levels: u8::try_from(d.levels)
-            .ok()
-            .filter(|&l| l <= 4)
-            .ok_or_else(|| {
-                SceneError::invalid(format!("{at}.levels"), "must be 0 to 4 refinement levels")
-            })?,
-        band: REFINEMENT_BAND,
-    };
+    let resolution = options::lattice(at, d.spacing, d.levels)?;
     let material_body = MaterialBody::from_shape(shape.as_ref(), resolution)
         .map_err(|e| SceneError::invalid(format!("{at}.shape"), e.to_string()))?;
     let mut body = Deformable::from_material(material_body.mesh(), material).map_err(|e| {
@@ -702,7 +685,7 @@ fn deformable(
     Ok(Elastic3 {
         name: d.name.clone(),
         body,
-        max_step: positive(&format!("{at}.max_step"), d.max_step, " (seconds)")?,
+        max_step: options::max_step(at, d.max_step)?,
         material: Some(Box::new(material_body)),
     })
 }
@@ -736,17 +719,7 @@ fn shell(at: &str, s: &ShellSpec, meshes: &[TriangleMesh]) -> Result<Elastic3, S
     let mut body = Deformable::sheet(mesh.vertices.clone(), triangles, material)
         .map_err(|e| solid_error(at, e))?;
     body.set_self_collision(s.self_collision);
-    let iterations = s
-        .newton_iterations
-        .map(|n| {
-            usize::try_from(n).map_err(|_| {
-                SceneError::invalid(
-                    format!("{at}.newton_iterations"),
-                    format!("must be a positive whole number or None, got {n}"),
-                )
-            })
-        })
-        .transpose()?;
+    let iterations = options::newton_iterations(at, s.newton_iterations)?;
     body.set_newton_iterations(iterations)
         .map_err(|e| solid_error(&format!("{at}.newton_iterations"), e))?;
     let mut pinned: Vec<usize> = Vec::with_capacity(s.pinned.len());
@@ -789,7 +762,7 @@ fn shell(at: &str, s: &ShellSpec, meshes: &[TriangleMesh]) -> Result<Elastic3, S
     Ok(Elastic3 {
         name: s.name.clone(),
         body,
-        max_step: positive(&format!("{at}.max_step"), s.max_step, " (seconds)")?,
+        max_step: options::max_step(at, s.max_step)?,
         material: None,
     })
 }

@@ -2,7 +2,8 @@
 
 use crate::build;
 use crate::fluid::{Fluid, FluidState};
-use crate::parameters::{self, array, domain_check, gas_parameters, positive};
+use crate::options;
+use crate::parameters::{self, array, domain_check, gas_parameters};
 use crate::solids::{Solids, SolidsState, SolidsStep};
 use crate::spec::WallSpec;
 use crate::{SceneError, SceneSpec, TriangleMesh, build_shape};
@@ -72,29 +73,7 @@ impl<const D: usize> World<D> {
     pub fn new(spec: SceneSpec, meshes: &[TriangleMesh]) -> Result<Self, SceneError> {
         let lower = array::<D>("lower", &spec.lower)?;
         let upper = array::<D>("upper", &spec.upper)?;
-        if spec.resolution.len() != D {
-            return Err(SceneError::invalid(
-                "resolution",
-                format!(
-                    "has {} entries, the scene has {D} dimensions",
-                    spec.resolution.len()
-                ),
-            ));
-        }
-        let mut cells = [0usize; D];
-        for (a, &n) in spec.resolution.iter().enumerate() {
-            cells[a] = usize::try_from(n).ok().filter(|&n| n > 0).ok_or_else(|| {
-                SceneError::invalid(
-                    "resolution",
-                    format!(
-                        "must be positive along every axis, got {:?}",
-                        spec.resolution
-                    ),
-                )
-            })?;
-        }
-        let grid = Grid::new(lower, upper, cells)
-            .map_err(|e| SceneError::invalid("domain", e.to_string()))?;
+        let grid = options::domain(lower, upper, &spec.resolution)?;
         let gravity = array::<D>("gravity", &spec.gravity)?;
         if gravity.iter().any(|g| !g.is_finite()) {
             return Err(SceneError::invalid(
@@ -115,8 +94,7 @@ impl<const D: usize> World<D> {
             })
         });
         let parameters = gas_parameters(&spec, gravity, walls)?;
-        positive("cfl", spec.cfl, "")?;
-        positive("max_time_step", spec.max_time_step, " (seconds)")?;
+        options::time_step(spec.cfl, spec.max_time_step)?;
 
         let mut obstacles = Vec::with_capacity(spec.obstacles.len());
         for (i, s) in spec.obstacles.iter().enumerate() {

@@ -346,6 +346,19 @@ impl Deformable {
         }
     }
 
+    /// Checks a cap on a sheet's Newton iterations (`set_newton_iterations`)
+    /// on its own: from 1 to 100 iterations, or `None`.
+    pub fn check_newton_iterations(iterations: Option<usize>) -> Result<(), SolidError> {
+        match iterations {
+            Some(n) if !(1..=MAX_NEWTON_ITERATIONS).contains(&n) => Err(SolidError::Parameter {
+                parameter: "newton_iterations",
+                value: n as f64,
+                requirement: "a time step takes from 1 to 100 Newton iterations",
+            }),
+            _ => Ok(()),
+        }
+    }
+
     /// Caps the Newton iterations of each of a sheet's time steps at
     /// `iterations` (`None`, the default: each step is solved to its
     /// tolerance). A capped step is the truncated backward Euler of
@@ -356,15 +369,7 @@ impl Deformable {
     /// end a step inside a collider goes back out where it came in. A
     /// volume's steps are always solved to their tolerance.
     pub fn set_newton_iterations(&mut self, iterations: Option<usize>) -> Result<(), SolidError> {
-        if let Some(n) = iterations
-            && !(1..=MAX_NEWTON_ITERATIONS).contains(&n)
-        {
-            return Err(SolidError::Parameter {
-                parameter: "newton_iterations",
-                value: n as f64,
-                requirement: "a time step takes from 1 to 100 Newton iterations",
-            });
-        }
+        Self::check_newton_iterations(iterations)?;
         if iterations.is_some() && matches!(self.body, Body::Volume { .. }) {
             return Err(SolidError::Parameter {
                 parameter: "newton_iterations",
