@@ -373,3 +373,15 @@ fn domain<'a, const D: usize>(
         front,
     }
 }
+
+/// A fluid's whole step: its `stages` in order, the wall-clock seconds they
+/// took written into their report's `seconds`.
+pub(crate) fn timed_step<R>(
+    stages: impl FnOnce() -> Result<R, FluidError>,
+    seconds: impl FnOnce(&mut R) -> &mut f64,
+) -> Result<R, FluidError> {
+    let started = Instant::now();
+    let mut report = stages()?;
+    *seconds(&mut report) = started.elapsed().as_secs_f64();
+    Ok(report)
+}

@@ -1,13 +1,13 @@
 //! Buoyant smoke around static obstacles.
 
 use crate::error::check_cell_field;
+use crate::flow::timed_step;
 use crate::gas::Gas;
 use crate::obstacles::solid_cells;
 use crate::{FluidError, GasParameters, SmokeSource};
 use meltburn_levelset::shapes::SignedDistance;
 use meltburn_levelset::{Array, Grid, MacVelocity};
 use meltburn_pressure::{Projection, ProjectionReport};
-use std::time::Instant;
 
 /// What one step did.
 #[derive(Clone, Debug, PartialEq)]
@@ -178,11 +178,13 @@ impl<const D: usize> Smoke<D> {
     /// Advances the gas by `dt` seconds: [`Smoke::advect_and_force`], then
     /// [`Smoke::project`].
     pub fn step(&mut self, dt: f64) -> Result<StepReport, FluidError> {
-        let started = Instant::now();
-        self.advect_and_force(dt)?;
-        let mut report = self.project(dt)?;
-        report.seconds = started.elapsed().as_secs_f64();
-        Ok(report)
+        timed_step(
+            || {
+                self.advect_and_force(dt)?;
+                self.project(dt)
+            },
+            |report| &mut report.seconds,
+        )
     }
 
     /// The sources, then advection of velocity, smoke and temperature by the

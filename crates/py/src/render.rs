@@ -109,15 +109,15 @@ pub fn render_volume<'py>(
         )));
     }
     let camera = Camera {
-        eye: triple("eye", eye)?,
-        target: triple("target", target)?,
-        up: [0.0, 1.0, 0.0],
+        eye: triple("eye", eye)?.into(),
+        target: triple("target", target)?.into(),
+        up: nalgebra::Vector3::y(),
         vertical_fov,
         width,
         height,
     };
     let lighting = Lighting {
-        to_light: triple("to_light", to_light)?,
+        to_light: triple("to_light", to_light)?.into(),
         extinction,
         ..Lighting::default()
     };

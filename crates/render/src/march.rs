@@ -1,11 +1,12 @@
 //! Ray marching of smoke and obstacles.
 
 use crate::blackbody::BlackbodyRamp;
-use crate::camera::{Camera, dot, normalize};
+use crate::camera::Camera;
 use crate::shadow::light_transmittance;
 use crate::triangles::Surfaces;
 use meltburn_levelset::sample::{self, Boundary};
 use meltburn_levelset::{Array, Grid};
+use nalgebra::Vector3;
 use rayon::prelude::*;
 
 /// What is rendered: smoke density per cell and, optionally, the signed distance
@@ -43,7 +44,7 @@ pub struct Flame<'a> {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Lighting {
     /// Unit direction toward the (directional) light.
-    pub to_light: [f64; 3],
+    pub to_light: Vector3<f64>,
     /// Radiance of the light, linear RGB.
     pub light: [f64; 3],
     /// Ambient (sky) radiance, linear RGB.
@@ -72,7 +73,7 @@ pub struct Lighting {
 impl Default for Lighting {
     fn default() -> Self {
         Self {
-            to_light: normalize([-0.5, 1.0, 0.6]),
+            to_light: Vector3::new(-0.5, 1.0, 0.6).normalize(),
             light: [2.6, 2.45, 2.2],
             ambient: [0.22, 0.25, 0.32],
             extinction: 60.0,
@@ -115,7 +116,12 @@ impl Image {
 }
 
 /// Where the ray `origin + t dir` is inside the box, if anywhere ahead.
-fn clip(origin: [f64; 3], dir: [f64; 3], lower: [f64; 3], upper: [f64; 3]) -> Option<(f64, f64)> {
+fn clip(
+    origin: &Vector3<f64>,
+    dir: &Vector3<f64>,
+    lower: [f64; 3],
+    upper: [f64; 3],
+) -> Option<(f64, f64)> {
     let (mut near, mut far) = (0.0f64, f64::INFINITY);
     for a in 0..3 {
         if dir[a].abs() < 1e-300 {
@@ -139,13 +145,13 @@ struct Sampler<'a> {
 }
 
 impl Sampler<'_> {
-    fn at(&self, array: &Array<f32, 3>, p: [f64; 3]) -> f64 {
-        let x = self.volume.grid.index_coordinate(p, [0.5; 3]);
+    fn at(&self, array: &Array<f32, 3>, p: &Vector3<f64>) -> f64 {
+        let x = self.volume.grid.index_coordinate((*p).into(), [0.5; 3]);
         f64::from(sample::linear(array, x, [Boundary::Clamp; 3]))
     }
 
     /// Radiance per metre the fire emits at `p`, linear RGB.
-    fn glow(&self, p: [f64; 3], lighting: &Lighting) -> [f64; 3] {
+    fn glow(&self, p: &Vector3<f64>, lighting: &Lighting) -> [f64; 3] {
         let Some(flame) = self.volume.flame else {
             return [0.0; 3];
         };
@@ -170,12 +176,11 @@ impl Sampler<'_> {
     }
 
     /// 0 where a surface lies between `p` and the light, else 1.
-    fn unblocked(&self, p: [f64; 3], to_light: [f64; 3]) -> f64 {
+    fn unblocked(&self, p: &Vector3<f64>, to_light: &Vector3<f64>) -> f64 {
         match self.volume.surfaces {
             Some(s) => {
-                let h = 1e-3 * self.volume.grid.dx();
-                let from = std::array::from_fn(|a| p[a] + h * to_light[a]);
-                if s.hit(from, to_light, f64::INFINITY).is_some() {
+                let from = p + 1e-3 * self.volume.grid.dx() * to_light;
+                if s.hit(&from, to_light, f64::INFINITY).is_some() {
                     0.0
                 } else {
                     1.0
@@ -185,39 +190,37 @@ impl Sampler<'_> {
         }
     }
 
-    fn solid_distance(&self, p: [f64; 3]) -> f64 {
+    fn solid_distance(&self, p: &Vector3<f64>) -> f64 {
         self.volume.solid.map_or(f64::INFINITY, |s| self.at(s, p))
     }
 
-    fn liquid_distance(&self, p: [f64; 3]) -> f64 {
+    fn liquid_distance(&self, p: &Vector3<f64>) -> f64 {
         self.volume.liquid.map_or(f64::INFINITY, |s| self.at(s, p))
     }
 
     /// The surface nearest along the ray at `p`: obstacle or liquid, with its
     /// distance (the smaller of the two signed distances).
-    fn surface(&self, p: [f64; 3]) -> (f64, bool) {
+    fn surface(&self, p: &Vector3<f64>) -> (f64, bool) {
         let (s, l) = (self.solid_distance(p), self.liquid_distance(p));
         if l < s { (l, true) } else { (s, false) }
     }
 
-    fn normal(&self, p: [f64; 3], liquid: bool) -> [f64; 3] {
+    /// The unit gradient of the surface's distance at `p`, by central
+    /// differences half a cell wide (zero where the distance is flat).
+    fn normal(&self, p: &Vector3<f64>, liquid: bool) -> Vector3<f64> {
         let h = 0.5 * self.volume.grid.dx();
-        let f = |q: [f64; 3]| {
+        let f = |q: Vector3<f64>| {
             if liquid {
-                self.liquid_distance(q)
+                self.liquid_distance(&q)
             } else {
-                self.solid_distance(q)
+                self.solid_distance(&q)
             }
         };
-        let mut g = [0.0; 3];
-        for (a, ga) in g.iter_mut().enumerate() {
-            let mut hi = p;
-            let mut lo = p;
-            hi[a] += h;
-            lo[a] -= h;
-            *ga = f(hi) - f(lo);
-        }
-        normalize(g)
+        let g = Vector3::from_fn(|a, _| {
+            let step = h * Vector3::ith(a, 1.0);
+            f(p + step) - f(p - step)
+        });
+        g.try_normalize(0.0).unwrap_or(g)
     }
 }
 
@@ -225,10 +228,10 @@ impl Sampler<'_> {
 /// does: checks a tenth of the domain's width across, lit through the shadows.
 fn floor(
     sampler: &Sampler<'_>,
-    eye: [f64; 3],
-    dir: [f64; 3],
+    eye: &Vector3<f64>,
+    dir: &Vector3<f64>,
     lighting: &Lighting,
-    to_light: [f64; 3],
+    to_light: &Vector3<f64>,
 ) -> Option<[f64; 3]> {
     let grid = sampler.volume.grid;
     let (lower, upper) = (grid.lower(), grid.upper());
@@ -236,7 +239,7 @@ fn floor(
         return None;
     }
     let t = (lower[1] - eye[1]) / dir[1];
-    let hit = [eye[0] + t * dir[0], lower[1], eye[2] + t * dir[2]];
+    let hit = Vector3::new(eye.x + t * dir.x, lower[1], eye.z + t * dir.z);
     if t <= 0.0 || hit[0] < lower[0] || hit[0] > upper[0] || hit[2] < lower[2] || hit[2] > upper[2]
     {
         return None;
@@ -246,12 +249,12 @@ fn floor(
         as i64)
         .rem_euclid(2);
     let albedo = lighting.floor[check as usize];
-    let lit = to_light[1].max(0.0)
+    let lit = to_light.y.max(0.0)
         * sampler.at(
             &sampler.shadow,
-            [hit[0], lower[1] + 0.5 * grid.dx(), hit[2]],
+            &Vector3::new(hit.x, lower[1] + 0.5 * grid.dx(), hit.z),
         )
-        * sampler.unblocked(hit, to_light);
+        * sampler.unblocked(&hit, to_light);
     Some(std::array::from_fn(|c| {
         albedo[c] * (lighting.ambient[c] + lighting.light[c] * lit)
     }))
@@ -260,7 +263,10 @@ fn floor(
 /// Renders `volume` seen through `camera` under `lighting`.
 pub fn render(volume: Volume<'_>, camera: &Camera, lighting: &Lighting) -> Image {
     let grid = volume.grid;
-    let to_light = normalize(lighting.to_light);
+    let to_light = lighting
+        .to_light
+        .try_normalize(0.0)
+        .unwrap_or(lighting.to_light);
     let sampler = Sampler {
         volume,
         shadow: light_transmittance(
@@ -284,21 +290,15 @@ pub fn render(volume: Volume<'_>, camera: &Camera, lighting: &Lighting) -> Image
             let mut transmittance = 1.0f64;
             let surface = volume
                 .surfaces
-                .and_then(|s| s.hit(camera.eye, dir, f64::INFINITY));
-            if let Some((near, far)) = clip(camera.eye, dir, lower, upper) {
+                .and_then(|s| s.hit(&camera.eye, &dir, f64::INFINITY));
+            if let Some((near, far)) = clip(&camera.eye, &dir, lower, upper) {
                 let far = surface.map_or(far, |h| far.min(h.t));
                 let mut t = near + 0.5 * ds;
                 let mut previous = f64::INFINITY;
                 while t < far && transmittance > 1e-3 {
-                    let at = |t: f64| {
-                        [
-                            camera.eye[0] + t * dir[0],
-                            camera.eye[1] + t * dir[1],
-                            camera.eye[2] + t * dir[2],
-                        ]
-                    };
+                    let at = |t: f64| camera.eye + t * dir;
                     let point = at(t);
-                    let (distance, is_liquid) = sampler.surface(point);
+                    let (distance, is_liquid) = sampler.surface(&point);
                     if distance <= 0.0 {
                         // Linear estimate of where the distance crossed zero.
                         let back = if previous.is_finite() {
@@ -307,11 +307,10 @@ pub fn render(volume: Volume<'_>, camera: &Camera, lighting: &Lighting) -> Image
                             0.0
                         };
                         let hit = at(t - back.clamp(0.0, 1.0) * ds);
-                        let n = sampler.normal(hit, is_liquid);
+                        let n = sampler.normal(&hit, is_liquid);
                         // Shadow bias: read the light one cell off the surface.
-                        let h = grid.dx();
-                        let outside = [hit[0] + h * n[0], hit[1] + h * n[1], hit[2] + h * n[2]];
-                        let lit = dot(n, to_light).max(0.0) * sampler.at(&sampler.shadow, outside);
+                        let outside = hit + grid.dx() * n;
+                        let lit = n.dot(&to_light).max(0.0) * sampler.at(&sampler.shadow, &outside);
                         let material = if is_liquid {
                             lighting.liquid_color
                         } else {
@@ -319,15 +318,11 @@ pub fn render(volume: Volume<'_>, camera: &Camera, lighting: &Lighting) -> Image
                         };
                         // Water: a Blinn-Phong highlight and a Schlick-Fresnel share of the sky.
                         let (specular, fresnel) = if is_liquid {
-                            let view = [-dir[0], -dir[1], -dir[2]];
-                            let half = normalize([
-                                view[0] + to_light[0],
-                                view[1] + to_light[1],
-                                view[2] + to_light[2],
-                            ]);
-                            let cosine = dot(n, view).clamp(0.0, 1.0);
+                            let view = -dir;
+                            let half = (view + to_light).try_normalize(0.0).unwrap_or(view);
+                            let cosine = n.dot(&view).clamp(0.0, 1.0);
                             (
-                                dot(n, half).max(0.0).powi(60) * lit,
+                                n.dot(&half).max(0.0).powi(60) * lit,
                                 0.02 + 0.98 * (1.0 - cosine).powi(5),
                             )
                         } else {
@@ -347,15 +342,15 @@ pub fn render(volume: Volume<'_>, camera: &Camera, lighting: &Lighting) -> Image
                     }
                     previous = distance;
                     if volume.flame.is_some() {
-                        let glow = sampler.glow(point, lighting);
+                        let glow = sampler.glow(&point, lighting);
                         for c in 0..3 {
                             color[c] += transmittance * glow[c] * ds;
                         }
                     }
-                    let density = sampler.at(volume.density, point);
+                    let density = sampler.at(volume.density, &point);
                     if density > 0.0 {
                         let alpha = 1.0 - (-lighting.extinction * density * ds).exp();
-                        let lit = sampler.at(&sampler.shadow, point);
+                        let lit = sampler.at(&sampler.shadow, &point);
                         for c in 0..3 {
                             let source = lighting.albedo[c]
                                 * (lighting.light[c] * lit + lighting.ambient[c]);
@@ -369,12 +364,11 @@ pub fn render(volume: Volume<'_>, camera: &Camera, lighting: &Lighting) -> Image
             if let Some(hit) = surface
                 && transmittance > 0.0
             {
-                let p: [f64; 3] = std::array::from_fn(|a| camera.eye[a] + hit.t * dir[a]);
+                let p = camera.eye + hit.t * dir;
                 let n = hit.normal;
-                let off: [f64; 3] = std::array::from_fn(|a| p[a] + grid.dx() * n[a]);
-                let lit = dot(n, to_light).max(0.0)
-                    * sampler.at(&sampler.shadow, off)
-                    * sampler.unblocked(p, to_light);
+                let lit = n.dot(&to_light).max(0.0)
+                    * sampler.at(&sampler.shadow, &(p + grid.dx() * n))
+                    * sampler.unblocked(&p, &to_light);
                 for c in 0..3 {
                     color[c] += transmittance
                         * hit.color[c]
@@ -383,7 +377,7 @@ pub fn render(volume: Volume<'_>, camera: &Camera, lighting: &Lighting) -> Image
                 transmittance = 0.0;
             }
             let behind =
-                floor(&sampler, camera.eye, dir, lighting, to_light).unwrap_or_else(|| {
+                floor(&sampler, &camera.eye, &dir, lighting, &to_light).unwrap_or_else(|| {
                     let h = y as f64 / (camera.height.max(2) - 1) as f64;
                     std::array::from_fn(|c| {
                         (1.0 - h) * lighting.background[0][c] + h * lighting.background[1][c]
@@ -408,9 +402,9 @@ mod tests {
 
     fn camera(width: usize, height: usize) -> Camera {
         Camera {
-            eye: [0.5, 0.5, 3.0],
-            target: [0.5, 0.5, 0.5],
-            up: [0.0, 1.0, 0.0],
+            eye: Vector3::new(0.5, 0.5, 3.0),
+            target: Vector3::new(0.5, 0.5, 0.5),
+            up: Vector3::y(),
             vertical_fov: 30.0,
             width,
             height,
@@ -474,7 +468,7 @@ mod tests {
         });
         let density = Array::new(grid.cells(), 0.0f32);
         let lighting = Lighting {
-            to_light: [0.0, 1.0, 0.0],
+            to_light: Vector3::y(),
             ..Lighting::default()
         };
         let image = render(

@@ -2,6 +2,7 @@
 
 use meltburn_levelset::sample::{self, Boundary};
 use meltburn_levelset::{Array, Grid};
+use nalgebra::Vector3;
 
 /// Optical depth given to fully solid material per metre: obstacles are opaque.
 pub const SOLID_EXTINCTION: f64 = 1e4;
@@ -15,20 +16,16 @@ pub fn light_transmittance(
     density: &Array<f32, 3>,
     solid: Option<&Array<f32, 3>>,
     extinction: f64,
-    to_light: [f64; 3],
+    to_light: Vector3<f64>,
 ) -> Array<f32, 3> {
     let ds = 0.5 * grid.dx();
     let offset = [0.5; 3];
     Array::from_fn_par(grid.cells(), |index| {
-        let start = grid.cell_center(index);
+        let start = Vector3::from(grid.cell_center(index));
         let mut depth = 0.0;
         let mut s = ds;
         loop {
-            let p = [
-                start[0] + s * to_light[0],
-                start[1] + s * to_light[1],
-                start[2] + s * to_light[2],
-            ];
+            let p: [f64; 3] = (start + s * to_light).into();
             if !grid.contains(p) {
                 break;
             }
@@ -57,7 +54,7 @@ mod tests {
         // Beer-Lambert: T = exp(-sigma d) for light straight from above.
         let grid = Grid::new([0.0; 3], [0.2, 2.0, 0.2], [4, 40, 4]).unwrap();
         let density = Array::new(grid.cells(), 1.0);
-        let t = light_transmittance(&grid, &density, None, 2.0, [0.0, 1.0, 0.0]);
+        let t = light_transmittance(&grid, &density, None, 2.0, Vector3::y());
         for j in [0, 10, 30] {
             let depth = 2.0 - grid.cell_center([1, j, 1])[1];
             let expected = (-2.0 * depth).exp();

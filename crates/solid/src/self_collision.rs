@@ -22,6 +22,10 @@
 
 use crate::elements::NONE;
 use nalgebra::{Matrix3, Vector3};
+use parry3d_f64::math::Vector;
+use parry3d_f64::query::PointQueryWithLocation;
+use parry3d_f64::query::closest_points::closest_points_segment_segment_with_locations_nD;
+use parry3d_f64::shape::{SegmentPointLocation, Triangle};
 use rayon::prelude::*;
 use rustc_hash::FxHashMap;
 
@@ -141,85 +145,44 @@ pub(crate) fn roots_in_unit_interval(f: [f64; 4]) -> Roots {
     roots
 }
 
-/// Barycentric coordinates of the point of triangle `abc` nearest `p`.
+fn parry(v: &Vector3<f64>) -> Vector {
+    Vector::new(v.x, v.y, v.z)
+}
+
+/// Barycentric coordinates of the point of triangle `abc` nearest `p`
+/// (parry's projection, after Ericson, Real-Time Collision Detection,
+/// section 5.1.5).
 fn closest_on_triangle(
     p: &Vector3<f64>,
     a: &Vector3<f64>,
     b: &Vector3<f64>,
     c: &Vector3<f64>,
 ) -> [f64; 3] {
-    // Ericson, Real-Time Collision Detection, section 5.1.5.
-    let (ab, ac, ap) = (b - a, c - a, p - a);
-    let (d1, d2) = (ab.dot(&ap), ac.dot(&ap));
-    if d1 <= 0.0 && d2 <= 0.0 {
-        return [1.0, 0.0, 0.0];
-    }
-    let bp = p - b;
-    let (d3, d4) = (ab.dot(&bp), ac.dot(&bp));
-    if d3 >= 0.0 && d4 <= d3 {
-        return [0.0, 1.0, 0.0];
-    }
-    let vc = d1 * d4 - d3 * d2;
-    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
-        let v = d1 / (d1 - d3);
-        return [1.0 - v, v, 0.0];
-    }
-    let cp = p - c;
-    let (d5, d6) = (ab.dot(&cp), ac.dot(&cp));
-    if d6 >= 0.0 && d5 <= d6 {
-        return [0.0, 0.0, 1.0];
-    }
-    let vb = d5 * d2 - d1 * d6;
-    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
-        let w = d2 / (d2 - d6);
-        return [1.0 - w, 0.0, w];
-    }
-    let va = d3 * d6 - d5 * d4;
-    if va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0 {
-        let w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
-        return [0.0, 1.0 - w, w];
-    }
-    let denom = 1.0 / (va + vb + vc);
-    let (v, w) = (vb * denom, vc * denom);
-    [1.0 - v - w, v, w]
+    let triangle = Triangle::new(parry(a), parry(b), parry(c));
+    let (_, location) = triangle.project_local_point_and_get_location(parry(p), false);
+    // A triangle projected on as a surface (not solid) always gives its
+    // point's coordinates; the centroid stands in should it not.
+    location.barycentric_coordinates().unwrap_or([1.0 / 3.0; 3])
 }
 
-/// Parameters `(s, u)` of the closest points of segments `p0 p1` and `q0 q1`.
+/// Parameters `(s, u)` of the closest points of segments `p0 p1` and `q0 q1`
+/// (parry's, after Ericson, section 5.1.9).
 fn closest_on_segments(
     p0: &Vector3<f64>,
     p1: &Vector3<f64>,
     q0: &Vector3<f64>,
     q1: &Vector3<f64>,
 ) -> (f64, f64) {
-    // Ericson, section 5.1.9.
-    let (d1, d2, r) = (p1 - p0, q1 - q0, p0 - q0);
-    let (a, e, f) = (d1.norm_squared(), d2.norm_squared(), d2.dot(&r));
-    if a <= 1e-300 && e <= 1e-300 {
-        return (0.0, 0.0);
-    }
-    if a <= 1e-300 {
-        return (0.0, (f / e).clamp(0.0, 1.0));
-    }
-    let c = d1.dot(&r);
-    if e <= 1e-300 {
-        return ((-c / a).clamp(0.0, 1.0), 0.0);
-    }
-    let b = d1.dot(&d2);
-    let denom = a * e - b * b;
-    let mut s = if denom > 1e-14 * a * e {
-        ((b * f - c * e) / denom).clamp(0.0, 1.0)
-    } else {
-        0.0
+    let parameter = |location: SegmentPointLocation| match location {
+        SegmentPointLocation::OnVertex(0) => 0.0,
+        SegmentPointLocation::OnVertex(_) => 1.0,
+        SegmentPointLocation::OnEdge([_, s]) => s,
     };
-    let mut u = (b * s + f) / e;
-    if u < 0.0 {
-        u = 0.0;
-        s = (-c / a).clamp(0.0, 1.0);
-    } else if u > 1.0 {
-        u = 1.0;
-        s = ((b - c) / a).clamp(0.0, 1.0);
-    }
-    (s, u)
+    let (on_p, on_q) = closest_points_segment_segment_with_locations_nD(
+        (&parry(p0), &parry(p1)),
+        (&parry(q0), &parry(q1)),
+    );
+    (parameter(on_p), parameter(on_q))
 }
 
 /// Four points of a collision candidate.
@@ -709,6 +672,33 @@ mod tests {
                 .collect();
             assert_eq!(found, expected);
         }
+    }
+
+    /// The closest features of a vertex over a triangle's face, edge and
+    /// corner, and of two crossing and two parallel edges, by hand.
+    #[test]
+    fn closest_points_have_the_weights_of_the_nearest_features() {
+        let (a, b, c) = (Vector3::zeros(), Vector3::x(), Vector3::z());
+        let above = Vector3::new(0.25, 1.0, 0.25);
+        let w = closest_on_triangle(&above, &a, &b, &c);
+        assert!((w[0] - 0.5).abs() < 1e-12 && (w[1] - 0.25).abs() < 1e-12);
+        let past_edge = Vector3::new(0.5, 0.3, -1.0);
+        let w = closest_on_triangle(&past_edge, &a, &b, &c);
+        assert!((w[0] - 0.5).abs() < 1e-12 && (w[1] - 0.5).abs() < 1e-12 && w[2] == 0.0);
+        let beyond = Vector3::new(-1.0, 0.0, -1.0);
+        assert_eq!(closest_on_triangle(&beyond, &a, &b, &c), [1.0, 0.0, 0.0]);
+        // Crossing edges: the x axis from -1 to 1 and, a unit above, the z axis.
+        let (p0, p1) = (Vector3::new(-1.0, 0.0, 0.0), Vector3::new(1.0, 0.0, 0.0));
+        let (q0, q1) = (Vector3::new(0.0, 1.0, -1.0), Vector3::new(0.0, 1.0, 3.0));
+        let (s, u) = closest_on_segments(&p0, &p1, &q0, &q1);
+        assert!(
+            (s - 0.5).abs() < 1e-12 && (u - 0.25).abs() < 1e-12,
+            "{s} {u}"
+        );
+        // Parallel edges, the second past the first's end: its end and the start.
+        let (r0, r1) = (Vector3::new(2.0, 1.0, 0.0), Vector3::new(3.0, 1.0, 0.0));
+        let (s, u) = closest_on_segments(&p0, &p1, &r0, &r1);
+        assert!((s - 1.0).abs() < 1e-12 && u.abs() < 1e-12, "{s} {u}");
     }
 
     #[test]

@@ -33,7 +33,7 @@
 //! that pushes new fuel out of the band (how burning solids will feed the fire).
 
 use crate::error::{check, check_cell_field};
-use crate::flow::Interface;
+use crate::flow::{Interface, timed_step};
 use crate::gas::Gas;
 use crate::obstacles::solid_cells;
 use crate::{FluidError, SmokeSource};
@@ -51,7 +51,6 @@ pub use parameters::FireParameters;
 use rayon::prelude::*;
 pub use sources::{DivergenceBand, FuelSource};
 use sources::{PreparedFuelSource, prepare_fuel_source};
-use std::time::Instant;
 
 /// Everything a fire evolves: enough to continue it exactly.
 #[derive(Clone, Debug, PartialEq)]
@@ -339,11 +338,13 @@ impl<const D: usize> Fire<D> {
     /// Advances the fire by `dt` seconds: [`Fire::advect_and_force`], then
     /// [`Fire::project`].
     pub fn step(&mut self, dt: f64) -> Result<FireStep, FluidError> {
-        let started = Instant::now();
-        self.advect_and_force(dt)?;
-        let mut report = self.project(dt)?;
-        report.seconds = started.elapsed().as_secs_f64();
-        Ok(report)
+        timed_step(
+            || {
+                self.advect_and_force(dt)?;
+                self.project(dt)
+            },
+            |report| &mut report.seconds,
+        )
     }
 
     /// The fuel level set moved with the fuel and burnt into it at `S`; the

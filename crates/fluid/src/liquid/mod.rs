@@ -25,7 +25,7 @@ pub use droplets::Droplets;
 
 use crate::FluidError;
 use crate::error::{at_least_one, check, check_cell_field};
-use crate::flow::{Flow, FlowSettings, Interface};
+use crate::flow::{Flow, FlowSettings, Interface, timed_step};
 use crate::obstacles::solid_cells;
 use meltburn_levelset::advection::{AdvectionScheme, AdvectionScratch};
 use meltburn_levelset::particle_level_set::{
@@ -35,7 +35,6 @@ use meltburn_levelset::shapes::SignedDistance;
 use meltburn_levelset::{Array, Grid, MacVelocity};
 use meltburn_pressure::{ProjectionReport, SolverKind, Tolerance, Wall};
 use std::sync::Arc;
-use std::time::Instant;
 
 /// The liquid's physics and numerics.
 #[derive(Clone, Debug, PartialEq)]
@@ -407,14 +406,17 @@ impl<const D: usize> Liquid<D> {
     /// Advances the liquid by `dt` seconds: [`Liquid::advect_and_force`],
     /// [`Liquid::project`], then [`Liquid::correct_and_reseed`].
     pub fn step(&mut self, dt: f64) -> Result<LiquidStep, FluidError> {
-        let started = Instant::now();
-        self.advect_and_force(dt)?;
-        let mut report = self.project(dt)?;
-        self.correct_and_reseed(dt);
-        report.particles = self.pls.particles().len();
-        report.droplets = self.droplets.len();
-        report.seconds = started.elapsed().as_secs_f64();
-        Ok(report)
+        timed_step(
+            || {
+                self.advect_and_force(dt)?;
+                let mut report = self.project(dt)?;
+                self.correct_and_reseed(dt);
+                report.particles = self.pls.particles().len();
+                report.droplets = self.droplets.len();
+                Ok(report)
+            },
+            |report| &mut report.seconds,
+        )
     }
 
     /// Sources, then the transport of the velocity, the level set and its
