@@ -9,6 +9,7 @@ use rayon::prelude::*;
 const CHUNK: usize = 1 << 14;
 
 /// `sum_i x_i y_i`.
+#[inline]
 pub fn dot(x: &[f64], y: &[f64]) -> f64 {
     let partials: Vec<f64> = x
         .par_chunks(CHUNK)
@@ -19,6 +20,7 @@ pub fn dot(x: &[f64], y: &[f64]) -> f64 {
 }
 
 /// `sum_i x_i` over the entries where `mask` holds.
+#[inline]
 pub fn masked_sum(x: &[f64], mask: &[bool]) -> f64 {
     let partials: Vec<f64> = x
         .par_chunks(CHUNK)
@@ -35,6 +37,7 @@ pub fn masked_sum(x: &[f64], mask: &[bool]) -> f64 {
 }
 
 /// `max_i |x_i|`.
+#[inline]
 pub fn max_abs(x: &[f64]) -> f64 {
     x.par_chunks(CHUNK)
         .map(|a| a.iter().fold(0.0f64, |m, v| m.max(v.abs())))
@@ -42,6 +45,7 @@ pub fn max_abs(x: &[f64]) -> f64 {
 }
 
 /// `y += alpha x`.
+#[inline]
 pub fn axpy(alpha: f64, x: &[f64], y: &mut [f64]) {
     y.par_chunks_mut(CHUNK)
         .zip(x.par_chunks(CHUNK))
@@ -53,6 +57,7 @@ pub fn axpy(alpha: f64, x: &[f64], y: &mut [f64]) {
 }
 
 /// `y = x + beta y`.
+#[inline]
 pub fn xpby(x: &[f64], beta: f64, y: &mut [f64]) {
     y.par_chunks_mut(CHUNK)
         .zip(x.par_chunks(CHUNK))
@@ -81,15 +86,19 @@ pub trait Kernels {
 pub struct Parallel;
 
 impl Kernels for Parallel {
+    #[inline]
     fn dot(&self, x: &[f64], y: &[f64]) -> f64 {
         dot(x, y)
     }
+    #[inline]
     fn max_abs(&self, x: &[f64]) -> f64 {
         max_abs(x)
     }
+    #[inline]
     fn axpy(&self, alpha: f64, x: &[f64], y: &mut [f64]) {
         axpy(alpha, x, y);
     }
+    #[inline]
     fn xpby(&self, x: &[f64], beta: f64, y: &mut [f64]) {
         xpby(x, beta, y);
     }
@@ -103,17 +112,21 @@ impl Kernels for Parallel {
 pub struct Serial;
 
 impl Kernels for Serial {
+    #[inline]
     fn dot(&self, x: &[f64], y: &[f64]) -> f64 {
         x.iter().zip(y).map(|(a, b)| a * b).sum()
     }
+    #[inline]
     fn max_abs(&self, x: &[f64]) -> f64 {
         x.iter().fold(0.0f64, |m, v| m.max(v.abs()))
     }
+    #[inline]
     fn axpy(&self, alpha: f64, x: &[f64], y: &mut [f64]) {
         for (yi, xi) in y.iter_mut().zip(x) {
             *yi += alpha * xi;
         }
     }
+    #[inline]
     fn xpby(&self, x: &[f64], beta: f64, y: &mut [f64]) {
         for (yi, xi) in y.iter_mut().zip(x) {
             *yi = xi + beta * *yi;
