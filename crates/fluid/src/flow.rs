@@ -55,6 +55,20 @@ pub struct Projected {
     pub seconds: f64,
 }
 
+/// Solids moving through the fluid over a step (Losasso et al. 2006, section
+/// VIII, after Guendelman et al. 2005): the cells whose centre they cover,
+/// and on the faces of those cells the velocity the projection holds there,
+/// the solids' effective velocity over the step (the motion they make from
+/// its start to its end, divided by its length).
+#[derive(Clone, Debug)]
+pub struct MovingSolids<const D: usize> {
+    /// Cells whose centre lies inside a moving solid.
+    pub cells: Array<bool, D>,
+    /// The velocity of the solids on every face of the cells they cover, m/s
+    /// (read only there).
+    pub velocity: MacVelocity<D>,
+}
+
 /// The flow on a MAC grid: face velocities, the cells obstacles cover, the
 /// face velocities the solids impose, and the pressure projection.
 #[derive(Debug)]
@@ -64,8 +78,14 @@ pub struct Flow<const D: usize> {
     velocity: MacVelocity<D>,
     /// The velocity at the end of the step, as advection builds it.
     advected: MacVelocity<D>,
-    /// Cells whose centre lies inside an obstacle.
+    /// Cells whose centre lies inside a static obstacle.
+    obstacles: Array<bool, D>,
+    /// Cells whose centre lies inside an obstacle or a moving solid.
     solid: Array<bool, D>,
+    /// The solids moving through the fluid this step.
+    moving: Option<MovingSolids<D>>,
+    /// Whether the cells the solids cover changed since the last assembly.
+    solids_moved: bool,
     /// Faces of kinematic solids that move the fluid: `(axis, face, velocity)`.
     moving_faces: Vec<(usize, usize, f32)>,
     /// The cells' kinds in the last assembly.
@@ -104,7 +124,10 @@ impl<const D: usize> Flow<D> {
             settings,
             velocity: MacVelocity::zeros(grid),
             advected: MacVelocity::zeros(grid),
+            obstacles: solid.clone(),
             solid,
+            moving: None,
+            solids_moved: false,
             moving_faces: Vec::new(),
             cells,
             projection,
@@ -161,6 +184,49 @@ impl<const D: usize> Flow<D> {
         std::array::from_fn(|a| {
             std::array::from_fn(|side| self.settings.walls[a][side] == Wall::Open)
         })
+    }
+
+    /// Sets the solids moving through the fluid over the next step (`None`:
+    /// only the static obstacles): the cells they cover join the obstacles'
+    /// as solid, and their faces hold the solids' velocity in the
+    /// projection. The projection is assembled anew for the cells they
+    /// cover.
+    pub fn set_moving_solids(&mut self, moving: Option<MovingSolids<D>>) -> Result<(), FluidError> {
+        if let Some(m) = &moving {
+            if m.cells.shape() != self.grid.cells() {
+                return Err(FluidError::Shape {
+                    field: "moving solid cells",
+                    source: meltburn_levelset::array::ShapeError {
+                        shape: self.grid.cells().to_vec(),
+                        expected: self.grid.cell_count(),
+                        actual: m.cells.len(),
+                    },
+                });
+            }
+            if let Some(a) = (0..D)
+                .find(|&a| m.velocity.component(a).shape() != self.velocity.component(a).shape())
+            {
+                let faces = self.velocity.component(a);
+                return Err(FluidError::Shape {
+                    field: "moving solid velocity",
+                    source: meltburn_levelset::array::ShapeError {
+                        shape: faces.shape().to_vec(),
+                        expected: faces.len(),
+                        actual: m.velocity.component(a).len(),
+                    },
+                });
+            }
+            if !m.velocity.all_finite() {
+                return Err(FluidError::NonFinite("moving solid velocity"));
+            }
+        }
+        let solid = Array::from_fn_par(self.grid.cells(), |i| {
+            self.obstacles[i] || moving.as_ref().is_some_and(|m| m.cells[i])
+        });
+        self.solids_moved |= solid.as_slice() != self.solid.as_slice();
+        self.solid = solid;
+        self.moving = moving;
+        Ok(())
     }
 
     /// Sets the faces through which kinematic solids move the fluid, `(axis,
@@ -223,11 +289,36 @@ impl<const D: usize> Flow<D> {
 
     /// The solid boundary: every Neumann face, and every face inside a solid
     /// or a closed wall, takes the velocity of the solid it belongs to (zero
-    /// for static obstacles and walls), and the faces of kinematic solids the
-    /// velocity they move at.
+    /// for static obstacles and walls, the effective velocity for moving
+    /// solids), and the faces of kinematic solids the velocity they move at.
     pub fn impose_boundary(&mut self) {
-        self.projection
-            .apply_solid_velocity(&mut self.velocity, |_, _| 0.0);
+        match &self.moving {
+            None => self
+                .projection
+                .apply_solid_velocity(&mut self.velocity, |_, _| 0.0),
+            Some(moving) => {
+                let (obstacles, moving) = (&self.obstacles, moving);
+                self.projection
+                    .apply_solid_velocity(&mut self.velocity, |a, face| {
+                        // A face of a static obstacle keeps still even where a
+                        // moving solid touches it.
+                        let below = (face[a] > 0).then(|| {
+                            let mut c = face;
+                            c[a] -= 1;
+                            c
+                        });
+                        let above = (face[a] < obstacles.shape()[a]).then_some(face);
+                        let static_side = below.iter().chain(above.iter()).any(|&c| obstacles[c]);
+                        let moving_side =
+                            below.iter().chain(above.iter()).any(|&c| moving.cells[c]);
+                        if moving_side && !static_side {
+                            moving.velocity.component(a)[face]
+                        } else {
+                            0.0
+                        }
+                    });
+            }
+        }
         for &(a, f, v) in &self.moving_faces {
             self.velocity.component_mut(a).as_mut_slice()[f] = v;
         }
@@ -244,13 +335,14 @@ impl<const D: usize> Flow<D> {
         source: Option<&Array<f32, D>>,
     ) -> Result<Projected, FluidError> {
         let started = Instant::now();
-        if let Some(interface) = interface {
-            // Only a free surface changes which cells are fluid.
-            if let Interface::FreeSurface(_) = interface {
-                self.cells = kinds(&self.solid, Some(&interface));
-            }
+        // A free surface and moving solids change which cells are fluid.
+        if self.solids_moved || matches!(interface, Some(Interface::FreeSurface(_))) {
+            self.cells = kinds(&self.solid, interface.as_ref());
+        }
+        if interface.is_some() || self.solids_moved {
             self.projection
-                .set_domain(&domain(&self.cells, &self.settings, Some(interface)))?;
+                .set_domain(&domain(&self.cells, &self.settings, interface))?;
+            self.solids_moved = false;
         }
         self.impose_boundary();
         let report = self.projection.project(&mut self.velocity, dt, source)?;

@@ -1,7 +1,7 @@
 //! Buoyant smoke around static obstacles.
 
 use crate::error::check_cell_field;
-use crate::flow::timed_step;
+use crate::flow::{MovingSolids, timed_step};
 use crate::gas::Gas;
 use crate::obstacles::solid_cells;
 use crate::{FluidError, GasParameters, SmokeSource};
@@ -98,6 +98,12 @@ impl<const D: usize> Smoke<D> {
     /// Pressure per cell of the last projection, Pa.
     pub fn pressure(&self) -> &[f64] {
         self.gas.flow.pressure()
+    }
+
+    /// Sets the solids moving through the gas over the next step
+    /// ([`crate::Flow::set_moving_solids`]).
+    pub fn set_moving_solids(&mut self, moving: Option<MovingSolids<D>>) -> Result<(), FluidError> {
+        self.gas.flow.set_moving_solids(moving)
     }
 
     /// Which cells are inside obstacles.

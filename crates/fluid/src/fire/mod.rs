@@ -33,7 +33,7 @@
 //! that pushes new fuel out of the band (how burning solids will feed the fire).
 
 use crate::error::{check, check_cell_field};
-use crate::flow::{Interface, timed_step};
+use crate::flow::{Interface, MovingSolids, timed_step};
 use crate::gas::Gas;
 use crate::obstacles::solid_cells;
 use crate::{FluidError, SmokeSource};
@@ -239,6 +239,12 @@ impl<const D: usize> Fire<D> {
     /// Pressure of the last projection, Pa.
     pub fn pressure(&self) -> &[f64] {
         self.gas.flow.pressure()
+    }
+
+    /// Sets the solids moving through the fire over the next step
+    /// ([`crate::Flow::set_moving_solids`]).
+    pub fn set_moving_solids(&mut self, moving: Option<MovingSolids<D>>) -> Result<(), FluidError> {
+        self.gas.flow.set_moving_solids(moving)
     }
 
     /// Cells inside obstacles and fuel sources.

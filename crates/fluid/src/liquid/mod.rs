@@ -25,7 +25,7 @@ pub use droplets::Droplets;
 
 use crate::FluidError;
 use crate::error::{at_least_one, check, check_cell_field};
-use crate::flow::{Flow, FlowSettings, Interface, timed_step};
+use crate::flow::{Flow, FlowSettings, Interface, MovingSolids, timed_step};
 use crate::obstacles::solid_cells;
 use meltburn_levelset::advection::{AdvectionScheme, AdvectionScratch};
 use meltburn_levelset::particle_level_set::{
@@ -316,6 +316,12 @@ impl<const D: usize> Liquid<D> {
     /// Pressure per cell of the last projection, Pa.
     pub fn pressure(&self) -> &[f64] {
         self.flow.pressure()
+    }
+
+    /// Sets the solids moving through the liquid over the next step
+    /// ([`crate::Flow::set_moving_solids`]).
+    pub fn set_moving_solids(&mut self, moving: Option<MovingSolids<D>>) -> Result<(), FluidError> {
+        self.flow.set_moving_solids(moving)
     }
 
     /// Which cells are inside obstacles.
