@@ -1,7 +1,9 @@
 //! The fluid that fills the domain, and its stages of the world's time step.
 
 use crate::SceneError;
-use meltburn_fluid::{Fire, FireState, Liquid, LiquidState, Projected, Smoke, SmokeState};
+use meltburn_fluid::{
+    Fire, FireState, Liquid, LiquidState, MovingSolids, Projected, Smoke, SmokeState,
+};
 use meltburn_levelset::Array;
 
 /// The fluid that fills the domain.
@@ -36,13 +38,23 @@ impl<const D: usize> Fluid<D> {
         }
     }
 
-    /// Which cells are inside obstacles.
+    /// Which cells are inside obstacles or moving solids.
     pub fn solid(&self) -> &Array<bool, D> {
         match self {
             Self::Gas(gas) => gas.solid(),
             Self::Fire(fire) => fire.solid(),
             Self::Liquid(liquid) => liquid.solid(),
         }
+    }
+
+    /// Sets the solids moving through the fluid over the next step (`None`:
+    /// only the static obstacles).
+    pub fn set_moving_solids(&mut self, moving: Option<MovingSolids<D>>) -> Result<(), SceneError> {
+        Ok(match self {
+            Self::Gas(gas) => gas.set_moving_solids(moving),
+            Self::Fire(fire) => fire.set_moving_solids(moving),
+            Self::Liquid(liquid) => liquid.set_moving_solids(moving),
+        }?)
     }
 
     /// The largest step the fluid's CFL condition allows, s.

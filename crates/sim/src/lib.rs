@@ -9,6 +9,7 @@
 //! the fluid; phase change and two-way coupling join the same step
 //! (DESIGN.md, "One time step").
 
+mod boundary;
 mod build;
 mod error;
 mod fluid;

@@ -11,15 +11,18 @@
 //! Newton's third law, and its next step carries the change: a staggered
 //! coupling, one step behind, like the fluid's forces on the solids.
 
+use crate::boundary::Coverage;
 use crate::options;
 use crate::spec::{ClothSpec, DeformableSpec, ElasticSpec, RigidSpec, ShellSpec};
 use crate::{SceneError, SceneSpec, ShapeSpec, TriangleMesh, build_shape};
+use meltburn_fluid::MovingSolids;
+use meltburn_levelset::Grid;
 use meltburn_levelset::material::MaterialBody;
 use meltburn_levelset::shapes::{SignedDistance, TriangleMeshShape};
 use meltburn_solid::{
     Cloth, Collider, Deformable, Elastic, RigidBody, RigidMaterial, RigidWorld, SolidError,
 };
-use nalgebra::{UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use std::time::Instant;
 
 /// What kind of solid a [`Solid`] is.
@@ -135,6 +138,13 @@ struct Elastic3 {
     /// The material-space body an elastic volume is meshed from (melting
     /// erodes it; the deformable follows its mesh).
     material: Option<Box<MaterialBody<3>>>,
+}
+
+/// Where the solids that move the fluid are at the start of a step: each
+/// rigid body's pose and each elastic volume's vertices.
+pub(crate) struct Placement {
+    rigid: Vec<Isometry3<f64>>,
+    volumes: Vec<Vec<[f64; 3]>>,
 }
 
 /// The solids of a scene.
@@ -447,6 +457,56 @@ impl Solids {
             }
         }
         Ok(())
+    }
+
+    /// Where the solids that move the fluid are at the start of a step.
+    pub(crate) fn placement(&self) -> Placement {
+        Placement {
+            rigid: self
+                .rigid
+                .bodies()
+                .iter()
+                .map(|b| Isometry3::from_parts(Translation3::from(b.position), b.orientation))
+                .collect(),
+            volumes: self
+                .volumes
+                .iter()
+                .map(|v| v.body.positions.clone())
+                .collect(),
+        }
+    }
+
+    /// The solids as the moving boundary of a fluid on `grid` over the step
+    /// `dt` they have just taken from `start` (`crate::boundary`): the
+    /// rigid bodies and the elastic volumes; `None` if they cover no cell.
+    pub(crate) fn moving_boundary<const D: usize>(
+        &self,
+        start: &Placement,
+        grid: &Grid<D>,
+        dt: f64,
+    ) -> Option<MovingSolids<D>> {
+        let lower: [f64; 3] = grid.lower().as_slice().try_into().ok()?;
+        let upper: [f64; 3] = grid.upper().as_slice().try_into().ok()?;
+        let cells: [usize; 3] = grid.cells().as_slice().try_into().ok()?;
+        let grid3 = Grid::new(lower, upper, cells).ok()?;
+        let mut coverage = Coverage::new(&grid3);
+        for (b, body) in self.rigid.bodies().iter().enumerate() {
+            let Some(collider) = self.rigid.collider(b) else {
+                continue;
+            };
+            let now = Isometry3::from_parts(Translation3::from(body.position), body.orientation);
+            coverage.add_rigid(
+                collider.bounds(),
+                |p| collider.signed_distance(p).0 < 0.0,
+                &start.rigid[b],
+                &now,
+                dt,
+            );
+        }
+        for (volume, before) in self.volumes.iter().zip(&start.volumes) {
+            coverage.add_tetrahedra(volume.body.elements(), before, &volume.body.positions, dt);
+        }
+        coverage.into_moving_solids(grid)
     }
 
     /// Every solid, for output: elastic volumes, rigid bodies, then sheets.

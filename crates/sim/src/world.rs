@@ -323,7 +323,9 @@ impl<const D: usize> World<D> {
             ));
         }
         let started = Instant::now();
+        let placement = self.solids.as_ref().map(Solids::placement);
         let solids = self.advance_solids(dt)?;
+        self.solids_into_fluid(placement, dt)?;
         let projection = match self.moving_fluid() {
             Some(fluid) => {
                 fluid.advect_and_force(dt)?;
@@ -343,6 +345,24 @@ impl<const D: usize> World<D> {
     /// Stage 1: the solids over the step (DESIGN.md, "One time step").
     fn advance_solids(&mut self, dt: f64) -> Result<Option<SolidsStep>, SceneError> {
         self.solids.as_mut().map(|s| s.step(dt)).transpose()
+    }
+
+    /// The solids, moved over the step `dt` from `placement`, become the
+    /// fluid's moving boundary: the cells they cover and their effective
+    /// velocity (section VIII; `crate::boundary`).
+    fn solids_into_fluid(
+        &mut self,
+        placement: Option<crate::solids::Placement>,
+        dt: f64,
+    ) -> Result<(), SceneError> {
+        let (Some(solids), Some(placement)) = (&self.solids, placement) else {
+            return Ok(());
+        };
+        if self.fluid_idle {
+            return Ok(());
+        }
+        let moving = solids.moving_boundary(&placement, &self.grid, dt);
+        self.fluid.set_moving_solids(moving)
     }
 
     /// The fluid, unless it is a gas with nothing to move it.

@@ -212,6 +212,29 @@ impl Collider {
         n.try_normalize(0.0).unwrap_or_else(Vector3::y)
     }
 
+    /// The box in the world that holds the collider's shape, `(lower,
+    /// upper)` (unbounded for a half-space).
+    pub fn bounds(&self) -> ([f64; 3], [f64; 3]) {
+        let local = self.shape.compute_local_aabb();
+        let (lo, hi) = (local.mins, local.maxs);
+        let mut lower = [f64::INFINITY; 3];
+        let mut upper = [f64::NEG_INFINITY; 3];
+        for corner in 0..8 {
+            let pick = |a: usize, l: f64, h: f64| if corner >> a & 1 == 0 { l } else { h };
+            let p = self.pose
+                * nalgebra::Point3::new(
+                    pick(0, lo.x, hi.x),
+                    pick(1, lo.y, hi.y),
+                    pick(2, lo.z, hi.z),
+                );
+            for a in 0..3 {
+                lower[a] = lower[a].min(p[a]);
+                upper[a] = upper[a].max(p[a]);
+            }
+        }
+        (lower, upper)
+    }
+
     /// Velocity of the collider's material at world point `p`, m/s.
     pub fn velocity_at(&self, p: &Vector3<f64>) -> Vector3<f64> {
         self.velocity
