@@ -51,3 +51,21 @@ def test_a_ball_at_rest_leaves_still_air_still():
     for axis in "xyz":
         near_ball = fields[f"velocity_{axis}"][4:16, 6:18, 6:18]
         assert np.abs(near_ball).max() < 1e-3
+
+
+def test_a_run_with_a_moving_solid_resumes_to_the_frames_of_an_uninterrupted_run(tmp_path):
+    # The moving boundary is rebuilt from the solids at every step, so a run
+    # resumed from a checkpoint meets the same boundary as one that was not
+    # stopped, and writes the same fields.
+    def scene() -> mb.Scene:
+        s = mb.Scene(lower=(0, 0, 0), upper=(1.0, 1.0, 1.0), resolution=16)
+        s.add_smoke_source(mb.shapes.box((0.4, 0.0, 0.4), (0.6, 0.06, 0.6)), temperature=600)
+        s.add_rigid(mb.shapes.sphere((0.2, 0.6, 0.5), 0.12), velocity=(2.0, 0.5, 0.0))
+        return s
+
+    whole, parts = tmp_path / "whole", tmp_path / "parts"
+    mb.Simulation(scene()).run(frames=4, fps=24, out=whole, progress=False)
+    mb.Simulation(scene()).run(frames=2, fps=24, out=parts, progress=False)
+    mb.Simulation(scene()).run(frames=4, fps=24, out=parts, resume=True, progress=False)
+    for name in ("frame_0003.vti", "frame_0004.vti", "frame_0004_solid_rigid0.ply"):
+        assert (whole / name).read_bytes() == (parts / name).read_bytes(), name
