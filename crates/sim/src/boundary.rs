@@ -59,10 +59,14 @@ impl<'a> Coverage<'a> {
         })
     }
 
+    /// The index of `cell` in the C-order cell arrays.
+    fn flat(&self, cell: [usize; 3]) -> usize {
+        let [_, ny, nz] = self.grid.cells();
+        (cell[0] * ny + cell[1]) * nz + cell[2]
+    }
+
     fn mark(&mut self, cell: [usize; 3], velocity: Vector3<f64>) {
-        let [nx, ny, nz] = self.grid.cells();
-        let flat = (cell[0] * ny + cell[1]) * nz + cell[2];
-        debug_assert!(cell[0] < nx);
+        let flat = self.flat(cell);
         self.covered[flat] = true;
         self.velocity[flat] = velocity.into();
     }
@@ -146,10 +150,8 @@ impl<'a> Coverage<'a> {
             return None;
         }
         let cells3 = self.grid.cells();
-        let covered = |c: [usize; 3]| self.covered[(c[0] * cells3[1] + c[1]) * cells3[2] + c[2]];
-        let cell_velocity = |c: [usize; 3], a: usize| {
-            self.velocity[(c[0] * cells3[1] + c[1]) * cells3[2] + c[2]][a]
-        };
+        let covered = |c: [usize; 3]| self.covered[self.flat(c)];
+        let cell_velocity = |c: [usize; 3], a: usize| self.velocity[self.flat(c)][a];
         let components: [Array<f32, 3>; 3] = std::array::from_fn(|a| {
             Array::from_fn_par(self.grid.face_shape(a), |face| {
                 let below = (face[a] > 0).then(|| {
