@@ -34,7 +34,7 @@ class StepReport:
 def check_parameters(owner: str, part: str, json: str) -> None:
     """Checks a part of a scene description (``"gas"``, ``"liquid"``,
     ``"fire"``, ``"elastic"``, ``"cloth"``, ``"rigid"``, ``"smoke_source"``,
-    ``"fuel_source"``, or the options of ``"time_step"``, ``"deformable"``,
+    ``"fuel_source"``, the ``"domain"``, or the options of ``"time_step"``, ``"deformable"``,
     ``"rigid_body"`` or ``"shell"``) by the core's rules; ValueError names the
     first parameter out of range, after ``owner``."""
 

@@ -95,8 +95,9 @@ def whole(name: str, value: int) -> int:
 
 
 def check_options(part: str, **values: float | int | None) -> None:
-    """Checks the options of the time step or of one solid (``part``:
-    ``"time_step"``, ``"deformable"``, ``"rigid_body"`` or ``"shell"``),
+    """Checks the domain or the options of the time step or of one solid
+    (``part``: ``"domain"``, ``"time_step"``, ``"deformable"``,
+    ``"rigid_body"`` or ``"shell"``),
     already numbers of the right kind, by the core's rules: ValueError naming
     the first out of range."""
     _core.check_parameters("", part, json.dumps(values))

@@ -220,11 +220,19 @@ impl<const D: usize> Flow<D> {
                 return Err(FluidError::NonFinite("moving solid velocity"));
             }
         }
-        let solid = Array::from_fn_par(self.grid.cells(), |i| {
-            self.obstacles[i] || moving.as_ref().is_some_and(|m| m.cells[i])
-        });
-        self.solids_moved |= solid.as_slice() != self.solid.as_slice();
-        self.solid = solid;
+        // The mask is updated where it stands: no new array each step.
+        let cells = moving.as_ref().map(|m| m.cells.as_slice());
+        for (f, (s, &o)) in self
+            .solid
+            .as_mut_slice()
+            .iter_mut()
+            .zip(self.obstacles.as_slice())
+            .enumerate()
+        {
+            let now = o || cells.is_some_and(|c| c[f]);
+            self.solids_moved |= *s != now;
+            *s = now;
+        }
         self.moving = moving;
         Ok(())
     }

@@ -323,7 +323,11 @@ impl<const D: usize> World<D> {
             ));
         }
         let started = Instant::now();
-        let placement = self.solids.as_ref().map(Solids::placement);
+        // Where the solids start matters only to a fluid they move.
+        let placement = match (&self.solids, self.fluid_idle) {
+            (Some(solids), false) => Some(solids.placement()),
+            _ => None,
+        };
         let solids = self.advance_solids(dt)?;
         self.solids_into_fluid(placement, dt)?;
         let projection = match self.moving_fluid() {
@@ -347,8 +351,8 @@ impl<const D: usize> World<D> {
         self.solids.as_mut().map(|s| s.step(dt)).transpose()
     }
 
-    /// The solids, moved over the step `dt` from `placement`, become the
-    /// fluid's moving boundary: the cells they cover and their effective
+    /// The solids, moved over the step `dt` from `placement` (none for a
+    /// fluid that is not stepped), become the fluid's moving boundary: the cells they cover and their effective
     /// velocity (section VIII; `crate::boundary`).
     fn solids_into_fluid(
         &mut self,
@@ -358,9 +362,6 @@ impl<const D: usize> World<D> {
         let (Some(solids), Some(placement)) = (&self.solids, placement) else {
             return Ok(());
         };
-        if self.fluid_idle {
-            return Ok(());
-        }
         let moving = solids.moving_boundary(&placement, &self.grid, dt);
         self.fluid.set_moving_solids(moving)
     }
