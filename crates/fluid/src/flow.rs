@@ -12,6 +12,7 @@
 //! solids set the fluid's Neumann faces) and makes the velocity divergence free.
 
 use crate::FluidError;
+use crate::coupling::{CoupledSolids, CouplingSolve, SurfacePressure};
 use meltburn_levelset::advection::{AdvectionScheme, AdvectionScratch, Carried, Layout, advect};
 use meltburn_levelset::extrapolate::extrapolate;
 use meltburn_levelset::velocity_advection::{NodeScratch, advect_velocity_at_nodes};
@@ -51,8 +52,13 @@ pub enum Interface<'a, const D: usize> {
 pub struct Projected {
     /// The projection's report.
     pub report: ProjectionReport,
-    /// Wall-clock seconds of it, assembly included.
+    /// Wall-clock seconds of it, assembly included (and the coupled solve's).
     pub seconds: f64,
+    /// The coupled solve's report, when solids are coupled two ways.
+    pub coupling: Option<ProjectionReport>,
+    /// Wall-clock seconds of the coupled solve, assembly and ghost values
+    /// included.
+    pub coupling_seconds: f64,
 }
 
 /// Solids moving through the fluid over a step (Losasso et al. 2006, section
@@ -67,6 +73,9 @@ pub struct MovingSolids<const D: usize> {
     /// The velocity of the solids on every face of the cells they cover, m/s
     /// (read only there).
     pub velocity: MacVelocity<D>,
+    /// Those of the solids that the fluid pushes back (`None`: none does),
+    /// for the coupled solve ([`crate::coupling`]).
+    pub coupled: Option<CoupledSolids<D>>,
 }
 
 /// The flow on a MAC grid: face velocities, the cells obstacles cover, the
@@ -91,6 +100,11 @@ pub struct Flow<const D: usize> {
     /// The cells' kinds in the last assembly.
     cells: Array<CellKind, D>,
     projection: Projection<D>,
+    /// The coupled solve, once solids coupled two ways have met the fluid.
+    coupling: Option<CouplingSolve<D>>,
+    /// The coupled solve's initial pressure, kept until it first runs (as
+    /// when resuming).
+    coupling_guess: Option<Vec<f64>>,
 }
 
 impl<const D: usize> Flow<D> {
@@ -131,6 +145,8 @@ impl<const D: usize> Flow<D> {
             moving_faces: Vec::new(),
             cells,
             projection,
+            coupling: None,
+            coupling_guess: None,
         })
     }
 
@@ -219,6 +235,9 @@ impl<const D: usize> Flow<D> {
             if !m.velocity.all_finite() {
                 return Err(FluidError::NonFinite("moving solid velocity"));
             }
+            if let Some(coupled) = &m.coupled {
+                coupled.check(&self.grid)?;
+            }
         }
         // The mask is updated where it stands: no new array each step.
         let cells = moving.as_ref().map(|m| m.cells.as_slice());
@@ -305,25 +324,10 @@ impl<const D: usize> Flow<D> {
                 .projection
                 .apply_solid_velocity(&mut self.velocity, |_, _| 0.0),
             Some(moving) => {
-                let (obstacles, moving) = (&self.obstacles, moving);
+                let obstacles = &self.obstacles;
                 self.projection
                     .apply_solid_velocity(&mut self.velocity, |a, face| {
-                        // A face of a static obstacle keeps still even where a
-                        // moving solid touches it.
-                        let below = (face[a] > 0).then(|| {
-                            let mut c = face;
-                            c[a] -= 1;
-                            c
-                        });
-                        let above = (face[a] < obstacles.shape()[a]).then_some(face);
-                        let static_side = below.iter().chain(above.iter()).any(|&c| obstacles[c]);
-                        let moving_side =
-                            below.iter().chain(above.iter()).any(|&c| moving.cells[c]);
-                        if moving_side && !static_side {
-                            moving.velocity.component(a)[face]
-                        } else {
-                            0.0
-                        }
+                        solid_face_velocity(obstacles, moving, a, face)
                     });
             }
         }
@@ -352,13 +356,166 @@ impl<const D: usize> Flow<D> {
                 .set_domain(&domain(&self.cells, &self.settings, interface))?;
             self.solids_moved = false;
         }
+        // The coupled solve reads u* before the boundary overwrites it.
+        let coupling_started = Instant::now();
+        let coupling = self.solve_coupling(dt, interface, source)?;
+        let coupling_seconds = coupling_started.elapsed().as_secs_f64();
         self.impose_boundary();
         let report = self.projection.project(&mut self.velocity, dt, source)?;
         let seconds = started.elapsed().as_secs_f64();
         if !self.velocity.all_finite() {
             return Err(FluidError::Unstable("infinite or NaN"));
         }
-        Ok(Projected { report, seconds })
+        Ok(Projected {
+            report,
+            seconds,
+            coupling,
+            coupling_seconds,
+        })
+    }
+
+    /// The coupled solve of [`crate::coupling`], if solids coupled two ways
+    /// are in the fluid this step: over the fluid and those solids, with
+    /// `u*` from the velocity as it stands.
+    fn solve_coupling(
+        &mut self,
+        dt: f64,
+        interface: Option<Interface<'_, D>>,
+        source: Option<&Array<f32, D>>,
+    ) -> Result<Option<ProjectionReport>, FluidError> {
+        let Some(moving) = &self.moving else {
+            return Ok(None);
+        };
+        let Some(coupled) = &moving.coupled else {
+            return Ok(None);
+        };
+        let surface = match interface {
+            Some(Interface::FreeSurface(phi)) => Some(phi),
+            _ => None,
+        };
+        let obstacles = &self.obstacles;
+        let cells = Array::from_fn_par(obstacles.shape(), |i| {
+            if obstacles[i] || (moving.cells[i] && !coupled.cells[i]) {
+                CellKind::Solid
+            } else if coupled.cells[i] || surface.is_none_or(|phi| phi[i] < 0.0) {
+                CellKind::Fluid
+            } else {
+                CellKind::Air
+            }
+        });
+        let (free_surface, front) = match interface {
+            None => (None, None),
+            Some(Interface::FreeSurface(phi)) => (Some(phi), None),
+            Some(Interface::Front(front)) => (None, Some(front)),
+        };
+        let domain = Domain {
+            cells: &cells,
+            walls: self.settings.walls,
+            density: Density::WithSolids {
+                fluid: self.settings.density,
+                solids: &coupled.density,
+            },
+            free_surface,
+            front,
+        };
+        let solve = match &mut self.coupling {
+            Some(solve) => {
+                solve.projection.set_domain(&domain)?;
+                solve
+            }
+            None => {
+                let mut projection = Projection::new(
+                    &self.grid,
+                    &domain,
+                    self.settings.solver,
+                    self.settings.tolerance,
+                )?;
+                if let Some(guess) = self.coupling_guess.take() {
+                    projection.set_pressure(&guess)?;
+                }
+                self.coupling.insert(CouplingSolve {
+                    projection,
+                    velocity: MacVelocity::zeros(&self.grid),
+                    surface: SurfacePressure::zeros(&self.grid),
+                })
+            }
+        };
+        // u_cp: u* in the fluid, the solids' own velocity on their faces.
+        for a in 0..D {
+            let target = solve.velocity.component_mut(a).as_mut_slice();
+            target.copy_from_slice(self.velocity.component(a).as_slice());
+            let inside = coupled.velocity.component(a).as_slice();
+            for ((u, &v), &rho) in target
+                .iter_mut()
+                .zip(inside)
+                .zip(coupled.density[a].as_slice())
+            {
+                if rho > 0.0 {
+                    *u = v;
+                }
+            }
+        }
+        solve
+            .projection
+            .apply_solid_velocity(&mut solve.velocity, |a, face| {
+                solid_face_velocity(obstacles, moving, a, face)
+            });
+        // Nothing is sourced inside the solids.
+        let masked: Option<Array<f32, D>> = source
+            .map(|s| Array::from_fn_par(s.shape(), |i| if coupled.cells[i] { 0.0 } else { s[i] }));
+        let report = solve
+            .projection
+            .project(&mut solve.velocity, dt, masked.as_ref())?;
+        solve.surface.fill(
+            solve.projection.pressure(),
+            &cells,
+            &self.settings.walls,
+            &self.velocity,
+            &solve.velocity,
+            self.settings.density,
+            &coupled.density,
+            dt,
+        );
+        Ok(Some(report))
+    }
+
+    /// The pressure of the last coupled solve, with its ghost values, to
+    /// sample on the solids' surfaces (`None` before solids coupled two ways
+    /// first met the fluid).
+    pub fn coupling_pressure(&self) -> Option<&SurfacePressure<D>> {
+        self.coupling.as_ref().map(|c| &c.surface)
+    }
+
+    /// The coupled solve's last pressure per cell, Pa (its next initial
+    /// guess; zeros before it first ran).
+    pub fn coupling_guess(&self) -> Vec<f64> {
+        match (&self.coupling, &self.coupling_guess) {
+            (Some(c), _) => c.projection.pressure().to_vec(),
+            (None, Some(guess)) => guess.clone(),
+            (None, None) => vec![0.0; self.grid.cell_count()],
+        }
+    }
+
+    /// Restores the coupled solve's initial guess (as when resuming).
+    pub fn restore_coupling_guess(&mut self, pressure: &[f64]) -> Result<(), FluidError> {
+        if pressure.len() != self.grid.cell_count() {
+            return Err(FluidError::Shape {
+                field: "coupling pressure",
+                source: meltburn_levelset::array::ShapeError {
+                    shape: self.grid.cells().to_vec(),
+                    expected: self.grid.cell_count(),
+                    actual: pressure.len(),
+                },
+            });
+        }
+        if pressure.iter().any(|p| !p.is_finite()) {
+            return Err(FluidError::NonFinite("coupling pressure"));
+        }
+        match &mut self.coupling {
+            Some(c) => c.projection.set_pressure(pressure)?,
+            None => self.coupling_guess = Some(pressure.to_vec()),
+        }
+        Ok(())
     }
 
     /// Carries the velocity from the faces the projection updated `layers`
@@ -431,6 +588,30 @@ impl<const D: usize> Flow<D> {
         self.projection.set_pressure(pressure)?;
         self.velocity = velocity;
         Ok(())
+    }
+}
+
+/// The velocity a face of a solid holds: the moving solids' where one
+/// touches it, zero where a static obstacle does (a face of a static obstacle
+/// keeps still even where a moving solid touches it).
+fn solid_face_velocity<const D: usize>(
+    obstacles: &Array<bool, D>,
+    moving: &MovingSolids<D>,
+    a: usize,
+    face: [usize; D],
+) -> f32 {
+    let below = (face[a] > 0).then(|| {
+        let mut c = face;
+        c[a] -= 1;
+        c
+    });
+    let above = (face[a] < obstacles.shape()[a]).then_some(face);
+    let static_side = below.iter().chain(above.iter()).any(|&c| obstacles[c]);
+    let moving_side = below.iter().chain(above.iter()).any(|&c| moving.cells[c]);
+    if moving_side && !static_side {
+        moving.velocity.component(a)[face]
+    } else {
+        0.0
     }
 }
 

@@ -5,6 +5,7 @@
 //! with an optional limited MacCormack correction (Selle, Fedkiw, Kim, Liu and
 //! Rossignac 2008); projection goes through `meltburn-pressure`.
 
+mod coupling;
 mod error;
 pub mod fire;
 mod flow;
@@ -15,6 +16,7 @@ pub mod obstacles;
 mod parameters;
 mod smoke;
 
+pub use coupling::{CoupledSolids, SurfacePressure};
 pub use error::{FluidError, choice};
 pub use fire::{DivergenceBand, Fire, FireParameters, FireState, FireStep, FuelSource};
 pub use flow::{Flow, FlowSettings, Interface, MovingSolids, Projected};

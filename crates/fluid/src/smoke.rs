@@ -23,6 +23,9 @@ pub struct StepReport {
     /// Wall-clock time of the projection (assembly of the right-hand side, solve,
     /// velocity update), s.
     pub projection_seconds: f64,
+    /// Wall-clock time of the coupled solid-fluid solve within it (zero
+    /// without solids coupled two ways), s.
+    pub coupling_seconds: f64,
 }
 
 /// Everything a smoke simulation evolves: enough to continue it exactly.
@@ -219,6 +222,7 @@ impl<const D: usize> Smoke<D> {
             max_speed: self.velocity().max_speed(),
             seconds: projected.seconds,
             projection_seconds: projected.seconds,
+            coupling_seconds: projected.coupling_seconds,
         })
     }
 

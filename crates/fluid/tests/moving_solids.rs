@@ -34,6 +34,7 @@ fn moving<const D: usize>(
     MovingSolids {
         cells,
         velocity: faces,
+        coupled: None,
     }
 }
 

@@ -181,7 +181,11 @@ impl<'a> Coverage<'a> {
             .collect::<Option<_>>()?;
         let faces: [Array<f32, D>; D] = faces.try_into().ok()?;
         let velocity = MacVelocity::from_components(grid, faces).ok()?;
-        Some(MovingSolids { cells, velocity })
+        Some(MovingSolids {
+            cells,
+            velocity,
+            coupled: None,
+        })
     }
 }
 

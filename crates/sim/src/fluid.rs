@@ -81,21 +81,44 @@ impl<const D: usize> Fluid<D> {
     /// Neumann faces, a fire's front and divergence bands, a liquid's free
     /// surface; and the largest speed after it, m/s.
     pub fn project(&mut self, dt: f64) -> Result<(Projected, f64), SceneError> {
-        let (report, seconds, max_speed) = match self {
+        let (report, seconds, coupling_seconds, max_speed) = match self {
             Self::Gas(gas) => {
                 let r = gas.project(dt)?;
-                (r.projection, r.projection_seconds, r.max_speed)
+                (
+                    r.projection,
+                    r.projection_seconds,
+                    r.coupling_seconds,
+                    r.max_speed,
+                )
             }
             Self::Fire(fire) => {
                 let r = fire.project(dt)?;
-                (r.projection, r.projection_seconds, r.max_speed)
+                (
+                    r.projection,
+                    r.projection_seconds,
+                    r.coupling_seconds,
+                    r.max_speed,
+                )
             }
             Self::Liquid(liquid) => {
                 let r = liquid.project(dt)?;
-                (r.projection, r.projection_seconds, r.max_speed)
+                (
+                    r.projection,
+                    r.projection_seconds,
+                    r.coupling_seconds,
+                    r.max_speed,
+                )
             }
         };
-        Ok((Projected { report, seconds }, max_speed))
+        Ok((
+            Projected {
+                report,
+                seconds,
+                coupling: None,
+                coupling_seconds,
+            },
+            max_speed,
+        ))
     }
 
     /// The liquid, if the fluid is one.

@@ -84,6 +84,9 @@ pub struct FireStep {
     pub seconds: f64,
     /// Wall-clock seconds of its projection (assembly included).
     pub projection_seconds: f64,
+    /// Wall-clock time of the coupled solid-fluid solve within it (zero
+    /// without solids coupled two ways), s.
+    pub coupling_seconds: f64,
 }
 
 /// A fire: the gas ([`Gas`]) with a flame front in it.
@@ -447,6 +450,7 @@ impl<const D: usize> Fire<D> {
             fuel_volume: self.fuel_volume(),
             seconds: projected.seconds,
             projection_seconds: projected.seconds,
+            coupling_seconds: projected.coupling_seconds,
         })
     }
 

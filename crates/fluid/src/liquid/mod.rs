@@ -154,6 +154,9 @@ pub struct LiquidStep {
     pub seconds: f64,
     /// Wall-clock seconds of the projection.
     pub projection_seconds: f64,
+    /// Wall-clock time of the coupled solid-fluid solve within it (zero
+    /// without solids coupled two ways), s.
+    pub coupling_seconds: f64,
 }
 
 /// A liquid simulation.
@@ -456,6 +459,7 @@ impl<const D: usize> Liquid<D> {
             droplets: self.droplets.len(),
             seconds: projected.seconds,
             projection_seconds: projected.seconds,
+            coupling_seconds: projected.coupling_seconds,
         })
     }
 

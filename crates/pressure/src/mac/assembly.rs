@@ -211,7 +211,22 @@ fn face_beta<const D: usize>(domain: &Domain<'_, D>, axis: usize, f: usize) -> f
     match domain.density {
         Density::Uniform(rho) => 1.0 / rho,
         Density::Faces(faces) => 1.0 / f64::from(faces[axis].as_slice()[f]),
+        Density::WithSolids { fluid, solids } => match solid_density(solids, axis, f) {
+            Some(rho) => 1.0 / rho,
+            None => 1.0 / fluid,
+        },
     }
+}
+
+/// The density of a solid face (a positive entry), if face `f` normal to
+/// `axis` is one.
+fn solid_density<const D: usize>(
+    solids: &[Array<f32, D>; D],
+    axis: usize,
+    f: usize,
+) -> Option<f64> {
+    let rho = solids[axis].as_slice()[f];
+    (rho > 0.0).then_some(f64::from(rho))
 }
 
 /// The role, coefficient and front data of one face.
@@ -258,6 +273,12 @@ fn face_entry<const D: usize>(
             let Some(front) = &domain.front else {
                 return (FaceRole::Interior, beta, FrontFace::default());
             };
+            // A solid's face carries the solid's density, whatever the front does.
+            if let Density::WithSolids { solids, .. } = domain.density
+                && solid_density(solids, axis, f).is_some()
+            {
+                return (FaceRole::Interior, beta, FrontFace::default());
+            }
             // Here `inside` is the lower cell: both are fluid.
             let (l, u) = (inside_cell, outside_cell);
             let phi = front.phi.as_slice();
@@ -271,7 +292,7 @@ fn face_entry<const D: usize>(
                     front.burnt_density
                 };
                 let beta = match domain.density {
-                    Density::Uniform(_) => 1.0 / rho,
+                    Density::Uniform(_) | Density::WithSolids { .. } => 1.0 / rho,
                     Density::Faces(_) => beta,
                 };
                 return (

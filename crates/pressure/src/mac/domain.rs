@@ -32,6 +32,17 @@ pub enum Density<'a, const D: usize> {
     /// density flows, or a solid's own density on the faces inside it for the
     /// coupled solid-fluid solve.
     Faces(&'a [Array<f32, D>; D]),
+    /// The fluid's own density, kg/m^3, except on the faces where `solids` is
+    /// positive: those lie in or on solids coupled two ways to the fluid and
+    /// take the solid's density there (the coupled solve of Guendelman et al.
+    /// 2005 and Losasso et al. 2006, section VIII). A flame front keeps its
+    /// own densities on the other faces.
+    WithSolids {
+        /// The fluid's density, kg/m^3.
+        fluid: f64,
+        /// A density per face, kg/m^3, positive on solid faces, zero elsewhere.
+        solids: &'a [Array<f32, D>; D],
+    },
 }
 
 /// A flame front (Nguyen, Fedkiw and Jensen 2002): the level set `phi`, negative
@@ -122,29 +133,38 @@ impl<'a, const D: usize> Domain<'a, D> {
                 })
             }
         };
+        let faces = |faces: &[Array<f32, D>; D], allow_zero: bool| -> Result<(), PressureError> {
+            for (a, f) in faces.iter().enumerate() {
+                let mut face_shape = shape;
+                face_shape[a] += 1;
+                if f.shape() != face_shape {
+                    return Err(PressureError::Shape {
+                        what: "a face density array",
+                        expected: face_shape.iter().product(),
+                        actual: f.len(),
+                    });
+                }
+                let allowed = |v: f32| v.is_finite() && (v > 0.0 || (allow_zero && v == 0.0));
+                if let Some(&value) = f.as_slice().iter().find(|v| !allowed(**v)) {
+                    return Err(PressureError::Invalid {
+                        what: "a face density",
+                        value: f64::from(value),
+                        requirement: if allow_zero {
+                            "must be a positive finite number on a solid face, zero elsewhere"
+                        } else {
+                            "must be a positive finite number"
+                        },
+                    });
+                }
+            }
+            Ok(())
+        };
         match self.density {
             Density::Uniform(rho) => positive("the density", rho)?,
-            Density::Faces(faces) => {
-                for (a, f) in faces.iter().enumerate() {
-                    let mut face_shape = shape;
-                    face_shape[a] += 1;
-                    if f.shape() != face_shape {
-                        return Err(PressureError::Shape {
-                            what: "a face density array",
-                            expected: face_shape.iter().product(),
-                            actual: f.len(),
-                        });
-                    }
-                    if let Some(&value) =
-                        f.as_slice().iter().find(|v| !(v.is_finite() && **v > 0.0))
-                    {
-                        return Err(PressureError::Invalid {
-                            what: "a face density",
-                            value: f64::from(value),
-                            requirement: "must be a positive finite number",
-                        });
-                    }
-                }
+            Density::Faces(f) => faces(f, false)?,
+            Density::WithSolids { fluid, solids } => {
+                positive("the density", fluid)?;
+                faces(solids, true)?;
             }
         }
         if let Some(phi) = self.free_surface {
