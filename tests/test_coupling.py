@@ -9,12 +9,17 @@ import numpy as np
 import meltburn as mb
 
 
-def _gas_with_a_rigid_ball(velocity: tuple[float, float, float]) -> mb.Simulation:
+def _gas_with_a_rigid_ball(
+    velocity: tuple[float, float, float], coupling: str = "one-way"
+) -> mb.Simulation:
     scene = mb.Scene(lower=(0, 0, 0), upper=(1.0, 1.0, 1.0), resolution=24, gravity=(0.0, 0.0, 0.0))
     # A faint source keeps the gas stepping; it is far from the ball.
     scene.add_smoke_source(mb.shapes.box((0.85, 0.0, 0.85), (0.95, 0.04, 0.95)), temperature=300)
     scene.add_rigid(
-        mb.shapes.sphere((0.4, 0.5, 0.5), 0.15), mb.Rigid(density=500), velocity=velocity
+        mb.shapes.sphere((0.4, 0.5, 0.5), 0.15),
+        mb.Rigid(density=500),
+        velocity=velocity,
+        coupling=coupling,
     )
     return mb.Simulation(scene)
 

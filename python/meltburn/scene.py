@@ -128,6 +128,7 @@ class DeformableBody:
     angular_velocity: tuple[float, ...]
     max_step: float
     name: str
+    coupling: str = "two-way"
 
 
 @dataclass(frozen=True)
@@ -140,6 +141,7 @@ class RigidBody:
     angular_velocity: tuple[float, ...]
     max_step: float
     name: str
+    coupling: str = "two-way"
 
 
 @dataclass(frozen=True)
@@ -155,6 +157,7 @@ class ShellBody:
     max_step: float
     newton_iterations: int | None
     name: str
+    coupling: str = "two-way"
 
 
 @dataclass(frozen=True)
@@ -166,6 +169,18 @@ class SmokeSource:
     density: float
     temperature: float
     velocity: tuple[float, ...] | None = None
+
+
+COUPLINGS = ("two-way", "one-way", "none")
+
+
+def _coupling(coupling: str) -> str:
+    """``coupling`` if it names a mode, else a ValueError that lists them."""
+    if coupling not in COUPLINGS:
+        raise ValueError(
+            f"coupling={coupling!r} is not a coupling mode: use one of {', '.join(COUPLINGS)}"
+        )
+    return coupling
 
 
 def _walls(walls: str | Mapping[str, str], dimension: int) -> list[list[str]]:
@@ -225,6 +240,14 @@ class Scene:
     are closed. By default the top (``"y+"``) is open so hot gas can leave. An
     open side is at the ambient pressure, and what flows in through it is still
     air at the ambient temperature, without smoke.
+
+    Every solid is coupled two ways with the fluid unless it says otherwise
+    (``coupling=`` of ``add_rigid``, ``add_deformable``, ``add_shell``): it
+    moves the fluid and the fluid's pressure moves it (Losasso et al. 2006,
+    section VIII). ``coupling_correction`` leaves out of a solid's velocity in
+    the coupled solve what the last coupling forces gave it, so that a body
+    as dense as the fluid stays at rest in it; turn it off only to see what it
+    corrects.
     """
 
     def __init__(
@@ -240,6 +263,7 @@ class Scene:
         cfl: float = 1.0,
         max_time_step: float = 0.05,
         wall_friction: float = 0.5,
+        coupling_correction: bool = True,
     ) -> None:
         self.lower = vector("lower", lower)
         self.dimension = len(self.lower)
@@ -254,6 +278,7 @@ class Scene:
         self.cfl = finite("cfl", cfl)
         self.max_time_step = finite("max_time_step", max_time_step)
         self.wall_friction = finite("wall_friction", wall_friction)
+        self.coupling_correction = bool(coupling_correction)
         check_options(
             "time_step",
             cfl=self.cfl,
@@ -411,6 +436,7 @@ class Scene:
         angular_velocity: Sequence[float] = (0.0, 0.0, 0.0),
         max_step: float = 1.0 / 96.0,
         name: str | None = None,
+        coupling: str = "two-way",
     ) -> DeformableBody:
         """Adds an elastic volume filling ``shape`` at rest; returns it.
 
@@ -419,9 +445,12 @@ class Scene:
         toward its surface, the elements holding material simulated. It starts
         moving at ``velocity`` (m/s), spinning at ``angular_velocity`` (rad/s)
         about its centre of mass, and its backward Euler solver takes steps of
-        at most ``max_step`` seconds.
+        at most ``max_step`` seconds. ``coupling`` is ``"two-way"`` (it moves
+        the fluid and the fluid's pressure moves it), ``"one-way"`` (it moves
+        the fluid and feels nothing of it) or ``"none"``.
         """
         self._check_shape("deformable shape", shape)
+        coupling = _coupling(coupling)
         name = self._solid_name("deformable", name)
         material = Elastic() if material is None else material
         if not isinstance(material, Elastic):
@@ -441,6 +470,7 @@ class Scene:
             vector("angular_velocity", angular_velocity, 3),
             options["max_step"],
             name,
+            coupling,
         )
         self.deformables.append(body)
         return body
@@ -453,12 +483,16 @@ class Scene:
         angular_velocity: Sequence[float] = (0.0, 0.0, 0.0),
         max_step: float = 1.0 / 240.0,
         name: str | None = None,
+        coupling: str = "two-way",
     ) -> RigidBody:
         """Adds a rigid body filling ``shape`` (its surface from ``shape.to_mesh()``,
         which must be closed), moving at ``velocity`` (m/s) and spinning at
         ``angular_velocity`` (rad/s); returns it. The rigid bodies of a scene step
-        together, at most ``max_step`` seconds at a time (the smallest asked)."""
+        together, at most ``max_step`` seconds at a time (the smallest asked).
+        ``coupling`` is ``"two-way"``, ``"one-way"`` or ``"none"``, as for
+        ``add_deformable``; its density is its material's."""
         self._check_shape("rigid shape", shape)
+        coupling = _coupling(coupling)
         name = self._solid_name("rigid", name)
         material = Rigid() if material is None else material
         if not isinstance(material, Rigid):
@@ -472,6 +506,7 @@ class Scene:
             vector("angular_velocity", angular_velocity, 3),
             max_step,
             name,
+            coupling,
         )
         self.rigids.append(body)
         return body
@@ -486,6 +521,7 @@ class Scene:
         max_step: float = 1.0 / 120.0,
         newton_iterations: int | None = None,
         name: str | None = None,
+        coupling: str = "two-way",
     ) -> ShellBody:
         """Adds a sheet of cloth, or a shell when its rest shape is curved, with the
         triangles of ``surface`` (``mb.shapes.sheet`` or ``mb.shapes.surface``);
@@ -504,7 +540,10 @@ class Scene:
         obstacle, and puts a vertex it leaves inside an obstacle back where
         it came in; a converged step is held out by the contact's penalty.
         No Newton step carries a vertex through an obstacle, and the sheet
-        does not pass through itself."""
+        does not pass through itself. ``coupling`` is ``"two-way"``,
+        ``"one-way"`` or ``"none"``, as for ``add_deformable``; sheets do not
+        yet block the fluid in any mode."""
+        coupling = _coupling(coupling)
         if not isinstance(surface, Surface):
             raise TypeError(
                 "a shell's surface is a meltburn.solids.Surface (mb.shapes.sheet or "
@@ -543,6 +582,7 @@ class Scene:
             max_step,
             newton_iterations,
             name,
+            coupling,
         )
         self.shells.append(body)
         return body
@@ -574,6 +614,7 @@ class Scene:
                     "angular_velocity": list(d.angular_velocity),
                     "max_step": d.max_step,
                     "name": d.name,
+                    "coupling": d.coupling,
                 }
                 for d in self.deformables
             ],
@@ -587,6 +628,7 @@ class Scene:
                     "angular_velocity": list(r.angular_velocity),
                     "max_step": r.max_step,
                     "name": r.name,
+                    "coupling": r.coupling,
                 }
                 for r in self.rigids
             ],
@@ -603,11 +645,13 @@ class Scene:
                     "max_step": s.max_step,
                     "newton_iterations": s.newton_iterations,
                     "name": s.name,
+                    "coupling": s.coupling,
                 }
                 for s in self.shells
             ],
             "solid_obstacles": [as_collider(o) for o in self.obstacles],
             "wall_friction": self.wall_friction,
+            "coupling_correction": self.coupling_correction,
         }
 
     def spec(self) -> tuple[dict, list[MeshData]]:

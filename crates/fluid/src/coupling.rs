@@ -18,6 +18,18 @@
 //! fluid's own velocity comes from its projection with the solids as
 //! Neumann boundaries.
 //!
+//! A solid that rises out of a liquid's free surface is not a fluid there:
+//! treated as one, the part of it in the air, held at zero pressure on its
+//! sides, would flow out sideways within the solve and stop weighing on the
+//! part below (a box of half the water's density, floating at rest at its
+//! Archimedes draft, then feels 0.85 of its weight). Above the surface the
+//! coupled solve therefore knows the solid's pressure instead of solving
+//! for it: the weight per area of the solid above each such cell centre
+//! ([`CoupledSolids::weight`]), the stress a rigid body at rest carries
+//! down to its wetted part. The wetted part is solved as the paper says.
+//! The surface force takes zero pressure, the air's, on the part out of the
+//! liquid.
+//!
 //! To sample the pressure at a solid's surface near a wall or a static
 //! obstacle, the cells beyond are filled from the pressure derivative the
 //! momentum equation gives on the face between, `dp/dn = rho (u* - u_new) /
@@ -45,6 +57,10 @@ pub struct CoupledSolids<const D: usize> {
     /// The solid's density on every face of those cells, kg/m^3, and zero on
     /// every other face.
     pub density: [Array<f32, D>; D],
+    /// In each of those cells, the weight per area of the solid above its
+    /// centre along gravity, Pa: the pressure there when it stands out of a
+    /// free surface.
+    pub weight: Array<f32, D>,
 }
 
 impl<const D: usize> CoupledSolids<D> {
@@ -59,13 +75,16 @@ impl<const D: usize> CoupledSolids<D> {
                     actual,
                 },
             };
-        if self.cells.shape() != grid.cells() {
-            return Err(shape_error(
-                "coupled solid cells",
-                &grid.cells(),
-                grid.cell_count(),
-                self.cells.len(),
-            ));
+        for (field, len) in [
+            ("coupled solid cells", self.cells.len()),
+            ("coupled solid weight", self.weight.len()),
+        ] {
+            if len != grid.cell_count() {
+                return Err(shape_error(field, &grid.cells(), grid.cell_count(), len));
+            }
+        }
+        if self.weight.as_slice().iter().any(|w| !w.is_finite()) {
+            return Err(FluidError::NonFinite("coupled solid weight"));
         }
         for a in 0..D {
             let shape = grid.face_shape(a);

@@ -14,6 +14,7 @@
 use crate::FluidError;
 use crate::coupling::{CoupledSolids, CouplingSolve, SurfacePressure};
 use meltburn_levelset::advection::{AdvectionScheme, AdvectionScratch, Carried, Layout, advect};
+use meltburn_levelset::array::strides_of;
 use meltburn_levelset::extrapolate::extrapolate;
 use meltburn_levelset::velocity_advection::{NodeScratch, advect_velocity_at_nodes};
 use meltburn_levelset::{Array, Grid, MacVelocity};
@@ -180,9 +181,15 @@ impl<const D: usize> Flow<D> {
         std::mem::swap(&mut self.velocity, &mut self.advected);
     }
 
-    /// Which cells are inside obstacles.
+    /// Which cells are inside obstacles or moving solids.
     pub fn solid(&self) -> &Array<bool, D> {
         &self.solid
+    }
+
+    /// Which cells the moving solids cover this step (`None`: no moving
+    /// solid covers any).
+    pub fn moving_cells(&self) -> Option<&Array<bool, D>> {
+        self.moving.as_ref().map(|m| &m.cells)
     }
 
     /// The projection (cell kinds, assembled system, last pressure).
@@ -358,7 +365,7 @@ impl<const D: usize> Flow<D> {
         }
         // The coupled solve reads u* before the boundary overwrites it.
         let coupling_started = Instant::now();
-        let coupling = self.solve_coupling(dt, interface, source)?;
+        let coupling = self.solve_coupling(None, dt, interface, source)?;
         let coupling_seconds = coupling_started.elapsed().as_secs_f64();
         self.impose_boundary();
         let report = self.projection.project(&mut self.velocity, dt, source)?;
@@ -374,15 +381,39 @@ impl<const D: usize> Flow<D> {
         })
     }
 
+    /// The coupled solve before the first step (`crate::coupling`): with
+    /// `u*` the velocity as it stands plus what `gravity` adds over `dt`,
+    /// the pressure the solids set with [`Flow::set_moving_solids`] meet
+    /// at the start, so that their first step already has the fluid's
+    /// forces (a body at rest in still water starts held, not falling
+    /// freely for a step). The velocity does not change.
+    pub fn prime_coupling(
+        &mut self,
+        dt: f64,
+        gravity: [f64; D],
+        interface: Option<Interface<'_, D>>,
+    ) -> Result<Option<ProjectionReport>, FluidError> {
+        let mut start = self.velocity.clone();
+        for (a, g) in gravity.iter().enumerate() {
+            let g = (g * dt) as f32;
+            for u in start.component_mut(a).as_mut_slice() {
+                *u += g;
+            }
+        }
+        self.solve_coupling(Some(&start), dt, interface, None)
+    }
+
     /// The coupled solve of [`crate::coupling`], if solids coupled two ways
     /// are in the fluid this step: over the fluid and those solids, with
-    /// `u*` from the velocity as it stands.
+    /// `u*` the velocity as it stands (or `intermediate`).
     fn solve_coupling(
         &mut self,
+        intermediate: Option<&MacVelocity<D>>,
         dt: f64,
         interface: Option<Interface<'_, D>>,
         source: Option<&Array<f32, D>>,
     ) -> Result<Option<ProjectionReport>, FluidError> {
+        let u_star = intermediate.unwrap_or(&self.velocity);
         let Some(moving) = &self.moving else {
             return Ok(None);
         };
@@ -393,19 +424,27 @@ impl<const D: usize> Flow<D> {
             Some(Interface::FreeSurface(phi)) => Some(phi),
             _ => None,
         };
+        // A solid's cells out of the liquid (`crate::coupling`).
+        let exposed = |i: [usize; D]| coupled.cells[i] && surface.is_some_and(|phi| phi[i] >= 0.0);
         let obstacles = &self.obstacles;
         let cells = Array::from_fn_par(obstacles.shape(), |i| {
             if obstacles[i] || (moving.cells[i] && !coupled.cells[i]) {
                 CellKind::Solid
+            } else if exposed(i) {
+                CellKind::Air
             } else if coupled.cells[i] || surface.is_none_or(|phi| phi[i] < 0.0) {
                 CellKind::Fluid
             } else {
                 CellKind::Air
             }
         });
+        // The surface runs through the solid's cells out of the liquid at
+        // their centres, where their pressure is known.
+        let through: Option<Array<f32, D>> = surface
+            .map(|phi| Array::from_fn_par(phi.shape(), |i| if exposed(i) { 0.0 } else { phi[i] }));
         let (free_surface, front) = match interface {
             None => (None, None),
-            Some(Interface::FreeSurface(phi)) => (Some(phi), None),
+            Some(Interface::FreeSurface(_)) => (through.as_ref(), None),
             Some(Interface::Front(front)) => (None, Some(front)),
         };
         let domain = Domain {
@@ -443,7 +482,7 @@ impl<const D: usize> Flow<D> {
         // u_cp: u* in the fluid, the solids' own velocity on their faces.
         for a in 0..D {
             let target = solve.velocity.component_mut(a).as_mut_slice();
-            target.copy_from_slice(self.velocity.component(a).as_slice());
+            target.copy_from_slice(u_star.component(a).as_slice());
             let inside = coupled.velocity.component(a).as_slice();
             for ((u, &v), &rho) in target
                 .iter_mut()
@@ -463,14 +502,39 @@ impl<const D: usize> Flow<D> {
         // Nothing is sourced inside the solids.
         let masked: Option<Array<f32, D>> = source
             .map(|s| Array::from_fn_par(s.shape(), |i| if coupled.cells[i] { 0.0 } else { s[i] }));
-        let report = solve
-            .projection
-            .project(&mut solve.velocity, dt, masked.as_ref())?;
+        // Beyond a face from the solid's wetted cells into its cells out of
+        // the liquid, the weight of the solid above; zero elsewhere.
+        let n = self.grid.cells();
+        let face_strides: [[usize; D]; D] =
+            std::array::from_fn(|a| strides_of(self.grid.face_shape(a)));
+        let face_shapes: [[usize; D]; D] = std::array::from_fn(|a| self.grid.face_shape(a));
+        let known = |a: usize, f: usize| -> f64 {
+            let face = meltburn_levelset::array::unravel(f, &face_shapes[a], &face_strides[a]);
+            let mut below = face;
+            if face[a] == 0 || face[a] >= n[a] {
+                return 0.0;
+            }
+            below[a] -= 1;
+            let (l, u) = (exposed(below), exposed(face));
+            match (l, u) {
+                (true, false) if coupled.cells[face] => f64::from(coupled.weight[below]),
+                (false, true) if coupled.cells[below] => f64::from(coupled.weight[face]),
+                _ => 0.0,
+            }
+        };
+        let report = solve.projection.project_with_known(
+            &mut solve.velocity,
+            dt,
+            masked.as_ref(),
+            surface
+                .is_some()
+                .then_some(&known as &(dyn Fn(usize, usize) -> f64 + Sync)),
+        )?;
         solve.surface.fill(
             solve.projection.pressure(),
             &cells,
             &self.settings.walls,
-            &self.velocity,
+            u_star,
             &solve.velocity,
             self.settings.density,
             &coupled.density,

@@ -1,7 +1,7 @@
 //! Buoyant smoke around static obstacles.
 
 use crate::error::check_cell_field;
-use crate::flow::{MovingSolids, timed_step};
+use crate::flow::{Flow, MovingSolids, timed_step};
 use crate::gas::Gas;
 use crate::obstacles::solid_cells;
 use crate::{FluidError, GasParameters, SmokeSource};
@@ -96,6 +96,23 @@ impl<const D: usize> Smoke<D> {
     /// Temperature per cell, K.
     pub fn temperature(&self) -> &Array<f32, D> {
         &self.gas.temperature
+    }
+
+    /// The coupled solve before the first step ([`Flow::prime_coupling`]):
+    /// the gas's buoyancy acts on its smoke and heat, not through gravity.
+    pub fn prime_coupling(&mut self, dt: f64) -> Result<(), FluidError> {
+        self.gas.flow.prime_coupling(dt, [0.0; D], None)?;
+        Ok(())
+    }
+
+    /// The flow core: velocity, projections, the coupled solve's pressure.
+    pub fn flow(&self) -> &Flow<D> {
+        &self.gas.flow
+    }
+
+    /// The flow core, to restore the coupled solve's initial guess.
+    pub fn flow_mut(&mut self) -> &mut Flow<D> {
+        &mut self.gas.flow
     }
 
     /// Pressure per cell of the last projection, Pa.

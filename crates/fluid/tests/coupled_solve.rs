@@ -51,6 +51,7 @@ fn at_rest(grid: &Grid<3>, cells: Array<bool, 3>, density: f32) -> MovingSolids<
         cells: cells.clone(),
         velocity: MacVelocity::zeros(grid),
         coupled: Some(CoupledSolids {
+            weight: Array::new(grid.cells(), 0.0),
             cells,
             velocity: fall,
             density: faces,

@@ -60,8 +60,12 @@ pub struct StepReport {
     droplets: usize,
     /// Wall-clock seconds of the step.
     seconds: f64,
-    /// Wall-clock seconds of its pressure projection.
+    /// Wall-clock seconds of its pressure projection (the coupled solve's
+    /// included).
     projection_seconds: f64,
+    /// Wall-clock seconds of the two-way coupling: the coupled solve and
+    /// the forces on the solids.
+    coupling_seconds: f64,
     /// Newton iterations of the deformable solids and sheets.
     solid_iterations: usize,
     /// Steps the solids' solvers took.
@@ -91,6 +95,7 @@ impl From<WorldStep> for StepReport {
             droplets: step.droplets,
             seconds: step.seconds,
             projection_seconds: step.projection_seconds,
+            coupling_seconds: step.coupling_seconds,
         }
     }
 }

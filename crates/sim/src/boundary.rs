@@ -13,8 +13,17 @@
 //! centre: the rigid motion of the body over the step, or the barycentric
 //! blend of the tetrahedron's vertex motions. A face takes the mean of its
 //! covered cells' velocities along its axis.
+//!
+//! A solid coupled two ways also gives the coupled solve
+//! ([`meltburn_fluid::CoupledSolids`]) its density on the faces of its cells
+//! and its velocity there: the velocity its material ends the step with
+//! (like the fluid's `u*`, a velocity at the end of the step: the solids
+//! take several steps of their own within the fluid's, and their mean
+//! velocity over it lags the end one by half of what gravity adds), less
+//! what the last coupling forces gave it over the step (section VIII's
+//! improved `u_old`).
 
-use meltburn_fluid::MovingSolids;
+use meltburn_fluid::{CoupledSolids, MovingSolids};
 use meltburn_levelset::{Array, Grid, MacVelocity};
 use nalgebra::{Isometry3, Matrix3, Point3, Vector3};
 
@@ -24,6 +33,22 @@ pub(crate) struct Coverage<'a> {
     grid: &'a Grid<3>,
     covered: Vec<bool>,
     velocity: Vec<[f64; 3]>,
+    /// The density of a two-way solid covering the cell, kg/m^3 (zero for
+    /// one-way solids and uncovered cells).
+    density: Vec<f32>,
+    /// The velocity of a two-way solid's material at the cell centre for
+    /// the coupled solve, m/s.
+    coupled_velocity: Vec<[f64; 3]>,
+}
+
+/// A rigid body coupled two ways: its density, and its motion for the
+/// coupled solve, linear and angular (about `centre`, its centre of mass
+/// now).
+pub(crate) struct RigidCoupling {
+    pub density: f64,
+    pub linear: Vector3<f64>,
+    pub angular: Vector3<f64>,
+    pub centre: Vector3<f64>,
 }
 
 impl<'a> Coverage<'a> {
@@ -34,6 +59,8 @@ impl<'a> Coverage<'a> {
             grid,
             covered: vec![false; n],
             velocity: vec![[0.0; 3]; n],
+            density: vec![0.0; n],
+            coupled_velocity: vec![[0.0; 3]; n],
         }
     }
 
@@ -65,15 +92,25 @@ impl<'a> Coverage<'a> {
         (cell[0] * ny + cell[1]) * nz + cell[2]
     }
 
-    fn mark(&mut self, cell: [usize; 3], velocity: Vector3<f64>) {
+    /// Covers `cell` with a solid moving at `velocity`, coupled two ways
+    /// with `(density, coupled velocity)` if given.
+    fn mark(
+        &mut self,
+        cell: [usize; 3],
+        velocity: Vector3<f64>,
+        coupled: Option<(f64, Vector3<f64>)>,
+    ) {
         let flat = self.flat(cell);
         self.covered[flat] = true;
         self.velocity[flat] = velocity.into();
+        let (density, coupled_velocity) = coupled.unwrap_or((0.0, Vector3::zeros()));
+        self.density[flat] = density as f32;
+        self.coupled_velocity[flat] = coupled_velocity.into();
     }
 
     /// A rigid body whose closed surface is inside where `inside` says, in
     /// the box `bounds`, moved over the step `dt` from the pose `before` to
-    /// the pose `after`.
+    /// the pose `after`, coupled two ways if `coupled` says how.
     pub(crate) fn add_rigid(
         &mut self,
         bounds: ([f64; 3], [f64; 3]),
@@ -81,6 +118,7 @@ impl<'a> Coverage<'a> {
         before: &Isometry3<f64>,
         after: &Isometry3<f64>,
         dt: f64,
+        coupled: Option<RigidCoupling>,
     ) {
         // The material point now at x was at before * after^-1 * x.
         let back = before * after.inverse();
@@ -89,19 +127,24 @@ impl<'a> Coverage<'a> {
             let x = Vector3::from(self.grid.cell_center(cell));
             if inside(&x) {
                 let was = back * Point3::from(x);
-                self.mark(cell, (x - was.coords) / dt);
+                let two_way = coupled
+                    .as_ref()
+                    .map(|c| (c.density, c.linear + c.angular.cross(&(x - c.centre))));
+                self.mark(cell, (x - was.coords) / dt, two_way);
             }
         }
     }
 
     /// An elastic volume of tetrahedra `elements` over vertices that moved
-    /// over the step `dt` from `before` to `after`.
+    /// over the step `dt` from `before` to `after`; coupled two ways with
+    /// `(density, coupled velocity)`, the velocity per vertex, if given.
     pub(crate) fn add_tetrahedra(
         &mut self,
         elements: &[[u32; 4]],
         before: &[[f64; 3]],
         after: &[[f64; 3]],
         dt: f64,
+        coupled: Option<(f64, &[[f64; 3]])>,
     ) {
         let motion: Vec<Vector3<f64>> = before
             .iter()
@@ -130,63 +173,150 @@ impl<'a> Coverage<'a> {
                 // Centres on a shared face belong to both: either is right.
                 let tolerance = -1e-12;
                 if w0 >= tolerance && w.iter().all(|&wi| wi >= tolerance) {
-                    let v = w0 * motion[tet[0] as usize]
-                        + w[0] * motion[tet[1] as usize]
-                        + w[1] * motion[tet[2] as usize]
-                        + w[2] * motion[tet[3] as usize];
-                    self.mark(cell, v);
+                    let blend = |values: &dyn Fn(usize) -> Vector3<f64>| {
+                        w0 * values(tet[0] as usize)
+                            + w[0] * values(tet[1] as usize)
+                            + w[1] * values(tet[2] as usize)
+                            + w[2] * values(tet[3] as usize)
+                    };
+                    let v = blend(&|i| motion[i]);
+                    let two_way = coupled.map(|(density, velocity)| {
+                        (density, blend(&|i| Vector3::from(velocity[i])))
+                    });
+                    self.mark(cell, v, two_way);
                 }
             }
         }
     }
 
+    /// Per cell covered by a two-way solid, the weight per area of the
+    /// two-way solids above its centre along `gravity`, Pa: down the column
+    /// of cells from the top of each run of covered cells, the sum of
+    /// `rho |g| dx` over the cells above and half of its own.
+    fn weight(&self, gravity: [f64; 3]) -> Vec<f32> {
+        let mut weight = vec![0.0f32; self.density.len()];
+        let g = gravity.iter().map(|c| c * c).sum::<f64>().sqrt();
+        let Some(axis) = (0..3).max_by(|&a, &b| gravity[a].abs().total_cmp(&gravity[b].abs()))
+        else {
+            return weight;
+        };
+        if g == 0.0 {
+            return weight;
+        }
+        let cells = self.grid.cells();
+        let dx = self.grid.dx();
+        // Walking against gravity's direction along `axis`: from the top down.
+        let down_is_lower = gravity[axis] < 0.0;
+        let others: Vec<usize> = (0..3).filter(|&a| a != axis).collect();
+        for i in 0..cells[others[0]] {
+            for j in 0..cells[others[1]] {
+                let mut above = 0.0;
+                for step in 0..cells[axis] {
+                    let along = if down_is_lower {
+                        cells[axis] - 1 - step
+                    } else {
+                        step
+                    };
+                    let mut c = [0usize; 3];
+                    c[axis] = along;
+                    c[others[0]] = i;
+                    c[others[1]] = j;
+                    let flat = self.flat(c);
+                    let rho = f64::from(self.density[flat]);
+                    if rho > 0.0 {
+                        let own = rho * g * dx;
+                        weight[flat] = (above + 0.5 * own) as f32;
+                        above += own;
+                    } else {
+                        above = 0.0;
+                    }
+                }
+            }
+        }
+        weight
+    }
+
     /// The moving solids for a fluid on `grid` (this coverage's grid, of
-    /// dimension `D`), or `None` if no cell is covered.
+    /// dimension `D`) under `gravity`, or `None` if no cell is covered.
     pub(crate) fn into_moving_solids<const D: usize>(
         self,
         grid: &Grid<D>,
+        gravity: [f64; 3],
     ) -> Option<MovingSolids<D>> {
         if D != 3 || !self.covered.iter().any(|&c| c) {
             return None;
         }
-        let cells3 = self.grid.cells();
         let covered = |c: [usize; 3]| self.covered[self.flat(c)];
-        let cell_velocity = |c: [usize; 3], a: usize| self.velocity[self.flat(c)][a];
-        let components: [Array<f32, 3>; 3] = std::array::from_fn(|a| {
+        let coupled = |c: [usize; 3]| self.density[self.flat(c)] > 0.0;
+        let velocity = self.face_means(covered, |c, a| self.velocity[self.flat(c)][a]);
+        let two_way = self.density.iter().any(|&d| d > 0.0).then(|| {
+            let velocity = self.face_means(coupled, |c, a| self.coupled_velocity[self.flat(c)][a]);
+            let density = self.face_means(coupled, |c, _| f64::from(self.density[self.flat(c)]));
+            let cells: Vec<bool> = self.density.iter().map(|&d| d > 0.0).collect();
+            (cells, velocity, density, self.weight(gravity))
+        });
+        // The same data on the fluid's grid type (D is 3 here).
+        let cells = Array::from_vec(grid.cells(), self.covered).ok()?;
+        let coupled = match two_way {
+            None => None,
+            Some((cells, velocity, density, weight)) => Some(CoupledSolids {
+                cells: Array::from_vec(grid.cells(), cells).ok()?,
+                weight: Array::from_vec(grid.cells(), weight).ok()?,
+                velocity: MacVelocity::from_components(grid, on_grid(grid, velocity)?).ok()?,
+                density: on_grid(grid, density)?,
+            }),
+        };
+        let velocity = MacVelocity::from_components(grid, on_grid(grid, velocity)?).ok()?;
+        Some(MovingSolids {
+            cells,
+            velocity,
+            coupled,
+        })
+    }
+
+    /// Per face of each axis, the mean of `value(cell, axis)` over the cells
+    /// beside it that `counted` selects (zero where none is).
+    fn face_means(
+        &self,
+        counted: impl Fn([usize; 3]) -> bool + Sync,
+        value: impl Fn([usize; 3], usize) -> f64 + Sync,
+    ) -> [Array<f32, 3>; 3] {
+        let cells = self.grid.cells();
+        std::array::from_fn(|a| {
             Array::from_fn_par(self.grid.face_shape(a), |face| {
                 let below = (face[a] > 0).then(|| {
                     let mut c = face;
                     c[a] -= 1;
                     c
                 });
-                let above = (face[a] < cells3[a]).then_some(face);
+                let above = (face[a] < cells[a]).then_some(face);
                 let (sum, count) = below
                     .into_iter()
                     .chain(above)
-                    .filter(|&c| covered(c))
-                    .fold((0.0, 0), |(s, n), c| (s + cell_velocity(c, a), n + 1));
+                    .filter(|&c| counted(c))
+                    .fold((0.0, 0), |(s, n), c| (s + value(c, a), n + 1));
                 if count == 0 {
                     0.0
                 } else {
                     (sum / f64::from(count)) as f32
                 }
             })
-        });
-        // The same data on the fluid's grid type (D is 3 here).
-        let cells = Array::from_vec(grid.cells(), self.covered).ok()?;
-        let faces: Vec<Array<f32, D>> = components
-            .into_iter()
-            .enumerate()
-            .map(|(a, c)| Array::from_vec(grid.face_shape(a), c.into_vec()).ok())
-            .collect::<Option<_>>()?;
-        let faces: [Array<f32, D>; D] = faces.try_into().ok()?;
-        let velocity = MacVelocity::from_components(grid, faces).ok()?;
-        Some(MovingSolids {
-            cells,
-            velocity,
-            coupled: None,
         })
     }
+}
+
+/// Face arrays of a three-dimensional grid as those of `grid`, of dimension
+/// `D` (three here).
+fn on_grid<const D: usize>(
+    grid: &Grid<D>,
+    faces: [Array<f32, 3>; 3],
+) -> Option<[Array<f32, D>; D]> {
+    let faces: Vec<Array<f32, D>> = faces
+        .into_iter()
+        .enumerate()
+        .map(|(a, c)| Array::from_vec(grid.face_shape(a), c.into_vec()).ok())
+        .collect::<Option<_>>()?;
+    faces.try_into().ok()
 }
 
 #[cfg(test)]
@@ -205,7 +335,7 @@ mod tests {
         let before = Isometry3::translation(centre.x, centre.y, centre.z);
         let after = Isometry3::new(centre, Vector3::z() * spin * dt);
         let inside = |p: &Vector3<f64>| (p - centre).abs().max() < 0.2;
-        coverage.add_rigid(([0.3; 3], [0.7; 3]), inside, &before, &after, dt);
+        coverage.add_rigid(([0.3; 3], [0.7; 3]), inside, &before, &after, dt, None);
         let n = coverage.covered.iter().filter(|&&c| c).count();
         assert_eq!(n, 4 * 4 * 4, "cell centres at 0.35 to 0.65");
         // The cell centre at (0.65, 0.45, 0.45) moved along the chord of its
@@ -231,13 +361,15 @@ mod tests {
             .iter()
             .map(|p| std::array::from_fn(|a| p[a] + shift[a]))
             .collect();
-        coverage.add_tetrahedra(&[[0, 1, 2, 3]], &before, &after, dt);
+        coverage.add_tetrahedra(&[[0, 1, 2, 3]], &before, &after, dt, None);
         let covered: Vec<usize> = (0..1000).filter(|&i| coverage.covered[i]).collect();
         assert!(covered.len() > 50);
         for i in covered {
             assert!((coverage.velocity[i][1] - 1.0).abs() < 1e-9);
         }
-        let moving = coverage.into_moving_solids(&grid).unwrap();
+        let moving = coverage
+            .into_moving_solids(&grid, [0.0, -9.81, 0.0])
+            .unwrap();
         // A face between two covered cells, and one with air above.
         assert!((moving.velocity.component(1)[[2, 2, 2]] - 1.0).abs() < 1e-6);
         assert_eq!(moving.velocity.component(1)[[9, 9, 9]], 0.0);

@@ -2,7 +2,7 @@
 
 use crate::SceneError;
 use meltburn_fluid::{
-    Fire, FireState, Liquid, LiquidState, MovingSolids, Projected, Smoke, SmokeState,
+    Fire, FireState, Flow, Liquid, LiquidState, MovingSolids, Projected, Smoke, SmokeState,
 };
 use meltburn_levelset::Array;
 
@@ -47,6 +47,24 @@ impl<const D: usize> Fluid<D> {
         }
     }
 
+    /// The flow core every fluid holds.
+    pub fn flow(&self) -> &Flow<D> {
+        match self {
+            Self::Gas(gas) => gas.flow(),
+            Self::Fire(fire) => fire.flow(),
+            Self::Liquid(liquid) => liquid.flow(),
+        }
+    }
+
+    /// The flow core, mutable.
+    pub fn flow_mut(&mut self) -> &mut Flow<D> {
+        match self {
+            Self::Gas(gas) => gas.flow_mut(),
+            Self::Fire(fire) => fire.flow_mut(),
+            Self::Liquid(liquid) => liquid.flow_mut(),
+        }
+    }
+
     /// Sets the solids moving through the fluid over the next step (`None`:
     /// only the static obstacles).
     pub fn set_moving_solids(&mut self, moving: Option<MovingSolids<D>>) -> Result<(), SceneError> {
@@ -54,6 +72,16 @@ impl<const D: usize> Fluid<D> {
             Self::Gas(gas) => gas.set_moving_solids(moving),
             Self::Fire(fire) => fire.set_moving_solids(moving),
             Self::Liquid(liquid) => liquid.set_moving_solids(moving),
+        }?)
+    }
+
+    /// The coupled solve before the first step, with the solids set where
+    /// they start (`meltburn_fluid::Flow::prime_coupling`).
+    pub fn prime_coupling(&mut self, dt: f64) -> Result<(), SceneError> {
+        Ok(match self {
+            Self::Gas(gas) => gas.prime_coupling(dt),
+            Self::Fire(fire) => fire.prime_coupling(dt),
+            Self::Liquid(liquid) => liquid.prime_coupling(dt),
         }?)
     }
 

@@ -11,6 +11,7 @@
 
 mod boundary;
 mod build;
+mod coupling;
 mod error;
 mod fluid;
 mod options;
@@ -21,6 +22,7 @@ mod solids;
 mod spec;
 mod world;
 
+pub use coupling::{Coupling, FluidForces};
 pub use error::SceneError;
 pub use fluid::{Fluid, FluidState};
 pub use parameters::{PARTS, check_parameters};

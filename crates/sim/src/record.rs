@@ -151,6 +151,14 @@ impl SolidsState {
                 at += n;
             }
         }
+        // The fluid's forces for the next step: per vertex, and per rigid
+        // body a force and a torque.
+        for (k, forces) in self.forces.bodies.iter_mut().enumerate() {
+            v.points3(&format!("fluid_forces_{k}"), forces)?;
+        }
+        for (k, force) in self.forces.rigid.iter_mut().enumerate() {
+            v.numbers(&format!("rigid_fluid_force_{k}"), force)?;
+        }
         Ok(())
     }
 }
@@ -162,6 +170,9 @@ impl<const D: usize> WorldState<D> {
         v.count("steps", &mut self.steps)?;
         if let Some(solids) = &mut self.solids {
             solids.visit(v)?;
+        }
+        if let Some(pressure) = &mut self.coupling_pressure {
+            v.cell_values("coupling_pressure", pressure)?;
         }
         self.fluid.visit(v)
     }

@@ -11,7 +11,8 @@
 //! Newton's third law, and its next step carries the change: a staggered
 //! coupling, one step behind, like the fluid's forces on the solids.
 
-use crate::boundary::Coverage;
+use crate::boundary::{Coverage, RigidCoupling};
+use crate::coupling::{self, Coupling, FluidForces};
 use crate::options;
 use crate::spec::{ClothSpec, DeformableSpec, ElasticSpec, RigidSpec, ShellSpec};
 use crate::{SceneError, SceneSpec, ShapeSpec, TriangleMesh, build_shape};
@@ -114,6 +115,8 @@ pub struct SolidsState {
     pub bodies: Vec<SheetState>,
     /// The rigid bodies, in scene order.
     pub rigids: Vec<RigidState>,
+    /// The fluid's forces on them, for their next step.
+    pub forces: FluidForces,
 }
 
 /// What one step of the solids did.
@@ -138,6 +141,10 @@ struct Elastic3 {
     /// The material-space body an elastic volume is meshed from (melting
     /// erodes it; the deformable follows its mesh).
     material: Option<Box<MaterialBody<3>>>,
+    /// How it and the fluid act on each other.
+    coupling: Coupling,
+    /// Its density, kg/m^3, in the coupled solve.
+    density: f64,
 }
 
 /// Where the solids that move the fluid are at the start of a step: each
@@ -157,6 +164,15 @@ pub struct Solids {
     rigid_step: f64,
     statics: Vec<Collider>,
     gravity: [f64; 3],
+    /// How each rigid body and the fluid act on each other.
+    rigid_coupling: Vec<Coupling>,
+    /// Each rigid body's density, kg/m^3.
+    rigid_density: Vec<f64>,
+    /// The fluid's forces from the last coupled solve, for the next step.
+    forces: FluidForces,
+    /// Whether a two-way solid's velocity in the coupled solve leaves out
+    /// what the last coupling forces gave it.
+    coupling_correction: bool,
 }
 
 fn vector3(at: &str, v: &[f64]) -> Result<[f64; 3], SceneError> {
@@ -361,6 +377,10 @@ impl Solids {
             rigid_step: f64::INFINITY,
             statics,
             gravity,
+            rigid_coupling: Vec::new(),
+            rigid_density: Vec::new(),
+            forces: FluidForces::default(),
+            coupling_correction: spec.coupling_correction,
         };
         solids.rigid.colliders = solids.statics.clone();
         for (i, d) in spec.deformables.iter().enumerate() {
@@ -373,11 +393,16 @@ impl Solids {
             solids.rigid_step = solids.rigid_step.min(options::max_step(&at, r.max_step)?);
             solids.rigid.add(body);
             solids.rigid_names.push(r.name.clone());
+            solids
+                .rigid_coupling
+                .push(Coupling::parse(&at, &r.coupling)?);
+            solids.rigid_density.push(r.density);
         }
         for (i, s) in spec.shells.iter().enumerate() {
             let at = format!("shells[{i}]");
             solids.sheets.push(shell(&at, s, meshes)?);
         }
+        solids.forces = solids.no_forces();
         Ok(Some(solids))
     }
 
@@ -412,7 +437,15 @@ impl Solids {
             let n = substeps(dt, self.rigid_step);
             let g = Vector3::from(self.gravity);
             for _ in 0..n {
-                self.rigid.step(dt / n as f64, g);
+                let h = dt / n as f64;
+                for (body, f) in self.rigid.bodies_mut().iter_mut().zip(&self.forces.rigid) {
+                    let (force, torque) = (
+                        Vector3::new(f[0], f[1], f[2]),
+                        Vector3::new(f[3], f[4], f[5]),
+                    );
+                    body.apply_impulse(force * h, torque * h);
+                }
+                self.rigid.step(h, g);
             }
             report.substeps += n;
             if let Some(b) = self
@@ -436,10 +469,16 @@ impl Solids {
                 owners.push(Some(b));
             }
         }
-        for body in self.volumes.iter_mut().chain(self.sheets.iter_mut()) {
+        for (body, forces) in self
+            .volumes
+            .iter_mut()
+            .chain(self.sheets.iter_mut())
+            .zip(&self.forces.bodies)
+        {
             body.body.set_colliders(colliders.clone());
             let n = substeps(dt, body.max_step);
             for _ in 0..n {
+                push(&mut body.body, forces, dt / n as f64);
                 let solve = body
                     .body
                     .step(dt / n as f64, self.gravity)
@@ -478,35 +517,169 @@ impl Solids {
 
     /// The solids as the moving boundary of a fluid on `grid` over the step
     /// `dt` they have just taken from `start` (`crate::boundary`): the
-    /// rigid bodies and the elastic volumes; `None` if they cover no cell.
+    /// rigid bodies and the elastic volumes that move the fluid; `None` if
+    /// they cover no cell. `kick` is added to the velocity of the two-way
+    /// solids in the coupled solve (gravity's `g dt` where they have not
+    /// stepped yet, [`Solids::at_start`]).
     pub(crate) fn moving_boundary<const D: usize>(
         &self,
         start: &Placement,
         grid: &Grid<D>,
         dt: f64,
+        kick: [f64; 3],
     ) -> Option<MovingSolids<D>> {
+        let kick = Vector3::from(kick);
         let lower: [f64; 3] = grid.lower().as_slice().try_into().ok()?;
         let upper: [f64; 3] = grid.upper().as_slice().try_into().ok()?;
         let cells: [usize; 3] = grid.cells().as_slice().try_into().ok()?;
         let grid3 = Grid::new(lower, upper, cells).ok()?;
         let mut coverage = Coverage::new(&grid3);
         for (b, body) in self.rigid.bodies().iter().enumerate() {
+            let coupling = self.rigid_coupling[b];
+            if !coupling.moves_fluid() {
+                continue;
+            }
             let Some(collider) = self.rigid.collider(b) else {
                 continue;
             };
             let now = Isometry3::from_parts(Translation3::from(body.position), body.orientation);
+            let coupled = coupling.feels_fluid().then(|| {
+                // Its velocity now, less what the last forces gave it over the step.
+                let f = if self.coupling_correction {
+                    self.forces.rigid[b]
+                } else {
+                    [0.0; 6]
+                };
+                let inverse_inertia = body.inverse_inertia_world(&body.orientation);
+                RigidCoupling {
+                    density: self.rigid_density[b],
+                    linear: body.velocity - Vector3::new(f[0], f[1], f[2]) * (dt / body.mass())
+                        + kick,
+                    angular: body.angular_velocity
+                        - inverse_inertia * Vector3::new(f[3], f[4], f[5]) * dt,
+                    centre: body.position,
+                }
+            });
             coverage.add_rigid(
                 collider.bounds(),
                 |p| collider.signed_distance(p).0 < 0.0,
                 &start.rigid[b],
                 &now,
                 dt,
+                coupled,
             );
         }
-        for (volume, before) in self.volumes.iter().zip(&start.volumes) {
-            coverage.add_tetrahedra(volume.body.elements(), before, &volume.body.positions, dt);
+        for ((volume, before), forces) in self
+            .volumes
+            .iter()
+            .zip(&start.volumes)
+            .zip(&self.forces.bodies)
+        {
+            if !volume.coupling.moves_fluid() {
+                continue;
+            }
+            // Each vertex's velocity now, less what the last forces gave it.
+            let coupled: Option<Vec<[f64; 3]>> = volume.coupling.feels_fluid().then(|| {
+                let masses = volume.body.masses();
+                forces
+                    .iter()
+                    .zip(masses)
+                    .zip(&volume.body.velocities)
+                    .map(|((f, &m), v)| {
+                        let pressed = if self.coupling_correction && m > 0.0 {
+                            f.map(|c| c * dt / m)
+                        } else {
+                            [0.0; 3]
+                        };
+                        std::array::from_fn(|a| v[a] - pressed[a] + kick[a])
+                    })
+                    .collect()
+            });
+            coverage.add_tetrahedra(
+                volume.body.elements(),
+                before,
+                &volume.body.positions,
+                dt,
+                coupled.as_deref().map(|c| (volume.density, c)),
+            );
         }
-        coverage.into_moving_solids(grid)
+        coverage.into_moving_solids(grid, self.gravity)
+    }
+
+    /// The solids where they are, for the coupled solve that primes their
+    /// first step (`World::step`): not moving the fluid's boundary, and in
+    /// the coupled solve at their velocity plus what gravity gives them
+    /// over `dt`.
+    pub(crate) fn at_start<const D: usize>(
+        &self,
+        grid: &Grid<D>,
+        dt: f64,
+    ) -> Option<MovingSolids<D>> {
+        let kick = self.gravity.map(|g| g * dt);
+        // From where they are to where they are: any step length will do.
+        let mut moving = self.moving_boundary(&self.placement(), grid, 1.0, kick)?;
+        moving.velocity = meltburn_levelset::MacVelocity::zeros(grid);
+        Some(moving)
+    }
+
+    /// Whether any solid is coupled two ways.
+    pub(crate) fn any_two_way(&self) -> bool {
+        self.rigid_coupling.iter().any(|c| c.feels_fluid())
+            || self.volumes.iter().any(|v| v.coupling.feels_fluid())
+    }
+
+    /// No force on any solid.
+    fn no_forces(&self) -> FluidForces {
+        FluidForces {
+            rigid: vec![[0.0; 6]; self.rigid.bodies().len()],
+            bodies: self
+                .volumes
+                .iter()
+                .chain(&self.sheets)
+                .map(|b| vec![[0.0; 3]; b.body.positions.len()])
+                .collect(),
+        }
+    }
+
+    /// Takes the fluid's forces on the two-way solids from the coupled
+    /// solve's `pressure`, Pa, sampled at points in space (`None`: no solve
+    /// ran, and no force acts) on triangles split to `spacing` (the grid's
+    /// cell), for their next step (`crate::coupling`).
+    pub(crate) fn take_fluid_forces(
+        &mut self,
+        pressure: Option<&dyn Fn([f64; 3]) -> f64>,
+        spacing: f64,
+    ) {
+        let mut forces = self.no_forces();
+        if let Some(pressure) = pressure {
+            for (b, body) in self.rigid.bodies().iter().enumerate() {
+                if self.rigid_coupling[b].feels_fluid() {
+                    let points: Vec<[f64; 3]> =
+                        body.world_points().into_iter().map(Into::into).collect();
+                    forces.rigid[b] = coupling::rigid_force(
+                        &points,
+                        body.triangles(),
+                        body.position,
+                        spacing,
+                        pressure,
+                    );
+                }
+            }
+            for (volume, target) in self.volumes.iter().zip(&mut forces.bodies) {
+                if volume.coupling.feels_fluid() {
+                    let (points, triangles) = volume.body.surface();
+                    *target = coupling::vertex_forces(
+                        volume.body.surface_points(),
+                        &points,
+                        triangles,
+                        volume.body.positions.len(),
+                        spacing,
+                        pressure,
+                    );
+                }
+            }
+        }
+        self.forces = forces;
     }
 
     /// Every solid, for output: elastic volumes, rigid bodies, then sheets.
@@ -591,6 +764,7 @@ impl Solids {
                     }
                 })
                 .collect(),
+            forces: self.forces.clone(),
         }
     }
 
@@ -649,6 +823,22 @@ impl Solids {
                 ));
             }
         }
+        let expected = self.no_forces();
+        let shaped = state.forces.rigid.len() == expected.rigid.len()
+            && state.forces.bodies.len() == expected.bodies.len()
+            && state
+                .forces
+                .bodies
+                .iter()
+                .zip(&expected.bodies)
+                .all(|(f, e)| f.len() == e.len());
+        if !(shaped && state.forces.all_finite()) {
+            return Err(SceneError::invalid(
+                "state.solids.forces",
+                "needs a finite force per rigid body and per vertex of every other solid",
+            ));
+        }
+        self.forces = state.forces;
         let mut states = state.bodies.into_iter();
         for b in self.volumes.iter_mut().chain(self.sheets.iter_mut()) {
             if let Some(s) = states.next() {
@@ -665,6 +855,24 @@ impl Solids {
             body.angular_velocity = r.angular_velocity.into();
         }
         Ok(())
+    }
+}
+
+/// Gives `body` what the fluid's `forces` (N per vertex) do over a step `h`:
+/// the velocity `h f / m` of each free vertex. Under backward Euler a force
+/// held over the step is exactly this change of the velocity it starts with.
+fn push(body: &mut Deformable, forces: &[[f64; 3]], h: f64) {
+    let mut free = vec![true; body.positions.len()];
+    for v in body.pinned() {
+        free[v] = false;
+    }
+    let masses = body.masses().to_vec();
+    for (v, (f, m)) in forces.iter().zip(masses).enumerate() {
+        if m > 0.0 && free[v] && f.iter().any(|&c| c != 0.0) {
+            for a in 0..3 {
+                body.velocities[v][a] += h * f[a] / m;
+            }
+        }
     }
 }
 
@@ -747,6 +955,8 @@ fn deformable(
         body,
         max_step: options::max_step(at, d.max_step)?,
         material: Some(Box::new(material_body)),
+        coupling: Coupling::parse(at, &d.coupling)?,
+        density: d.material.density,
     })
 }
 
@@ -824,5 +1034,7 @@ fn shell(at: &str, s: &ShellSpec, meshes: &[TriangleMesh]) -> Result<Elastic3, S
         body,
         max_step: options::max_step(at, s.max_step)?,
         material: None,
+        coupling: Coupling::parse(at, &s.coupling)?,
+        density: s.material.density,
     })
 }

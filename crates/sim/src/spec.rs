@@ -66,6 +66,20 @@ pub struct SceneSpec {
     /// solids (`None`: 0.5).
     #[serde(default)]
     pub wall_friction: Option<f64>,
+    /// Whether a two-way solid's velocity in the coupled solve leaves out
+    /// what the last coupling forces gave it (Losasso et al. 2006, section
+    /// VIII: then a neutrally buoyant body at rest stays at rest). Off only
+    /// to see what it corrects.
+    #[serde(default = "yes")]
+    pub coupling_correction: bool,
+}
+
+fn two_way() -> String {
+    "two-way".to_string()
+}
+
+fn yes() -> bool {
+    true
 }
 
 /// An isotropic elastic material with Rayleigh damping.
@@ -104,6 +118,10 @@ pub struct DeformableSpec {
     pub max_step: f64,
     /// Its name in the output.
     pub name: String,
+    /// How it and the fluid act on each other: `"two-way"` (the default),
+    /// `"one-way"` (it moves the fluid and feels nothing) or `"none"`.
+    #[serde(default = "two_way")]
+    pub coupling: String,
 }
 
 /// A rigid body.
@@ -126,6 +144,10 @@ pub struct RigidSpec {
     pub max_step: f64,
     /// Its name in the output.
     pub name: String,
+    /// How it and the fluid act on each other: `"two-way"` (the default),
+    /// `"one-way"` (it moves the fluid and feels nothing) or `"none"`.
+    #[serde(default = "two_way")]
+    pub coupling: String,
 }
 
 /// A thin sheet's material.
@@ -179,6 +201,10 @@ pub struct ShellSpec {
     pub newton_iterations: Option<i64>,
     /// Its name in the output.
     pub name: String,
+    /// How it and the fluid act on each other: `"two-way"` (the default),
+    /// `"one-way"` (it moves the fluid and feels nothing) or `"none"`.
+    #[serde(default = "two_way")]
+    pub coupling: String,
 }
 
 /// The fire's physics (Nguyen, Fedkiw and Jensen 2002).

@@ -34,8 +34,11 @@ pub struct WorldStep {
     pub droplets: usize,
     /// Wall-clock seconds of the step.
     pub seconds: f64,
-    /// Wall-clock seconds of its projection.
+    /// Wall-clock seconds of its projection (the coupled solve's included).
     pub projection_seconds: f64,
+    /// Wall-clock seconds of the two-way coupling: the coupled solve and the
+    /// forces on the solids' surfaces.
+    pub coupling_seconds: f64,
 }
 
 /// Everything that evolves: enough to continue exactly where the world was.
@@ -49,6 +52,9 @@ pub struct WorldState<const D: usize> {
     pub fluid: FluidState<D>,
     /// The solids, if the scene has any.
     pub solids: Option<SolidsState>,
+    /// The coupled solve's last pressure per cell, Pa (its next initial
+    /// guess), if the scene has solids.
+    pub coupling_pressure: Option<Vec<f64>>,
 }
 
 /// A scene being simulated.
@@ -200,6 +206,15 @@ impl<const D: usize> World<D> {
         };
         let fluid_idle =
             solids.is_some() && matches!(fluid, Fluid::Gas(_)) && spec.smoke_sources.is_empty();
+        let mut fluid = fluid;
+        if let (Some(solids), false) = (&solids, fluid_idle) {
+            // The fluid knows from the start where the solids are: a liquid
+            // holds none of its volume inside them.
+            fluid.set_moving_solids(solids.at_start(&grid, 0.0))?;
+            if let Some(liquid) = fluid.liquid_mut() {
+                liquid.continue_through_solids();
+            }
+        }
         Ok(Self {
             spec,
             grid,
@@ -323,6 +338,9 @@ impl<const D: usize> World<D> {
             ));
         }
         let started = Instant::now();
+        if self.steps == 0 {
+            self.prime_coupling(dt)?;
+        }
         // Where the solids start matters only to a fluid they move.
         let placement = match (&self.solids, self.fluid_idle) {
             (Some(solids), false) => Some(solids.placement()),
@@ -330,7 +348,7 @@ impl<const D: usize> World<D> {
         };
         let solids = self.advance_solids(dt)?;
         self.solids_into_fluid(placement, dt)?;
-        let projection = match self.moving_fluid() {
+        let mut projection = match self.moving_fluid() {
             Some(fluid) => {
                 fluid.advect_and_force(dt)?;
                 let projection = fluid.project(dt)?;
@@ -341,9 +359,37 @@ impl<const D: usize> World<D> {
             }
             None => None,
         };
+        let forces_started = Instant::now();
+        self.fluid_into_solids();
+        if let Some((p, _)) = &mut projection {
+            p.coupling_seconds += forces_started.elapsed().as_secs_f64();
+        }
         self.time += dt;
         self.steps += 1;
         Ok(self.report(dt, solids, projection, started))
+    }
+
+    /// Stage 3, the solids' side: the coupled solve's pressure on the
+    /// surfaces of the solids coupled two ways gives the forces of their
+    /// next step (`crate::coupling`); none acts where no solve ran.
+    fn fluid_into_solids(&mut self) {
+        let Some(solids) = &mut self.solids else {
+            return;
+        };
+        let pressure = (!self.fluid_idle)
+            .then(|| self.fluid.flow().coupling_pressure())
+            .flatten();
+        match pressure {
+            Some(p) if D == 3 => {
+                let sample = |x: [f64; 3]| {
+                    let mut at = [0.0; D];
+                    at.copy_from_slice(&x[..D]);
+                    p.at(at)
+                };
+                solids.take_fluid_forces(Some(&sample), self.grid.dx());
+            }
+            _ => solids.take_fluid_forces(None, self.grid.dx()),
+        }
     }
 
     /// Stage 1: the solids over the step (DESIGN.md, "One time step").
@@ -362,8 +408,25 @@ impl<const D: usize> World<D> {
         let (Some(solids), Some(placement)) = (&self.solids, placement) else {
             return Ok(());
         };
-        let moving = solids.moving_boundary(&placement, &self.grid, dt);
+        let moving = solids.moving_boundary(&placement, &self.grid, dt, [0.0; 3]);
         self.fluid.set_moving_solids(moving)
+    }
+
+    /// Before the first step, the forces of a coupled solve with the solids
+    /// where they start (`Solids::at_start`), so that the solids' first
+    /// step, which comes before the fluid's, does not go without them.
+    fn prime_coupling(&mut self, dt: f64) -> Result<(), SceneError> {
+        let Some(solids) = &self.solids else {
+            return Ok(());
+        };
+        if self.fluid_idle || !solids.any_two_way() {
+            return Ok(());
+        }
+        let moving = solids.at_start(&self.grid, dt);
+        self.fluid.set_moving_solids(moving)?;
+        self.fluid.prime_coupling(dt)?;
+        self.fluid_into_solids();
+        Ok(())
     }
 
     /// The fluid, unless it is a gas with nothing to move it.
@@ -385,6 +448,7 @@ impl<const D: usize> World<D> {
             time: self.time,
             dt,
             projection_seconds: projection.as_ref().map_or(0.0, |(p, _)| p.seconds),
+            coupling_seconds: projection.as_ref().map_or(0.0, |(p, _)| p.coupling_seconds),
             max_speed: projection.as_ref().map_or(0.0, |(_, speed)| *speed),
             projection: projection.map(|(p, _)| p.report),
             solids,
@@ -428,6 +492,10 @@ impl<const D: usize> World<D> {
             steps: self.steps,
             fluid: self.fluid.state(),
             solids: self.solids.as_ref().map(Solids::state),
+            coupling_pressure: self
+                .solids
+                .as_ref()
+                .map(|_| self.fluid.flow().coupling_guess()),
         }
     }
 
@@ -441,7 +509,12 @@ impl<const D: usize> World<D> {
         }
         self.fluid.set_state(state.fluid)?;
         match (&mut self.solids, state.solids) {
-            (Some(solids), Some(s)) => solids.set_state(s)?,
+            (Some(solids), Some(s)) => {
+                solids.set_state(s)?;
+                if let Some(p) = &state.coupling_pressure {
+                    self.fluid.flow_mut().restore_coupling_guess(p)?;
+                }
+            }
             (None, None) => {}
             _ => {
                 return Err(SceneError::invalid(

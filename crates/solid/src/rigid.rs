@@ -112,7 +112,9 @@ impl RigidBody {
         self.inertia
     }
 
-    pub(crate) fn inverse_inertia_world(&self, orientation: &UnitQuaternion<f64>) -> Matrix3<f64> {
+    /// The inverse of the inertia tensor turned to the world frame by
+    /// `orientation`, `R I^-1 R^T`, 1/(kg m^2).
+    pub fn inverse_inertia_world(&self, orientation: &UnitQuaternion<f64>) -> Matrix3<f64> {
         let r = orientation.to_rotation_matrix().into_inner();
         r * self.inertia.try_inverse().unwrap_or_else(Matrix3::zeros) * r.transpose()
     }

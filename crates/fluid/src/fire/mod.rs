@@ -33,7 +33,7 @@
 //! that pushes new fuel out of the band (how burning solids will feed the fire).
 
 use crate::error::{check, check_cell_field};
-use crate::flow::{Interface, MovingSolids, timed_step};
+use crate::flow::{Flow, Interface, MovingSolids, timed_step};
 use crate::gas::Gas;
 use crate::obstacles::solid_cells;
 use crate::{FluidError, SmokeSource};
@@ -237,6 +237,23 @@ impl<const D: usize> Fire<D> {
     /// Smoke density.
     pub fn smoke(&self) -> &Array<f32, D> {
         &self.gas.smoke
+    }
+
+    /// The coupled solve before the first step ([`Flow::prime_coupling`]):
+    /// the gas's buoyancy acts on its smoke and heat, not through gravity.
+    pub fn prime_coupling(&mut self, dt: f64) -> Result<(), FluidError> {
+        self.gas.flow.prime_coupling(dt, [0.0; D], None)?;
+        Ok(())
+    }
+
+    /// The flow core: velocity, projections, the coupled solve's pressure.
+    pub fn flow(&self) -> &Flow<D> {
+        &self.gas.flow
+    }
+
+    /// The flow core, to restore the coupled solve's initial guess.
+    pub fn flow_mut(&mut self) -> &mut Flow<D> {
+        &mut self.gas.flow
     }
 
     /// Pressure of the last projection, Pa.

@@ -316,6 +316,16 @@ impl<const D: usize> Liquid<D> {
         Ok(())
     }
 
+    /// The flow core: velocity, projections, the coupled solve's pressure.
+    pub fn flow(&self) -> &Flow<D> {
+        &self.flow
+    }
+
+    /// The flow core, to restore the coupled solve's initial guess.
+    pub fn flow_mut(&mut self) -> &mut Flow<D> {
+        &mut self.flow
+    }
+
     /// Pressure per cell of the last projection, Pa.
     pub fn pressure(&self) -> &[f64] {
         self.flow.pressure()
@@ -334,7 +344,44 @@ impl<const D: usize> Liquid<D> {
 
     /// The liquid's volume (area in 2D): inside the level set plus the droplets.
     pub fn volume(&self) -> f64 {
-        self.pls.inside_measure() + self.droplets.volume()
+        self.pls.inside_measure() - self.volume_in_moving_solids() + self.droplets.volume()
+    }
+
+    /// The liquid the level set, continued through the moving solids, puts
+    /// inside their cells, m^3 (cell by cell: a covered cell's share is the
+    /// smoothed Heaviside of its centre's `-phi / dx`). A solid holds no
+    /// liquid; this is the part of the level set's measure that is the
+    /// solid's own submerged volume.
+    fn volume_in_moving_solids(&self) -> f64 {
+        let Some(cells) = self.flow.moving_cells() else {
+            return 0.0;
+        };
+        let dx = self.grid.dx();
+        let cell = dx.powi(D as i32);
+        cells
+            .as_slice()
+            .iter()
+            .zip(self.pls.phi().as_slice())
+            .filter(|(covered, _)| **covered)
+            .map(|(_, &phi)| {
+                let x = (-f64::from(phi) / dx).clamp(-0.5, 0.5);
+                (x + 0.5) * cell
+            })
+            .sum()
+    }
+
+    /// Continues the level set through the cells the moving solids cover
+    /// from the liquid and air around them (each covered cell the mean of
+    /// its neighbours, layer by layer inward): the surface runs on through a
+    /// floating body as it does beside it, and what the body carries inside
+    /// it is never liquid of its own.
+    pub fn continue_through_solids(&mut self) {
+        let Some(cells) = self.flow.moving_cells() else {
+            return;
+        };
+        let mut known: Vec<bool> = cells.as_slice().iter().map(|c| !c).collect();
+        let layers = self.grid.cells().into_iter().max().unwrap_or(0);
+        meltburn_levelset::extrapolate::extrapolate(self.pls.phi_mut(), &mut known, layers);
     }
 
     /// The largest step the CFL condition allows
@@ -437,6 +484,7 @@ impl<const D: usize> Liquid<D> {
             .advect_faces(self.parameters.advection, dt, &mut self.advection);
         self.pls
             .advect(self.flow.velocity(), dt, self.parameters.level_set);
+        self.continue_through_solids();
         self.flow.finish_advection();
         self.apply_sources();
         self.flow.add_gravity(self.parameters.gravity, dt);
@@ -497,6 +545,18 @@ impl<const D: usize> Liquid<D> {
         let rejoined: Vec<([f64; D], f32, i8)> =
             landed.into_iter().map(|(x, r)| (x, r, -1)).collect();
         self.pls.add_particles(&rejoined);
+        self.continue_through_solids();
+    }
+
+    /// The coupled solve before the first step ([`Flow::prime_coupling`]),
+    /// with gravity and the free surface where the level set is.
+    pub fn prime_coupling(&mut self, dt: f64) -> Result<(), FluidError> {
+        self.flow.prime_coupling(
+            dt,
+            self.parameters.gravity,
+            Some(Interface::FreeSurface(self.pls.phi())),
+        )?;
+        Ok(())
     }
 
     fn apply_sources(&mut self) {

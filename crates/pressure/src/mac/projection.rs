@@ -206,6 +206,20 @@ impl<const D: usize> Projection<D> {
         dt: f64,
         source: Option<&Array<f32, D>>,
     ) -> Result<ProjectionReport, PressureError> {
+        self.project_with_known(velocity, dt, source, None)
+    }
+
+    /// [`Projection::project`] with the pressure beyond each Dirichlet face
+    /// `known(axis, face)`, Pa (`face` the linear index of the face normal
+    /// to `axis`; `None`: zero beyond every one, as in air and beyond open
+    /// walls). At a free surface the value is the interface's.
+    pub fn project_with_known(
+        &mut self,
+        velocity: &mut MacVelocity<D>,
+        dt: f64,
+        source: Option<&Array<f32, D>>,
+        known: Option<&(dyn Fn(usize, usize) -> f64 + Sync)>,
+    ) -> Result<ProjectionReport, PressureError> {
         if !(dt.is_finite() && dt > 0.0) {
             return Err(PressureError::Invalid {
                 what: "the time step",
@@ -244,13 +258,16 @@ impl<const D: usize> Projection<D> {
         self.rhs = rhs;
         let divergence_before = meltburn_linalg::vector::max_abs(&self.rhs) / scale;
         self.add_jump_terms();
+        if let Some(known) = known {
+            self.add_known_terms(known);
+        }
         let solve = self.solver.solve(
             self.assembly.system(),
             &mut self.rhs,
             &mut self.pressure,
             &self.tolerance,
         )?;
-        self.update_velocity(velocity, dt);
+        self.update_velocity(velocity, dt, known);
         let divergence_after = self.max_divergence(velocity, source);
         Ok(ProjectionReport {
             solve,
@@ -282,8 +299,43 @@ impl<const D: usize> Projection<D> {
         }
     }
 
-    /// `u -= dt/dx beta (p_upper - p_lower + s J)` on interior and Dirichlet faces.
-    fn update_velocity(&self, velocity: &mut MacVelocity<D>, dt: f64) {
+    /// `b += beta p_known` in the fluid cell beside each Dirichlet face: the
+    /// known pressure's part of `beta (p - p_known)`.
+    fn add_known_terms(&mut self, known: &(dyn Fn(usize, usize) -> f64 + Sync)) {
+        let cells = self.assembly.cells();
+        let cell_strides = cells.strides();
+        for a in 0..D {
+            let n = self.grid.cells()[a];
+            let shape = self.grid.face_shape(a);
+            let strides = strides_of(shape);
+            for (f, role) in self.assembly.roles[a].iter().enumerate() {
+                if *role != FaceRole::Dirichlet {
+                    continue;
+                }
+                let value = known(a, f);
+                if value == 0.0 {
+                    continue;
+                }
+                let face = meltburn_levelset::array::unravel(f, &shape, &strides);
+                let upper = face[a] < n && cells[face] == CellKind::Fluid;
+                let mut c = face;
+                if !upper {
+                    c[a] -= 1;
+                }
+                let cell: usize = (0..D).map(|b| c[b] * cell_strides[b]).sum();
+                self.rhs[cell] += self.assembly.coefficients[a][f] * value;
+            }
+        }
+    }
+
+    /// `u -= dt/dx beta (p_upper - p_lower + s J)` on interior and Dirichlet
+    /// faces, with `known` beyond the Dirichlet ones (zero without).
+    fn update_velocity(
+        &self,
+        velocity: &mut MacVelocity<D>,
+        dt: f64,
+        known: Option<&(dyn Fn(usize, usize) -> f64 + Sync)>,
+    ) {
         let pressure = &self.pressure;
         let cells = self.assembly.cells();
         let cell_strides = cells.strides();
@@ -294,11 +346,11 @@ impl<const D: usize> Projection<D> {
             let coefficients = &self.assembly.coefficients[a];
             let front = self.assembly.front.as_ref().map(|f| &f[a]);
             let face_strides = strides_of(self.grid.face_shape(a));
-            // The pressure of a cell: the unknown in fluid, zero in air and beyond
-            // an open wall.
-            let at = |index: [usize; D], inside: bool| -> f64 {
+            // The pressure of a cell: the unknown in fluid, the known value (zero
+            // without) in air and beyond an open wall.
+            let at = |index: [usize; D], inside: bool, f: usize| -> f64 {
                 if !inside || cells[index] != CellKind::Fluid {
-                    return 0.0;
+                    return known.map_or(0.0, |k| k(a, f));
                 }
                 pressure[(0..D).map(|b| index[b] * cell_strides[b]).sum::<usize>()]
             };
@@ -307,10 +359,10 @@ impl<const D: usize> Projection<D> {
                 if !matches!(roles[f], FaceRole::Interior | FaceRole::Dirichlet) {
                     return;
                 }
-                let upper = at(face, face[a] < n);
+                let upper = at(face, face[a] < n, f);
                 let mut below = face;
                 below[a] = face[a].saturating_sub(1);
-                let lower = at(below, face[a] > 0);
+                let lower = at(below, face[a] > 0, f);
                 let jump = front.map_or(0.0, |front| front[f].jump);
                 *u -= (scale * coefficients[f] * (upper - lower + jump)) as f32;
             });
