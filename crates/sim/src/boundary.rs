@@ -7,7 +7,9 @@
 //! divergence free against it keeps its volume.
 //!
 //! A cell is covered when its centre lies inside a rigid body's closed
-//! surface or inside a tetrahedron of an elastic volume (a voxelised
+//! surface, or inside a tetrahedron of an elastic volume where the
+//! material's level set, linear in the element, is negative: inside the
+//! embedded surface, not in the parts of boundary elements beyond it (a voxelised
 //! boundary, first order in the solid's position, as the static obstacles
 //! are). A covered cell's velocity is that of the solid's material at its
 //! centre: the rigid motion of the body over the step, or the barycentric
@@ -136,11 +138,14 @@ impl<'a> Coverage<'a> {
     }
 
     /// An elastic volume of tetrahedra `elements` over vertices that moved
-    /// over the step `dt` from `before` to `after`; coupled two ways with
-    /// `(density, coupled velocity)`, the velocity per vertex, if given.
+    /// over the step `dt` from `before` to `after`, its material where the
+    /// level set `phi` (per vertex; `None`: everywhere) is negative; coupled
+    /// two ways with `(density, coupled velocity)`, the velocity per vertex,
+    /// if given.
     pub(crate) fn add_tetrahedra(
         &mut self,
         elements: &[[u32; 4]],
+        phi: Option<&[f64]>,
         before: &[[f64; 3]],
         after: &[[f64; 3]],
         dt: f64,
@@ -179,6 +184,14 @@ impl<'a> Coverage<'a> {
                             + w[1] * values(tet[2] as usize)
                             + w[2] * values(tet[3] as usize)
                     };
+                    let material = phi.is_none_or(|phi| {
+                        let at = |i: u32| phi.get(i as usize).copied().unwrap_or(-1.0);
+                        w0 * at(tet[0]) + w[0] * at(tet[1]) + w[1] * at(tet[2]) + w[2] * at(tet[3])
+                            < 0.0
+                    });
+                    if !material {
+                        continue;
+                    }
                     let v = blend(&|i| motion[i]);
                     let two_way = coupled.map(|(density, velocity)| {
                         (density, blend(&|i| Vector3::from(velocity[i])))
@@ -361,7 +374,7 @@ mod tests {
             .iter()
             .map(|p| std::array::from_fn(|a| p[a] + shift[a]))
             .collect();
-        coverage.add_tetrahedra(&[[0, 1, 2, 3]], &before, &after, dt, None);
+        coverage.add_tetrahedra(&[[0, 1, 2, 3]], None, &before, &after, dt, None);
         let covered: Vec<usize> = (0..1000).filter(|&i| coverage.covered[i]).collect();
         assert!(covered.len() > 50);
         for i in covered {

@@ -5,11 +5,21 @@
 //!
 //! A surface triangle with barycentre `c`, area `A` and outward normal `n`
 //! takes the force `f = -p(c) A n` (the paper's rule). A rigid body sums them
-//! into a force and a torque about its centre of mass; an elastic volume
-//! gives a third of each to each corner of its triangle, and each corner, a
-//! point embedded in the mesh, shares it among the mesh vertices with its
-//! barycentric weights. The solids advance their next step with these
-//! forces, one step behind the fluid, as the paper staggers them.
+//! into a force and a torque about its centre of mass. The solids advance
+//! their next step with these forces, one step behind the fluid, as the
+//! paper staggers them.
+//!
+//! An elastic volume sums them the same way, over its embedded surface, and
+//! takes them as a rigid body would: each vertex `m (F / M + a x r)`, with
+//! `a = I^-1 tau` ([`MassProperties::spread`]), and the coupled solve sees
+//! the rigid part of its motion ([`MassProperties::rigid_part`]). The paper
+//! gives a third of each triangle's force to each of its nodes instead; one
+//! step behind the fluid, that drives the body's vibration with the water's
+//! own reaction to it, and an elastic cube at rest in water rings and blows
+//! up within a second (measured, with and without the vibration in the
+//! coupled solve). The fluid's pressure then moves, turns, floats and sinks
+//! an elastic body but does not deform it; its contacts and its own inertia
+//! do.
 //!
 //! The paper's surfaces have triangles much smaller than a grid cell; a
 //! coarse mesh (a box of twelve triangles) does not, and one sample per
@@ -25,8 +35,7 @@
 //! over a triangle under uniform pressure).
 
 use crate::SceneError;
-use meltburn_solid::SurfacePoint;
-use nalgebra::Vector3;
+use nalgebra::{Matrix3, Vector3};
 
 /// How a solid and the fluid act on each other.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -159,38 +168,84 @@ pub(crate) fn rigid_force(
     [force.x, force.y, force.z, torque.x, torque.y, torque.z]
 }
 
-/// The force of `pressure` on each of `vertices` mesh vertices, N, through
-/// the surface whose corners are the embedded `surface` points at
-/// `positions`, with `triangles` over them split to `spacing`.
-pub(crate) fn vertex_forces(
-    surface: &[SurfacePoint],
-    positions: &[[f64; 3]],
-    triangles: &[[u32; 3]],
-    vertices: usize,
-    spacing: f64,
-    pressure: &(impl Fn([f64; 3]) -> f64 + ?Sized),
-) -> Vec<[f64; 3]> {
-    let mut forces = vec![[0.0; 3]; vertices];
-    for t in triangles {
-        let corners = t.map(|v| Vector3::from(positions[v as usize]));
-        let mut on_corners = [Vector3::zeros(); 3];
-        triangle_samples(corners, spacing, pressure, |_, w, f| {
-            for (corner, weight) in on_corners.iter_mut().zip(w) {
-                *corner += weight * f;
-            }
-        });
-        for (&corner, f) in t.iter().zip(on_corners) {
-            let point = &surface[corner as usize];
-            for (&v, &w) in point.vertices.iter().zip(&point.weights) {
-                if let Some(target) = forces.get_mut(v as usize) {
-                    for a in 0..3 {
-                        target[a] += w * f[a];
-                    }
-                }
-            }
+/// The mass, centre of mass and inverse inertia tensor of a body of point
+/// masses: what its rigid motion needs.
+pub(crate) struct MassProperties<'a> {
+    positions: &'a [[f64; 3]],
+    masses: &'a [f64],
+    mass: f64,
+    /// Centre of mass, m.
+    pub centre: Vector3<f64>,
+    inverse_inertia: Matrix3<f64>,
+}
+
+impl<'a> MassProperties<'a> {
+    /// Of vertices at `positions` with `masses`, kg.
+    pub(crate) fn new(positions: &'a [[f64; 3]], masses: &'a [f64]) -> Self {
+        let mass: f64 = masses.iter().sum();
+        let centre = if mass > 0.0 {
+            positions
+                .iter()
+                .zip(masses)
+                .fold(Vector3::zeros(), |c, (x, &m)| c + m * Vector3::from(*x))
+                / mass
+        } else {
+            Vector3::zeros()
+        };
+        let inertia = positions
+            .iter()
+            .zip(masses)
+            .fold(Matrix3::zeros(), |i, (x, &m)| {
+                let r = Vector3::from(*x) - centre;
+                i + m * (Matrix3::identity() * r.norm_squared() - r * r.transpose())
+            });
+        Self {
+            positions,
+            masses,
+            mass,
+            centre,
+            inverse_inertia: inertia.try_inverse().unwrap_or_else(Matrix3::zeros),
         }
     }
-    forces
+
+    /// `V + w x r` at each vertex: the rigid motion with the linear and
+    /// angular momentum of `velocities`, `V = P / M`, `w = I^-1 L`.
+    pub(crate) fn rigid_part(&self, velocities: &[[f64; 3]]) -> Vec<[f64; 3]> {
+        if self.mass <= 0.0 {
+            return vec![[0.0; 3]; self.positions.len()];
+        }
+        let (momentum, angular) = self.positions.iter().zip(self.masses).zip(velocities).fold(
+            (Vector3::zeros(), Vector3::zeros()),
+            |(p, l), ((x, &m), v)| {
+                let mv = m * Vector3::from(*v);
+                (p + mv, l + (Vector3::from(*x) - self.centre).cross(&mv))
+            },
+        );
+        self.rigid_field(momentum / self.mass, self.inverse_inertia * angular)
+    }
+
+    /// `m (F / M + a x r)` at each vertex, `a = I^-1 tau`: the force
+    /// `[F, tau]` (`tau` about the centre of mass) spread as it would
+    /// accelerate a rigid body.
+    pub(crate) fn spread(&self, force: [f64; 6]) -> Vec<[f64; 3]> {
+        if self.mass <= 0.0 {
+            return vec![[0.0; 3]; self.positions.len()];
+        }
+        let linear = Vector3::new(force[0], force[1], force[2]) / self.mass;
+        let angular = self.inverse_inertia * Vector3::new(force[3], force[4], force[5]);
+        self.rigid_field(linear, angular)
+            .into_iter()
+            .zip(self.masses)
+            .map(|(a, &m)| a.map(|c| m * c))
+            .collect()
+    }
+
+    fn rigid_field(&self, linear: Vector3<f64>, angular: Vector3<f64>) -> Vec<[f64; 3]> {
+        self.positions
+            .iter()
+            .map(|x| (linear + angular.cross(&(Vector3::from(*x) - self.centre))).into())
+            .collect()
+    }
 }
 
 #[cfg(test)]
@@ -250,11 +305,47 @@ mod tests {
             for c in [f[0], f[2], f[3], f[4], f[5]] {
                 assert!(c.abs() < 1e-9 * weight, "{f:?}");
             }
-            // The same through the vertices: each corner is a vertex of its own.
-            let surface: Vec<SurfacePoint> = (0..8).map(SurfacePoint::vertex).collect();
-            let per_vertex = vertex_forces(&surface, &points, &triangles, 8, spacing, &pressure);
-            let total: f64 = per_vertex.iter().map(|v| v[1]).sum();
-            assert!((total - weight).abs() < 1e-9 * weight);
+        }
+    }
+
+    /// A force and a torque spread over point masses accelerate them as one
+    /// rigid body: the total force and the moment about the centre come back,
+    /// and a velocity field that is already rigid is its own rigid part.
+    #[test]
+    fn a_spread_force_moves_point_masses_as_a_rigid_body() {
+        let positions = [
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [0.0, 2.0, 0.0],
+            [0.0, 0.0, 1.5],
+        ];
+        let masses = [1.0, 2.0, 0.5, 1.5];
+        let body = MassProperties::new(&positions, &masses);
+        let load = [0.3, -2.0, 0.7, 0.2, 0.1, -0.4];
+        let forces = body.spread(load);
+        let total = forces
+            .iter()
+            .fold(Vector3::zeros(), |t, f| t + Vector3::from(*f));
+        let moment = positions
+            .iter()
+            .zip(&forces)
+            .fold(Vector3::zeros(), |t, (x, f)| {
+                t + (Vector3::from(*x) - body.centre).cross(&Vector3::from(*f))
+            });
+        for a in 0..3 {
+            assert!((total[a] - load[a]).abs() < 1e-12);
+            assert!((moment[a] - load[3 + a]).abs() < 1e-12, "{moment} {load:?}");
+        }
+        let spin = Vector3::new(0.2, -1.0, 0.5);
+        let drift = Vector3::new(1.0, 2.0, 3.0);
+        let rigid: Vec<[f64; 3]> = positions
+            .iter()
+            .map(|x| (drift + spin.cross(&(Vector3::from(*x) - body.centre))).into())
+            .collect();
+        for (a, b) in body.rigid_part(&rigid).iter().zip(&rigid) {
+            for c in 0..3 {
+                assert!((a[c] - b[c]).abs() < 1e-12);
+            }
         }
     }
 

@@ -578,25 +578,33 @@ impl Solids {
             if !volume.coupling.moves_fluid() {
                 continue;
             }
-            // Each vertex's velocity now, less what the last forces gave it.
+            // The body's rigid motion now, less what the last forces gave it
+            // (`crate::coupling`).
             let coupled: Option<Vec<[f64; 3]>> = volume.coupling.feels_fluid().then(|| {
                 let masses = volume.body.masses();
-                forces
+                let unpressed: Vec<[f64; 3]> = volume
+                    .body
+                    .velocities
                     .iter()
+                    .zip(forces)
                     .zip(masses)
-                    .zip(&volume.body.velocities)
-                    .map(|((f, &m), v)| {
-                        let pressed = if self.coupling_correction && m > 0.0 {
-                            f.map(|c| c * dt / m)
+                    .map(|((v, f), &m)| {
+                        if self.coupling_correction && m > 0.0 {
+                            std::array::from_fn(|a| v[a] - dt * f[a] / m)
                         } else {
-                            [0.0; 3]
-                        };
-                        std::array::from_fn(|a| v[a] - pressed[a] + kick[a])
+                            *v
+                        }
                     })
+                    .collect();
+                coupling::MassProperties::new(&volume.body.positions, masses)
+                    .rigid_part(&unpressed)
+                    .into_iter()
+                    .map(|v| std::array::from_fn(|a| v[a] + kick[a]))
                     .collect()
             });
             coverage.add_tetrahedra(
                 volume.body.elements(),
+                volume.material.as_ref().map(|m| m.mesh().phi()),
                 before,
                 &volume.body.positions,
                 dt,
@@ -667,15 +675,12 @@ impl Solids {
             }
             for (volume, target) in self.volumes.iter().zip(&mut forces.bodies) {
                 if volume.coupling.feels_fluid() {
+                    let body =
+                        coupling::MassProperties::new(&volume.body.positions, volume.body.masses());
                     let (points, triangles) = volume.body.surface();
-                    *target = coupling::vertex_forces(
-                        volume.body.surface_points(),
-                        &points,
-                        triangles,
-                        volume.body.positions.len(),
-                        spacing,
-                        pressure,
-                    );
+                    let load =
+                        coupling::rigid_force(&points, triangles, body.centre, spacing, pressure);
+                    *target = body.spread(load);
                 }
             }
         }
