@@ -403,7 +403,54 @@ impl Solids {
             solids.sheets.push(shell(&at, s, meshes)?);
         }
         solids.forces = solids.no_forces();
+        solids.check_apart()?;
         Ok(Some(solids))
+    }
+
+    /// Refuses rigid bodies that start inside one another or inside an
+    /// elastic volume or sheet: a vertex of one deeper than a hair inside
+    /// another's surface. Contact would throw them apart in the first step,
+    /// and a fluid coupled to them would be given two velocities in one place.
+    fn check_apart(&self) -> Result<(), SceneError> {
+        const HAIR: f64 = 1e-6;
+        let names = |b: usize| format!("rigid body {:?}", self.rigid_names[b]);
+        let mut others: Vec<(String, Vec<[f64; 3]>)> = self
+            .volumes
+            .iter()
+            .chain(&self.sheets)
+            .map(|v| (format!("solid {:?}", v.name), v.body.surface().0))
+            .collect();
+        for (b, body) in self.rigid.bodies().iter().enumerate() {
+            others.push((
+                names(b),
+                body.world_points().into_iter().map(Into::into).collect(),
+            ));
+        }
+        let rigid_start = others.len() - self.rigid.bodies().len();
+        for b in 0..self.rigid.bodies().len() {
+            let Some(collider) = self.rigid.collider(b) else {
+                continue;
+            };
+            let (lower, upper) = collider.bounds();
+            for (k, (name, points)) in others.iter().enumerate() {
+                if k == rigid_start + b {
+                    continue;
+                }
+                let inside = points.iter().find(|p| {
+                    (0..3).all(|a| p[a] > lower[a] && p[a] < upper[a])
+                        && collider.signed_distance(&Vector3::from(**p)).0 < -HAIR
+                });
+                if let Some(p) = inside {
+                    return Err(SceneError::invalid(
+                        names(b),
+                        format!(
+                            "overlaps {name} at the start (a point of it at {p:.3?} is inside): move them apart"
+                        ),
+                    ));
+                }
+            }
+        }
+        Ok(())
     }
 
     /// Advances every solid by `dt`, s. Where rigid bodies and deformable
