@@ -379,9 +379,44 @@ impl<const D: usize> Liquid<D> {
         let Some(cells) = self.flow.moving_cells() else {
             return;
         };
+        // Only the covered cells are visited, layer by layer: the solids are
+        // a small part of the grid.
         let mut known: Vec<bool> = cells.as_slice().iter().map(|c| !c).collect();
-        let layers = self.grid.cells().into_iter().max().unwrap_or(0);
-        meltburn_levelset::extrapolate::extrapolate(self.pls.phi_mut(), &mut known, layers);
+        let mut unknown: Vec<usize> = (0..known.len()).filter(|&c| !known[c]).collect();
+        let phi = self.pls.phi_mut();
+        let shape = phi.shape();
+        let strides = phi.strides();
+        let mut layer: Vec<(usize, f32)> = Vec::new();
+        while !unknown.is_empty() {
+            layer.clear();
+            let values = phi.as_slice();
+            for &c in &unknown {
+                let index = meltburn_levelset::array::unravel(c, &shape, &strides);
+                let (mut sum, mut count) = (0.0f64, 0u32);
+                for a in 0..D {
+                    if index[a] > 0 && known[c - strides[a]] {
+                        sum += f64::from(values[c - strides[a]]);
+                        count += 1;
+                    }
+                    if index[a] + 1 < shape[a] && known[c + strides[a]] {
+                        sum += f64::from(values[c + strides[a]]);
+                        count += 1;
+                    }
+                }
+                if count > 0 {
+                    layer.push((c, (sum / f64::from(count)) as f32));
+                }
+            }
+            if layer.is_empty() {
+                break; // solids fill the rest: nothing to continue from
+            }
+            let values = phi.as_mut_slice();
+            for &(c, v) in &layer {
+                values[c] = v;
+                known[c] = true;
+            }
+            unknown.retain(|&c| !known[c]);
+        }
     }
 
     /// The largest step the CFL condition allows
