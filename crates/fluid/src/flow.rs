@@ -71,6 +71,9 @@ pub struct Projected {
 pub struct MovingSolids<const D: usize> {
     /// Cells whose centre lies inside a moving solid.
     pub cells: Array<bool, D>,
+    /// How much of each cell the solids fill, from 0 to 1 (for a liquid's
+    /// volume, which does not count them).
+    pub fraction: Array<f32, D>,
     /// The velocity of the solids on every face of the cells they cover, m/s
     /// (read only there).
     pub velocity: MacVelocity<D>,
@@ -190,6 +193,11 @@ impl<const D: usize> Flow<D> {
     /// solid covers any).
     pub fn moving_cells(&self) -> Option<&Array<bool, D>> {
         self.moving.as_ref().map(|m| &m.cells)
+    }
+
+    /// How much of each cell the moving solids fill this step, 0 to 1.
+    pub fn moving_fraction(&self) -> Option<&Array<f32, D>> {
+        self.moving.as_ref().map(|m| &m.fraction)
     }
 
     /// The projection (cell kinds, assembled system, last pressure).

@@ -48,6 +48,7 @@ fn at_rest(grid: &Grid<3>, cells: Array<bool, 3>, density: f32) -> MovingSolids<
         })
     });
     MovingSolids {
+        fraction: Array::from_fn_par(grid.cells(), |c| f32::from(u8::from(cells[c]))),
         cells: cells.clone(),
         velocity: MacVelocity::zeros(grid),
         coupled: Some(CoupledSolids {

@@ -32,6 +32,7 @@ fn moving<const D: usize>(
         faces.component_mut(a).par_update(|_, u| *u = v as f32);
     }
     MovingSolids {
+        fraction: Array::from_fn_par(grid.cells(), |c| f32::from(u8::from(cells[c]))),
         cells,
         velocity: faces,
         coupled: None,

@@ -34,6 +34,10 @@ use nalgebra::{Isometry3, Matrix3, Point3, Vector3};
 pub(crate) struct Coverage<'a> {
     grid: &'a Grid<3>,
     covered: Vec<bool>,
+    /// How much of each cell the solids fill, from 0 to 1: `1/2 - d / dx`
+    /// clamped, with `d` the signed distance of its centre to a solid's
+    /// surface (a linear profile across the cell).
+    fraction: Vec<f32>,
     velocity: Vec<[f64; 3]>,
     /// The density of a two-way solid covering the cell, kg/m^3 (zero for
     /// one-way solids and uncovered cells).
@@ -60,6 +64,7 @@ impl<'a> Coverage<'a> {
         Self {
             grid,
             covered: vec![false; n],
+            fraction: vec![0.0; n],
             velocity: vec![[0.0; 3]; n],
             density: vec![0.0; n],
             coupled_velocity: vec![[0.0; 3]; n],
@@ -110,13 +115,22 @@ impl<'a> Coverage<'a> {
         self.coupled_velocity[flat] = coupled_velocity.into();
     }
 
-    /// A rigid body whose closed surface is inside where `inside` says, in
-    /// the box `bounds`, moved over the step `dt` from the pose `before` to
-    /// the pose `after`, coupled two ways if `coupled` says how.
+    /// Records the share of `cell` a solid whose surface is `distance` from
+    /// its centre (negative inside) fills; where solids meet, the larger.
+    fn fill(&mut self, cell: [usize; 3], distance: f64) {
+        let share = (0.5 - distance / self.grid.dx()).clamp(0.0, 1.0) as f32;
+        let flat = self.flat(cell);
+        self.fraction[flat] = self.fraction[flat].max(share);
+    }
+
+    /// A rigid body at signed distance `distance` (negative inside its
+    /// closed surface), in the box `bounds`, moved over the step `dt` from
+    /// the pose `before` to the pose `after`, coupled two ways if `coupled`
+    /// says how.
     pub(crate) fn add_rigid(
         &mut self,
         bounds: ([f64; 3], [f64; 3]),
-        inside: impl Fn(&Vector3<f64>) -> bool,
+        distance: impl Fn(&Vector3<f64>) -> f64,
         before: &Isometry3<f64>,
         after: &Isometry3<f64>,
         dt: f64,
@@ -124,10 +138,16 @@ impl<'a> Coverage<'a> {
     ) {
         // The material point now at x was at before * after^-1 * x.
         let back = before * after.inverse();
-        let cells: Vec<[usize; 3]> = self.cells_in(bounds.0, bounds.1).collect();
+        // A cell beyond the box each way, for the fraction the surface fills.
+        let dx = self.grid.dx();
+        let lower = bounds.0.map(|c| c - dx);
+        let upper = bounds.1.map(|c| c + dx);
+        let cells: Vec<[usize; 3]> = self.cells_in(lower, upper).collect();
         for cell in cells {
             let x = Vector3::from(self.grid.cell_center(cell));
-            if inside(&x) {
+            let d = distance(&x);
+            self.fill(cell, d);
+            if d < 0.0 {
                 let was = back * Point3::from(x);
                 let two_way = coupled
                     .as_ref()
@@ -184,12 +204,14 @@ impl<'a> Coverage<'a> {
                             + w[1] * values(tet[2] as usize)
                             + w[2] * values(tet[3] as usize)
                     };
-                    let material = phi.is_none_or(|phi| {
+                    // The material's level set here (a distance in the rest
+                    // shape), or a centre deep inside.
+                    let level = phi.map_or(-self.grid.dx(), |phi| {
                         let at = |i: u32| phi.get(i as usize).copied().unwrap_or(-1.0);
                         w0 * at(tet[0]) + w[0] * at(tet[1]) + w[1] * at(tet[2]) + w[2] * at(tet[3])
-                            < 0.0
                     });
-                    if !material {
+                    self.fill(cell, level);
+                    if level >= 0.0 {
                         continue;
                     }
                     let v = blend(&|i| motion[i]);
@@ -270,6 +292,7 @@ impl<'a> Coverage<'a> {
         });
         // The same data on the fluid's grid type (D is 3 here).
         let cells = Array::from_vec(grid.cells(), self.covered).ok()?;
+        let fraction = Array::from_vec(grid.cells(), self.fraction).ok()?;
         let coupled = match two_way {
             None => None,
             Some((cells, velocity, density, weight)) => Some(CoupledSolids {
@@ -282,6 +305,7 @@ impl<'a> Coverage<'a> {
         let velocity = MacVelocity::from_components(grid, on_grid(grid, velocity)?).ok()?;
         Some(MovingSolids {
             cells,
+            fraction,
             velocity,
             coupled,
         })
@@ -347,10 +371,14 @@ mod tests {
         let spin = 2.0; // rad/s about z
         let before = Isometry3::translation(centre.x, centre.y, centre.z);
         let after = Isometry3::new(centre, Vector3::z() * spin * dt);
-        let inside = |p: &Vector3<f64>| (p - centre).abs().max() < 0.2;
-        coverage.add_rigid(([0.3; 3], [0.7; 3]), inside, &before, &after, dt, None);
+        let distance = |p: &Vector3<f64>| (p - centre).abs().max() - 0.2;
+        coverage.add_rigid(([0.3; 3], [0.7; 3]), distance, &before, &after, dt, None);
         let n = coverage.covered.iter().filter(|&&c| c).count();
         assert_eq!(n, 4 * 4 * 4, "cell centres at 0.35 to 0.65");
+        // What the cube fills: its volume, 0.4^3 (the rotation is too small
+        // to move a centre across its surface).
+        let filled: f64 = coverage.fraction.iter().map(|&f| f64::from(f) * 1e-3).sum();
+        assert!((filled - 0.064).abs() < 1e-9, "{filled}");
         // The cell centre at (0.65, 0.45, 0.45) moved along the chord of its
         // arc: from the point the step's rotation took to it, about omega x r.
         let flat = (6 * 10 + 4) * 10 + 4;

@@ -609,7 +609,7 @@ impl Solids {
             });
             coverage.add_rigid(
                 collider.bounds(),
-                |p| collider.signed_distance(p).0 < 0.0,
+                |p| collider.signed_distance(p).0,
                 &start.rigid[b],
                 &now,
                 dt,

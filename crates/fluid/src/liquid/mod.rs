@@ -348,24 +348,24 @@ impl<const D: usize> Liquid<D> {
     }
 
     /// The liquid the level set, continued through the moving solids, puts
-    /// inside their cells, m^3 (cell by cell: a covered cell's share is the
-    /// smoothed Heaviside of its centre's `-phi / dx`). A solid holds no
+    /// inside them, m^3: over the cells, the share the solids fill times
+    /// the smoothed Heaviside of the centre's `-phi / dx`. A solid holds no
     /// liquid; this is the part of the level set's measure that is the
-    /// solid's own submerged volume.
+    /// solids' own submerged volume.
     fn volume_in_moving_solids(&self) -> f64 {
-        let Some(cells) = self.flow.moving_cells() else {
+        let Some(fraction) = self.flow.moving_fraction() else {
             return 0.0;
         };
         let dx = self.grid.dx();
         let cell = dx.powi(D as i32);
-        cells
+        fraction
             .as_slice()
             .iter()
             .zip(self.pls.phi().as_slice())
-            .filter(|(covered, _)| **covered)
-            .map(|(_, &phi)| {
+            .filter(|(f, _)| **f > 0.0)
+            .map(|(&f, &phi)| {
                 let x = (-f64::from(phi) / dx).clamp(-0.5, 0.5);
-                (x + 0.5) * cell
+                f64::from(f) * (x + 0.5) * cell
             })
             .sum()
     }
