@@ -319,14 +319,7 @@ impl<const D: usize> Flow<D> {
 
     /// Adds `dt g` to every face.
     pub fn add_gravity(&mut self, gravity: [f64; D], dt: f64) {
-        for (a, g) in gravity.iter().enumerate() {
-            let g = (g * dt) as f32;
-            if g != 0.0 {
-                for u in self.velocity.component_mut(a).as_mut_slice() {
-                    *u += g;
-                }
-            }
-        }
+        accelerate(&mut self.velocity, gravity, dt);
     }
 
     /// The solid boundary: every Neumann face, and every face inside a solid
@@ -402,12 +395,7 @@ impl<const D: usize> Flow<D> {
         interface: Option<Interface<'_, D>>,
     ) -> Result<Option<ProjectionReport>, FluidError> {
         let mut start = self.velocity.clone();
-        for (a, g) in gravity.iter().enumerate() {
-            let g = (g * dt) as f32;
-            for u in start.component_mut(a).as_mut_slice() {
-                *u += g;
-            }
-        }
+        accelerate(&mut start, gravity, dt);
         self.solve_coupling(Some(&start), dt, interface, None)
     }
 
@@ -660,6 +648,18 @@ impl<const D: usize> Flow<D> {
         self.projection.set_pressure(pressure)?;
         self.velocity = velocity;
         Ok(())
+    }
+}
+
+/// Adds `dt g` to every face of `velocity`.
+fn accelerate<const D: usize>(velocity: &mut MacVelocity<D>, gravity: [f64; D], dt: f64) {
+    for (a, g) in gravity.iter().enumerate() {
+        let g = (g * dt) as f32;
+        if g != 0.0 {
+            for u in velocity.component_mut(a).as_mut_slice() {
+                *u += g;
+            }
+        }
     }
 }
 

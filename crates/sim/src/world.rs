@@ -137,7 +137,7 @@ impl<const D: usize> World<D> {
             || !spec.fuels.is_empty()
             || !spec.ignitions.is_empty()
             || !spec.fuel_sources.is_empty();
-        let (fluid, covered) = match (liquid_scene, fire_scene) {
+        let (mut fluid, covered) = match (liquid_scene, fire_scene) {
             (true, true) => {
                 return Err(SceneError::invalid(
                     "fuels",
@@ -206,7 +206,6 @@ impl<const D: usize> World<D> {
         };
         let fluid_idle =
             solids.is_some() && matches!(fluid, Fluid::Gas(_)) && spec.smoke_sources.is_empty();
-        let mut fluid = fluid;
         if let (Some(solids), false) = (&solids, fluid_idle) {
             // The fluid knows from the start where the solids are: a liquid
             // holds none of its volume inside them.
