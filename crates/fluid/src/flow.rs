@@ -13,8 +13,11 @@
 
 use crate::FluidError;
 use crate::coupling::{CoupledSolids, CouplingSolve, SurfacePressure};
-use meltburn_levelset::advection::{AdvectionScheme, AdvectionScratch, Carried, Layout, advect};
+use meltburn_levelset::advection::{
+    AdvectionScheme, AdvectionScratch, Carried, Layout, advect_fields,
+};
 use meltburn_levelset::array::strides_of;
+use meltburn_levelset::barrier::{Barrier, Sheets};
 use meltburn_levelset::extrapolate::extrapolate;
 use meltburn_levelset::velocity_advection::{NodeScratch, advect_velocity_at_nodes};
 use meltburn_levelset::{Array, Grid, MacVelocity};
@@ -22,6 +25,7 @@ use meltburn_pressure::{
     CellKind, Density, Domain, FaceRole, Front, Projection, ProjectionReport, SolverKind,
     Tolerance, Wall,
 };
+use std::sync::Arc;
 use std::time::Instant;
 
 /// How the flow is solved: what the projection needs to know besides the cells.
@@ -80,6 +84,23 @@ pub struct MovingSolids<const D: usize> {
     /// Those of the solids that the fluid pushes back (`None`: none does),
     /// for the coupled solve ([`crate::coupling`]).
     pub coupled: Option<CoupledSolids<D>>,
+    /// Thin sheets among the solids (`None`: none is).
+    pub sheets: Option<MovingSheets<D>>,
+}
+
+/// Thin sheets in the fluid (cloth, shells; Guendelman, Selle, Losasso and
+/// Fedkiw 2005): thinner than a cell, they cover no cell but close the faces
+/// whose segment between cell centres they cross, and nothing the flow
+/// carries passes them.
+#[derive(Clone, Debug)]
+pub struct MovingSheets<const D: usize> {
+    /// Per axis, the faces a sheet closes: Neumann faces of the projection,
+    /// at the sheet's velocity ([`MovingSolids::velocity`] holds it there).
+    pub closed: [Array<bool, D>; D],
+    /// The sheets' triangles where they are at the end of the step, which
+    /// the advection's characteristics and samples do not cross
+    /// ([`meltburn_levelset::barrier`]).
+    pub barrier: Arc<Sheets>,
 }
 
 /// The flow on a MAC grid: face velocities, the cells obstacles cover, the
@@ -133,7 +154,7 @@ impl<const D: usize> Flow<D> {
         let cells = kinds(&solid, interface.as_ref());
         let projection = Projection::new(
             grid,
-            &domain(&cells, &settings, interface),
+            &domain(&cells, &settings, interface, None),
             settings.solver,
             settings.tolerance,
         )?;
@@ -200,6 +221,15 @@ impl<const D: usize> Flow<D> {
         self.moving.as_ref().map(|m| &m.fraction)
     }
 
+    /// The thin sheets in the fluid this step, as a barrier to what it
+    /// carries (`None`: there is none).
+    pub fn barrier(&self) -> Option<&dyn Barrier<D>> {
+        self.moving
+            .as_ref()
+            .and_then(|m| m.sheets.as_ref())
+            .map(|s| s.barrier.as_ref() as &dyn Barrier<D>)
+    }
+
     /// The projection (cell kinds, assembled system, last pressure).
     pub fn projection(&self) -> &Projection<D> {
         &self.projection
@@ -254,6 +284,24 @@ impl<const D: usize> Flow<D> {
                 coupled.check(&self.grid)?;
             }
         }
+        let closed = |m: &Option<MovingSolids<D>>| {
+            m.as_ref()
+                .and_then(|m| m.sheets.as_ref())
+                .map(|s| s.closed.clone())
+        };
+        if let Some(sheets) = moving.as_ref().and_then(|m| m.sheets.as_ref())
+            && let Some(a) = (0..D).find(|&a| sheets.closed[a].shape() != self.grid.face_shape(a))
+        {
+            return Err(FluidError::Shape {
+                field: "faces closed by sheets",
+                source: meltburn_levelset::array::ShapeError {
+                    shape: self.grid.face_shape(a).to_vec(),
+                    expected: self.grid.face_shape(a).iter().product(),
+                    actual: sheets.closed[a].len(),
+                },
+            });
+        }
+        self.solids_moved |= closed(&self.moving) != closed(&moving);
         // The mask is updated where it stands: no new array each step.
         let cells = moving.as_ref().map(|m| m.cells.as_slice());
         for (f, (s, &o)) in self
@@ -289,7 +337,20 @@ impl<const D: usize> Flow<D> {
         nodes: &mut NodeScratch<D>,
     ) {
         let open = self.open_walls();
-        advect_velocity_at_nodes(scheme, &self.velocity, dt, open, &mut self.advected, nodes);
+        let barrier = self
+            .moving
+            .as_ref()
+            .and_then(|m| m.sheets.as_ref())
+            .map(|s| s.barrier.as_ref() as &dyn Barrier<D>);
+        advect_velocity_at_nodes(
+            scheme,
+            &self.velocity,
+            dt,
+            open,
+            &mut self.advected,
+            nodes,
+            barrier,
+        );
     }
 
     /// Writes into [`Flow::advected_mut`] each velocity component carried by the flow
@@ -301,18 +362,24 @@ impl<const D: usize> Flow<D> {
         dt: f64,
         scratch: &mut AdvectionScratch<D>,
     ) {
+        let barrier = self
+            .moving
+            .as_ref()
+            .and_then(|m| m.sheets.as_ref())
+            .map(|s| s.barrier.as_ref() as &dyn Barrier<D>);
         for a in 0..D {
-            advect(
+            advect_fields(
                 scheme,
-                Carried::new(
+                &mut [Carried::new(
                     self.velocity.component(a),
                     self.advected.component_mut(a),
                     0.0,
-                ),
+                )],
                 Layout::faces(a),
                 &self.velocity,
                 dt,
                 scratch,
+                barrier,
             );
         }
     }
@@ -360,8 +427,13 @@ impl<const D: usize> Flow<D> {
             self.cells = kinds(&self.solid, interface.as_ref());
         }
         if interface.is_some() || self.solids_moved {
+            let closed = self
+                .moving
+                .as_ref()
+                .and_then(|m| m.sheets.as_ref())
+                .map(|s| &s.closed);
             self.projection
-                .set_domain(&domain(&self.cells, &self.settings, interface))?;
+                .set_domain(&domain(&self.cells, &self.settings, interface, closed))?;
             self.solids_moved = false;
         }
         // The coupled solve reads u* before the boundary overwrites it.
@@ -452,6 +524,7 @@ impl<const D: usize> Flow<D> {
             },
             free_surface,
             front,
+            closed_faces: moving.sheets.as_ref().map(|s| &s.closed),
         };
         let solve = match &mut self.coupling {
             Some(solve) => {
@@ -664,7 +737,7 @@ fn accelerate<const D: usize>(velocity: &mut MacVelocity<D>, gravity: [f64; D], 
 }
 
 /// The velocity a face of a solid holds: the moving solids' where one
-/// touches it, zero where a static obstacle does (a face of a static obstacle
+/// touches it or a sheet closes it, zero where a static obstacle does (a face of a static obstacle
 /// keeps still even where a moving solid touches it).
 fn solid_face_velocity<const D: usize>(
     obstacles: &Array<bool, D>,
@@ -679,7 +752,8 @@ fn solid_face_velocity<const D: usize>(
     });
     let above = (face[a] < obstacles.shape()[a]).then_some(face);
     let static_side = below.iter().chain(above.iter()).any(|&c| obstacles[c]);
-    let moving_side = below.iter().chain(above.iter()).any(|&c| moving.cells[c]);
+    let sheet = moving.sheets.as_ref().is_some_and(|s| s.closed[a][face]);
+    let moving_side = sheet || below.iter().chain(above.iter()).any(|&c| moving.cells[c]);
     if moving_side && !static_side {
         moving.velocity.component(a)[face]
     } else {
@@ -712,6 +786,7 @@ fn domain<'a, const D: usize>(
     cells: &'a Array<CellKind, D>,
     settings: &FlowSettings<D>,
     interface: Option<Interface<'a, D>>,
+    closed_faces: Option<&'a [Array<bool, D>; D]>,
 ) -> Domain<'a, D> {
     let (free_surface, front) = match interface {
         None => (None, None),
@@ -724,6 +799,7 @@ fn domain<'a, const D: usize>(
         density: Density::Uniform(settings.density),
         free_surface,
         front,
+        closed_faces,
     }
 }
 

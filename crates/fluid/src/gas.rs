@@ -164,6 +164,7 @@ impl<const D: usize> Gas<D> {
             self.flow.velocity(),
             dt,
             &mut self.scratch.cell,
+            self.flow.barrier(),
         );
         std::mem::swap(&mut self.smoke, &mut self.scratch.smoke);
         std::mem::swap(&mut self.temperature, &mut self.scratch.temperature);

@@ -19,7 +19,7 @@ mod smoke;
 pub use coupling::{CoupledSolids, SurfacePressure};
 pub use error::{FluidError, choice};
 pub use fire::{DivergenceBand, Fire, FireParameters, FireState, FireStep, FuelSource};
-pub use flow::{Flow, FlowSettings, Interface, MovingSolids, Projected};
+pub use flow::{Flow, FlowSettings, Interface, MovingSheets, MovingSolids, Projected};
 pub use liquid::{Droplets, Liquid, LiquidParameters, LiquidSource, LiquidState, LiquidStep};
 pub use meltburn_levelset::advection::{self, AdvectionScheme};
 pub use parameters::{GasParameters, SmokeSource};

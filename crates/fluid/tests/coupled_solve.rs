@@ -57,6 +57,7 @@ fn at_rest(grid: &Grid<3>, cells: Array<bool, 3>, density: f32) -> MovingSolids<
             velocity: fall,
             density: faces,
         }),
+        sheets: None,
     }
 }
 

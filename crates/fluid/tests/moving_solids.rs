@@ -36,6 +36,7 @@ fn moving<const D: usize>(
         cells,
         velocity: faces,
         coupled: None,
+        sheets: None,
     }
 }
 
@@ -146,4 +147,108 @@ fn a_moving_ball_holds_its_faces_and_the_fluid_stays_divergence_free() {
         * dx
         * dx;
     assert!(top.abs() < 1e-6, "net outflow {top} m^3/s");
+}
+
+/// The twelve triangles of the closed box `(lower, upper)`.
+fn box_sheet(lower: [f64; 3], upper: [f64; 3]) -> Vec<[[f64; 3]; 3]> {
+    let corner = |c: usize| -> [f64; 3] {
+        std::array::from_fn(|a| if c >> a & 1 == 1 { upper[a] } else { lower[a] })
+    };
+    let mut triangles = Vec::new();
+    for a in 0..3 {
+        let (b, c) = ((a + 1) % 3, (a + 2) % 3);
+        for side in 0..2 {
+            let q = [0, 1 << b, (1 << b) | (1 << c), 1 << c].map(|k| corner(k | side << a));
+            triangles.push([q[0], q[1], q[2]]);
+            triangles.push([q[0], q[2], q[3]]);
+        }
+    }
+    triangles
+}
+
+/// Hot smoke inside a closed box of sheets (Guendelman et al. 2005, the
+/// crossing test): it rises and swirls against the sheet but not one part of
+/// it passes, though the box's sides fall between grid lines and cell
+/// centres at no particular place; the faces the sheet closes stay at its
+/// velocity, rest.
+#[test]
+fn hot_smoke_stays_inside_a_closed_sheet() {
+    use meltburn_fluid::MovingSheets;
+    use meltburn_levelset::barrier::Sheets;
+    use std::sync::Arc;
+    let grid = Grid::new([0.0; 3], [1.0; 3], [20; 3]).unwrap();
+    let walls = [
+        [Wall::Closed; 2],
+        [Wall::Closed, Wall::Open],
+        [Wall::Closed; 2],
+    ];
+    let mut parameters = GasParameters::air([0.0, -9.81, 0.0]);
+    parameters.walls = walls;
+    let (mut gas, _) = Smoke::new(&grid, parameters, &[], &[]).unwrap();
+    let sheets = Sheets::new(&grid, box_sheet([0.27, 0.18, 0.31], [0.74, 0.66, 0.69]));
+    let mut closed: [Array<bool, 3>; 3] =
+        std::array::from_fn(|a| Array::new(grid.face_shape(a), false));
+    sheets.face_crossings(|a, face, _, _| closed[a][face] = true);
+    assert!(closed.iter().all(|c| c.as_slice().iter().any(|&f| f)));
+    let cells = Array::new(grid.cells(), false);
+    gas.set_moving_solids(Some(MovingSolids {
+        fraction: Array::new(grid.cells(), 0.0),
+        cells,
+        velocity: MacVelocity::zeros(&grid),
+        coupled: None,
+        sheets: Some(MovingSheets {
+            closed: closed.clone(),
+            barrier: Arc::new(sheets),
+        }),
+    }))
+    .unwrap();
+    let inside = |c: [usize; 3]| {
+        let x = grid.cell_center(c);
+        (x[0] > 0.27 && x[0] < 0.74) && (x[1] > 0.18 && x[1] < 0.66) && (x[2] > 0.31 && x[2] < 0.69)
+    };
+    let mut state = gas.state();
+    state.density = Array::from_fn_par(grid.cells(), |c| {
+        let x = grid.cell_center(c);
+        f32::from(u8::from(inside(c) && x[1] < 0.35 && x[0] < 0.45))
+    });
+    state.temperature = Array::from_fn_par(grid.cells(), |c| 290.0 + 310.0 * state.density[c]);
+    let total: f64 = state.density.as_slice().iter().map(|&d| f64::from(d)).sum();
+    gas.set_state(state).unwrap();
+    for _ in 0..60 {
+        gas.step(0.01).unwrap();
+    }
+    let density = gas.density();
+    let outside: f64 = (0..grid.cell_count())
+        .map(|c| density.unravel(c))
+        .filter(|&c| !inside(c))
+        .map(|c| f64::from(density[c]))
+        .sum();
+    assert_eq!(outside, 0.0, "smoke outside the sheet");
+    let moved: f64 = (0..grid.cell_count())
+        .map(|c| density.unravel(c))
+        .map(|c| f64::from(density[c]) * grid.cell_center(c)[1])
+        .sum::<f64>()
+        / total;
+    assert!(moved > 0.3, "the smoke rose to {moved}");
+    for a in 0..3 {
+        for (u, &c) in gas
+            .velocity()
+            .component(a)
+            .as_slice()
+            .iter()
+            .zip(closed[a].as_slice())
+        {
+            if c {
+                assert_eq!(*u, 0.0);
+            }
+        }
+    }
+    // The flow inside ran: the hot gas moves.
+    let fastest = gas
+        .velocity()
+        .component(1)
+        .as_slice()
+        .iter()
+        .fold(0.0f32, |m, u| m.max(u.abs()));
+    assert!(fastest > 0.05, "{fastest}");
 }

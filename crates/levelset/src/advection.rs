@@ -17,6 +17,7 @@
 //! second order where the flow is smooth; the result is clamped to the range of
 //! the samples the forward step blended, which keeps it free of new extrema.
 
+use crate::barrier::{Barrier, VisibleStencil, clip, visible_stencil};
 use crate::grid::{cell_offset, face_offset};
 use crate::sample::{self, Boundary};
 use crate::{Array, Grid, MacVelocity};
@@ -208,7 +209,7 @@ pub fn advect<const D: usize>(
     dt: f64,
     scratch: &mut AdvectionScratch<D>,
 ) {
-    advect_fields(scheme, &mut [carried], layout, velocity, dt, scratch);
+    advect_fields(scheme, &mut [carried], layout, velocity, dt, scratch, None);
 }
 
 /// Advects fields sampled alike over `dt` with `scheme`: the characteristics
@@ -225,6 +226,11 @@ pub fn advect<const D: usize>(
 /// instead feeds an inflow its own momentum every step, which with strong
 /// buoyancy grows without bound. The forward trace of the correction reads
 /// beyond the ends by `boundary`: it only estimates the error of `q_hat`.
+///
+/// Where a `barrier` (thin sheets) stands in the flow, the characteristics
+/// stop short of it and the samples near it see only their own side
+/// ([`crate::barrier`]); there the step is semi-Lagrangian, as the
+/// correction's forward trace would read across the sheet.
 pub fn advect_fields<const D: usize>(
     scheme: AdvectionScheme,
     fields: &mut [Carried<'_, D>],
@@ -232,6 +238,7 @@ pub fn advect_fields<const D: usize>(
     velocity: &MacVelocity<D>,
     dt: f64,
     scratch: &mut AdvectionScratch<D>,
+    barrier: Option<&dyn Barrier<D>>,
 ) {
     let Some(shape) = fields.first().map(|c| c.field.shape()) else {
         return;
@@ -255,7 +262,11 @@ pub fn advect_fields<const D: usize>(
         let departure = |dt: f64| {
             let mid: [f64; D] = std::array::from_fn(|a| point[a] - 0.5 * dt * u0[a]);
             let u1 = velocity.sample(mid);
-            std::array::from_fn(|a| point[a] - dt * u1[a])
+            let end = std::array::from_fn(|a| point[a] - dt * u1[a]);
+            match barrier {
+                Some(b) => clip(b, point, end, grid.dx()),
+                None => end,
+            }
         };
         traces[0] = to_index(departure(dt));
         if back_too {
@@ -270,6 +281,45 @@ pub fn advect_fields<const D: usize>(
     } = scratch;
     let traces = &*traces;
     let any_open = layout.open.iter().flatten().any(|&o| o);
+    let lower = grid.lower();
+    let dx = grid.dx();
+    let world = |x: [f64; D]| -> [f64; D] {
+        std::array::from_fn(|a| lower[a] + (x[a] + layout.offset[a]) * dx)
+    };
+    // Near a barrier: the stencil at the departure point `x` seen from there
+    // (`None`: away from every barrier, the plain stencil).
+    let seen = |x: [f64; D]| -> Option<Option<VisibleStencil<D>>> {
+        let b = barrier?;
+        let point = world(x);
+        b.near(point).then(|| {
+            visible_stencil(
+                shape,
+                x,
+                layout.boundary,
+                point,
+                |i| position(grid, i, layout.offset),
+                b,
+            )
+        })
+    };
+    // The value a sample near a barrier takes: the blend of what its
+    // departure point sees, else its own (where the characteristic began),
+    // with the stencil's range.
+    let blocked = |q: &Array<f32, D>, index: [usize; D], x: [f64; D]| -> Option<(f32, f32, f32)> {
+        let stencil = seen(x)?;
+        Some(match stencil {
+            None => (q[index], q[index], q[index]),
+            Some(s) => {
+                let mut min = f32::INFINITY;
+                let mut max = f32::NEG_INFINITY;
+                for &i in &s.samples[..s.count] {
+                    min = min.min(q[i]);
+                    max = max.max(q[i]);
+                }
+                (s.blend(|i| f64::from(q[i])) as f32, min, max)
+            }
+        })
+    };
     for Carried {
         field: q,
         out,
@@ -292,14 +342,18 @@ pub fn advect_fields<const D: usize>(
             AdvectionScheme::SemiLagrangian => {
                 out.par_update(|index, value| {
                     let x = widen(traces[index][0]);
-                    *value = with_outside(x, sample::linear(q, x, layout.boundary));
+                    let inside = match blocked(q, index, x) {
+                        Some((v, _, _)) => v,
+                        None => sample::linear(q, x, layout.boundary),
+                    };
+                    *value = with_outside(x, inside);
                 });
             }
             AdvectionScheme::MacCormack => {
                 packed.par_update(|index, entry| {
                     let x = widen(traces[index][0]);
-                    let (inside, mut min, mut max) =
-                        sample::linear_with_range(q, x, layout.boundary);
+                    let (inside, mut min, mut max) = blocked(q, index, x)
+                        .unwrap_or_else(|| sample::linear_with_range(q, x, layout.boundary));
                     let value = with_outside(x, inside);
                     if value != inside {
                         min = min.min(outside);
@@ -312,9 +366,19 @@ pub fn advect_fields<const D: usize>(
                     forward.par_update(|index, value| *value = packed[index][0]);
                 }
                 let (packed, forward) = (&*packed, &*forward);
+                let near = |index: [usize; D]| {
+                    barrier.is_some_and(|b| {
+                        let here = position(grid, index, layout.offset);
+                        b.near(here) || b.near(world(widen(traces[index][0])))
+                    })
+                };
                 out.par_update(|index, value| {
-                    let check = sample::linear(forward, widen(traces[index][1]), layout.boundary);
                     let [ahead, min, max] = packed[index];
+                    if near(index) {
+                        *value = ahead;
+                        return;
+                    }
+                    let check = sample::linear(forward, widen(traces[index][1]), layout.boundary);
                     *value = (ahead + 0.5 * (q[index] - check)).clamp(min, max);
                 });
             }

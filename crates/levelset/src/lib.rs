@@ -19,6 +19,7 @@
 
 pub mod advection;
 pub mod array;
+pub mod barrier;
 pub mod extrapolate;
 pub mod geometry;
 pub mod grid;

@@ -18,7 +18,7 @@ pub enum Boundary {
 /// The two samples bracketing coordinate `x` along an axis of `n` samples, and
 /// the weight of the second.
 #[inline(always)]
-fn bracket(x: f64, n: usize, boundary: Boundary) -> (usize, usize, f64) {
+pub(crate) fn bracket(x: f64, n: usize, boundary: Boundary) -> (usize, usize, f64) {
     if n == 1 {
         return (0, 0, 0.0);
     }

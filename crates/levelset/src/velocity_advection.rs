@@ -17,6 +17,7 @@
 //! advected velocity in one gather.
 
 use crate::advection::{AdvectionScheme, Layout};
+use crate::barrier::{Barrier, clip, visible_stencil};
 use crate::sample;
 use crate::{Array, MacVelocity};
 
@@ -68,6 +69,10 @@ fn corner_offsets<const D: usize>(axis: usize, corner: usize) -> [usize; D] {
 /// `scheme`, advected at the nodes (see the module). Beyond the sides where
 /// `open[a][side]` holds lies still air, which the flow brings in where it
 /// enters; elsewhere the velocity is held constant past the walls.
+///
+/// Near a `barrier` (thin sheets) the characteristics stop short of it, the
+/// nodes' samples see only their own side, and the step is semi-Lagrangian
+/// ([`crate::barrier`]).
 pub fn advect_velocity_at_nodes<const D: usize>(
     scheme: AdvectionScheme,
     velocity: &MacVelocity<D>,
@@ -75,16 +80,26 @@ pub fn advect_velocity_at_nodes<const D: usize>(
     open: [[bool; 2]; D],
     out: &mut MacVelocity<D>,
     scratch: &mut NodeScratch<D>,
+    barrier: Option<&dyn Barrier<D>>,
 ) {
     let grid = velocity.grid();
     let cells = grid.cells();
     let shape = scratch.nodes.shape();
     let faces = velocity.components();
-    // The mean of the faces of each component around each node.
+    let (lower, dx) = (grid.lower(), grid.dx());
+    let node_position =
+        |n: [usize; D]| -> [f64; D] { std::array::from_fn(|a| lower[a] + n[a] as f64 * dx) };
+    // Whether the segment from `a` to `b` crosses the barrier.
+    let hidden = |a: [f64; D], b: [f64; D]| barrier.is_some_and(|w| w.crossing(a, b).is_some());
+    // The mean of the faces of each component around each node (near a
+    // barrier, of those on the node's side).
     scratch.nodes.par_update(|node, u| {
+        let here = node_position(node);
+        let near = barrier.is_some_and(|b| b.near(here));
         for (a, value) in u.iter_mut().enumerate() {
             let component = &faces[a];
             let mut total = 0.0f32;
+            let mut count = 0;
             for corner in 0..1usize << (D - 1) {
                 let offset = corner_offsets::<D>(a, corner);
                 let mut face = node;
@@ -94,14 +109,17 @@ pub fn advect_velocity_at_nodes<const D: usize>(
                         face[b] = (node[b] + offset[b]).saturating_sub(1).min(cells[b] - 1);
                     }
                 }
+                if near && hidden(here, grid.face_center(a, face)) {
+                    continue;
+                }
                 total += component[face];
+                count += 1;
             }
-            *value = total / (1 << (D - 1)) as f32;
+            *value = if count > 0 { total / count as f32 } else { 0.0 };
         }
     });
     let nodes = &scratch.nodes;
     let back_too = scheme == AdvectionScheme::MacCormack;
-    let (lower, dx) = (grid.lower(), grid.dx());
     let inverse_dx = 1.0 / dx;
     scratch.traces.par_update(|node, traces| {
         let point: [f64; D] = std::array::from_fn(|a| lower[a] + node[a] as f64 * dx);
@@ -109,7 +127,12 @@ pub fn advect_velocity_at_nodes<const D: usize>(
         let departure = |dt: f64| -> [f32; D] {
             let mid: [f64; D] = std::array::from_fn(|a| point[a] - 0.5 * dt * f64::from(u0[a]));
             let u1 = velocity.sample(mid);
-            std::array::from_fn(|a| ((point[a] - dt * u1[a] - lower[a]) * inverse_dx) as f32)
+            let end: [f64; D] = std::array::from_fn(|a| point[a] - dt * u1[a]);
+            let end = match barrier {
+                Some(b) => clip(b, point, end, dx),
+                None => end,
+            };
+            std::array::from_fn(|a| ((end[a] - lower[a]) * inverse_dx) as f32)
         };
         traces[0] = departure(dt);
         if back_too {
@@ -120,9 +143,39 @@ pub fn advect_velocity_at_nodes<const D: usize>(
     let boundary = layout.boundary;
     let widen = |x: [f32; D]| -> [f64; D] { std::array::from_fn(|a| f64::from(x[a])) };
     let traces = &scratch.traces;
+    let world = |x: [f64; D]| -> [f64; D] { std::array::from_fn(|a| lower[a] + x[a] * dx) };
+    let node_position =
+        |n: [usize; D]| -> [f64; D] { std::array::from_fn(|a| lower[a] + n[a] as f64 * dx) };
+    // Near a barrier: what the departure point sees, else the node's own.
+    let blocked = |node: [usize; D], x: [f64; D]| -> Option<([f32; D], [f32; D], [f32; D])> {
+        let b = barrier?;
+        let point = world(x);
+        if !b.near(point) {
+            return None;
+        }
+        let own = nodes[node];
+        let Some(s) = visible_stencil(shape, x, boundary, point, node_position, b) else {
+            return Some((own, own, own));
+        };
+        let mut min = [f32::INFINITY; D];
+        let mut max = [f32::NEG_INFINITY; D];
+        for &i in &s.samples[..s.count] {
+            for c in 0..D {
+                min[c] = min[c].min(nodes[i][c]);
+                max[c] = max[c].max(nodes[i][c]);
+            }
+        }
+        let value = std::array::from_fn(|c| s.blend(|i| f64::from(nodes[i][c])) as f32);
+        Some((value, min, max))
+    };
+    let near = |node: [usize; D]| {
+        barrier
+            .is_some_and(|b| b.near(node_position(node)) || b.near(world(widen(traces[node][0]))))
+    };
     scratch.packed.par_update(|node, packed| {
         let x = widen(traces[node][0]);
-        let (mut value, mut min, mut max) = sample::linear_vector_with_range(nodes, x, boundary);
+        let (mut value, mut min, mut max) = blocked(node, x)
+            .unwrap_or_else(|| sample::linear_vector_with_range(nodes, x, boundary));
         let w = layout.outside_weight(x, shape) as f32;
         if w > 0.0 {
             // The still air outside: zero velocity.
@@ -144,7 +197,7 @@ pub fn advect_velocity_at_nodes<const D: usize>(
     let ahead = &scratch.ahead;
     scratch.nodes.par_update(|node, u| {
         let [value, min, max] = packed[node];
-        let next: [f32; D] = if back_too {
+        let next: [f32; D] = if back_too && !near(node) {
             let (check, _, _) =
                 sample::linear_vector_with_range(ahead, widen(traces[node][1]), boundary);
             std::array::from_fn(|c| (value[c] + 0.5 * (u[c] - check[c])).clamp(min[c], max[c]))
@@ -159,13 +212,21 @@ pub fn advect_velocity_at_nodes<const D: usize>(
     for a in 0..D {
         let before = &faces[a];
         out.component_mut(a).par_update(|face, value| {
+            let here = grid.face_center(a, face);
+            let near = barrier.is_some_and(|b| b.near(here));
             let mut total = 0.0f32;
+            let mut count = 0;
             for corner in 0..1usize << (D - 1) {
                 let offset = corner_offsets::<D>(a, corner);
                 let node: [usize; D] = std::array::from_fn(|b| face[b] + offset[b]);
+                // Near a barrier, only the change on the face's own side.
+                if near && hidden(here, node_position(node)) {
+                    continue;
+                }
                 total += change[node][a];
+                count += 1;
             }
-            *value = before[face] + total / (1 << (D - 1)) as f32;
+            *value = before[face] + if count > 0 { total / count as f32 } else { 0.0 };
         });
     }
 }
@@ -219,7 +280,7 @@ mod tests {
             if at_nodes {
                 let open = [[false; 2]; 2];
                 let scheme = AdvectionScheme::MacCormack;
-                advect_velocity_at_nodes(scheme, &v, dt, open, &mut next, &mut nodes);
+                advect_velocity_at_nodes(scheme, &v, dt, open, &mut next, &mut nodes, None);
             } else {
                 for a in 0..2 {
                     let carried = Carried::new(v.component(a), next.component_mut(a), 0.0);
@@ -284,6 +345,7 @@ mod tests {
             open,
             &mut next,
             &mut scratch,
+            None,
         );
         for a in 0..2 {
             assert_eq!(next.component(a).as_slice(), v.component(a).as_slice());
@@ -304,7 +366,7 @@ mod tests {
             let mut next = v.clone();
             let sides = [[open, false], [false; 2]];
             let scheme = AdvectionScheme::SemiLagrangian;
-            advect_velocity_at_nodes(scheme, &v, dt, sides, &mut next, &mut scratch);
+            advect_velocity_at_nodes(scheme, &v, dt, sides, &mut next, &mut scratch, None);
             let expected = if open { 0.75 } else { 1.0 };
             let u = next.component(0);
             for j in 0..16 {

@@ -56,6 +56,7 @@ fn manufactured_error(
         density: Density::Faces(&densities),
         free_surface: level_set.as_ref(),
         front: None,
+        closed_faces: None,
     };
     let assembly = Assembly::new(&grid, &domain).unwrap();
     let system = assembly.system();

@@ -387,3 +387,63 @@ fn solvers_agree_while_a_density_moves_through_a_fixed_domain() {
         }
     }
 }
+
+/// A closed wall of faces through the middle of an open box (a sheet,
+/// Guendelman et al. 2005): the faces keep the velocity prescribed on them,
+/// the cells on both sides end divergence free, and what drives the flow on
+/// one side leaves the other's pressure as it was.
+#[test]
+fn closed_faces_separate_the_two_sides() {
+    let grid = Grid::new([0.0, 0.0], [1.0, 1.0], [16, 16]).unwrap();
+    let cells = Array::new(grid.cells(), CellKind::Fluid);
+    let walls = [[Wall::Closed, Wall::Open], [Wall::Closed, Wall::Closed]];
+    // The column of x faces at index 8, all of it: the left half is sealed.
+    let closed: [Array<bool, 2>; 2] = [
+        Array::from_fn_par(grid.face_shape(0), |[i, _]| i == 8),
+        Array::new(grid.face_shape(1), false),
+    ];
+    let domain = Domain {
+        closed_faces: Some(&closed),
+        ..Domain::new(&cells, walls, 1.0)
+    };
+    let mut rng = Rng(5);
+    let start = random_velocity(&grid, &mut rng);
+    let mut left_pressures = Vec::new();
+    for disturb_right in [false, true] {
+        for kind in [SolverKind::Cholesky, SolverKind::Pcg, SolverKind::Mgpcg] {
+            let mut projection = Projection::new(&grid, &domain, kind, TOLERANCE).unwrap();
+            let mut u = start.clone();
+            if disturb_right {
+                u.component_mut(0).par_update(|[i, _], v| {
+                    if i > 8 {
+                        *v += 3.0;
+                    }
+                });
+            }
+            projection.apply_solid_velocity(&mut u, |_, _| 0.0);
+            let report = projection.project(&mut u, 0.01, None).unwrap();
+            assert!(
+                report.divergence_after <= 1e-6 * report.divergence_before,
+                "{kind:?}: {report:?}"
+            );
+            for j in 0..16 {
+                assert_eq!(u.component(0)[[8, j]], 0.0);
+            }
+            let p = projection.pressure();
+            left_pressures.push((0..8 * 16).map(|c| p[c]).collect::<Vec<f64>>());
+        }
+    }
+    for other in &left_pressures[1..] {
+        let difference = left_pressures[0]
+            .iter()
+            .zip(other)
+            .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+        assert!(difference < 1e-6, "{difference}");
+    }
+}
+
+const TOLERANCE: Tolerance = Tolerance {
+    relative: 1e-10,
+    absolute: 0.0,
+    max_iterations: 10_000,
+};

@@ -202,6 +202,7 @@ fn run<'py, const D: usize>(
             density,
             free_surface: problem.liquid.as_ref(),
             front,
+            closed_faces: None,
         };
         let mut projection = Projection::new(&problem.grid, &domain, solver, tolerance)?;
         let solid = problem.solid_velocity.take();

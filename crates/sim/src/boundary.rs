@@ -308,6 +308,7 @@ impl<'a> Coverage<'a> {
             fraction,
             velocity,
             coupled,
+            sheets: None,
         })
     }
 

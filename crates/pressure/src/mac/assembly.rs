@@ -248,6 +248,9 @@ fn face_entry<const D: usize>(
     let Neighbor::Cell(inside_cell, _) = inside else {
         return (FaceRole::Inactive, 0.0, FrontFace::default());
     };
+    if domain.closed_faces.is_some_and(|c| c[axis].as_slice()[f]) {
+        return (FaceRole::Neumann, 0.0, FrontFace::default());
+    }
     let beta = face_beta(domain, axis, f);
     match other {
         Neighbor::Cell(_, Solid) | Neighbor::Wall(Wall::Closed) => {

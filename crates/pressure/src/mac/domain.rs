@@ -92,6 +92,10 @@ pub struct Domain<'a, const D: usize> {
     pub free_surface: Option<&'a Array<f32, D>>,
     /// A flame front inside the fluid.
     pub front: Option<Front<'a, D>>,
+    /// Faces a thin sheet closes (Guendelman et al. 2005), in the face
+    /// layout of each axis: Neumann between any cells, their velocity
+    /// prescribed like a solid's.
+    pub closed_faces: Option<&'a [Array<bool, D>; D]>,
 }
 
 impl<'a, const D: usize> Domain<'a, D> {
@@ -103,6 +107,7 @@ impl<'a, const D: usize> Domain<'a, D> {
             density: Density::Uniform(density),
             free_surface: None,
             front: None,
+            closed_faces: None,
         }
     }
 
@@ -169,6 +174,19 @@ impl<'a, const D: usize> Domain<'a, D> {
         }
         if let Some(phi) = self.free_surface {
             check_cells("the free surface level set", phi)?;
+        }
+        if let Some(closed) = self.closed_faces {
+            for (a, f) in closed.iter().enumerate() {
+                let mut face_shape = shape;
+                face_shape[a] += 1;
+                if f.shape() != face_shape {
+                    return Err(PressureError::Shape {
+                        what: "a closed face array",
+                        expected: face_shape.iter().product(),
+                        actual: f.len(),
+                    });
+                }
+            }
         }
         if let Some(front) = &self.front {
             check_cells("the flame front level set", front.phi)?;
