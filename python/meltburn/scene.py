@@ -541,8 +541,10 @@ class Scene:
         it came in; a converged step is held out by the contact's penalty.
         No Newton step carries a vertex through an obstacle, and the sheet
         does not pass through itself. ``coupling`` is ``"two-way"``,
-        ``"one-way"`` or ``"none"``, as for ``add_deformable``; sheets do not
-        yet block the fluid in any mode."""
+        ``"one-way"`` or ``"none"``, as for ``add_deformable``: unless it is
+        ``"none"`` the sheet closes the faces of the fluid it crosses and
+        nothing the flow carries passes it; ``"two-way"``, the pressure
+        difference across it pushes it (Guendelman et al. 2005)."""
         coupling = _coupling(coupling)
         if not isinstance(surface, Surface):
             raise TypeError(

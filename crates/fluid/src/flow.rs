@@ -17,8 +17,9 @@ use meltburn_levelset::advection::{
     AdvectionScheme, AdvectionScratch, Carried, Layout, advect_fields,
 };
 use meltburn_levelset::array::strides_of;
-use meltburn_levelset::barrier::{Barrier, Sheets};
+use meltburn_levelset::barrier::{Barrier, Sheets, visible_stencil};
 use meltburn_levelset::extrapolate::extrapolate;
+use meltburn_levelset::sample::Boundary;
 use meltburn_levelset::velocity_advection::{NodeScratch, advect_velocity_at_nodes};
 use meltburn_levelset::{Array, Grid, MacVelocity};
 use meltburn_pressure::{
@@ -228,6 +229,26 @@ impl<const D: usize> Flow<D> {
             .as_ref()
             .and_then(|m| m.sheets.as_ref())
             .map(|s| s.barrier.as_ref() as &dyn Barrier<D>)
+    }
+
+    /// The last projection's pressure at `point`, Pa: the multilinear blend
+    /// of the fluid and air cells around it that it sees past the sheets
+    /// ([`MovingSheets`]), reweighted; `None` if it sees none (as inside a
+    /// solid).
+    pub fn pressure_seen(&self, point: [f64; D]) -> Option<f64> {
+        pressure_seen(&self.projection, self.barrier(), point)
+    }
+
+    /// [`Flow::pressure_seen`] of the last coupled solve (`None` also before
+    /// one ran): what presses on the two-way sheets.
+    pub fn coupling_pressure_seen(&self, point: [f64; D]) -> Option<f64> {
+        let solve = self.coupling.as_ref()?;
+        pressure_seen(&solve.projection, self.barrier(), point)
+    }
+
+    /// The fluid's density in the projection, kg/m^3.
+    pub fn density(&self) -> f64 {
+        self.settings.density
     }
 
     /// The projection (cell kinds, assembled system, last pressure).
@@ -722,6 +743,47 @@ impl<const D: usize> Flow<D> {
         self.velocity = velocity;
         Ok(())
     }
+}
+
+/// The pressure of `projection` at `point`, Pa, from the fluid and air cells
+/// of its stencil that `point` sees past `barrier`, reweighted.
+fn pressure_seen<const D: usize>(
+    projection: &Projection<D>,
+    barrier: Option<&dyn Barrier<D>>,
+    point: [f64; D],
+) -> Option<f64> {
+    struct Open;
+    impl<const D: usize> Barrier<D> for Open {
+        fn crossing(&self, _: [f64; D], _: [f64; D]) -> Option<f64> {
+            None
+        }
+        fn near(&self, _: [f64; D]) -> bool {
+            false
+        }
+    }
+    let grid = projection.grid();
+    let x = grid.index_coordinate(point, [0.5; D]);
+    let stencil = visible_stencil(
+        grid.cells(),
+        x,
+        [Boundary::Clamp; D],
+        point,
+        |c| grid.cell_center(c),
+        barrier.unwrap_or(&Open),
+    )?;
+    let kinds = projection.cells();
+    let pressure = projection.pressure();
+    let (mut sum, mut weight) = (0.0, 0.0);
+    for (&c, &w) in stencil.samples[..stencil.count]
+        .iter()
+        .zip(&stencil.weights)
+    {
+        if kinds[c] != CellKind::Solid {
+            sum += w * pressure[kinds.linear(c)];
+            weight += w;
+        }
+    }
+    (weight > 0.0).then(|| sum / weight)
 }
 
 /// Adds `dt g` to every face of `velocity`.

@@ -24,10 +24,17 @@
 //! velocity over it lags the end one by half of what gravity adds), less
 //! what the last coupling forces gave it over the step (section VIII's
 //! improved `u_old`).
+//!
+//! A sheet covers no cell: it closes the faces whose segment between cell
+//! centres its triangles cross at the end of the step, each at the
+//! sheet's motion where it crosses, and is a barrier to what the fluid
+//! carries (Guendelman et al. 2005).
 
-use meltburn_fluid::{CoupledSolids, MovingSolids};
+use meltburn_fluid::{CoupledSolids, MovingSheets, MovingSolids};
+use meltburn_levelset::barrier::Sheets;
 use meltburn_levelset::{Array, Grid, MacVelocity};
 use nalgebra::{Isometry3, Matrix3, Point3, Vector3};
+use std::sync::Arc;
 
 /// The cells the solids cover and the velocity of the solid in each, on a
 /// three-dimensional grid, filled one solid at a time.
@@ -45,7 +52,19 @@ pub(crate) struct Coverage<'a> {
     /// The velocity of a two-way solid's material at the cell centre for
     /// the coupled solve, m/s.
     coupled_velocity: Vec<[f64; 3]>,
+    /// The sheets' triangles at the end of the step.
+    sheet_triangles: Vec<[[f64; 3]; 3]>,
+    /// The motion over the step of each sheet triangle's corners, m/s.
+    sheet_motion: Vec<[Vector3<f64>; 3]>,
+    /// Of each sheet triangle coupled two ways, its mass per area, kg/m^2,
+    /// and its corners' velocity for the coupled solve, m/s.
+    sheet_coupling: Vec<Option<(f64, [Vector3<f64>; 3])>>,
 }
+
+/// Per face of each axis, what the sheets coupled two ways give the coupled
+/// solve: the density of the layer the sheet makes of the face's cell of
+/// fluid, and its velocity (zero density: no such sheet).
+type SheetFaces = ([Array<f32, 3>; 3], [Array<f32, 3>; 3]);
 
 /// A rigid body coupled two ways: its density, and its motion for the
 /// coupled solve, linear and angular (about `centre`, its centre of mass
@@ -68,6 +87,51 @@ impl<'a> Coverage<'a> {
             velocity: vec![[0.0; 3]; n],
             density: vec![0.0; n],
             coupled_velocity: vec![[0.0; 3]; n],
+            sheet_triangles: Vec::new(),
+            sheet_motion: Vec::new(),
+            sheet_coupling: Vec::new(),
+        }
+    }
+
+    /// A sheet of `triangles` over vertices that moved over the step `dt`
+    /// from `before` to `after`: it closes the faces whose segment between
+    /// cell centres its triangles cross at the end of the step, and those
+    /// faces take the motion of the sheet's material where they cross it.
+    /// Coupled two ways with `(mass per area, velocity per vertex)`, it is
+    /// in the coupled solve a layer of the faces' cell of fluid carrying its
+    /// mass (`crate::coupling`).
+    pub(crate) fn add_sheet(
+        &mut self,
+        triangles: &[[u32; 3]],
+        before: &[[f64; 3]],
+        after: &[[f64; 3]],
+        dt: f64,
+        coupled: Option<(f64, &[[f64; 3]])>,
+    ) {
+        let at = |points: &[[f64; 3]], v: u32| points.get(v as usize).copied();
+        for t in triangles {
+            let (Some(a), Some(b)) = (
+                t.map(|v| at(after, v))
+                    .into_iter()
+                    .collect::<Option<Vec<_>>>(),
+                t.map(|v| at(before, v))
+                    .into_iter()
+                    .collect::<Option<Vec<_>>>(),
+            ) else {
+                continue;
+            };
+            self.sheet_triangles.push([a[0], a[1], a[2]]);
+            self.sheet_motion.push(std::array::from_fn(|c| {
+                (Vector3::from(a[c]) - Vector3::from(b[c])) / dt
+            }));
+            self.sheet_coupling.push(coupled.map(|(mass, velocity)| {
+                let v = |c: usize| {
+                    velocity
+                        .get(t[c] as usize)
+                        .map_or(Vector3::zeros(), |v| Vector3::from(*v))
+                };
+                (mass, [v(0), v(1), v(2)])
+            }));
         }
     }
 
@@ -271,25 +335,44 @@ impl<'a> Coverage<'a> {
         weight
     }
 
-    /// The moving solids for a fluid on `grid` (this coverage's grid, of
-    /// dimension `D`) under `gravity`, or `None` if no cell is covered.
+    /// The moving solids for a fluid of `fluid_density`, kg/m^3, on `grid`
+    /// (this coverage's grid, of dimension `D`) under `gravity`, or `None`
+    /// if no cell is covered and no sheet is there.
     pub(crate) fn into_moving_solids<const D: usize>(
         self,
         grid: &Grid<D>,
         gravity: [f64; 3],
+        fluid_density: f64,
     ) -> Option<MovingSolids<D>> {
-        if D != 3 || !self.covered.iter().any(|&c| c) {
+        let nothing = !self.covered.iter().any(|&c| c) && self.sheet_triangles.is_empty();
+        if D != 3 || nothing {
             return None;
         }
         let covered = |c: [usize; 3]| self.covered[self.flat(c)];
         let coupled = |c: [usize; 3]| self.density[self.flat(c)] > 0.0;
-        let velocity = self.face_means(covered, |c, a| self.velocity[self.flat(c)][a]);
-        let two_way = self.density.iter().any(|&d| d > 0.0).then(|| {
-            let velocity = self.face_means(coupled, |c, a| self.coupled_velocity[self.flat(c)][a]);
-            let density = self.face_means(coupled, |c, _| f64::from(self.density[self.flat(c)]));
-            let cells: Vec<bool> = self.density.iter().map(|&d| d > 0.0).collect();
-            (cells, velocity, density, self.weight(gravity))
-        });
+        let mut velocity = self.face_means(covered, |c, a| self.velocity[self.flat(c)][a]);
+        let sheets = self.close_faces(&mut velocity, fluid_density);
+        let sheets_two_way = sheets.as_ref().and_then(|s| s.2.as_ref());
+        let two_way =
+            (self.density.iter().any(|&d| d > 0.0) || sheets_two_way.is_some()).then(|| {
+                let mut velocity =
+                    self.face_means(coupled, |c, a| self.coupled_velocity[self.flat(c)][a]);
+                let mut density =
+                    self.face_means(coupled, |c, _| f64::from(self.density[self.flat(c)]));
+                // A sheet's faces carry the sheet, unless a volume covers them.
+                if let Some((layer, layer_velocity)) = sheets_two_way {
+                    for a in 0..3 {
+                        for (f, &rho) in layer[a].as_slice().iter().enumerate() {
+                            if rho > 0.0 && density[a].as_slice()[f] == 0.0 {
+                                density[a].as_mut_slice()[f] = rho;
+                                velocity[a].as_mut_slice()[f] = layer_velocity[a].as_slice()[f];
+                            }
+                        }
+                    }
+                }
+                let cells: Vec<bool> = self.density.iter().map(|&d| d > 0.0).collect();
+                (cells, velocity, density, self.weight(gravity))
+            });
         // The same data on the fluid's grid type (D is 3 here).
         let cells = Array::from_vec(grid.cells(), self.covered).ok()?;
         let fraction = Array::from_vec(grid.cells(), self.fraction).ok()?;
@@ -303,13 +386,100 @@ impl<'a> Coverage<'a> {
             }),
         };
         let velocity = MacVelocity::from_components(grid, on_grid(grid, velocity)?).ok()?;
+        let sheets = match sheets {
+            None => None,
+            Some((closed, barrier, _)) => Some(MovingSheets {
+                closed: on_grid(grid, closed)?,
+                barrier: Arc::new(barrier),
+            }),
+        };
         Some(MovingSolids {
             cells,
             fraction,
             velocity,
             coupled,
-            sheets: None,
+            sheets,
         })
+    }
+
+    /// The faces the sheets close, with the sheets' motion where they cross
+    /// them written into `velocity` (the mean where triangles meet on a
+    /// face's segment), the sheets as a barrier, and what the sheets coupled
+    /// two ways give the coupled solve in a fluid of `fluid_density` (none
+    /// is: `None`); `None` without sheets.
+    ///
+    /// A sheet of mass per area `sigma` crossing a face's segment makes the
+    /// face's cell-wide slab of fluid a layer of density `rho + sigma / dx`
+    /// moving with the sheet: the sheet's inertia then enters the coupled
+    /// solve as a volume's does, and the solve's pressure jump across the
+    /// layer is the force that accelerates it.
+    fn close_faces(
+        &self,
+        velocity: &mut [Array<f32, 3>; 3],
+        fluid_density: f64,
+    ) -> Option<([Array<bool, 3>; 3], Sheets, Option<SheetFaces>)> {
+        if self.sheet_triangles.is_empty() {
+            return None;
+        }
+        let sheets = Sheets::new(self.grid, self.sheet_triangles.clone());
+        let faces = |value| -> [Array<[f64; 4], 3>; 3] {
+            std::array::from_fn(|a| Array::new(self.grid.face_shape(a), value))
+        };
+        // Per face: the sum of the motion, the count, the sum of the mass
+        // per area, the sum of the coupled velocity, over the crossings.
+        let mut sums = faces([0.0; 4]);
+        let mut two_way = false;
+        sheets.face_crossings(|a, face, t, w| {
+            let blend = |v: &[Vector3<f64>; 3]| w[0] * v[0][a] + w[1] * v[1][a] + w[2] * v[2][a];
+            let sum = &mut sums[a][face];
+            sum[0] += blend(&self.sheet_motion[t]);
+            sum[1] += 1.0;
+            if let Some((mass, coupled)) = &self.sheet_coupling[t] {
+                sum[2] += mass;
+                sum[3] += blend(coupled);
+                two_way = true;
+            }
+        });
+        let dx = self.grid.dx();
+        let closed: [Array<bool, 3>; 3] = std::array::from_fn(|a| {
+            Array::from_vec(
+                self.grid.face_shape(a),
+                sums[a].as_slice().iter().map(|s| s[1] > 0.0).collect(),
+            )
+            .unwrap_or_else(|_| Array::new(self.grid.face_shape(a), false))
+        });
+        for a in 0..3 {
+            for (u, s) in velocity[a]
+                .as_mut_slice()
+                .iter_mut()
+                .zip(sums[a].as_slice())
+            {
+                if s[1] > 0.0 {
+                    *u = (s[0] / s[1]) as f32;
+                }
+            }
+        }
+        let layer = |f: &dyn Fn(&[f64; 4]) -> f64| -> [Array<f32, 3>; 3] {
+            std::array::from_fn(|a| {
+                let values = sums[a].as_slice().iter().map(|s| f(s) as f32).collect();
+                Array::from_vec(self.grid.face_shape(a), values)
+                    .unwrap_or_else(|_| Array::new(self.grid.face_shape(a), 0.0))
+            })
+        };
+        let coupled = two_way.then(|| {
+            // The mean mass per area of the crossings, as a layer one cell
+            // thick over the fluid's own density; the mean velocity.
+            let density = layer(&|s| {
+                if s[2] > 0.0 {
+                    fluid_density + s[2] / s[1] / dx
+                } else {
+                    0.0
+                }
+            });
+            let velocity = layer(&|s| if s[2] > 0.0 { s[3] / s[1] } else { 0.0 });
+            (density, velocity)
+        });
+        Some((closed, sheets, coupled))
     }
 
     /// Per face of each axis, the mean of `value(cell, axis)` over the cells
@@ -345,11 +515,8 @@ impl<'a> Coverage<'a> {
 
 /// Face arrays of a three-dimensional grid as those of `grid`, of dimension
 /// `D` (three here).
-fn on_grid<const D: usize>(
-    grid: &Grid<D>,
-    faces: [Array<f32, 3>; 3],
-) -> Option<[Array<f32, D>; D]> {
-    let faces: Vec<Array<f32, D>> = faces
+fn on_grid<T, const D: usize>(grid: &Grid<D>, faces: [Array<T, 3>; 3]) -> Option<[Array<T, D>; D]> {
+    let faces: Vec<Array<T, D>> = faces
         .into_iter()
         .enumerate()
         .map(|(a, c)| Array::from_vec(grid.face_shape(a), c.into_vec()).ok())
@@ -410,10 +577,57 @@ mod tests {
             assert!((coverage.velocity[i][1] - 1.0).abs() < 1e-9);
         }
         let moving = coverage
-            .into_moving_solids(&grid, [0.0, -9.81, 0.0])
+            .into_moving_solids(&grid, [0.0, -9.81, 0.0], 1000.0)
             .unwrap();
         // A face between two covered cells, and one with air above.
         assert!((moving.velocity.component(1)[[2, 2, 2]] - 1.0).abs() < 1e-6);
         assert_eq!(moving.velocity.component(1)[[9, 9, 9]], 0.0);
+    }
+
+    /// A square sheet across the middle of a box, moving up at 0.5 m/s:
+    /// every y face whose segment it crosses is closed, at the sheet's
+    /// velocity, and, coupled two ways, carries the layer of fluid and
+    /// sheet, `rho + sigma / dx`, at the velocity it is given.
+    #[test]
+    fn a_sheet_closes_the_faces_it_crosses_at_its_velocity() {
+        let grid = Grid::new([0.0; 3], [1.0; 3], [10; 3]).unwrap();
+        let mut coverage = Coverage::new(&grid);
+        let after = [
+            [0.0, 0.52, 0.0],
+            [0.0, 0.52, 1.0],
+            [1.0, 0.52, 1.0],
+            [1.0, 0.52, 0.0],
+        ];
+        let before: Vec<[f64; 3]> = after.iter().map(|p| [p[0], p[1] - 0.005, p[2]]).collect();
+        let coupled = [[0.0, 0.4, 0.0]; 4];
+        coverage.add_sheet(
+            &[[0, 1, 2], [0, 2, 3]],
+            &before,
+            &after,
+            0.01,
+            Some((0.15, &coupled)),
+        );
+        let moving = coverage
+            .into_moving_solids(&grid, [0.0, -9.81, 0.0], 1.2)
+            .unwrap();
+        let sheets = moving.sheets.as_ref().unwrap();
+        let coupled = moving.coupled.as_ref().unwrap();
+        for i in 0..10 {
+            for k in 0..10 {
+                // Between the centres at y = 0.45 and 0.55.
+                assert!(sheets.closed[1][[i, 5, k]]);
+                assert!((moving.velocity.component(1)[[i, 5, k]] - 0.5).abs() < 1e-6);
+                assert!((coupled.density[1][[i, 5, k]] - (1.2 + 0.15 / 0.1)).abs() < 1e-5);
+                assert!((coupled.velocity.component(1)[[i, 5, k]] - 0.4).abs() < 1e-6);
+                assert!(!sheets.closed[1][[i, 4, k]] && !sheets.closed[1][[i, 6, k]]);
+            }
+        }
+        let closed: usize = sheets
+            .closed
+            .iter()
+            .map(|c| c.as_slice().iter().filter(|&&f| f).count())
+            .sum();
+        assert_eq!(closed, 100);
+        assert!(moving.cells.as_slice().iter().all(|&c| !c));
     }
 }

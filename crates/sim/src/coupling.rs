@@ -33,6 +33,20 @@
 //! force and torque are exact whatever the mesh. A sample's force goes to
 //! the triangle's corners by its barycentric coordinates (a third each,
 //! over a triangle under uniform pressure).
+//!
+//! A sheet has two sides and no volume: a triangle takes `(p_- - p_+) A n`,
+//! the pressure read a quarter of a cell to each side of it past the sheet
+//! ([`sheet_forces`]). Read from the Neumann projection, one step behind,
+//! that force is explicit in the sheet's added mass, and a light sheet in
+//! air (0.15 kg/m^2, its added mass several times its own) takes forces
+//! that grow threefold each step. So a two-way sheet is also in the coupled
+//! solve: the faces it closes there carry a layer of the fluid and the
+//! sheet, `rho + sigma / dx`, at the sheet's velocity, and the solve's
+//! pressure jump across the layer is what moves the sheet's mass with the
+//! fluid's. That velocity is the sheet's own, not less the last forces'
+//! effect: a sheet's pins and stretching hold against those forces, and
+//! taking them off its velocity made a pinned tent's force grow step by step
+//! (measured).
 
 use crate::SceneError;
 use nalgebra::{Matrix3, Vector3};
@@ -166,6 +180,53 @@ pub(crate) fn rigid_force(
         });
     }
     [force.x, force.y, force.z, torque.x, torque.y, torque.z]
+}
+
+/// How far from a sheet, in cells, its pressure is read on either side.
+pub(crate) const SHEET_READ_DISTANCE: f64 = 0.25;
+
+/// The fluid's force on each vertex of a sheet of `triangles` over
+/// `points`, N (Guendelman et al. 2005): a triangle of area `A` and unit
+/// normal `n` takes `(p_- - p_+) A n`, the pressure read a quarter of a
+/// cell (`spacing`) to each side by `pressure_seen` (which sees past the
+/// sheet only what lies on the side it reads from), sampled as
+/// [`triangle_samples`] samples a volume's pressure. Where either side sees
+/// no fluid the sample presses nothing: only the difference across the
+/// sheet is a force (in a closed domain the pressure's level is arbitrary).
+pub(crate) fn sheet_forces(
+    points: &[[f64; 3]],
+    triangles: &[[u32; 3]],
+    spacing: f64,
+    pressure_seen: &(impl Fn([f64; 3]) -> Option<f64> + ?Sized),
+) -> Vec<[f64; 3]> {
+    let mut forces = vec![[0.0; 3]; points.len()];
+    let reach = SHEET_READ_DISTANCE * spacing;
+    for t in triangles {
+        let corners = t.map(|v| Vector3::from(points[v as usize]));
+        let Some(normal) = (corners[1] - corners[0])
+            .cross(&(corners[2] - corners[0]))
+            .try_normalize(0.0)
+        else {
+            continue;
+        };
+        // The pressure on the side the normal points to, less the other's.
+        let net = |x: [f64; 3]| {
+            let x = Vector3::from(x);
+            let side = |s: f64| pressure_seen((x + s * reach * normal).into());
+            match (side(1.0), side(-1.0)) {
+                (Some(front), Some(back)) => front - back,
+                _ => 0.0,
+            }
+        };
+        triangle_samples(corners, spacing, &net, |_, w, f| {
+            for (c, &v) in t.iter().enumerate() {
+                for a in 0..3 {
+                    forces[v as usize][a] += w[c] * f[a];
+                }
+            }
+        });
+    }
+    forces
 }
 
 /// The mass, centre of mass and inverse inertia tensor of a body of point
@@ -371,5 +432,36 @@ mod tests {
             "{e}"
         );
         assert_eq!(Coupling::parse("x", "one-way").ok(), Some(Coupling::OneWay));
+    }
+
+    /// A square sheet across a pressure step, 10 Pa on the side its normal
+    /// points to and 3 Pa behind: it takes `-(10 - 3) A n` (Guendelman et
+    /// al. 2005), whatever the size of its triangles against the cell, and
+    /// nothing where one side sees no fluid.
+    #[test]
+    fn a_sheet_takes_the_pressure_difference_across_it() {
+        let points = [
+            [0.0, 0.5, 0.0],
+            [0.0, 0.5, 0.4],
+            [0.4, 0.5, 0.4],
+            [0.4, 0.5, 0.0],
+        ];
+        let triangles = [[0, 1, 2], [0, 2, 3]];
+        // (0, 0, 0.4) x (0.4, 0, 0.4) points up: the normal is +y.
+        let step = |x: [f64; 3]| Some(if x[1] > 0.5 { 10.0 } else { 3.0 });
+        for spacing in [1.0, 0.05] {
+            let forces = sheet_forces(&points, &triangles, spacing, &step);
+            let total: Vector3<f64> = forces.iter().map(|f| Vector3::from(*f)).sum();
+            let expected = Vector3::new(0.0, -7.0 * 0.16, 0.0);
+            assert!((total - expected).norm() < 1e-12, "{total}");
+            // Uniform across it: a quarter at each corner of the square's
+            // diagonal triangles (a sixth of each triangle's to its corners).
+            let shares: Vec<f64> = forces.iter().map(|f| f[1] / expected.y).collect();
+            let sum: f64 = shares.iter().sum();
+            assert!((sum - 1.0).abs() < 1e-12 && shares.iter().all(|&s| s > 0.1));
+        }
+        let one_sided = |x: [f64; 3]| (x[1] > 0.5).then_some(10.0);
+        let forces = sheet_forces(&points, &triangles, 0.1, &one_sided);
+        assert!(forces.iter().flatten().all(|&f| f == 0.0));
     }
 }

@@ -143,7 +143,8 @@ struct Elastic3 {
     material: Option<Box<MaterialBody<3>>>,
     /// How it and the fluid act on each other.
     coupling: Coupling,
-    /// Its density, kg/m^3, in the coupled solve.
+    /// Its density in the coupled solve: kg/m^3 for a volume, mass per
+    /// area (kg/m^2) for a sheet.
     density: f64,
 }
 
@@ -152,6 +153,7 @@ struct Elastic3 {
 pub(crate) struct Placement {
     rigid: Vec<Isometry3<f64>>,
     volumes: Vec<Vec<[f64; 3]>>,
+    sheets: Vec<Vec<[f64; 3]>>,
 }
 
 /// The solids of a scene.
@@ -559,6 +561,11 @@ impl Solids {
                 .iter()
                 .map(|v| v.body.positions.clone())
                 .collect(),
+            sheets: self
+                .sheets
+                .iter()
+                .map(|v| v.body.positions.clone())
+                .collect(),
         }
     }
 
@@ -574,6 +581,7 @@ impl Solids {
         grid: &Grid<D>,
         dt: f64,
         kick: [f64; 3],
+        fluid_density: f64,
     ) -> Option<MovingSolids<D>> {
         let kick = Vector3::from(kick);
         let lower: [f64; 3] = grid.lower().as_slice().try_into().ok()?;
@@ -658,7 +666,31 @@ impl Solids {
                 coupled.as_deref().map(|c| (volume.density, c)),
             );
         }
-        coverage.into_moving_solids(grid, self.gravity)
+        for (sheet, before) in self.sheets.iter().zip(&start.sheets) {
+            if !sheet.coupling.moves_fluid() {
+                continue;
+            }
+            // Its velocity now: not less what the last forces gave it, as a
+            // volume's is. A sheet's pins and stretching hold against the
+            // fluid's force, so its velocity without that force is not the
+            // velocity now less it (`crate::coupling`).
+            let coupled: Option<Vec<[f64; 3]>> = sheet.coupling.feels_fluid().then(|| {
+                sheet
+                    .body
+                    .velocities
+                    .iter()
+                    .map(|v| std::array::from_fn(|a| v[a] + kick[a]))
+                    .collect()
+            });
+            coverage.add_sheet(
+                sheet.body.triangles(),
+                before,
+                &sheet.body.positions,
+                dt,
+                coupled.as_deref().map(|c| (sheet.density, c)),
+            );
+        }
+        coverage.into_moving_solids(grid, self.gravity, fluid_density)
     }
 
     /// The solids where they are, for the coupled solve that primes their
@@ -669,10 +701,11 @@ impl Solids {
         &self,
         grid: &Grid<D>,
         dt: f64,
+        fluid_density: f64,
     ) -> Option<MovingSolids<D>> {
         let kick = self.gravity.map(|g| g * dt);
         // From where they are to where they are: any step length will do.
-        let mut moving = self.moving_boundary(&self.placement(), grid, 1.0, kick)?;
+        let mut moving = self.moving_boundary(&self.placement(), grid, 1.0, kick, fluid_density)?;
         moving.velocity = meltburn_levelset::MacVelocity::zeros(grid);
         Some(moving)
     }
@@ -680,7 +713,11 @@ impl Solids {
     /// Whether any solid is coupled two ways.
     pub(crate) fn any_two_way(&self) -> bool {
         self.rigid_coupling.iter().any(|c| c.feels_fluid())
-            || self.volumes.iter().any(|v| v.coupling.feels_fluid())
+            || self
+                .volumes
+                .iter()
+                .chain(&self.sheets)
+                .any(|v| v.coupling.feels_fluid())
     }
 
     /// No force on any solid.
@@ -699,10 +736,13 @@ impl Solids {
     /// Takes the fluid's forces on the two-way solids from the coupled
     /// solve's `pressure`, Pa, sampled at points in space (`None`: no solve
     /// ran, and no force acts) on triangles split to `spacing` (the grid's
-    /// cell), for their next step (`crate::coupling`).
+    /// cell), for their next step (`crate::coupling`); the two-way sheets'
+    /// from the pressure of the fluid's projection as seen from each side
+    /// (`sheet_pressure`; `None`: no force on them).
     pub(crate) fn take_fluid_forces(
         &mut self,
         pressure: Option<&dyn Fn([f64; 3]) -> f64>,
+        sheet_pressure: Option<&dyn Fn([f64; 3]) -> Option<f64>>,
         spacing: f64,
     ) {
         let mut forces = self.no_forces();
@@ -728,6 +768,19 @@ impl Solids {
                     let load =
                         coupling::rigid_force(&points, triangles, body.centre, spacing, pressure);
                     *target = body.spread(load);
+                }
+            }
+        }
+        if let Some(pressure) = sheet_pressure {
+            let targets = forces.bodies.iter_mut().skip(self.volumes.len());
+            for (sheet, target) in self.sheets.iter().zip(targets) {
+                if sheet.coupling.feels_fluid() {
+                    *target = coupling::sheet_forces(
+                        &sheet.body.positions,
+                        sheet.body.triangles(),
+                        spacing,
+                        pressure,
+                    );
                 }
             }
         }
@@ -1087,6 +1140,6 @@ fn shell(at: &str, s: &ShellSpec, meshes: &[TriangleMesh]) -> Result<Elastic3, S
         max_step: options::max_step(at, s.max_step)?,
         material: None,
         coupling: Coupling::parse(at, &s.coupling)?,
-        density: s.material.density,
+        density: s.material.density * s.material.thickness,
     })
 }

@@ -209,7 +209,8 @@ impl<const D: usize> World<D> {
         if let (Some(solids), false) = (&solids, fluid_idle) {
             // The fluid knows from the start where the solids are: a liquid
             // holds none of its volume inside them.
-            fluid.set_moving_solids(solids.at_start(&grid, 0.0))?;
+            let density = fluid.flow().density();
+            fluid.set_moving_solids(solids.at_start(&grid, 0.0, density))?;
             if let Some(liquid) = fluid.liquid_mut() {
                 liquid.continue_through_solids();
             }
@@ -375,20 +376,26 @@ impl<const D: usize> World<D> {
         let Some(solids) = &mut self.solids else {
             return;
         };
+        let flow = self.fluid.flow();
         let pressure = (!self.fluid_idle)
-            .then(|| self.fluid.flow().coupling_pressure())
+            .then(|| flow.coupling_pressure())
             .flatten();
-        match pressure {
-            Some(p) if D == 3 => {
-                let sample = |x: [f64; 3]| {
-                    let mut at = [0.0; D];
-                    at.copy_from_slice(&x[..D]);
-                    p.at(at)
-                };
-                solids.take_fluid_forces(Some(&sample), self.grid.dx());
-            }
-            _ => solids.take_fluid_forces(None, self.grid.dx()),
-        }
+        let in_space = |x: [f64; 3]| -> [f64; D] {
+            let mut at = [0.0; D];
+            at.copy_from_slice(&x[..D]);
+            at
+        };
+        let sample = pressure.map(|p| move |x: [f64; 3]| p.at(in_space(x)));
+        let seen = |x: [f64; 3]| flow.coupling_pressure_seen(in_space(x));
+        let sheets_pressed = D == 3 && !self.fluid_idle && flow.barrier().is_some();
+        solids.take_fluid_forces(
+            sample
+                .as_ref()
+                .filter(|_| D == 3)
+                .map(|s| s as &dyn Fn([f64; 3]) -> f64),
+            sheets_pressed.then_some(&seen as &dyn Fn([f64; 3]) -> Option<f64>),
+            self.grid.dx(),
+        );
     }
 
     /// Stage 1: the solids over the step (DESIGN.md, "One time step").
@@ -407,7 +414,8 @@ impl<const D: usize> World<D> {
         let (Some(solids), Some(placement)) = (&self.solids, placement) else {
             return Ok(());
         };
-        let moving = solids.moving_boundary(&placement, &self.grid, dt, [0.0; 3]);
+        let density = self.fluid.flow().density();
+        let moving = solids.moving_boundary(&placement, &self.grid, dt, [0.0; 3], density);
         self.fluid.set_moving_solids(moving)
     }
 
@@ -421,7 +429,7 @@ impl<const D: usize> World<D> {
         if self.fluid_idle || !solids.any_two_way() {
             return Ok(());
         }
-        let moving = solids.at_start(&self.grid, dt);
+        let moving = solids.at_start(&self.grid, dt, self.fluid.flow().density());
         self.fluid.set_moving_solids(moving)?;
         self.fluid.prime_coupling(dt)?;
         self.fluid_into_solids();

@@ -248,7 +248,13 @@ fn face_entry<const D: usize>(
     let Neighbor::Cell(inside_cell, _) = inside else {
         return (FaceRole::Inactive, 0.0, FrontFace::default());
     };
-    if domain.closed_faces.is_some_and(|c| c[axis].as_slice()[f]) {
+    // A face with a solid's density in the coupled solve carries the solid,
+    // whether or not a sheet closes it.
+    let solid_face = match domain.density {
+        Density::WithSolids { solids, .. } => solid_density(solids, axis, f).is_some(),
+        _ => false,
+    };
+    if !solid_face && domain.closed_faces.is_some_and(|c| c[axis].as_slice()[f]) {
         return (FaceRole::Neumann, 0.0, FrontFace::default());
     }
     let beta = face_beta(domain, axis, f);

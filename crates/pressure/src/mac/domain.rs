@@ -94,7 +94,9 @@ pub struct Domain<'a, const D: usize> {
     pub front: Option<Front<'a, D>>,
     /// Faces a thin sheet closes (Guendelman et al. 2005), in the face
     /// layout of each axis: Neumann between any cells, their velocity
-    /// prescribed like a solid's.
+    /// prescribed like a solid's; except, in the coupled solve
+    /// ([`Density::WithSolids`]), where the face carries a solid's density
+    /// (the sheet's own, coupled two ways).
     pub closed_faces: Option<&'a [Array<bool, D>; D]>,
 }
 
