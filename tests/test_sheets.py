@@ -126,3 +126,46 @@ def test_a_sheet_hanging_in_a_stream_billows_downstream(coupling):
         assert moved.min() > -0.02 and end[:, 0].max() < 1.3
     else:
         assert np.abs(moved).max() < 1e-9
+
+
+def _hammock(coupling: str, n: int = 20) -> tuple[int, int]:
+    """A block of water dropped onto a cloth stretched across the whole tank,
+    its border pinned: after 0.6 s, the liquid cells a cell or more below the
+    cloth, and the liquid cells in all."""
+    side = 0.5
+    scene = mb.Scene(lower=(0, 0, 0), upper=(side,) * 3, resolution=n, walls={"y+": "open"})
+    cloth = mb.shapes.sheet(center=(side / 2, 0.2, side / 2), size=(side, side), spacing=0.02)
+    border = mb.shapes.box((-0.1, 0.1, -0.1), (side + 0.1, 0.3, side + 0.1)) - mb.shapes.box(
+        (0.015, 0.0, 0.015), (side - 0.015, 0.4, side - 0.015)
+    )
+    scene.add_shell(cloth, pinned=border, coupling=coupling, self_collision=False)
+    scene.add_liquid(mb.shapes.box((0.1, 0.26, 0.1), (0.4, 0.36, 0.4)))
+    sim = mb.Simulation(scene)
+    while sim.time < 0.6:
+        sim.step()
+    phi = sim.fields()["liquid_phi"]
+    dx = side / n
+    lowest = np.asarray(sim.solids[0].vertices())[:, 1].min()
+    heights = (np.arange(n) + 0.5) * dx
+    below = (phi < 0) & (heights[None, :, None] < lowest - dx)
+    return int(below.sum()), int((phi < 0).sum())
+
+
+def test_a_cloth_holds_water_back():
+    # The liquid's level set near the cloth, its marker particles and its
+    # droplets do not cross it (the crossing test), and the faces it closes
+    # hold the water up: none of it gets below. Invisible to the flow, the
+    # cloth lets the water fall through to the floor.
+    below, total = _hammock("one-way")
+    assert total > 50
+    assert below == 0, f"{below} of {total} liquid cells below the cloth"
+    fallen, _ = _hammock("none")
+    assert fallen > 0
+
+
+def test_a_sheet_in_a_liquid_is_refused_two_ways_by_name():
+    scene = mb.Scene(lower=(0, 0, 0), upper=(1, 1, 1), resolution=8)
+    scene.add_liquid(mb.shapes.box((0, 0, 0), (1, 0.3, 1)))
+    scene.add_shell(mb.shapes.sheet(center=(0.5, 0.6, 0.5), size=(0.5, 0.5), spacing=0.1))
+    with pytest.raises(mb.SceneError, match=r"shells\[0\]\.coupling.*one-way"):
+        mb.Simulation(scene)

@@ -544,7 +544,9 @@ class Scene:
         ``"one-way"`` or ``"none"``, as for ``add_deformable``: unless it is
         ``"none"`` the sheet closes the faces of the fluid it crosses and
         nothing the flow carries passes it; ``"two-way"``, the pressure
-        difference across it pushes it (Guendelman et al. 2005)."""
+        difference across it pushes it (Guendelman et al. 2005). In a liquid
+        a sheet is coupled ``"one-way"`` for now: it holds the liquid back
+        and moves it."""
         coupling = _coupling(coupling)
         if not isinstance(surface, Surface):
             raise TypeError(

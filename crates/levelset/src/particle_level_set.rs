@@ -27,6 +27,7 @@
 //! the band now and then.
 
 use crate::advection::{self, Layout};
+use crate::barrier::{Barrier, clip};
 use crate::random::Stream;
 use crate::reinit::{reinitialize, reinitialize_keeping};
 use crate::sample::{self, Boundary};
@@ -232,16 +233,65 @@ impl<const D: usize> ParticleLevelSet<D> {
 
     /// Moves the level set and the particles by `dt` under `velocity`.
     pub fn advect(&mut self, velocity: &MacVelocity<D>, dt: f64, scheme: LevelSetScheme) {
+        self.advect_around(velocity, dt, scheme, None);
+    }
+
+    /// [`ParticleLevelSet::advect`] past a `barrier` (thin sheets,
+    /// [`crate::barrier`]): no particle moves across it, and near it the
+    /// level set takes the semi-Lagrangian step whose characteristics and
+    /// samples do not cross it (WENO's stencil would read across).
+    pub fn advect_around(
+        &mut self,
+        velocity: &MacVelocity<D>,
+        dt: f64,
+        scheme: LevelSetScheme,
+        barrier: Option<&dyn Barrier<D>>,
+    ) {
+        let sheltered = |phi: &Array<f32, D>| {
+            let mut next = phi.clone();
+            advection::advect_fields(
+                advection::AdvectionScheme::SemiLagrangian,
+                &mut [advection::Carried::new(phi, &mut next, 0.0)],
+                Layout::cells(),
+                velocity,
+                dt,
+                &mut advection::AdvectionScratch::new(phi.shape()),
+                barrier,
+            );
+            next
+        };
         match scheme {
             LevelSetScheme::SemiLagrangian => {
-                let mut next = self.phi.clone();
-                advection::semi_lagrangian(&self.phi, Layout::cells(), velocity, dt, &mut next);
+                let next = match barrier {
+                    Some(_) => sheltered(&self.phi),
+                    None => {
+                        let mut next = self.phi.clone();
+                        advection::semi_lagrangian(
+                            &self.phi,
+                            Layout::cells(),
+                            velocity,
+                            dt,
+                            &mut next,
+                        );
+                        next
+                    }
+                };
                 self.phi = next;
             }
             LevelSetScheme::Weno5 => {
+                let near_sheets = barrier.map(|b| (b, sheltered(&self.phi)));
                 weno::advect_weno(&mut self.phi, &self.grid, velocity, dt, 0.5);
+                if let Some((b, near)) = near_sheets {
+                    let grid = &self.grid;
+                    self.phi.par_update(|c, value| {
+                        if b.near(grid.cell_center(c)) {
+                            *value = near[c];
+                        }
+                    });
+                }
             }
         }
+        let dx = self.grid.dx();
         self.particles
             .position
             .par_iter_mut()
@@ -253,7 +303,11 @@ impl<const D: usize> ParticleLevelSet<D> {
                 let x2: [f64; D] =
                     std::array::from_fn(|a| 0.75 * x[a] + 0.25 * (x1[a] + dt * v1[a]));
                 let v2 = velocity.sample(x2);
-                *x = std::array::from_fn(|a| x[a] / 3.0 + 2.0 / 3.0 * (x2[a] + dt * v2[a]));
+                let end = std::array::from_fn(|a| x[a] / 3.0 + 2.0 / 3.0 * (x2[a] + dt * v2[a]));
+                *x = match barrier {
+                    Some(b) => clip(b, *x, end, dx),
+                    None => end,
+                };
             });
     }
 

@@ -204,6 +204,18 @@ impl<const D: usize> World<D> {
             }
             Solids::new(&spec, meshes, g)?
         };
+        // A light sheet under water's weight, pressed one step behind, is
+        // not stable yet (measured: a cloth catching a falling block of water
+        // took 9 kN and flung it away).
+        if fluid.liquid_mut().is_some()
+            && let Some(i) = spec.shells.iter().position(|s| s.coupling == "two-way")
+        {
+            return Err(SceneError::invalid(
+                format!("shells[{i}].coupling"),
+                "a sheet in a liquid is coupled one way for now: give it coupling=\"one-way\" \
+                 (it then holds the liquid back and moves it, and feels nothing of it)",
+            ));
+        }
         let fluid_idle =
             solids.is_some() && matches!(fluid, Fluid::Gas(_)) && spec.smoke_sources.is_empty();
         if let (Some(solids), false) = (&solids, fluid_idle) {

@@ -8,6 +8,7 @@
 //! losing the velocity component into the surface. Melting will inject droplets
 //! the same way, through [`Droplets::inject`].
 
+use meltburn_levelset::barrier::{Barrier, clip};
 use meltburn_levelset::sample::{self, Boundary};
 use meltburn_levelset::{Array, Grid};
 use rayon::prelude::*;
@@ -56,13 +57,15 @@ impl<const D: usize> Droplets<D> {
 
     /// Moves every droplet by `dt` under `gravity`; droplets inside an obstacle
     /// (`solid_distance < 0`) are put back on its surface and lose their velocity
-    /// into it, and likewise at the domain's walls.
+    /// into it, and likewise at the domain's walls. A droplet whose flight
+    /// meets a `barrier` (a sheet) stops short of it and loses its velocity.
     pub fn fly(
         &mut self,
         grid: &Grid<D>,
         gravity: [f64; D],
         dt: f64,
         solid_distance: &Array<f32, D>,
+        barrier: Option<&dyn Barrier<D>>,
     ) {
         let (lower, upper) = (grid.lower(), grid.upper());
         let h = 0.5 * grid.dx();
@@ -77,9 +80,17 @@ impl<const D: usize> Droplets<D> {
             .par_iter_mut()
             .zip(self.velocity.par_iter_mut())
             .for_each(|(x, v)| {
+                let start = *x;
                 for a in 0..D {
                     v[a] += gravity[a] * dt;
                     x[a] += v[a] * dt;
+                }
+                if let Some(b) = barrier {
+                    let end = clip(b, start, *x, grid.dx());
+                    if end != *x {
+                        *x = end;
+                        *v = [0.0; D];
+                    }
                 }
                 let d = distance(*x);
                 if d < 0.0 {
@@ -154,7 +165,7 @@ mod tests {
         d.inject(&[[0.5, 0.9]], &[[1.0, 0.0]], &[0.01]);
         let (g, dt) = ([0.0, -9.81], 0.001);
         for _ in 0..100 {
-            d.fly(&grid, g, dt, &far);
+            d.fly(&grid, g, dt, &far, None);
         }
         // Symplectic Euler: y = y0 - g dt^2 n (n + 1) / 2.
         let t = 0.1;
@@ -162,7 +173,7 @@ mod tests {
         assert!((d.position[0][1] - expected).abs() < 1e-9);
         assert!((d.position[0][0] - (0.5 + t)).abs() < 1e-9);
         for _ in 0..1000 {
-            d.fly(&grid, g, dt, &far);
+            d.fly(&grid, g, dt, &far, None);
         }
         assert_eq!(d.position[0][1], 0.0);
         assert_eq!(d.velocity[0][1], 0.0);
@@ -176,7 +187,7 @@ mod tests {
         let mut d = Droplets::default();
         d.inject(&[[0.5, 0.5]], &[[0.0, -2.0]], &[0.01]);
         for _ in 0..500 {
-            d.fly(&grid, [0.0, -9.81], 0.002, &solid);
+            d.fly(&grid, [0.0, -9.81], 0.002, &solid, None);
             assert!(d.position[0][1] > 0.3 - 1e-6, "at {}", d.position[0][1]);
         }
     }

@@ -517,8 +517,12 @@ impl<const D: usize> Liquid<D> {
         self.apply_sources();
         self.flow
             .advect_faces(self.parameters.advection, dt, &mut self.advection);
-        self.pls
-            .advect(self.flow.velocity(), dt, self.parameters.level_set);
+        self.pls.advect_around(
+            self.flow.velocity(),
+            dt,
+            self.parameters.level_set,
+            self.flow.barrier(),
+        );
         self.continue_through_solids();
         self.flow.finish_advection();
         self.apply_sources();
@@ -572,6 +576,7 @@ impl<const D: usize> Liquid<D> {
             self.parameters.gravity,
             dt,
             &self.solid_distance,
+            self.flow.barrier(),
         );
         let pls = &self.pls;
         let landed = self
