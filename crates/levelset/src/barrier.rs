@@ -133,6 +133,7 @@ pub fn visible_stencil<const D: usize>(
 pub struct Sheets {
     lower: [f64; 3],
     dx: f64,
+    inverse_dx: f64,
     cells: [usize; 3],
     triangles: Vec<[[f64; 3]; 3]>,
     /// Per cell (C order) the range of `members` holding the triangles whose
@@ -153,6 +154,7 @@ impl Sheets {
         let mut sheets = Self {
             lower,
             dx,
+            inverse_dx: 1.0 / dx,
             cells,
             triangles,
             start: vec![0; n + 1],
@@ -331,15 +333,20 @@ impl<const D: usize> Barrier<D> for Sheets {
         if D != 3 || self.triangles.is_empty() {
             return false;
         }
-        let mut c = [0usize; 3];
+        // Called for every sample the flow carries: no division, no floor.
+        let mut flat = 0;
         for a in 0..3 {
-            let x = ((point[a] - self.lower[a]) / self.dx).floor();
-            if !x.is_finite() {
-                return false;
-            }
-            c[a] = x.clamp(0.0, (self.cells[a] - 1) as f64) as usize;
+            let x = (point[a] - self.lower[a]) * self.inverse_dx;
+            // Truncation is the floor for x > 0; below the grid (and NaN)
+            // reads the first cell, as beyond it reads the last.
+            let c = if x > 0.0 {
+                (x as usize).min(self.cells[a] - 1)
+            } else {
+                0
+            };
+            flat = flat * self.cells[a] + c;
         }
-        self.near[self.flat(c)]
+        self.near[flat]
     }
 }
 
