@@ -85,11 +85,22 @@ def test_a_ball_released_in_still_water_accelerates_with_its_added_mass(density)
     assert abs(acceleration / exact - 1) < 0.1, (acceleration, exact)
 
 
-def _neutral_box(correction: bool) -> tuple[float, float]:
+def _neutral_box(correction: bool, elastic: bool = False) -> tuple[float, float]:
+    """The fastest a body as dense as the water, released at rest deep in a
+    still tank, moves over 2 s, m/s, and the farthest it drifts, in cells:
+    a rigid box, or an elastic cube off the lattice of its mesh (its
+    surface cuts its boundary elements)."""
     scene = _tank(24, level=0.45, coupling_correction=correction)
-    scene.add_rigid(
-        mb.shapes.box((0.225, 0.125, 0.225), (0.375, 0.275, 0.375)), mb.Rigid(density=1000)
-    )
+    if elastic:
+        scene.add_deformable(
+            mb.shapes.box((0.227, 0.123, 0.229), (0.377, 0.273, 0.379)),
+            mb.Elastic(youngs_modulus=1e6, density=1000),
+            spacing=0.04,
+        )
+    else:
+        scene.add_rigid(
+            mb.shapes.box((0.225, 0.125, 0.225), (0.375, 0.275, 0.375)), mb.Rigid(density=1000)
+        )
     sim = mb.Simulation(scene)
     start = sim.solids[0].vertices().mean(axis=0)
     speed = drift = 0.0
@@ -101,20 +112,24 @@ def _neutral_box(correction: bool) -> tuple[float, float]:
     return speed, drift / (SIDE / 24)
 
 
-def test_a_box_as_dense_as_the_water_stays_at_rest_in_it():
+@pytest.mark.parametrize("elastic", [False, True], ids=["rigid", "elastic"])
+def test_a_body_as_dense_as_the_water_stays_at_rest_in_it(elastic):
     # Losasso et al. 2006, section VIII: with the solid's velocity in the
     # coupled solve less what the last coupling forces gave it, a neutrally
     # buoyant body at rest in still water sees the hydrostatic pressure that
-    # holds it, and stays.
-    speed, drift = _neutral_box(correction=True)
+    # holds it, and stays. The elastic cube's lumped masses are centred on
+    # its material's centroid, where the buoyancy acts: centred on the
+    # elements' instead, it turned at 0.4 rad/s and reached 1.7e-2 m/s.
+    speed, drift = _neutral_box(correction=True, elastic=elastic)
     assert speed < 1e-3 and drift < 0.5, (speed, drift)
 
 
-def test_without_the_correction_the_neutral_box_does_not_stay():
-    # The same box with the solid's plain velocity in the coupled solve: the
-    # solid and the water disagree on the velocity without pressure, and
-    # the coupled pressure sets the box moving (the paper's argument).
-    speed, drift = _neutral_box(correction=False)
+@pytest.mark.parametrize("elastic", [False, True], ids=["rigid", "elastic"])
+def test_without_the_correction_a_neutral_body_does_not_stay(elastic):
+    # The same bodies with the solid's plain velocity in the coupled solve:
+    # the solid and the water disagree on the velocity without pressure,
+    # and the coupled pressure sets them moving (the paper's argument).
+    speed, drift = _neutral_box(correction=False, elastic=elastic)
     assert speed > 1e-2 and drift > 0.5, (speed, drift)
 
 

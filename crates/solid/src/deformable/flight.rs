@@ -17,7 +17,7 @@ impl Deformable {
         for (i, point) in self.surface.iter().enumerate() {
             let p = point.position(&self.positions);
             let v = point.position(&self.velocities);
-            let m = point.mass(&self.mass);
+            let m = point.mass(&self.contact_mass);
             if m <= 0.0 {
                 continue;
             }

@@ -9,6 +9,7 @@
 //! boundary inside a material-space mesh (not the simulation mesh's own
 //! vertices).
 
+mod first_moment;
 mod flight;
 mod step;
 
@@ -23,6 +24,7 @@ use crate::material::{Cloth, Elastic};
 use crate::membrane::Membrane;
 use crate::self_collision::SelfCollision;
 use crate::tetrahedra::Tetrahedra;
+use nalgebra::Vector3;
 use std::collections::HashMap;
 
 /// A sheet's collision thickness is at least this fraction of its elements.
@@ -49,6 +51,10 @@ enum Body {
 pub struct Deformable {
     body: Body,
     mass: Vec<f64>,
+    /// The masses as the elements lump them, before they are centred on the
+    /// material (`first_moment`): the scale of the contacts' penalty, which
+    /// the centring should not soften where it lightens a vertex.
+    contact_mass: Vec<f64>,
     /// World positions, m.
     pub positions: Vec<[f64; 3]>,
     /// Velocities, m/s.
@@ -138,6 +144,7 @@ impl Deformable {
         let mut deformable = Self {
             body,
             mass: vec![0.0; n],
+            contact_mass: vec![0.0; n],
             velocities: vec![[0.0; 3]; n],
             positions: rest,
             pinned: vec![false; n],
@@ -151,7 +158,8 @@ impl Deformable {
             pattern: None,
             newton_iterations: None,
         };
-        deformable.compute_mass();
+        let rest = deformable.positions.clone();
+        deformable.compute_mass(&rest);
         deformable
     }
 
@@ -222,17 +230,46 @@ impl Deformable {
         Ok(body)
     }
 
-    fn compute_mass(&mut self) {
+    /// The lumped masses of the vertices at their rest positions `rest`.
+    fn compute_mass(&mut self, rest: &[[f64; 3]]) {
         self.mass.iter_mut().for_each(|m| *m = 0.0);
         match &self.body {
             Body::Volume {
                 material,
                 tetrahedra,
-            } => tetrahedra.add_mass(material.density, &self.fill, &mut self.mass),
+            } => {
+                tetrahedra.add_mass(material.density, &self.fill, &mut self.mass);
+                self.contact_mass.clone_from(&self.mass);
+                if self.fill.iter().any(|&f| f < 1.0) {
+                    let centroid = self.material_centroid(rest);
+                    if let Some(c) = centroid {
+                        first_moment::match_centroid(&mut self.mass, rest, c);
+                    }
+                }
+            }
             Body::Sheet {
                 material, membrane, ..
-            } => membrane.add_mass(material.areal_density(), &mut self.mass),
+            } => {
+                membrane.add_mass(material.areal_density(), &mut self.mass);
+                self.contact_mass.clone_from(&self.mass);
+            }
         }
+    }
+
+    /// The centroid of the volume the embedded surface encloses at the
+    /// vertex positions `x` (divergence theorem over its triangles), if it
+    /// encloses any.
+    fn material_centroid(&self, x: &[[f64; 3]]) -> Option<Vector3<f64>> {
+        let points: Vec<Vector3<f64>> = self.surface.iter().map(|p| p.position(x)).collect();
+        let origin = points.first().copied()?;
+        let (mut volume, mut moment) = (0.0, Vector3::zeros());
+        for f in &self.surface_faces {
+            let [a, b, c] = f.map(|i| points[i as usize] - origin);
+            let v = a.dot(&b.cross(&c)) / 6.0;
+            volume += v;
+            moment += v * (a + b + c) / 4.0;
+        }
+        (volume > 0.0).then(|| origin + moment / volume)
     }
 
     /// Replaces the tetrahedra (after the mesh changed), with rest positions
@@ -254,7 +291,7 @@ impl Deformable {
         self.surface = surface;
         self.surface_faces = faces;
         self.fill = fill;
-        self.compute_mass();
+        self.compute_mass(rest);
         self.pattern = None;
         Ok(())
     }
@@ -331,6 +368,7 @@ impl Deformable {
         self.velocities.resize(count, [0.0; 3]);
         self.pinned.resize(count, false);
         self.mass.resize(count, 0.0);
+        self.contact_mass.resize(count, 0.0);
     }
 
     /// Turns a sheet's self-collision on (the default) or off; a volume has
