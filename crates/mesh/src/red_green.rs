@@ -617,7 +617,13 @@ impl<const D: usize> RedGreenMesh<D> {
         } else {
             NONE
         };
-        (first != NONE).then_some(first..first + 4)
+        // Not `then_some`: its argument is evaluated first, and NONE + 4
+        // overflows.
+        if first == NONE {
+            None
+        } else {
+            Some(first..first + 4)
+        }
     }
 
     /// The element holding material position `x`, with its barycentric weights
