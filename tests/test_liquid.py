@@ -130,5 +130,7 @@ def test_a_liquid_source_fills_a_tank_at_its_inflow_rate():
     while sim.time < 0.4:
         sim.step()
     gained = sim.liquid_volume() - start
-    # The jet leaves the nozzle at the inflow rate (the nozzle itself is refilled).
-    assert gained == pytest.approx(0.1 * 0.4, rel=0.3)
+    # The nozzle fills (0.01 m^2) and stays full; the jet leaves it at the inflow
+    # rate. Measured: 2% over (the outside markers left in a refilled source once
+    # carved it out, and half the inflow was lost).
+    assert gained == pytest.approx(0.1 * 0.1 + 0.1 * sim.time, rel=0.05)

@@ -12,9 +12,10 @@ A scene is built in Python and simulated by a compiled Rust core::
 then ``meltburn preview out/plume`` renders the frames to PNG and MP4.
 """
 
-from . import mesh, pressure, shapes
+from . import levelset, mesh, pressure, shapes
 from ._core import __version__
 from .errors import SceneError, SolverError
+from .levelset import ParticleLevelSet
 from .scene import Fire, Gas, Liquid, Scene
 from .simulation import RunSummary, Simulation
 from .solids import Cloth, Elastic, Rigid
@@ -25,6 +26,7 @@ __all__ = [
     "Fire",
     "Gas",
     "Liquid",
+    "ParticleLevelSet",
     "Rigid",
     "RunSummary",
     "Scene",
@@ -32,6 +34,7 @@ __all__ = [
     "Simulation",
     "SolverError",
     "__version__",
+    "levelset",
     "mesh",
     "pressure",
     "shapes",

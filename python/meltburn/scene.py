@@ -56,13 +56,15 @@ class Liquid:
     of the surface, ``particles_per_cell`` of them in each cell near it (``None``:
     16 in 2D, 64 in 3D). Liquid that breaks away as spray becomes droplets that
     fly under gravity and rejoin where they land. The level set is transported
-    by ``level_set`` (``"semi-lagrangian"`` or ``"weno5"``) and reinitialised every
-    ``reinitialize_every`` steps; ``seed`` fixes the particles' random placement.
+    by ``level_set`` (``"weno5"``, the default, or ``"semi-lagrangian"``: on
+    Zalesak's disk 0.5% of the area lost against 3.6%, benches/RESULTS.md) and
+    reinitialised every ``reinitialize_every`` steps; ``seed`` fixes the
+    particles' random placement.
     """
 
     density: float = 1000.0
     advection: str = "maccormack"
-    level_set: str = "semi-lagrangian"
+    level_set: str = "weno5"
     particles_per_cell: int | None = None
     reinitialize_every: int = 5
     seed: int = 1

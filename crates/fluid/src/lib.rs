@@ -20,7 +20,10 @@ pub use coupling::{CoupledSolids, SurfacePressure};
 pub use error::{FluidError, choice};
 pub use fire::{DivergenceBand, Fire, FireParameters, FireState, FireStep, FuelSource};
 pub use flow::{Flow, FlowSettings, Interface, MovingSheets, MovingSolids, Projected};
-pub use liquid::{Droplets, Liquid, LiquidParameters, LiquidSource, LiquidState, LiquidStep};
+pub use liquid::{
+    Droplets, Liquid, LiquidParameters, LiquidSource, LiquidState, LiquidStep, LiquidSurface,
+    SurfaceParameters,
+};
 pub use meltburn_levelset::advection::{self, AdvectionScheme};
 pub use parameters::{GasParameters, SmokeSource};
 pub use smoke::{Smoke, SmokeState, StepReport};

@@ -21,15 +21,16 @@
 //! the validation, with the reseeding): correct, reinitialise, correct again and
 //! reset the radii. Reinitialising less often than every step lets fewer
 //! corrections be smoothed away: on Zalesak's disk the area lost falls from 2.8%
-//! to 0.7% (benches/RESULTS.md). For liquids, particles still escaped by more than 1.5 radii after that
-//! are taken out (Enright, Marschner and Fedkiw 2002): inside particles become
-//! *removed particles* (droplets), outside ones are deleted. Reseeding refills
-//! the band now and then.
+//! to 0.7% (benches/RESULTS.md). For liquids, particles still escaped by more
+//! than 1.5 radii after that and farther than the band from the surface are
+//! taken out (after Enright, Marschner and Fedkiw 2002): inside particles
+//! become *removed particles* (droplets), outside ones are deleted. Reseeding
+//! refills the band now and then.
 
 use crate::advection::{self, Layout};
 use crate::barrier::{Barrier, clip};
 use crate::random::Stream;
-use crate::reinit::{reinitialize, reinitialize_keeping};
+use crate::reinit::reinitialize_keeping;
 use crate::sample::{self, Boundary};
 use crate::{Array, Grid, MacVelocity, weno};
 use rayon::prelude::*;
@@ -43,9 +44,10 @@ const PARTICLE_KEEP: f64 = 0.25;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum LevelSetScheme {
     /// Semi-Lagrangian with second-order Runge-Kutta back-tracing.
-    #[default]
     SemiLagrangian,
-    /// Fifth-order HJ-WENO with TVD-RK3 (substepped at CFL 0.5).
+    /// Fifth-order HJ-WENO with TVD-RK3 (substepped at CFL 0.5): the
+    /// liquid's default, for the area it keeps (benches/RESULTS.md).
+    #[default]
     Weno5,
 }
 
@@ -138,9 +140,15 @@ pub struct ParticleLevelSet<const D: usize> {
 }
 
 impl<const D: usize> ParticleLevelSet<D> {
-    /// Wraps `phi` (reinitialised here) and seeds its band with particles.
+    /// Wraps `phi` (reinitialised here, keeping it where it already is a
+    /// distance) and seeds its band with particles.
     pub fn new(grid: &Grid<D>, mut phi: Array<f32, D>, parameters: ParticleParameters) -> Self {
-        reinitialize(&mut phi, grid, (parameters.band + 2.0) * grid.dx());
+        reinitialize_keeping(
+            &mut phi,
+            grid,
+            (parameters.band + 2.0) * grid.dx(),
+            PARTICLE_KEEP,
+        );
         let mut pls = Self {
             grid: grid.clone(),
             parameters,
@@ -190,6 +198,20 @@ impl<const D: usize> ParticleLevelSet<D> {
             self.particles.position.push(x);
             self.particles.radius.push(r);
             self.particles.sign.push(s);
+        }
+    }
+
+    /// Deletes the particles for which `gone(position, sign)` holds.
+    pub fn remove_particles(&mut self, gone: impl Fn([f64; D], i8) -> bool + Sync) {
+        let keep: Vec<bool> = self
+            .particles
+            .position
+            .par_iter()
+            .zip(self.particles.sign.par_iter())
+            .map(|(x, s)| !gone(*x, *s))
+            .collect();
+        if keep.iter().any(|k| !k) {
+            self.particles.retain(&keep);
         }
     }
 
@@ -364,12 +386,21 @@ impl<const D: usize> ParticleLevelSet<D> {
     }
 
     /// Reinitialises the level set with the corrections before and after and
-    /// resets the radii. With `remove_escaped`, the particles that stay escaped by
-    /// more than 1.5 radii are taken out: the inside ones are returned (position,
-    /// radius) for the caller to make droplets of, the outside ones are deleted.
-    /// Without it (pure interface tracking) escaped particles stay and keep
+    /// resets the radii. With `remove_beyond = Some(d)`, the particles that stay
+    /// escaped by more than 1.5 radii and lie more than `d` (m) past the
+    /// surface are taken out: the inside ones are returned (position, radius)
+    /// for the caller to make droplets of, the outside ones are deleted. With
+    /// `None` (pure interface tracking) escaped particles stay and keep
     /// correcting until they are back or out of the band.
-    pub fn reinitialize(&mut self, remove_escaped: bool) -> Escapees<D> {
+    ///
+    /// Escaped particles nearer the surface than `d` stay markers: there they
+    /// still hold the sub-cell detail the grid has lost (a sheet thinner than
+    /// a cell) and restore it when the flow brings it back. Taking them out at
+    /// 1.5 radii, as Enright, Marschner and Fedkiw (2002) do, loses 3.6% of the
+    /// area on the single vortex at 128^2 and 40% of the volume on the 3D
+    /// deformation test at 40^3 (9% when kept within the band;
+    /// benches/RESULTS.md).
+    pub fn reinitialize(&mut self, remove_beyond: Option<f64>) -> Escapees<D> {
         self.correct();
         reinitialize_keeping(
             &mut self.phi,
@@ -384,7 +415,12 @@ impl<const D: usize> ParticleLevelSet<D> {
         );
         let far: Vec<bool> = (0..self.particles.len())
             .into_par_iter()
-            .map(|p| remove_escaped && self.escaped(p, 1.5))
+            .map(|p| {
+                remove_beyond.is_some_and(|d| {
+                    let s = f64::from(self.particles.sign[p]);
+                    self.escaped(p, 1.5) && -s * self.phi_at(self.particles.position[p]) > d
+                })
+            })
             .collect();
         let mut escapees = Vec::new();
         for (p, &gone) in far.iter().enumerate() {

@@ -84,7 +84,7 @@ fn run(
         pls.advect(&u, dt, scheme);
         pls.correct();
         if step % REINITIALIZE_EVERY == REINITIALIZE_EVERY - 1 {
-            pls.reinitialize(false);
+            pls.reinitialize(None);
             pls.reseed();
         }
     }

@@ -5,6 +5,7 @@
 
 mod conv;
 mod errors;
+mod levelset;
 mod material;
 mod parameters;
 mod pressure;
@@ -28,5 +29,10 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(pressure::project, m)?)?;
     m.add_class::<material::MaterialMesh>()?;
     m.add_function(wrap_pyfunction!(material::lattice, m)?)?;
+    m.add_function(wrap_pyfunction!(levelset::levelset_advect, m)?)?;
+    m.add_function(wrap_pyfunction!(levelset::levelset_reinitialize, m)?)?;
+    m.add_function(wrap_pyfunction!(levelset::levelset_extrapolate, m)?)?;
+    m.add_function(wrap_pyfunction!(levelset::levelset_inside_measure, m)?)?;
+    m.add_class::<levelset::PyParticleLevelSet>()?;
     Ok(())
 }

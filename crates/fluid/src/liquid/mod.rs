@@ -10,7 +10,8 @@
 //!    free surface (Gibou et al. 2002) and Neumann faces at obstacles; the new
 //!    velocity is extrapolated a few cells into the air;
 //! 4. the particles correct the level set; periodically it is reinitialised and
-//!    the band reseeded, and inside particles that escaped far become droplets;
+//!    the band reseeded, and inside particles that escaped beyond the band
+//!    become droplets;
 //!    droplets fly ballistically and rejoin where they land in the liquid.
 //!
 //! These are the stages [`Liquid::advect_and_force`], [`Liquid::project`] and
@@ -20,17 +21,17 @@
 //! (melting) is corrected with it.
 
 mod droplets;
+mod surface;
 
 pub use droplets::Droplets;
+pub use surface::{LiquidSurface, SurfaceParameters};
 
 use crate::FluidError;
 use crate::error::{at_least_one, check, check_cell_field};
 use crate::flow::{Flow, FlowSettings, Interface, MovingSolids, timed_step};
 use crate::obstacles::solid_cells;
 use meltburn_levelset::advection::{AdvectionScheme, AdvectionScratch};
-use meltburn_levelset::particle_level_set::{
-    LevelSetScheme, ParticleLevelSet, ParticleParameters, Particles,
-};
+use meltburn_levelset::particle_level_set::{LevelSetScheme, ParticleParameters, Particles};
 use meltburn_levelset::shapes::SignedDistance;
 use meltburn_levelset::{Array, Grid, MacVelocity};
 use meltburn_pressure::{ProjectionReport, SolverKind, Tolerance, Wall};
@@ -68,13 +69,22 @@ impl<const D: usize> LiquidParameters<D> {
             gravity,
             density: 1000.0,
             advection: AdvectionScheme::MacCormack,
-            level_set: LevelSetScheme::SemiLagrangian,
+            level_set: LevelSetScheme::Weno5,
             particles: ParticleParameters::enright::<D>(),
             reinitialize_every: 5,
             extrapolation_layers: 4,
             walls: [[Wall::Closed; 2]; D],
             solver: SolverKind::Mgpcg,
             tolerance: Tolerance::default(),
+        }
+    }
+
+    /// The numerics of the liquid's surface.
+    pub fn surface(&self) -> SurfaceParameters {
+        SurfaceParameters {
+            level_set: self.level_set,
+            particles: self.particles,
+            reinitialize_every: self.reinitialize_every,
         }
     }
 
@@ -165,11 +175,9 @@ pub struct Liquid<const D: usize> {
     grid: Grid<D>,
     parameters: LiquidParameters<D>,
     flow: Flow<D>,
-    pls: ParticleLevelSet<D>,
-    droplets: Droplets<D>,
+    surface: LiquidSurface<D>,
     solid_distance: Array<f32, D>,
     sources: Vec<PreparedSource<D>>,
-    steps: u64,
     /// Work arrays of the velocity's advection.
     advection: AdvectionScratch<D>,
 }
@@ -232,7 +240,7 @@ impl<const D: usize> Liquid<D> {
                 })
             })
             .collect::<Result<Vec<_>, FluidError>>()?;
-        let pls = ParticleLevelSet::new(grid, phi, parameters.particles);
+        let surface = LiquidSurface::new(grid, phi, parameters.surface());
         let settings = FlowSettings {
             walls: parameters.walls,
             density: parameters.density,
@@ -243,16 +251,14 @@ impl<const D: usize> Liquid<D> {
             grid,
             settings,
             solid,
-            Some(Interface::FreeSurface(pls.phi())),
+            Some(Interface::FreeSurface(surface.phi())),
         )?;
         let liquid = Self {
             grid: grid.clone(),
             flow,
-            pls,
-            droplets: Droplets::default(),
+            surface,
             solid_distance,
             sources,
-            steps: 0,
             advection: AdvectionScratch::new(grid.face_shape(0)),
             parameters,
         };
@@ -276,17 +282,22 @@ impl<const D: usize> Liquid<D> {
 
     /// The liquid's level set, negative inside, m.
     pub fn phi(&self) -> &Array<f32, D> {
-        self.pls.phi()
+        self.surface.phi()
     }
 
     /// The marker particles.
     pub fn particles(&self) -> &Particles<D> {
-        self.pls.particles()
+        self.surface.particles()
     }
 
     /// The droplets.
     pub fn droplets(&self) -> &Droplets<D> {
-        &self.droplets
+        self.surface.droplets()
+    }
+
+    /// The surface: the particle level set and its droplets.
+    pub fn surface(&self) -> &LiquidSurface<D> {
+        &self.surface
     }
 
     /// Adds droplets (liquid from elsewhere: melting, sprays).
@@ -312,7 +323,9 @@ impl<const D: usize> Liquid<D> {
                 "a droplet's position, velocity or radius",
             ));
         }
-        self.droplets.inject(positions, velocities, radii);
+        self.surface
+            .droplets_mut()
+            .inject(positions, velocities, radii);
         Ok(())
     }
 
@@ -344,7 +357,7 @@ impl<const D: usize> Liquid<D> {
 
     /// The liquid's volume (area in 2D): inside the level set plus the droplets.
     pub fn volume(&self) -> f64 {
-        self.pls.inside_measure() - self.volume_in_moving_solids() + self.droplets.volume()
+        self.surface.volume() - self.volume_in_moving_solids()
     }
 
     /// The liquid the level set, continued through the moving solids, puts
@@ -361,7 +374,7 @@ impl<const D: usize> Liquid<D> {
         fraction
             .as_slice()
             .iter()
-            .zip(self.pls.phi().as_slice())
+            .zip(self.surface.phi().as_slice())
             .filter(|(f, _)| **f > 0.0)
             .map(|(&f, &phi)| {
                 let x = (-f64::from(phi) / dx).clamp(-0.5, 0.5);
@@ -383,7 +396,7 @@ impl<const D: usize> Liquid<D> {
         // a small part of the grid.
         let mut known: Vec<bool> = cells.as_slice().iter().map(|c| !c).collect();
         let mut unknown: Vec<usize> = (0..known.len()).filter(|&c| !known[c]).collect();
-        let phi = self.pls.phi_mut();
+        let phi = self.surface.phi_mut();
         let shape = phi.shape();
         let strides = phi.strides();
         let mut layer: Vec<(usize, f32)> = Vec::new();
@@ -432,7 +445,7 @@ impl<const D: usize> Liquid<D> {
             .sum::<f64>()
             .sqrt();
         let mut speed = self.flow.velocity().max_speed();
-        for v in &self.droplets.velocity {
+        for v in &self.surface.droplets().velocity {
             speed = speed.max(v.iter().map(|c| c * c).sum::<f64>().sqrt());
         }
         for s in &self.sources {
@@ -451,12 +464,12 @@ impl<const D: usize> Liquid<D> {
     pub fn state(&self) -> LiquidState<D> {
         LiquidState {
             velocity: self.flow.velocity().clone(),
-            phi: self.pls.phi().clone(),
-            particles: self.pls.particles().clone(),
-            droplets: self.droplets.clone(),
+            phi: self.surface.phi().clone(),
+            particles: self.surface.particles().clone(),
+            droplets: self.surface.droplets().clone(),
             pressure: self.flow.pressure().to_vec(),
-            steps: self.steps,
-            reseeds: self.pls.reseeds(),
+            steps: self.surface.steps(),
+            reseeds: self.surface.reseeds(),
         }
     }
 
@@ -487,10 +500,13 @@ impl<const D: usize> Liquid<D> {
             });
         }
         self.flow.restore(velocity, &state.pressure)?;
-        self.pls
-            .set_state(state.phi, state.particles, state.reseeds);
-        self.droplets = state.droplets;
-        self.steps = state.steps;
+        self.surface.set_state(
+            state.phi,
+            state.particles,
+            state.droplets,
+            state.steps,
+            state.reseeds,
+        );
         Ok(())
     }
 
@@ -502,8 +518,8 @@ impl<const D: usize> Liquid<D> {
                 self.advect_and_force(dt)?;
                 let mut report = self.project(dt)?;
                 self.correct_and_reseed(dt);
-                report.particles = self.pls.particles().len();
-                report.droplets = self.droplets.len();
+                report.particles = self.surface.particles().len();
+                report.droplets = self.surface.droplets().len();
                 Ok(report)
             },
             |report| &mut report.seconds,
@@ -517,12 +533,8 @@ impl<const D: usize> Liquid<D> {
         self.apply_sources();
         self.flow
             .advect_faces(self.parameters.advection, dt, &mut self.advection);
-        self.pls.advect_around(
-            self.flow.velocity(),
-            dt,
-            self.parameters.level_set,
-            self.flow.barrier(),
-        );
+        self.surface
+            .advect(self.flow.velocity(), dt, self.flow.barrier());
         self.continue_through_solids();
         self.flow.finish_advection();
         self.apply_sources();
@@ -535,15 +547,15 @@ impl<const D: usize> Liquid<D> {
     pub fn project(&mut self, dt: f64) -> Result<LiquidStep, FluidError> {
         let projected =
             self.flow
-                .project(dt, Some(Interface::FreeSurface(self.pls.phi())), None)?;
+                .project(dt, Some(Interface::FreeSurface(self.surface.phi())), None)?;
         self.flow
             .extrapolate_into_air(self.parameters.extrapolation_layers);
         Ok(LiquidStep {
             dt,
             projection: projected.report,
             max_speed: self.flow.velocity().max_speed(),
-            particles: self.pls.particles().len(),
-            droplets: self.droplets.len(),
+            particles: self.surface.particles().len(),
+            droplets: self.surface.droplets().len(),
             seconds: projected.seconds,
             projection_seconds: projected.seconds,
             coupling_seconds: projected.coupling_seconds,
@@ -552,39 +564,17 @@ impl<const D: usize> Liquid<D> {
 
     /// The particle level set's correction by its escaped particles
     /// (Enright et al. 2002); every `reinitialize_every` steps its
-    /// reinitialisation and reseeding, with inside particles that escaped far
+    /// reinitialisation and reseeding, with inside particles escaped beyond the band
     /// turned into droplets at the liquid's velocity; then the droplets'
     /// flight over `dt`, and those now inside the liquid rejoin it as markers.
     pub fn correct_and_reseed(&mut self, dt: f64) {
-        self.pls.correct();
-        self.steps += 1;
-        if self
-            .steps
-            .is_multiple_of(self.parameters.reinitialize_every)
-        {
-            let escapees = self.pls.reinitialize(true);
-            let velocity = self.flow.velocity();
-            let velocities: Vec<[f64; D]> =
-                escapees.iter().map(|(x, _)| velocity.sample(*x)).collect();
-            let positions: Vec<[f64; D]> = escapees.iter().map(|(x, _)| *x).collect();
-            let radii: Vec<f32> = escapees.iter().map(|(_, r)| *r).collect();
-            self.droplets.inject(&positions, &velocities, &radii);
-            self.pls.reseed();
-        }
-        self.droplets.fly(
-            &self.grid,
-            self.parameters.gravity,
+        self.surface.correct_and_reseed(
+            self.flow.velocity(),
             dt,
+            self.parameters.gravity,
             &self.solid_distance,
             self.flow.barrier(),
         );
-        let pls = &self.pls;
-        let landed = self
-            .droplets
-            .take_landed(|x, r| pls.phi_at(x) < -f64::from(r));
-        let rejoined: Vec<([f64; D], f32, i8)> =
-            landed.into_iter().map(|(x, r)| (x, r, -1)).collect();
-        self.pls.add_particles(&rejoined);
         self.continue_through_solids();
     }
 
@@ -594,22 +584,14 @@ impl<const D: usize> Liquid<D> {
         self.flow.prime_coupling(
             dt,
             self.parameters.gravity,
-            Some(Interface::FreeSurface(self.pls.phi())),
+            Some(Interface::FreeSurface(self.surface.phi())),
         )?;
         Ok(())
     }
 
     fn apply_sources(&mut self) {
         for s in &self.sources {
-            for (phi, source) in self
-                .pls
-                .phi_mut()
-                .as_mut_slice()
-                .iter_mut()
-                .zip(s.phi.as_slice())
-            {
-                *phi = phi.min(*source);
-            }
+            self.surface.add_liquid(&s.phi);
             for a in 0..D {
                 let u = self.flow.velocity_mut().component_mut(a).as_mut_slice();
                 for &f in &s.faces[a] {
