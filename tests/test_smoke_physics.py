@@ -72,6 +72,36 @@ def test_closed_box_of_uniform_smoke_stays_at_rest():
     assert gradient.mean() == pytest.approx(rho * buoyancy, rel=1e-4)
 
 
+@pytest.mark.parametrize("dimension", [2, 3])
+def test_smoke_at_rest_around_an_obstacle_stays_at_rest_with_every_force_on(dimension):
+    # Uniform smoke at a uniform temperature in a closed box, a ball in it:
+    # buoyancy is balanced by a hydrostatic pressure, so nothing may move
+    # (Fedkiw, Stam and Jensen 2001's forces act on a fluid at rest). Vorticity
+    # confinement once took the curl of the velocity after buoyancy, which
+    # jumps at the obstacle's faces: 2e-3 m/s after 50 steps in 3D.
+    centre = (0.5, 0.5, 0.5)[:dimension]
+    scene = mb.Scene(
+        lower=(0,) * dimension,
+        upper=(1,) * dimension,
+        resolution=16,
+        walls="closed",
+        gas=mb.Gas(smoke_weight=0.4, vorticity=0.5, tolerance=1e-10),
+    )
+    scene.add_obstacle(mb.shapes.sphere(centre, 0.2))
+    sim = mb.Simulation(scene)
+    state = sim.state()
+    state["density"] = np.full_like(state["density"], 0.8)
+    state["temperature"] = np.full_like(state["temperature"], 330.0)
+    sim.set_state(state)
+    for _ in range(50):
+        sim.step(0.02)
+    f = sim.fields()
+    axes = ("velocity_x", "velocity_y", "velocity_z")[:dimension]
+    speed = max(np.abs(f[k]).max() for k in axes)
+    # Each step's buoyancy alone would be 0.04 m/s.
+    assert speed < 1e-6
+
+
 def test_hot_smoke_rises_and_a_2d_scene_works_too():
     scene = mb.Scene(lower=(0, 0), upper=(1, 2), resolution=(24, 48))
     scene.add_smoke_source(mb.shapes.sphere((0.5, 0.2), 0.1), temperature=500)

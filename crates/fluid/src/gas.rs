@@ -170,14 +170,20 @@ impl<const D: usize> Gas<D> {
         std::mem::swap(&mut self.temperature, &mut self.scratch.temperature);
     }
 
-    /// Buoyancy of heat and smoke, then vorticity confinement, over `dt`.
+    /// Vorticity confinement from the curl of the advected velocity, then
+    /// buoyancy of heat and smoke, over `dt`.
+    ///
+    /// In that order: buoyancy is projected away where it is balanced by a
+    /// pressure (uniform smoke at rest, hydrostatic), but before the
+    /// projection it is a velocity that stops at obstacles' faces, and its
+    /// curl there would drive confinement in a gas at rest.
     pub(crate) fn apply_forces(&mut self, dt: f64) {
         let (velocity, solid) = self.flow.velocity_and_solid_mut();
+        self.confinement
+            .apply(velocity, self.parameters.vorticity, dt, solid.as_slice());
         self.parameters
             .buoyancy
             .apply(velocity, &self.smoke, &self.temperature, dt);
-        self.confinement
-            .apply(velocity, self.parameters.vorticity, dt, solid.as_slice());
     }
 }
 

@@ -48,7 +48,8 @@ pub struct SmokeState<const D: usize> {
 /// 2. velocity, smoke and temperature are advected by the velocity of time n,
 ///    the velocity at the grid nodes (see
 ///    [`velocity_advection`](meltburn_levelset::velocity_advection));
-/// 3. buoyancy and vorticity confinement accelerate the gas;
+/// 3. vorticity confinement (from the curl of the advected velocity) and
+///    buoyancy accelerate the gas;
 /// 4. the pressure projection, with obstacle and wall faces at the solid
 ///    velocity (zero), makes the velocity divergence free.
 #[derive(Debug)]
@@ -214,7 +215,7 @@ impl<const D: usize> Smoke<D> {
     }
 
     /// The sources, then advection of velocity, smoke and temperature by the
-    /// velocity of time n, then buoyancy and vorticity confinement.
+    /// velocity of time n, then vorticity confinement and buoyancy.
     pub fn advect_and_force(&mut self, dt: f64) -> Result<(), FluidError> {
         crate::error::check("dt", dt, |v| v > 0.0, "the time step must be positive")?;
         let gas = &mut self.gas;
