@@ -346,3 +346,50 @@ fn an_overhanging_box_tips_over() {
     println!("top box at {:.4?}", top.position.as_slice());
     assert!(top.position.y < 0.5 * side + 0.01, "{}", top.position.y);
 }
+
+/// Guendelman, Bridson and Fedkiw (2003), section 4: with collisions resolved
+/// before the velocity update and contact after it, a ball with restitution e
+/// returns to e^2 of its drop height, here at the scenes' default step, 1/240
+/// s, through the world's step (within 0.5%).
+#[test]
+fn a_ball_in_the_world_rebounds_to_e_squared_of_its_height_at_the_default_step() {
+    let (v, t) = ball(0.1, 3);
+    let g = Vector3::new(0.0, -9.81, 0.0);
+    let dt = 1.0 / 240.0;
+    for e in [0.5, 0.8, 1.0] {
+        let mut body = RigidBody::from_mesh(&v, &t, 1000.0).unwrap();
+        body.restitution = e;
+        let lowest = v.iter().map(|p| p[1]).fold(f64::INFINITY, f64::min);
+        let height = 1.0;
+        body.position = Vector3::new(0.0, height - lowest, 0.0);
+        let mut world = RigidWorld::new(Some(Ground {
+            normal: Vector3::y(),
+            offset: 0.0,
+            restitution: e,
+            friction: 0.0,
+        }));
+        world.add(body);
+        let mut bounced = false;
+        let mut peak: f64 = 0.0;
+        for _ in 0..(1.5 / dt) as usize {
+            world.step(dt, g);
+            let b = &world.bodies()[0];
+            if b.velocity.y > 0.0 {
+                bounced = true;
+            }
+            if bounced {
+                peak = peak.max(b.position.y + lowest);
+                if b.velocity.y <= 0.0 {
+                    break;
+                }
+            }
+        }
+        let expected = e * e * height;
+        println!("e = {e}: rebound {peak:.5} m, e^2 h = {expected:.5} m");
+        assert!(bounced);
+        assert!(
+            (peak - expected).abs() < 0.005 * expected,
+            "e = {e}: {peak}"
+        );
+    }
+}
