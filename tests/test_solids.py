@@ -284,3 +284,26 @@ def test_bad_solids_are_refused():
     pin_nothing.add_shell(sheet, pinned=mb.shapes.sphere((0.4, 0.1, 0.4), 0.01))
     with pytest.raises(mb.SceneError, match="holds no vertex"):
         mb.Simulation(pin_nothing)
+
+
+@pytest.mark.parametrize("restitution", [0.5, 0.8, 1.0])
+def test_a_ball_rebounds_to_e_squared_of_its_drop_height_at_the_default_step(restitution):
+    """Guendelman, Bridson and Fedkiw (2003): collision, velocity update and
+    contact in that order return a ball with restitution e to e^2 of its drop
+    height; at 1/240 s it once rose 1.8% short (e = 1) or 2.1% over (e = 0.5)."""
+    scene = mb.Scene(lower=(-0.5, 0, -0.5), upper=(0.5, 2, 0.5), resolution=(8, 16, 8))
+    scene.add_rigid(mb.shapes.sphere((0, 1.1, 0), 0.1), mb.Rigid(restitution=restitution))
+    sim = mb.Simulation(scene)
+    drop = sim.solids[0].vertices()[:, 1].min()
+    bounced, peak = False, 0.0
+    while sim.time < 2.0:
+        sim.step(1 / 240)
+        ball = sim.solids[0]
+        rising = ball.velocities()[:, 1].mean() > 0
+        bounced = bounced or rising
+        if bounced:
+            peak = max(peak, ball.vertices()[:, 1].min())
+            if not rising:
+                break
+    assert bounced
+    assert peak == pytest.approx(restitution**2 * drop, rel=0.005)
