@@ -307,3 +307,56 @@ def test_a_ball_rebounds_to_e_squared_of_its_drop_height_at_the_default_step(res
                 break
     assert bounced
     assert peak == pytest.approx(restitution**2 * drop, rel=0.005)
+
+
+def cantilever_sag(per_thickness: int, offset: float) -> tuple[float, float]:
+    """A 1 m cantilever, 0.1 x 0.1 m, E = 1e8 Pa, nu = 0, clamped (pinned) over
+    its first 0.1 m, sagging under its own weight to rest: its tip's sag and
+    Euler-Bernoulli's q L^4 / (8 E I) (Timoshenko and Gere, Mechanics of
+    Materials). ``offset`` shifts the beam off the lattice, by that fraction of
+    an element, so that elements straddle its faces."""
+    rho, g, youngs, length, h = 1000.0, 9.81, 1e8, 1.0, 0.1
+    scene = mb.Scene(lower=(-0.3, -0.4, -0.3), upper=(1.3, 0.4, 0.3), resolution=(16, 8, 6))
+    shift = offset * h / per_thickness
+    scene.add_deformable(
+        mb.shapes.box(
+            (-0.1, -h / 2 + shift, -h / 2 + shift), (length, h / 2 + shift, h / 2 + shift)
+        ),
+        mb.Elastic(youngs_modulus=youngs, poisson_ratio=0.0, density=rho, mass_damping=2.0),
+        spacing=h / per_thickness,
+        pinned=mb.shapes.box((-0.2, -1, -1), (0.0, 1, 1)),
+        max_step=1 / 24,
+    )
+    sim = mb.Simulation(scene)
+    start = sim.solids[0].vertices()
+    tip = start[:, 0] > length - 0.6 * h / per_thickness
+    clamped = start[:, 0] < 0.0
+    for _ in range(48):
+        sim.step(1 / 24)
+    end = sim.solids[0].vertices()
+    assert np.abs(end[clamped] - start[clamped]).max() < 1e-12
+    sag = -(end[tip, 1] - start[tip, 1]).mean()
+    euler_bernoulli = rho * g * h * h * length**4 / (8 * youngs * h**4 / 12)
+    return sag, euler_bernoulli
+
+
+def test_a_pinned_cantilever_sags_toward_euler_bernoulli_from_below():
+    aligned_2, exact = cantilever_sag(2, 0.0)
+    aligned_4, _ = cantilever_sag(4, 0.0)
+    # Refining moves the sag toward the beam theory's, from below: linear
+    # tetrahedra are stiff in bending (measured 0.25 and 0.39 of it here, 0.54
+    # at 8 elements through the thickness; off the lattice, where elements
+    # straddle the faces with their whole stiffness, 0.16, 0.31 and 0.38).
+    assert 0 < aligned_2 < aligned_4 < exact
+
+
+def test_a_pinned_region_off_the_body_is_refused():
+    scene = room()
+    scene.add_deformable(
+        mb.shapes.box((-0.1, 0.2, -0.1), (0.1, 0.4, 0.1)),
+        mb.Elastic(),
+        spacing=0.05,
+        pinned=mb.shapes.box((0.3, 0.7, 0.3), (0.4, 0.8, 0.4)),
+    )
+    with pytest.raises(mb.SceneError, match="pinned_region"):
+        mb.Simulation(scene)

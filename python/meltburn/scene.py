@@ -131,6 +131,7 @@ class DeformableBody:
     max_step: float
     name: str
     coupling: str = "two-way"
+    pinned_region: Shape | None = None
 
 
 @dataclass(frozen=True)
@@ -439,6 +440,7 @@ class Scene:
         max_step: float = 1.0 / 96.0,
         name: str | None = None,
         coupling: str = "two-way",
+        pinned: Shape | None = None,
     ) -> DeformableBody:
         """Adds an elastic volume filling ``shape`` at rest; returns it.
 
@@ -449,9 +451,11 @@ class Scene:
         about its centre of mass, and its backward Euler solver takes steps of
         at most ``max_step`` seconds. ``coupling`` is ``"two-way"`` (it moves
         the fluid and the fluid's pressure moves it), ``"one-way"`` (it moves
-        the fluid and feels nothing of it) or ``"none"``.
+        the fluid and feels nothing of it) or ``"none"``. ``pinned`` is a shape
+        whose mesh vertices are held where they are (a clamped end).
         """
         self._check_shape("deformable shape", shape)
+        region = None if pinned is None else self._check_shape("pinned region", pinned)
         coupling = _coupling(coupling)
         name = self._solid_name("deformable", name)
         material = Elastic() if material is None else material
@@ -473,6 +477,7 @@ class Scene:
             options["max_step"],
             name,
             coupling,
+            region,
         )
         self.deformables.append(body)
         return body
@@ -621,6 +626,9 @@ class Scene:
                     "max_step": d.max_step,
                     "name": d.name,
                     "coupling": d.coupling,
+                    "pinned_region": None
+                    if d.pinned_region is None
+                    else d.pinned_region.spec(meshes),
                 }
                 for d in self.deformables
             ],

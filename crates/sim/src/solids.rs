@@ -1055,6 +1055,30 @@ fn deformable(
         vector3(&format!("{at}.velocity"), &d.velocity)?,
         vector3(&format!("{at}.angular_velocity"), &d.angular_velocity)?,
     );
+    if let Some(region) = &d.pinned_region {
+        let region: Box<dyn SignedDistance<3>> =
+            build_shape::<3>(region, meshes, &format!("{at}.pinned_region"))?;
+        // The lattice's vertices in the region that carry material.
+        let pinned: Vec<usize> = body
+            .positions
+            .iter()
+            .zip(body.masses())
+            .enumerate()
+            .filter(|(_, (p, m))| **m > 0.0 && region.contains(**p))
+            .map(|(v, _)| v)
+            .collect();
+        if pinned.is_empty() {
+            return Err(SceneError::invalid(
+                format!("{at}.pinned_region"),
+                "holds no vertex of the body's mesh: enlarge it or move it into the body",
+            ));
+        }
+        body.pin(&pinned)
+            .map_err(|e| solid_error(&format!("{at}.pinned"), e))?;
+        for &v in &pinned {
+            body.velocities[v] = [0.0; 3];
+        }
+    }
     Ok(Elastic3 {
         name: d.name.clone(),
         body,

@@ -122,6 +122,9 @@ pub struct DeformableSpec {
     /// `"one-way"` (it moves the fluid and feels nothing) or `"none"`.
     #[serde(default = "two_way")]
     pub coupling: String,
+    /// The region whose mesh vertices are held where they are.
+    #[serde(default)]
+    pub pinned_region: Option<ShapeSpec>,
 }
 
 /// A rigid body.
