@@ -360,3 +360,37 @@ def test_a_pinned_region_off_the_body_is_refused():
     )
     with pytest.raises(mb.SceneError, match="pinned_region"):
         mb.Simulation(scene)
+
+
+def test_a_tumbling_rigid_body_comes_back_from_its_state_bit_for_bit(tmp_path):
+    # A checkpoint holds the rotation as it was: restoring it must not
+    # normalise it again (a rounding unit that the tumbling then grows: 54 of
+    # 200 round trips changed it).
+    def scene() -> mb.Scene:
+        s = room()
+        s.add_rigid(
+            mb.shapes.box((-0.05, 0.4, -0.05), (0.05, 0.5, 0.05)),
+            name="die",
+            angular_velocity=(7.0, 3.0, -5.0),
+        )
+        return s
+
+    sim = mb.Simulation(scene())
+    for _ in range(100):
+        sim.step(1 / 240)
+        state = sim.state()
+        sim.set_state(state)
+        again = sim.state()
+        for key in ("rigid_bodies", "rigid_0"):
+            np.testing.assert_array_equal(np.asarray(state[key]), np.asarray(again[key]))
+
+    whole = tmp_path / "whole"
+    mb.Simulation(scene()).run(frames=8, fps=24, out=whole, progress=False)
+    split = tmp_path / "split"
+    mb.Simulation(scene()).run(frames=3, fps=24, out=split, progress=False)
+    mb.Simulation(scene()).run(frames=8, fps=24, out=split, resume=True, progress=False)
+    for frame in range(4, 9):
+        name = f"frame_{frame:04d}_solid_die.ply"
+        a = trimesh.load(whole / name, process=False).vertices
+        b = trimesh.load(split / name, process=False).vertices
+        np.testing.assert_array_equal(a, b, err_msg=name)

@@ -954,8 +954,11 @@ impl Solids {
         for (body, r) in self.rigid.bodies_mut().iter_mut().zip(state.rigids) {
             let [w, x, y, z] = r.orientation;
             body.position = r.position.into();
+            // As it was, bit for bit: normalising again moves it by a
+            // rounding unit, which a tumbling body then grows (the checks
+            // above hold it to a unit quaternion).
             body.orientation =
-                UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(w, x, y, z));
+                UnitQuaternion::new_unchecked(nalgebra::Quaternion::new(w, x, y, z));
             body.velocity = r.velocity.into();
             body.angular_velocity = r.angular_velocity.into();
         }
