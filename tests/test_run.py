@@ -232,3 +232,9 @@ def test_preview_renders_png_frames_and_an_mp4(tmp_path):
     assert len(frames) == 4 and frames[0].shape == image.shape
     # Smoke is lighter than the background: the rendered plume shows.
     assert image.max() > image[0, 0].max() + 60
+
+
+def test_the_command_tells_its_version():
+    result = meltburn_command("--version")
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.strip() == f"meltburn {mb.__version__}"

@@ -9,6 +9,7 @@ import sys
 import time
 from pathlib import Path
 
+from ._core import __version__
 from .errors import SceneError, SolverError
 from .scene import Scene
 
@@ -92,6 +93,7 @@ def _demo(args: argparse.Namespace) -> None:
 def parser() -> argparse.ArgumentParser:
     """The command-line interface."""
     main = argparse.ArgumentParser(prog="meltburn", description=__doc__)
+    main.add_argument("--version", action="version", version=f"meltburn {__version__}")
     commands = main.add_subparsers(dest="command", required=True)
 
     run = commands.add_parser("run", help="simulate a scene file, writing frames and checkpoints")
