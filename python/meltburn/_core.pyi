@@ -25,8 +25,11 @@ class StepReport:
     divergence_before: float
     divergence_after: float
     max_speed: float
+    particles: int
+    droplets: int
     seconds: float
     projection_seconds: float
+    coupling_seconds: float
     solid_iterations: int
     solid_substeps: int
     solid_seconds: float
