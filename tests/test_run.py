@@ -41,7 +41,7 @@ def test_a_run_writes_volumes_meshes_index_and_checkpoints(tmp_path):
     np.testing.assert_array_equal(arrays["solid"].astype(bool), fields["solid"])
     mesh = trimesh.load(tmp_path / "frame_0003_obstacles.ply")
     assert mesh.is_watertight and mesh.volume == pytest.approx(4 / 3 * np.pi * 0.09**3, rel=0.02)
-    assert read_pvd(tmp_path / "smoke.pvd") == [
+    assert read_pvd(tmp_path / "fields.pvd") == [
         (1 / 24, "frame_0001.vti"),
         (2 / 24, "frame_0002.vti"),
         (3 / 24, "frame_0003.vti"),

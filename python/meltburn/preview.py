@@ -16,7 +16,7 @@ import numpy as np
 from . import _core
 from .errors import SceneError
 from .output import atomic_path, read_points, read_pvd, read_vti
-from .run_folder import FRAME_FILE
+from .run_folder import FRAME_FILE, INDEX
 
 VIEW_DIRECTION = np.array([0.45, 0.3, 1.0])
 FIELD_OF_VIEW = 35.0
@@ -236,8 +236,8 @@ def _recorded_fps(root: Path) -> float:
     try:
         return float(json.loads((root / "scene.json").read_text(encoding="utf-8"))["fps"])
     except (OSError, ValueError, KeyError, TypeError):
-        pvd = root / "smoke.pvd"
-        if pvd.is_file():
+        pvd = next((p for p in (root / INDEX, root / "smoke.pvd") if p.is_file()), None)
+        if pvd is not None:
             times = [t for t, _ in read_pvd(pvd)]
             if len(times) > 1 and times[1] > times[0]:
                 return 1.0 / (times[1] - times[0])

@@ -12,9 +12,14 @@ from pathlib import Path
 from .errors import SceneError
 
 FRAME_FILE = re.compile(r"^frame_(\d{4,})(_[A-Za-z0-9_-]+)?\.(vti|vdb|ply|obj|png|vtu)$")
-MADE_HERE = ("scene.json", "smoke.pvd", "preview.mp4", "preview.png")
+# The ParaView index of the frames' volumes (it was smoke.pvd whatever the
+# fluid; folders written so are still recognised).
+INDEX = "fields.pvd"
+MADE_HERE = ("scene.json", INDEX, "smoke.pvd", "preview.mp4", "preview.png")
 # What output.atomic_path and checkpoint.save stage under before renaming.
-TEMPORARY = re.compile(r"^\.(frame_\d{4,}|scene\.json|smoke\.pvd|preview)[^/]*\.[A-Za-z0-9_]+$")
+TEMPORARY = re.compile(
+    r"^\.(frame_\d{4,}|scene\.json|fields\.pvd|smoke\.pvd|preview)[^/]*\.[A-Za-z0-9_]+$"
+)
 
 
 def remove_temporaries(root: Path) -> None:

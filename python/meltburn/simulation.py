@@ -188,7 +188,7 @@ class Simulation:
         for each solid ``frame_NNNN_solid_NAME.ply`` (its surface; vertex ids
         stay the same from frame to frame) and for elastic volumes
         ``frame_NNNN_solid_NAME.vtu`` (the tetrahedra, with velocities),
-        the ParaView index ``smoke.pvd``, ``scene.json`` and a checkpoint in
+        the ParaView index ``fields.pvd``, ``scene.json`` and a checkpoint in
         ``checkpoint/``; and ``frame_NNNN.vdb`` (density and temperature, and
         for fire ``flame`` and the ``fuel`` level set, for Blender and Houdini)
         when ``vdb`` is True, or by default when OpenVDB's writer is installed
@@ -375,6 +375,6 @@ class Simulation:
                 root / f"{name}_droplets.ply", positions, {"pscale": radii, "v": velocities}
             )
         write_pvd(
-            root / "smoke.pvd",
+            root / run_folder.INDEX,
             [(frame_time(f, fps), f"frame_{f:04d}.vti") for f in range(1, frame + 1)],
         )
