@@ -238,3 +238,14 @@ def test_the_command_tells_its_version():
     result = meltburn_command("--version")
     assert result.returncode == 0, result.stderr
     assert result.stdout.strip() == f"meltburn {mb.__version__}"
+
+
+@pytest.mark.parametrize(
+    ("option", "value", "named"),
+    [("--fps", "0", "fps"), ("--fps", "nan", "fps"), ("--width", "-64", "width")],
+)
+def test_a_preview_with_an_impossible_size_or_rate_is_refused(tmp_path, option, value, named):
+    result = meltburn_command("preview", str(tmp_path), option, value)
+    assert result.returncode == 2
+    assert named in result.stderr and value in result.stderr
+    assert "Traceback" not in result.stderr

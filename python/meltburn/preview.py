@@ -214,7 +214,12 @@ def preview(root: str | Path, width: int = 640, fps: float | None = None) -> dic
     the last one also to ``root/preview.png``, and all to ``root/preview.mp4``.
 
     ``fps`` defaults to the run's frame rate (24 if it is not recorded).
+    ``width`` is 16 to 8192 pixels, ``fps`` more than 0 and at most 1000.
     """
+    if isinstance(width, bool) or not isinstance(width, int) or not 16 <= width <= 8192:
+        raise ValueError(f"width must be a whole number of pixels from 16 to 8192, got {width!r}")
+    if fps is not None and not (isinstance(fps, int | float) and 0 < fps <= 1000):
+        raise ValueError(f"fps must be a frame rate above 0 and at most 1000, got {fps!r}")
     root = Path(root)
     frames = frame_numbers(root)
     if fps is None:
