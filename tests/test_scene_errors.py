@@ -149,3 +149,13 @@ def test_bad_steps_are_refused():
         sim.run(frames=0)
     with pytest.raises(ValueError, match="fps must be positive"):
         sim.run(frames=2, fps=0)
+
+
+def test_an_empty_gravity_or_output_path_is_refused_not_replaced():
+    with pytest.raises(ValueError, match="gravity"):
+        mb.Scene(lower=(0, 0), upper=(1, 1), resolution=8, gravity=())
+    sim = mb.Simulation(mb.Scene(lower=(0, 0), upper=(1, 1), resolution=8))
+    with pytest.raises(ValueError, match="empty path"):
+        sim.run(frames=1, out="", progress=False)
+    with pytest.raises(TypeError, match="123"):
+        sim.run(frames=1, out=123, progress=False)

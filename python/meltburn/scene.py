@@ -277,7 +277,9 @@ class Scene:
         self.liquid = liquid if liquid is not None else Liquid()
         self.fire = fire if fire is not None else Fire()
         default_gravity = (0.0, -9.81, 0.0)[: self.dimension]
-        self.gravity = vector("gravity", gravity or default_gravity, self.dimension)
+        self.gravity = vector(
+            "gravity", default_gravity if gravity is None else gravity, self.dimension
+        )
         self.cfl = finite("cfl", cfl)
         self.max_time_step = finite("max_time_step", max_time_step)
         self.wall_friction = finite("wall_friction", wall_friction)

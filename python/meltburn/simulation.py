@@ -201,6 +201,10 @@ class Simulation:
         if isinstance(frames, bool) or not isinstance(frames, int) or frames < 1:
             raise ValueError(f"frames must be a positive integer, got {frames!r}")
         fps = check_fps(fps)
+        if out is not None and not isinstance(out, str | Path):
+            raise TypeError(f"out must be a folder's path (str or Path), got {out!r}")
+        if isinstance(out, str) and not out.strip():
+            raise ValueError("out must name a folder, got an empty path")
         root = None if out is None else Path(out)
         # A simulation already advanced by hand continues with the next frame.
         first = 1
