@@ -957,8 +957,7 @@ impl Solids {
             // As it was, bit for bit: normalising again moves it by a
             // rounding unit, which a tumbling body then grows (the checks
             // above hold it to a unit quaternion).
-            body.orientation =
-                UnitQuaternion::new_unchecked(nalgebra::Quaternion::new(w, x, y, z));
+            body.orientation = UnitQuaternion::new_unchecked(nalgebra::Quaternion::new(w, x, y, z));
             body.velocity = r.velocity.into();
             body.angular_velocity = r.angular_velocity.into();
         }
