@@ -56,6 +56,20 @@ def test_zalesak_disk_keeps_its_area_through_one_revolution():
     assert off < 1.0
 
 
+def reversed_run(
+    phi: np.ndarray, base: list[np.ndarray], dx: float, period: float, steps: int
+) -> tuple[float, float]:
+    """The liquid's particle level set from ``phi`` through ``steps`` steps of
+    ``base`` times cos(pi t / period), which brings it back to its start."""
+    dt = period / steps
+    surface = mb.ParticleLevelSet(phi, dx=dx)
+    volume = surface.volume()
+    for k in range(steps):
+        reverse = np.float32(np.cos(PI * (k + 0.5) * dt / period))
+        surface.step([u * reverse for u in base], dt)
+    return outcome(surface, phi, volume, dx)
+
+
 def single_vortex(n: int, period: float) -> tuple[float, float]:
     # Enright et al. 2002, section 5.2 (after LeVeque 1996): a circle of radius
     # 0.15 at (0.5, 0.75) in the unit square, stretched by the stream function
@@ -65,14 +79,7 @@ def single_vortex(n: int, period: float) -> tuple[float, float]:
     base = L.faces_from_stream_function(
         lambda x, y: np.sin(PI * x) ** 2 * np.sin(PI * y) ** 2 / PI, cells, dx
     )
-    steps = round(period / (0.5 * dx))
-    dt = period / steps
-    surface = mb.ParticleLevelSet(phi, dx=dx)
-    volume = surface.volume()
-    for k in range(steps):
-        reverse = np.float32(np.cos(PI * (k + 0.5) * dt / period))
-        surface.step([u * reverse for u in base], dt)
-    return outcome(surface, phi, volume, dx)
+    return reversed_run(phi, base, dx, period, round(period / (0.5 * dx)))
 
 
 def test_single_vortex_comes_back_with_its_area():
@@ -105,15 +112,7 @@ def deformed_sphere(n: int) -> tuple[float, float]:
         dx,
     )
     base = L.faces(deformation, cells, dx)
-    period = 3.0
-    steps = round(period / (0.25 * dx))
-    dt = period / steps
-    surface = mb.ParticleLevelSet(phi, dx=dx)
-    volume = surface.volume()
-    for k in range(steps):
-        reverse = np.float32(np.cos(PI * (k + 0.5) * dt / period))
-        surface.step([u * reverse for u in base], dt)
-    return outcome(surface, phi, volume, dx)
+    return reversed_run(phi, base, dx, 3.0, round(3.0 / (0.25 * dx)))
 
 
 @pytest.mark.validate

@@ -169,7 +169,7 @@ fn march<const D: usize>(
             front += 1;
         }
     }
-    let accepted_at_front = accepted.clone();
+    let front_cells = accepted.clone();
     if front == 0 {
         for v in phi.as_mut_slice() {
             *v = if inside(*v) {
@@ -291,13 +291,18 @@ fn march<const D: usize>(
             }
         });
     }
-    let interface = accepted_at_front;
     for (c, v) in phi.as_mut_slice().iter_mut().enumerate() {
         let mut d = distance[c].min(band);
-        if keep_band && !interface[c] && d < band {
+        if keep_band && !front_cells[c] && d < band {
             let here = f64::from(old[c]).abs();
             if (here - d).abs() < keep * dx
-                && (stretch_at(&old, phi_unravel(c, shape, strides), shape, strides, dx) - 1.0)
+                && (stretch_at(
+                    &old,
+                    crate::array::unravel(c, &shape, &strides),
+                    shape,
+                    strides,
+                    dx,
+                ) - 1.0)
                     .abs()
                     < keep
             {
@@ -307,10 +312,6 @@ fn march<const D: usize>(
         *v = if inside(old[c]) { -d as f32 } else { d as f32 };
     }
     front
-}
-
-fn phi_unravel<const D: usize>(c: usize, shape: [usize; D], strides: [usize; D]) -> [usize; D] {
-    crate::array::unravel(c, &shape, &strides)
 }
 
 #[cfg(test)]

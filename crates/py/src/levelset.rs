@@ -207,9 +207,11 @@ pub fn levelset_extrapolate<'py>(
     }
 }
 
+/// A surface with the signed distance to the obstacles its droplets meet:
+/// none here, so everywhere far (made once, not every step).
 enum Surface {
-    Two(Box<LiquidSurface<2>>, Grid<2>),
-    Three(Box<LiquidSurface<3>>, Grid<3>),
+    Two(Box<LiquidSurface<2>>, Array<f32, 2>),
+    Three(Box<LiquidSurface<3>>, Array<f32, 3>),
 }
 
 /// The liquid's particle level set (Enright, Fedkiw, Ferziger and Mitchell
@@ -221,10 +223,10 @@ pub struct PyParticleLevelSet {
 }
 
 macro_rules! each {
-    ($self:expr, $s:ident, $g:ident => $body:expr) => {
+    ($self:expr, $s:ident => $body:expr) => {
         match &$self.surface {
-            Surface::Two($s, $g) => $body,
-            Surface::Three($s, $g) => $body,
+            Surface::Two($s, _) => $body,
+            Surface::Three($s, _) => $body,
         }
     };
 }
@@ -279,7 +281,7 @@ impl PyParticleLevelSet {
                     reinitialize_every,
                 };
                 let surface = py.detach(|| LiquidSurface::new(&grid, values, parameters));
-                Surface::$variant(Box::new(surface), grid)
+                Surface::$variant(Box::new(surface), Array::new(grid.cells(), f32::MAX))
             }};
         }
         let surface = match dimension(&shape, "phi")? {
@@ -296,42 +298,41 @@ impl PyParticleLevelSet {
     fn step(&mut self, py: Python<'_>, velocity: Vec<Bound<'_, PyAny>>, dt: f64) -> PyResult<()> {
         let dt = positive("dt", dt)?;
         macro_rules! go {
-            ($s:ident, $g:ident) => {{
-                let u = self::velocity(&velocity, $g)?;
-                let far = Array::new($g.cells(), f32::MAX);
+            ($s:ident, $far:ident) => {{
+                let u = self::velocity(&velocity, $s.grid())?;
                 py.detach(|| {
                     $s.advect(&u, dt, None);
-                    $s.correct_and_reseed(&u, dt, std::array::from_fn(|_| 0.0), &far, None);
+                    $s.correct_and_reseed(&u, dt, std::array::from_fn(|_| 0.0), $far, None);
                 });
                 Ok(())
             }};
         }
         match &mut self.surface {
-            Surface::Two(s, g) => go!(s, g),
-            Surface::Three(s, g) => go!(s, g),
+            Surface::Two(s, far) => go!(s, far),
+            Surface::Three(s, far) => go!(s, far),
         }
     }
 
     /// The level set, negative inside (a copy).
     #[getter]
     fn phi<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArrayDyn<f32>>> {
-        each!(self, s, g => to_numpy(py, s.phi().as_slice().to_vec(), g.cells()))
+        each!(self, s => to_numpy(py, s.phi().as_slice().to_vec(), s.grid().cells()))
     }
 
     /// The volume (area in 2D) inside the level set plus the droplets'.
     fn volume(&self) -> f64 {
-        each!(self, s, _g => s.volume())
+        each!(self, s => s.volume())
     }
 
     /// The volume (area in 2D) inside the level set alone.
     fn inside_volume(&self) -> f64 {
-        each!(self, s, _g => s.inside_measure())
+        each!(self, s => s.inside_measure())
     }
 
     /// The marker particles: `position` (n, D), `radius` (n,), `sign` (n,).
     fn particles<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let out = PyDict::new(py);
-        each!(self, s, _g => {
+        each!(self, s => {
             let p = s.particles();
             let n = p.len();
             let positions: Vec<f64> = p.position.iter().flatten().copied().collect();
@@ -346,10 +347,10 @@ impl PyParticleLevelSet {
     /// The droplets: `position` (n, D), `velocity` (n, D), `radius` (n,).
     fn droplets<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let out = PyDict::new(py);
-        each!(self, s, g => {
+        each!(self, s => {
             let d = s.droplets();
             let n = d.len();
-            let dim = g.cells().len();
+            let dim = s.grid().cells().len();
             let x: Vec<f64> = d.position.iter().flatten().copied().collect();
             let v: Vec<f64> = d.velocity.iter().flatten().copied().collect();
             out.set_item("position", to_numpy(py, x, [n, dim])?)?;
@@ -362,7 +363,7 @@ impl PyParticleLevelSet {
     /// Steps taken.
     #[getter]
     fn steps(&self) -> u64 {
-        each!(self, s, _g => s.steps())
+        each!(self, s => s.steps())
     }
 }
 

@@ -50,6 +50,11 @@ impl<const D: usize> LiquidSurface<D> {
         }
     }
 
+    /// The grid.
+    pub fn grid(&self) -> &Grid<D> {
+        &self.grid
+    }
+
     /// The parameters.
     pub fn parameters(&self) -> &SurfaceParameters {
         &self.parameters
