@@ -171,7 +171,8 @@ def test_bad_input_is_refused_with_a_clear_message(shared_mesh):
         mb.mesh.red_green(crossing, spacing=0.2)
     with pytest.raises(mb.SceneError, match="edges cross"):
         mb.mesh.red_green(mb.shapes.polygon([(0, 0), (1, 1), (1, 0), (0, 1)]), spacing=0.1)
-    with pytest.raises(ValueError, match="larger spacing or fewer levels"):
+    # Refused on memory where the lattice alone cannot fit, else on its size.
+    with pytest.raises(ValueError, match=r"coarser spacing|larger spacing or fewer levels"):
         mb.mesh.red_green(ball, spacing=1e-3, levels=20)
     with pytest.raises(ValueError, match="larger spacing or fewer levels"):
         mb.mesh.red_green(ball, spacing=0.1, levels=12)

@@ -39,7 +39,8 @@ def test_a_run_writes_volumes_meshes_index_and_checkpoints(tmp_path):
     np.testing.assert_array_equal(arrays["temperature"], fields["temperature"])
     assert arrays["velocity"].shape == (12, 24, 12, 3)
     np.testing.assert_array_equal(arrays["solid"].astype(bool), fields["solid"])
-    mesh = trimesh.load(tmp_path / "frame_0003_obstacles.ply")
+    mesh = trimesh.load(tmp_path / "obstacles.ply")
+    assert not (tmp_path / "frame_0003_obstacles.ply").exists()
     assert mesh.is_watertight and mesh.volume == pytest.approx(4 / 3 * np.pi * 0.09**3, rel=0.02)
     assert read_pvd(tmp_path / "fields.pvd") == [
         (1 / 24, "frame_0001.vti"),
@@ -208,7 +209,22 @@ def test_cli_reports_errors_with_exit_status_2(tmp_path):
     )
     result = meltburn_command("run", str(bad), "--frames", "2", "--out", str(tmp_path / "o"))
     assert result.returncode == 2
-    assert "meltburn: error: resolution[2] must be a positive integer, got -4" in result.stderr
+    assert f"meltburn: error: {bad}:2: resolution[2] must be a positive integer, got -4" in (
+        result.stderr
+    )
+    # The user's own mistakes in a scene file: its file and line, no traceback.
+    for name, text, expected in [
+        ("syntax.py", "import meltburn as mb\nscene = mb.Scene((0, 0, 0)\n", ":2: syntax error"),
+        ("raises.py", "x = 1\nscene = 1 / 0\n", ":2: ZeroDivisionError: division by zero"),
+        ("imports.py", "import no_such_module_here\n", ":1: ModuleNotFoundError: No module"),
+    ]:
+        path = tmp_path / name
+        path.write_text(text)
+        result = meltburn_command("run", str(path), "--frames", "1", "--out", str(tmp_path / "o"))
+        assert result.returncode == 2, result.stderr
+        assert f"{path}{expected}" in result.stderr and "Traceback" not in result.stderr
+    result = meltburn_command("run", str(tmp_path), "--frames", "1", "--out", str(tmp_path / "o"))
+    assert result.returncode == 2 and "is a folder; give the scene's .py file" in result.stderr
     empty = tmp_path / "empty.py"
     empty.write_text("x = 1\n")
     result = meltburn_command("run", str(empty), "--frames", "2", "--out", str(tmp_path / "o"))

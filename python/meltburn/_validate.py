@@ -14,7 +14,10 @@ from . import _core
 
 
 def finite(name: str, value: float) -> float:
-    """``value`` as a float, or ValueError unless it is a finite number."""
+    """``value`` as a float, or ValueError unless it is a finite number
+    (TypeError for text, which is not taken for the number it spells)."""
+    if isinstance(value, str | bytes):
+        raise TypeError(f"{name} must be a number, got the text {value!r}")
     try:
         number = float(value)
     except (TypeError, ValueError):
@@ -83,6 +86,8 @@ def part_spec(parameters: Any) -> dict:
         if kind == "int":
             if not number.is_integer():
                 raise ValueError(f"{where} must be a whole number, got {value!r}")
+            if not -(2**63) <= int(value) < 2**63:
+                raise ValueError(f"{where} must be a whole number below 2**63, got {value!r}")
             values[field.name] = int(value)
     return values
 

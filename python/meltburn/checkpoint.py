@@ -3,8 +3,10 @@
 A checkpoint is a folder ``checkpoint/frame_NNNN/`` holding ``state.npz`` (plain
 numpy arrays, read with pickling disabled) and ``manifest.json``, which names the
 format, the meltburn version, a fingerprint of the scene, the frame rate, and the
-shape, type and SHA-256 of every array. Loading checks all of it, so a corrupt
-checkpoint or one from another scene is refused with a message, never half used.
+shape, type and SHA-256 of every array, and ends with the SHA-256 of all the
+rest of itself, so that its numbers (the frame, the time, the counters) are
+covered too. Loading checks all of it, so a corrupt or edited checkpoint or one
+from another scene is refused with a message, never half used.
 The folder is assembled under a temporary name and renamed into place: a run
 killed while writing leaves the previous checkpoint intact.
 """
@@ -15,21 +17,27 @@ import hashlib
 import json
 import shutil
 import tempfile
-import zipfile
 from pathlib import Path
 
 import numpy as np
 
 from . import _core
 from .errors import SceneError
+from .output import honour_umask
 
 FORMAT = "meltburn-checkpoint"
-VERSION = 1
+VERSION = 2
 KEEP = 2
 
 
 def _digest(array: np.ndarray) -> str:
     return hashlib.sha256(np.ascontiguousarray(array).tobytes()).hexdigest()
+
+
+def _manifest_digest(manifest: dict) -> str:
+    """The SHA-256 of ``manifest`` without its own checksum, key order aside."""
+    rest = {k: v for k, v in manifest.items() if k != "manifest_sha256"}
+    return hashlib.sha256(json.dumps(rest, sort_keys=True).encode("utf-8")).hexdigest()
 
 
 def folder(root: Path, frame: int) -> Path:
@@ -56,10 +64,12 @@ def save(root: Path, frame: int, state: dict, fingerprint: str, fps: float) -> P
             for name, a in arrays.items()
         },
     }
+    manifest["manifest_sha256"] = _manifest_digest(manifest)
     target = folder(root, frame)
     target.parent.mkdir(parents=True, exist_ok=True)
     staging = Path(tempfile.mkdtemp(prefix=f".{target.name}.", dir=target.parent))
     try:
+        honour_umask(staging, directory=True)
         np.savez(staging / "state.npz", **arrays)
         (staging / "manifest.json").write_text(json.dumps(manifest, indent=2), encoding="utf-8")
         if target.exists():
@@ -107,6 +117,8 @@ def load(path: Path, fingerprint: str, fps: float) -> tuple[int, dict]:
         raise refuse(
             f"it has format version {manifest.get('version')}, this meltburn reads {VERSION}"
         )
+    if manifest.get("manifest_sha256") != _manifest_digest(manifest):
+        raise refuse("its manifest.json does not match its checksum (it was edited or damaged)")
     if manifest.get("scene") != fingerprint:
         raise refuse("it was written by a different scene (the scene or its meshes changed)")
     if manifest.get("fps") != fps:
@@ -115,6 +127,8 @@ def load(path: Path, fingerprint: str, fps: float) -> tuple[int, dict]:
         )
     try:
         frame = int(manifest["frame"])
+        if path.name != f"frame_{frame:04d}":
+            raise refuse(f"its manifest is of frame {frame}, the folder is {path.name}")
         state: dict = dict(manifest.get("scalars", {}))
         state["time"] = float(manifest["time"])
         state["steps"] = int(manifest["steps"])
@@ -133,6 +147,8 @@ def load(path: Path, fingerprint: str, fps: float) -> tuple[int, dict]:
                 state[name] = array
     except SceneError:
         raise
-    except (KeyError, TypeError, ValueError, OSError, zipfile.BadZipFile, EOFError) as error:
+    except Exception as error:
+        # numpy's reader of a damaged array header raises whatever its parser
+        # meets (SyntaxError, tokenize.TokenError, ...): all mean the same.
         raise refuse(f"its data is unreadable ({type(error).__name__}: {error})") from None
     return frame, state

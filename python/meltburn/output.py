@@ -21,15 +21,31 @@ import numpy as np
 import trimesh
 
 
+def umask() -> int:
+    """The process's file mode creation mask (read by setting and restoring it)."""
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
+def honour_umask(path: Path, directory: bool = False) -> None:
+    """Gives ``path``, made by ``tempfile`` (which makes files 0600 and folders
+    0700 whatever the umask), the mode an ordinary ``open`` or ``mkdir`` gives:
+    0666 or 0777 less the umask, so a render farm's other accounts can read
+    what the umask lets them."""
+    os.chmod(path, (0o777 if directory else 0o666) & ~umask())
+
+
 @contextlib.contextmanager
 def atomic_path(path: Path, suffix: str = ".tmp") -> Iterator[Path]:
     """A temporary path beside ``path`` (ending in ``suffix``, for writers that go
     by extension) that is renamed to ``path`` if the body succeeds and removed if
-    it fails."""
+    it fails; the file gets the mode the umask gives."""
     path.parent.mkdir(parents=True, exist_ok=True)
     handle, name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=suffix, dir=path.parent)
     os.close(handle)
     temporary = Path(name)
+    honour_umask(temporary)
     try:
         yield temporary
         os.replace(temporary, path)
@@ -146,27 +162,35 @@ def write_mesh(path: Path, mesh: trimesh.Trimesh) -> None:
 
 
 def write_points(path: Path, positions: np.ndarray, attributes: Mapping[str, np.ndarray]) -> None:
-    """Writes a point cloud as binary PLY through meshio, with per-point
-    attributes (Houdini reads ``pscale`` as the points' radius), atomically.
-    An empty cloud is written with no points."""
-    import meshio
-
+    """Writes a point cloud as binary little-endian PLY: one ``vertex`` element
+    with ``x y z`` and float per-point attributes (Houdini reads ``pscale`` as
+    the points' radius; a vector attribute ``v`` becomes ``vx vy vz``), and no
+    faces, atomically. An empty cloud is written with no points."""
     positions = np.asarray(positions, dtype=np.float64)
-    points = np.zeros((len(positions), 3))
-    if len(positions):
-        points[:, : positions.shape[1]] = positions
-    data = {}
+    count = len(positions)
+    columns: dict[str, np.ndarray] = {}
+    for a, axis in enumerate("xyz"):
+        inside = positions.ndim == 2 and a < positions.shape[1]
+        columns[axis] = positions[:, a] if inside else np.zeros(count)
     for name, values in attributes.items():
         values = np.asarray(values, dtype=np.float32)
         if values.ndim == 2:
             for a, axis in enumerate("xyz"[: values.shape[1]]):
-                data[f"{name}{axis}"] = np.ascontiguousarray(values[:, a])
+                columns[f"{name}{axis}"] = values[:, a]
         else:
-            data[name] = values
-    cells = [("vertex", np.arange(len(points), dtype=np.int32).reshape(-1, 1))]
-    mesh = meshio.Mesh(points, cells, point_data=data)
+            columns[name] = values
+    kinds = {"x": "<f8", "y": "<f8", "z": "<f8"}
+    records = np.empty(count, dtype=[(name, kinds.get(name, "<f4")) for name in columns])
+    for name, values in columns.items():
+        records[name] = values
+    types = {"<f8": "double", "<f4": "float"}
+    header = ["ply", "format binary_little_endian 1.0", f"element vertex {count}"]
+    header += [f"property {types[kinds.get(name, '<f4')]} {name}" for name in columns]
+    header.append("end_header")
     with atomic_path(path, suffix=".ply") as temporary:
-        meshio.write(str(temporary), mesh, file_format="ply", binary=True)
+        with open(temporary, "wb") as file:
+            file.write(("\n".join(header) + "\n").encode("ascii"))
+            file.write(records.tobytes())
 
 
 def write_tetrahedra(
@@ -186,8 +210,24 @@ def write_tetrahedra(
 
 
 def read_points(path: Path) -> tuple[np.ndarray, dict[str, np.ndarray]]:
-    """The positions (n, 3) and per-point attributes of a PLY point cloud."""
-    import meshio
-
-    mesh = meshio.read(str(path), file_format="ply")
-    return np.asarray(mesh.points), {k: np.asarray(v) for k, v in mesh.point_data.items()}
+    """The positions (n, 3) and per-point attributes of a binary PLY point
+    cloud as :func:`write_points` writes it."""
+    with open(path, "rb") as file:
+        lines = []
+        while not lines or lines[-1] != "end_header":
+            line = file.readline()
+            if not line:
+                raise ValueError(f"{path} is not a PLY file: its header does not end")
+            lines.append(line.decode("ascii").strip())
+        body = file.read()
+    if lines[0] != "ply" or lines[1] != "format binary_little_endian 1.0":
+        raise ValueError(f"{path} is not a binary little-endian PLY file")
+    count = next(int(line.split()[2]) for line in lines if line.startswith("element vertex"))
+    types = {"double": "<f8", "float": "<f4"}
+    dtype = [
+        (line.split()[2], types[line.split()[1]]) for line in lines if line.startswith("property ")
+    ]
+    records = np.frombuffer(body, dtype=dtype, count=count)
+    positions = np.stack([records[a] for a in "xyz"], axis=-1)
+    attributes = {name: records[name].copy() for name, _ in dtype if name not in ("x", "y", "z")}
+    return positions, attributes

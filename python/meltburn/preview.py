@@ -16,7 +16,7 @@ import numpy as np
 from . import _core
 from .errors import SceneError
 from .output import atomic_path, read_points, read_pvd, read_vti
-from .run_folder import FRAME_FILE, INDEX
+from .run_folder import FRAME_FILE, INDEX, OBSTACLES
 
 VIEW_DIRECTION = np.array([0.45, 0.3, 1.0])
 FIELD_OF_VIEW = 35.0
@@ -59,7 +59,9 @@ def _surfaces(root: Path, frame: int) -> list[tuple[np.ndarray, np.ndarray, list
     name = f"frame_{frame:04d}"
     paths = sorted(root.glob(f"{name}_solid_*.ply"))
     colors = [list(SOLID_COLORS[k % len(SOLID_COLORS)]) for k in range(len(paths))]
-    obstacles = root / f"{name}_obstacles.ply"
+    obstacles = root / OBSTACLES
+    if not obstacles.is_file():  # runs of earlier versions wrote it per frame
+        obstacles = root / f"{name}_obstacles.ply"
     if obstacles.is_file() and not (root / f"{name}.vti").is_file():
         paths.append(obstacles)
         colors.append(list(OBSTACLE_COLOR))

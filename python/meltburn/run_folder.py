@@ -15,10 +15,12 @@ FRAME_FILE = re.compile(r"^frame_(\d{4,})(_[A-Za-z0-9_-]+)?\.(vti|vdb|ply|obj|pn
 # The ParaView index of the frames' volumes (it was smoke.pvd whatever the
 # fluid; folders written so are still recognised).
 INDEX = "fields.pvd"
-MADE_HERE = ("scene.json", INDEX, "smoke.pvd", "preview.mp4", "preview.png")
+# The static obstacles' surface, written once per run.
+OBSTACLES = "obstacles.ply"
+MADE_HERE = ("scene.json", INDEX, "smoke.pvd", OBSTACLES, "preview.mp4", "preview.png")
 # What output.atomic_path and checkpoint.save stage under before renaming.
 TEMPORARY = re.compile(
-    r"^\.(frame_\d{4,}|scene\.json|fields\.pvd|smoke\.pvd|preview)[^/]*\.[A-Za-z0-9_]+$"
+    r"^\.(frame_\d{4,}|scene\.json|fields\.pvd|smoke\.pvd|obstacles\.ply|preview)[^/]*\.[A-Za-z0-9_]+$"
 )
 
 

@@ -209,7 +209,15 @@ def _resolution(
     """Cells along each axis: ``resolution`` per axis, or along the longest
     side when one number, checked with the domain by the core's rules."""
     extents = [b - a for a, b in zip(lower, upper, strict=True)]
+    if isinstance(resolution, bool) or isinstance(resolution, float | str | bytes):
+        raise ValueError(
+            f"resolution must be a whole number of cells or one per axis, got {resolution!r}"
+        )
     if not isinstance(resolution, int | np.integer):
+        if not isinstance(resolution, Sequence):
+            raise ValueError(
+                f"resolution must be a whole number of cells or one per axis, got {resolution!r}"
+            )
         cells = tuple(whole(f"resolution[{axis}]", n) for axis, n in enumerate(resolution))
     elif resolution <= 0:
         raise ValueError(f"resolution must be positive, got {resolution}")
@@ -251,6 +259,11 @@ class Scene:
     the coupled solve what the last coupling forces gave it, so that a body
     as dense as the fluid stays at rest in it; turn it off only to see what it
     corrects.
+
+    A step is at most ``max_time_step`` seconds and the CFL condition's
+    (``cfl`` cells of the fastest flow); a frame that would need more than
+    ``max_steps_per_frame`` steps stops the run with ``SolverError`` instead
+    of running on.
     """
 
     def __init__(
@@ -265,6 +278,7 @@ class Scene:
         gravity: Sequence[float] | None = None,
         cfl: float = 1.0,
         max_time_step: float = 0.05,
+        max_steps_per_frame: int = 10_000,
         wall_friction: float = 0.5,
         coupling_correction: bool = True,
     ) -> None:
@@ -282,12 +296,14 @@ class Scene:
         )
         self.cfl = finite("cfl", cfl)
         self.max_time_step = finite("max_time_step", max_time_step)
+        self.max_steps_per_frame = whole("max_steps_per_frame", max_steps_per_frame)
         self.wall_friction = finite("wall_friction", wall_friction)
         self.coupling_correction = bool(coupling_correction)
         check_options(
             "time_step",
             cfl=self.cfl,
             max_time_step=self.max_time_step,
+            max_steps_per_frame=self.max_steps_per_frame,
             wall_friction=self.wall_friction,
         )
         self.obstacles: list[Shape] = []
@@ -683,6 +699,7 @@ class Scene:
             "gas": gas,
             "cfl": self.cfl,
             "max_time_step": self.max_time_step,
+            "max_steps_per_frame": self.max_steps_per_frame,
             "obstacles": [o.spec(meshes) for o in self.obstacles],
             "smoke_sources": [
                 {

@@ -12,6 +12,7 @@ previews (3D shapes only).
 
 from __future__ import annotations
 
+import io
 import os
 from abc import ABC, abstractmethod
 from collections.abc import Sequence
@@ -22,6 +23,9 @@ import trimesh
 
 from ._validate import as_points, positive, vector
 from .solids import Surface
+
+# Mesh formats that are text only, read whatever the encoding of their comments.
+_TEXT_FORMATS = ("obj", "off")
 
 _AXES = {"x": 0, "y": 1, "z": 2, 0: 0, 1: 1, 2: 2}
 
@@ -249,8 +253,12 @@ class _Combination(Shape):
         return self.parts[0].dimension
 
     def __post_init__(self) -> None:
+        what = type(self).__name__.lower()
         if not self.parts:
-            raise ValueError(f"{type(self).__name__.lower()} needs at least one shape")
+            raise ValueError(f"{what} needs at least one shape")
+        for i, part in enumerate(self.parts):
+            if not isinstance(part, Shape):
+                raise TypeError(f"{what} combines meltburn shapes; part {i} is {part!r}")
         dims = {p.dimension for p in self.parts}
         if len(dims) != 1:
             raise ValueError(f"cannot combine 2D and 3D shapes: {self.parts}")
@@ -339,11 +347,24 @@ def _read_mesh_file(
     source: str | os.PathLike[str], what: str
 ) -> tuple[np.ndarray, np.ndarray, str]:
     """Vertices, triangles and file name of a mesh file trimesh can read."""
+    if not isinstance(source, str | os.PathLike):
+        raise TypeError(f"{what} must be a file's path, a trimesh or (vertices, triangles)")
     path = os.fspath(source)
+    if os.path.isdir(path):
+        raise ValueError(f"{what} file {path!r} is a folder, not a mesh file")
     if not os.path.isfile(path):
         raise ValueError(f"{what} file {path!r} does not exist")
+    kind = os.path.splitext(path)[1].lower().lstrip(".")
     try:
-        loaded = trimesh.load(path, force="mesh", process=False)
+        if kind in _TEXT_FORMATS:
+            # Comments may be in any encoding; only the numbers matter.
+            with open(path, "rb") as file:
+                text = file.read().decode("utf-8", errors="replace")
+            loaded = trimesh.load(
+                io.BytesIO(text.encode("utf-8")), file_type=kind, force="mesh", process=False
+            )
+        else:
+            loaded = trimesh.load(path, force="mesh", process=False)
     except Exception as error:
         raise ValueError(f"cannot read {what} file {path!r}: {error}") from error
     return np.asarray(loaded.vertices), np.asarray(loaded.faces), os.path.basename(path)
@@ -428,13 +449,31 @@ def surface(
         vertices, triangles = source
     else:
         vertices, triangles, name = _read_mesh_file(source, "surface")
-    merged = trimesh.Trimesh(
-        as_points("surface vertices", vertices), np.asarray(triangles), process=False
-    )
+    points = as_points("surface vertices", vertices)
+    faces = _triangles("surface triangles", triangles, len(points))
+    merged = trimesh.Trimesh(points, faces, process=False)
     merged.merge_vertices()
     points = np.asarray(merged.vertices) * positive("surface scale", scale)
     points = points + np.asarray(vector("surface translate", translate, 3))
     return Surface(points, np.asarray(merged.faces, dtype=np.int64), name)
+
+
+def _triangles(name: str, value: object, vertex_count: int) -> np.ndarray:
+    """``value`` as an (m, 3) array of vertex indices below ``vertex_count``."""
+    try:
+        faces = np.asarray(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be an (m, 3) array of vertex indices") from None
+    if faces.ndim != 2 or faces.shape[1] != 3 or len(faces) == 0:
+        raise ValueError(f"{name} must have shape (m, 3) with m >= 1, got {faces.shape}")
+    if not np.issubdtype(faces.dtype, np.integer):
+        raise ValueError(f"{name} must hold whole vertex indices, got dtype {faces.dtype}")
+    if faces.min() < 0 or faces.max() >= vertex_count:
+        raise ValueError(
+            f"{name} refer to vertices {faces.min()}..{faces.max()}, "
+            f"but there are {vertex_count} vertices (indices 0..{vertex_count - 1})"
+        )
+    return faces.astype(np.int64)
 
 
 def rectangle(lower: Sequence[float], upper: Sequence[float]) -> Box:

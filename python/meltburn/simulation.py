@@ -5,6 +5,7 @@ from __future__ import annotations
 import hashlib
 import logging
 import math
+import numbers
 import time as wallclock
 from dataclasses import dataclass
 from pathlib import Path
@@ -85,8 +86,11 @@ class Simulation:
 
     def step(self, dt: float | None = None) -> float:
         """Advances by ``dt`` seconds, or by one CFL-limited step; returns the dt taken."""
-        if dt is not None and not (math.isfinite(dt) and dt > 0):
-            raise ValueError(f"dt must be a positive number of seconds, got {dt!r}")
+        if dt is not None:
+            if isinstance(dt, bool) or not isinstance(dt, numbers.Real):
+                raise TypeError(f"dt must be a number of seconds, got {dt!r}")
+            if not (math.isfinite(dt) and dt > 0):
+                raise ValueError(f"dt must be a positive number of seconds, got {dt!r}")
         self.last_step = self._world.step(dt)
         return self.last_step.dt
 
@@ -183,7 +187,7 @@ class Simulation:
         temperature; for fire also the fuel's level set ``fuel_phi`` and the
         ``flame`` emission in [0, 1]; for liquids the liquid's level set;
         velocity, pressure, obstacles),
-        ``frame_NNNN_obstacles.ply``, for liquids ``frame_NNNN_liquid.ply`` (the
+        ``obstacles.ply`` (once: they do not move), for liquids ``frame_NNNN_liquid.ply`` (the
         surface) and ``frame_NNNN_droplets.ply`` (points with radius ``pscale``),
         for each solid ``frame_NNNN_solid_NAME.ply`` (its surface; vertex ids
         stay the same from frame to frame) and for elastic volumes
@@ -210,6 +214,12 @@ class Simulation:
         first = 1
         while frame_time(first, fps) <= self.time:
             first += 1
+        if first > frames and not resume:
+            raise ValueError(
+                f"frames={frames} asks for nothing: the simulation is already at "
+                f"t = {self.time:.6g} s, past frame {first - 1} at {fps:g} frames per second; "
+                f"ask for frames beyond {first - 1}"
+            )
         if root is not None:
             run_folder.prepare(root, resume=resume, overwrite=overwrite)
             if resume:
@@ -224,7 +234,11 @@ class Simulation:
                     "scene": self.scene.spec()[0],
                 },
             )
-        obstacles = self.obstacle_mesh() if root is not None else None
+        if root is not None:
+            obstacles = self.obstacle_mesh()
+            if obstacles is not None:
+                # The obstacles do not move: one file serves every frame.
+                write_mesh(root / run_folder.OBSTACLES, obstacles)
         vdb_writer = self._vdb_writer(vdb) if root is not None else None
         started = wallclock.perf_counter()
         steps_before = self.steps
@@ -250,7 +264,7 @@ class Simulation:
                         status["newton"] = report.solid_iterations
                     bar.set_postfix(status, refresh=False)
                 if root is not None:
-                    self._write_frame(root, frame, fps, obstacles, vdb_writer)
+                    self._write_frame(root, frame, fps, vdb_writer)
                     checkpoint.save(root, frame, self.state(), self._fingerprint, fps)
                 bar.update(1)
         except KeyboardInterrupt:
@@ -311,7 +325,6 @@ class Simulation:
         root: Path,
         frame: int,
         fps: float,
-        obstacles: trimesh.Trimesh | None,
         vdb_writer: VdbWriter | None,
     ) -> None:
         name = f"frame_{frame:04d}"
@@ -324,8 +337,6 @@ class Simulation:
                     solid.elements(),
                     {"velocity": solid.velocities()},
                 )
-        if obstacles is not None:
-            write_mesh(root / f"{name}_obstacles.ply", obstacles)
         if not self.fluid_active:
             return
         fields = self._world.fields()

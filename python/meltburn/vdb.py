@@ -16,6 +16,7 @@ background, so only voxels that differ from it are stored.
 
 from __future__ import annotations
 
+import atexit
 import json
 import os
 import shutil
@@ -78,6 +79,29 @@ def openvdb_python() -> str | None:
     return None
 
 
+SCRATCH_PREFIX = "meltburn-vdb-"
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def remove_abandoned_scratch() -> None:
+    """Removes the scratch folders of VDB writers whose process is gone (a
+    run killed while writing a frame), named ``meltburn-vdb-PID-*``."""
+    for entry in Path(tempfile.gettempdir()).glob(f"{SCRATCH_PREFIX}*"):
+        pid = entry.name[len(SCRATCH_PREFIX) :].split("-", 1)[0]
+        # Folders of older versions carry no process id: nobody owns them.
+        if entry.is_dir() and (not pid.isdigit() or not _alive(int(pid))):
+            shutil.rmtree(entry, ignore_errors=True)
+
+
 class VdbWriter:
     """Writes frames as ``.vdb`` files through a worker that holds pyopenvdb."""
 
@@ -89,7 +113,10 @@ class VdbWriter:
             stderr=subprocess.PIPE,
             text=True,
         )
-        self._scratch = Path(tempfile.mkdtemp(prefix="meltburn-vdb-"))
+        remove_abandoned_scratch()
+        self._scratch = Path(tempfile.mkdtemp(prefix=f"{SCRATCH_PREFIX}{os.getpid()}-"))
+        # Whatever way the interpreter ends short of a kill, the scratch goes.
+        atexit.register(shutil.rmtree, self._scratch, ignore_errors=True)
 
     def write(
         self,

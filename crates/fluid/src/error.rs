@@ -63,6 +63,10 @@ pub enum FluidError {
          (lower the CFL number or the source velocities)"
     )]
     Unstable(&'static str),
+    /// A solver's arrays would not fit in memory; the message gives the
+    /// estimate and what to change.
+    #[error("{0}")]
+    Memory(String),
     /// The pressure solve failed.
     #[error(transparent)]
     Pressure(#[from] PressureError),

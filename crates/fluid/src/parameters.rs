@@ -63,8 +63,8 @@ impl<const D: usize> GasParameters<D> {
         check(
             "thermal_expansion",
             self.buoyancy.thermal_expansion,
-            |v| v >= 0.0,
-            "must be zero or positive (1/K)",
+            |v| (0.0..=1.0).contains(&v),
+            "must be from 0 to 1 per kelvin (an ideal gas has 1/T: 3.4e-3 at 293 K)",
         )?;
         check(
             "smoke_weight",

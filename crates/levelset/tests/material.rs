@@ -228,11 +228,11 @@ fn particles_are_seeded_in_a_band_inside_the_boundary_reproducibly() {
         band: 1.0,
     };
     let mut body = MaterialBody::from_shape(&ball, resolution).unwrap();
-    body.seed_particles(seeding(7));
+    body.seed_particles(seeding(7)).unwrap();
     let first = body.particles().clone();
-    body.seed_particles(seeding(7));
+    body.seed_particles(seeding(7)).unwrap();
     assert_eq!(&first, body.particles());
-    body.seed_particles(seeding(8));
+    body.seed_particles(seeding(8)).unwrap();
     assert_ne!(&first, body.particles());
     let p = &first;
     let dx = 1.0 / 32.0;
@@ -275,7 +275,7 @@ fn particles_are_released_when_the_boundary_passes_them_by_their_radius() {
         band: 1.5,
     };
     let mut body = MaterialBody::from_shape(&ball, resolution).unwrap();
-    body.seed_particles(seeding(3));
+    body.seed_particles(seeding(3)).unwrap();
     let initial = body.particles().clone();
     assert!(initial.len() > 1000);
     let (v, dt) = (0.05, 0.05);
@@ -407,4 +407,23 @@ fn erosion_runs_on_the_unrefined_lattice_too() {
     );
     assert!((r - 0.2).abs() < 0.1 * h, "{r}");
     assert_eq!(body.mesh().elements().len(), roots.len());
+}
+
+/// Eroding far longer than the material is deep removes it all, in the
+/// substeps that crossing its depth needs, not in those of the whole `dt`
+/// (a ball of radius 0.3 at 100 m/s for 1 s would otherwise take 4800).
+#[test]
+fn eroding_past_the_deepest_material_removes_it_in_bounded_substeps() {
+    let ball = Sphere::new([0.5; 3], 0.3).unwrap();
+    let resolution = Resolution {
+        spacing: 0.125,
+        levels: 1,
+        band: 0.75,
+    };
+    let body = MaterialBody::from_shape(&ball, resolution).unwrap();
+    let mut phi = body.tree_phi().to_vec();
+    let speeds = vec![100.0; body.tree().node_count()];
+    let steps = meltburn_levelset::material::erode(body.tree(), &mut phi, &speeds, 1.0);
+    assert!(phi.iter().all(|&p| p > 0.0), "material is left");
+    assert!(steps <= 50, "{steps} substeps");
 }

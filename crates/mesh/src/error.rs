@@ -39,4 +39,7 @@ pub enum MeshError {
         /// Bits supported.
         limit: u32,
     },
+    /// The mesh would not fit in memory; the message gives the estimate.
+    #[error("{0}: use a coarser spacing or a smaller shape")]
+    Memory(String),
 }

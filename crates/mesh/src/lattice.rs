@@ -69,6 +69,15 @@ impl<const D: usize> Lattice<D> {
                 limit: COORDINATE_BITS,
             });
         }
+        let count: f64 = cells.iter().map(|&n| n as f64).product();
+        crate::memory::ensure_fits(
+            || {
+                let sizes: Vec<String> = cells.iter().map(usize::to_string).collect();
+                format!("a lattice of {} cells", sizes.join("x"))
+            },
+            count * Self::BYTES_PER_CELL,
+        )
+        .map_err(|e| MeshError::Memory(e.to_string()))?;
         Ok(Self {
             origin,
             spacing,
@@ -76,6 +85,11 @@ impl<const D: usize> Lattice<D> {
             max_level,
         })
     }
+
+    /// Memory a red-green mesh takes per unrefined lattice cell, bytes,
+    /// measured (peak resident size over 20^3..60^3 cubes and 100^2..400^2
+    /// squares: 3.7 KiB and 1.4 KiB); refinement only adds to it.
+    const BYTES_PER_CELL: f64 = if D == 3 { 4096.0 } else { 1536.0 };
 
     /// The lower corner of the box.
     pub fn origin(&self) -> [f64; D] {

@@ -11,12 +11,14 @@
 //!   which elements hold material;
 //! * [`components`]: the connected pieces of the material;
 //! * [`quality`]: angles and conformity checks;
-//! * [`primitives`]: closed triangle meshes of simple solids.
+//! * [`primitives`]: closed triangle meshes of simple solids;
+//! * [`memory`]: estimates checked before large allocations.
 
 pub mod boundary;
 pub mod components;
 mod error;
 pub mod lattice;
+pub mod memory;
 pub mod patterns;
 pub mod primitives;
 pub mod quality;

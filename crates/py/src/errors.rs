@@ -28,7 +28,8 @@ pub fn to_py(error: CoreSceneError) -> PyErr {
             FluidError::Parameter { .. }
             | FluidError::Relation { .. }
             | FluidError::Choice { .. }
-            | FluidError::EmptySource { .. } => SceneError::new_err(error.to_string()),
+            | FluidError::EmptySource { .. }
+            | FluidError::Memory(_) => SceneError::new_err(error.to_string()),
             FluidError::Shape { .. } | FluidError::NonFinite(_) => {
                 PyValueError::new_err(error.to_string())
             }
@@ -36,6 +37,8 @@ pub fn to_py(error: CoreSceneError) -> PyErr {
                 SolverError::new_err(error.to_string())
             }
         },
-        CoreSceneError::SolidSolver(_) => SolverError::new_err(error.to_string()),
+        CoreSceneError::SolidSolver(_) | CoreSceneError::Stalled(_) => {
+            SolverError::new_err(error.to_string())
+        }
     }
 }

@@ -22,7 +22,8 @@ fn material_error(e: MaterialError) -> PyErr {
     match e {
         MaterialError::Lattice(_)
         | MaterialError::Parameter { .. }
-        | MaterialError::TooLarge { .. } => PyValueError::new_err(e.to_string()),
+        | MaterialError::TooLarge { .. }
+        | MaterialError::Memory(_) => PyValueError::new_err(e.to_string()),
         MaterialError::Unbounded { .. } => SceneError::new_err(e.to_string()),
     }
 }
@@ -384,17 +385,6 @@ impl MaterialMesh {
         depth: f64,
         seed: u64,
     ) -> PyResult<()> {
-        for (name, value) in [
-            ("per_cell", per_cell),
-            ("fluid_dx", fluid_dx),
-            ("depth", depth),
-        ] {
-            if !(value.is_finite() && value > 0.0) {
-                return Err(PyValueError::new_err(format!(
-                    "{name} = {value} must be a positive number"
-                )));
-            }
-        }
         let seeding = Seeding {
             per_cell,
             fluid_dx,
@@ -405,7 +395,7 @@ impl MaterialMesh {
             Body::Two(b) => py.detach(|| b.seed_particles(seeding)),
             Body::Three(b) => py.detach(|| b.seed_particles(seeding)),
         }
-        Ok(())
+        .map_err(material_error)
     }
 
     /// The particles still in the material: positions and radii.

@@ -23,6 +23,9 @@ pub enum SceneError {
     /// A solid's solver failed while stepping.
     #[error("{0}")]
     SolidSolver(String),
+    /// Reaching the time asked for would take more steps than allowed.
+    #[error("{0}")]
+    Stalled(String),
 }
 
 impl SceneError {
@@ -38,7 +41,9 @@ impl SceneError {
     pub fn is_solver_failure(&self) -> bool {
         matches!(
             self,
-            Self::Solver(FluidError::Pressure(_) | FluidError::Unstable(_)) | Self::SolidSolver(_)
+            Self::Solver(FluidError::Pressure(_) | FluidError::Unstable(_))
+                | Self::SolidSolver(_)
+                | Self::Stalled(_)
         )
     }
 }

@@ -77,11 +77,30 @@ pub(crate) fn domain<const D: usize>(
 /// The time step's options: the CFL number `cfl` (how many cells the
 /// fastest flow may cross in one step) and the longest step, s, both
 /// positive.
-pub(crate) fn time_step(cfl: f64, max_time_step: f64) -> Result<(), SceneError> {
+pub(crate) fn time_step(
+    cfl: f64,
+    max_time_step: f64,
+    max_steps_per_frame: i64,
+) -> Result<(), SceneError> {
     positive("cfl", cfl, "")?;
     positive("max_time_step", max_time_step, " (seconds)")?;
+    if !(1..=MAX_STEPS_PER_FRAME_LIMIT).contains(&max_steps_per_frame) {
+        return Err(SceneError::invalid(
+            "max_steps_per_frame",
+            format!(
+                "must be a whole number from 1 to {MAX_STEPS_PER_FRAME_LIMIT}, got {max_steps_per_frame}"
+            ),
+        ));
+    }
     Ok(())
 }
+
+/// How many steps a frame may take by default before the run stops with
+/// an error rather than running for hours.
+pub const MAX_STEPS_PER_FRAME: i64 = 10_000;
+
+/// The largest `max_steps_per_frame` a scene may set.
+const MAX_STEPS_PER_FRAME_LIMIT: i64 = 100_000_000;
 
 /// The coefficient of friction of the closed walls and the obstacles
 /// against solids, zero or more (`None`: 0.5).
@@ -171,9 +190,10 @@ mod tests {
 
     #[test]
     fn each_option_names_itself_and_its_range() {
-        assert!(message(time_step(-1.0, 0.1).unwrap_err()).contains("cfl"));
-        assert!(message(time_step(1.0, f64::NAN).unwrap_err()).contains("max_time_step"));
-        assert!(time_step(0.5, 0.01).is_ok());
+        assert!(message(time_step(-1.0, 0.1, 10).unwrap_err()).contains("cfl"));
+        assert!(message(time_step(1.0, f64::NAN, 10).unwrap_err()).contains("max_time_step"));
+        assert!(message(time_step(1.0, 0.1, 0).unwrap_err()).contains("max_steps_per_frame"));
+        assert!(time_step(0.5, 0.01, 10).is_ok());
         assert_eq!(wall_friction(None).unwrap(), 0.5);
         assert!(message(wall_friction(Some(-0.1)).unwrap_err()).contains("wall_friction"));
         let refused = message(lattice("deformables[1]", 0.1, 5).unwrap_err());

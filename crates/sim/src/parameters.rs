@@ -135,7 +135,7 @@ fn liquid<const D: usize>(
             p.particles.per_cell = count("particles_per_cell", n)?;
         }
         p.reinitialize_every = count("reinitialize_every", l.reinitialize_every)?;
-        p.particles.seed = l.seed;
+        p.particles.seed = count("seed", l.seed)?;
     }
     Ok(p)
 }
@@ -238,6 +238,8 @@ struct OptionValues {
     cfl: f64,
     #[serde(default = "one")]
     max_time_step: f64,
+    #[serde(default = "max_steps_per_frame")]
+    max_steps_per_frame: i64,
     #[serde(default)]
     wall_friction: Option<f64>,
     #[serde(default = "one")]
@@ -252,6 +254,10 @@ struct OptionValues {
 
 fn one() -> f64 {
     1.0
+}
+
+fn max_steps_per_frame() -> i64 {
+    options::MAX_STEPS_PER_FRAME
 }
 
 /// A rigid body's material, as a user sets it.
@@ -355,7 +361,7 @@ pub fn check_parameters(part: &str, json: &str) -> Result<(), SceneError> {
         }
         "time_step" => {
             let values: OptionValues = serde_json::from_str(json).map_err(format)?;
-            options::time_step(values.cfl, values.max_time_step)
+            options::time_step(values.cfl, values.max_time_step, values.max_steps_per_frame)
                 .and(options::wall_friction(values.wall_friction).map(|_| ()))
         }
         _ => {

@@ -461,6 +461,7 @@ impl Solids {
     /// reactions, one step behind, stay small against the inertia they
     /// change. Otherwise each solid keeps its own steps.
     pub fn step(&mut self, dt: f64) -> Result<SolidsStep, SceneError> {
+        self.substeps_allowed(dt)?;
         let started = Instant::now();
         let mut report = SolidsStep::default();
         let deformables = self.volumes.iter().chain(&self.sheets);
@@ -477,6 +478,29 @@ impl Solids {
         }
         report.seconds = started.elapsed().as_secs_f64();
         Ok(report)
+    }
+
+    /// Refuses a step `dt` that some solid would cover in more than
+    /// [`MAX_SUBSTEPS`] substeps of its `max_step`, naming the solid.
+    fn substeps_allowed(&self, dt: f64) -> Result<(), SceneError> {
+        let rigid = (!self.rigid.bodies().is_empty())
+            .then(|| ("the rigid bodies'".to_string(), self.rigid_step));
+        let bodies = self
+            .volumes
+            .iter()
+            .chain(&self.sheets)
+            .map(|b| (format!("solid {:?}'s", b.name), b.max_step));
+        for (name, max_step) in rigid.into_iter().chain(bodies) {
+            let n = dt / max_step;
+            if n > MAX_SUBSTEPS as f64 {
+                return Err(SceneError::SolidSolver(format!(
+                    "a step of {dt} s takes {n:.3e} substeps of {name} max_step = \
+                     {max_step} s, more than {MAX_SUBSTEPS}: take shorter steps (max_time_step) \
+                     or raise max_step"
+                )));
+            }
+        }
+        Ok(())
     }
 
     /// One step of `dt`: the rigid bodies, then the deformable ones against
@@ -982,6 +1006,9 @@ fn push(body: &mut Deformable, forces: &[[f64; 3]], h: f64) {
         }
     }
 }
+
+/// The most substeps a solid may take in one step of the world.
+pub const MAX_SUBSTEPS: usize = 100_000;
 
 /// The number of equal steps that cover `dt` with none longer than `max`
 /// (a hair over `max` from rounding does not add a step).

@@ -22,6 +22,10 @@ pub struct SceneSpec {
     pub cfl: f64,
     /// Longest step allowed, s.
     pub max_time_step: f64,
+    /// Most steps one call of [`crate::World::step_toward`] (a frame) may
+    /// need before it fails instead of running on.
+    #[serde(default = "default_max_steps_per_frame")]
+    pub max_steps_per_frame: i64,
     /// Static obstacles.
     #[serde(default)]
     pub obstacles: Vec<ShapeSpec>,
@@ -259,7 +263,7 @@ pub struct LiquidSpec {
     /// Steps between reinitialisations of the level set.
     pub reinitialize_every: i64,
     /// Seed of the particles' placement.
-    pub seed: u64,
+    pub seed: i64,
 }
 
 /// A region kept full of liquid.
@@ -430,4 +434,8 @@ impl SceneSpec {
     pub fn to_json(&self) -> String {
         serde_json::to_string_pretty(self).unwrap_or_default()
     }
+}
+
+fn default_max_steps_per_frame() -> i64 {
+    crate::options::MAX_STEPS_PER_FRAME
 }

@@ -73,6 +73,41 @@ pub struct World<const D: usize> {
     steps: u64,
 }
 
+/// A duration as it reads best: plainly from 1e-4 to 1e6, in exponent
+/// notation otherwise.
+fn seconds(value: f64) -> String {
+    if (1e-4..1e6).contains(&value.abs()) {
+        format!("{value}")
+    } else {
+        format!("{value:.3e}")
+    }
+}
+
+/// How many times the CFL-limited step a step given explicitly may be: beyond
+/// it the level set's and the solids' substeps, not the step, would set the
+/// cost, and the flow would be meaningless.
+pub const MAX_CFL_MULTIPLE: f64 = 100.0;
+
+/// Refuses a grid whose fluid would not fit in memory. The bytes per cell
+/// are the peak resident size of a run's first steps, measured from 48^3 to
+/// 96^3 (gas 385, liquid 400 with its particles, fire 610), rounded up.
+fn grid_fits<const D: usize>(grid: &Grid<D>, liquid: bool, fire: bool) -> Result<(), SceneError> {
+    let (what, bytes_per_cell) = match (liquid, fire) {
+        (true, _) => ("liquid", 450.0),
+        (false, true) => ("fire", 650.0),
+        (false, false) => ("gas", 400.0),
+    };
+    let cells: f64 = grid.cells().iter().map(|&n| n as f64).product();
+    meltburn_mesh::memory::ensure_fits(
+        || {
+            let sizes: Vec<String> = grid.cells().iter().map(usize::to_string).collect();
+            format!("a {} grid of {what}", sizes.join("x"))
+        },
+        cells * bytes_per_cell,
+    )
+    .map_err(|e| SceneError::invalid("resolution", format!("{e}: use a coarser resolution")))
+}
+
 impl<const D: usize> World<D> {
     /// Validates `spec` and builds its solvers; `meshes` are the triangle meshes
     /// that mesh shapes refer to by index.
@@ -100,7 +135,13 @@ impl<const D: usize> World<D> {
             })
         });
         let parameters = gas_parameters(&spec, gravity, walls)?;
-        options::time_step(spec.cfl, spec.max_time_step)?;
+        options::time_step(spec.cfl, spec.max_time_step, spec.max_steps_per_frame)?;
+        let liquid_scene = !spec.liquids.is_empty() || !spec.liquid_sources.is_empty();
+        let fire_scene = spec.fire.is_some()
+            || !spec.fuels.is_empty()
+            || !spec.ignitions.is_empty()
+            || !spec.fuel_sources.is_empty();
+        grid_fits(&grid, liquid_scene, fire_scene)?;
 
         let mut obstacles = Vec::with_capacity(spec.obstacles.len());
         for (i, s) in spec.obstacles.iter().enumerate() {
@@ -132,11 +173,6 @@ impl<const D: usize> World<D> {
         let obstacle_refs: Vec<&dyn SignedDistance<D>> =
             obstacles.iter().map(|o| o.as_ref()).collect();
         let obstacle_distance = meltburn_fluid::obstacles::signed_distance(&grid, &obstacle_refs);
-        let liquid_scene = !spec.liquids.is_empty() || !spec.liquid_sources.is_empty();
-        let fire_scene = spec.fire.is_some()
-            || !spec.fuels.is_empty()
-            || !spec.ignitions.is_empty()
-            || !spec.fuel_sources.is_empty();
         let (mut fluid, covered) = match (liquid_scene, fire_scene) {
             (true, true) => {
                 return Err(SceneError::invalid(
@@ -342,6 +378,11 @@ impl<const D: usize> World<D> {
 
     /// Advances by `dt`, s, in the stages of Losasso et al. 2006, section
     /// VIII, one call each (`docs/ARCHITECTURE.md`, "One time step").
+    ///
+    /// `dt` may be at most the scene's `max_time_step` and at most
+    /// [`MAX_CFL_MULTIPLE`] times the step the CFL condition allows now. A
+    /// step that fails leaves the world as it was before it, so that it can
+    /// be retried (with a shorter `dt`) or saved.
     pub fn step(&mut self, dt: f64) -> Result<WorldStep, SceneError> {
         if !(dt.is_finite() && dt > 0.0) {
             return Err(SceneError::invalid(
@@ -349,6 +390,39 @@ impl<const D: usize> World<D> {
                 format!("must be a positive number of seconds, got {dt}"),
             ));
         }
+        let longest = self.spec.max_time_step;
+        if dt > longest * (1.0 + 1e-9) {
+            return Err(SceneError::invalid(
+                "dt",
+                format!(
+                    "{} s is longer than the scene's max_time_step of {longest} s: \
+                     take shorter steps or raise max_time_step",
+                    seconds(dt)
+                ),
+            ));
+        }
+        let stable = self.stable_dt();
+        if dt > MAX_CFL_MULTIPLE * stable {
+            return Err(SceneError::invalid(
+                "dt",
+                format!(
+                    "{} s is {:.3e} times the step the CFL condition allows now ({stable:.3e} s \
+                     at cfl = {}); a step may be at most {MAX_CFL_MULTIPLE} times that",
+                    seconds(dt),
+                    dt / stable,
+                    self.spec.cfl
+                ),
+            ));
+        }
+        let before = self.state();
+        self.advance(dt).inspect_err(|_| {
+            // The state was taken from this world a moment ago, so it fits.
+            let _ = self.set_state(before);
+        })
+    }
+
+    /// The step of [`World::step`] once `dt` is known to be allowed.
+    fn advance(&mut self, dt: f64) -> Result<WorldStep, SceneError> {
         let started = Instant::now();
         if self.steps == 0 {
             self.prime_coupling(dt)?;
@@ -489,6 +563,27 @@ impl<const D: usize> World<D> {
             ));
         }
         let stable = self.stable_dt();
+        let limit = self.spec.max_steps_per_frame;
+        if remaining / stable > limit as f64 {
+            let cause = if stable < self.spec.max_time_step {
+                let dx = self.grid.dx();
+                format!(
+                    "the CFL condition (cfl = {}) limits the step to {stable:.3e} s because the \
+                     fluid moves at {:.3e} m/s: something drives the flow that fast (a large \
+                     thermal_expansion, a hot or fast source, a strong force); lower it",
+                    self.spec.cfl,
+                    self.spec.cfl * dx / stable
+                )
+            } else {
+                format!("max_time_step = {stable:.3e} s is that short: raise it")
+            };
+            return Err(SceneError::Stalled(format!(
+                "reaching t = {target} s from {} s would take {:.3e} steps, more than \
+                 max_steps_per_frame = {limit}: {cause}, or raise max_steps_per_frame",
+                self.time,
+                remaining / stable
+            )));
+        }
         let dt = if remaining <= stable {
             remaining
         } else if remaining < 2.0 * stable {

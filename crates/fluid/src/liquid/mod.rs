@@ -37,6 +37,76 @@ use meltburn_levelset::{Array, Grid, MacVelocity};
 use meltburn_pressure::{ProjectionReport, SolverKind, Tolerance, Wall};
 use std::sync::Arc;
 
+/// Droplets' values as [`Liquid::inject_droplets`] and a saved state must
+/// give them: as many velocities and radii as positions, all finite, each
+/// radius positive and at most a cell (more liquid than that belongs in the
+/// level set).
+fn check_droplets<const D: usize>(
+    grid: &Grid<D>,
+    positions: &[[f64; D]],
+    velocities: &[[f64; D]],
+    radii: &[f32],
+) -> Result<(), FluidError> {
+    if positions.len() != velocities.len() || positions.len() != radii.len() {
+        return Err(FluidError::Parameter {
+            name: "droplets",
+            value: positions.len() as f64,
+            requirement: "need as many velocities and radii as positions",
+        });
+    }
+    let finite = positions
+        .iter()
+        .chain(velocities)
+        .all(|p| p.iter().all(|v| v.is_finite()));
+    if !finite || radii.iter().any(|r| !r.is_finite()) {
+        return Err(FluidError::NonFinite(
+            "a droplet's position, velocity or radius",
+        ));
+    }
+    if let Some(r) = radii
+        .iter()
+        .find(|r| !(**r > 0.0 && f64::from(**r) <= grid.dx()))
+    {
+        return Err(FluidError::Relation {
+            name: "droplet radius",
+            message: format!(
+                "must be positive and at most a cell ({} m), got {r} m: add more liquid \
+                 than that as a shape (add_liquid)",
+                grid.dx()
+            ),
+        });
+    }
+    Ok(())
+}
+
+/// The most marker particles a band cell may be seeded with.
+pub const MAX_PARTICLES_PER_CELL: usize = 512;
+
+/// Refuses a liquid whose marker particles would not fit in memory: one
+/// particle takes a position, a radius and a sign, seeded `per_cell` to each
+/// cell within the band of the initial surface `phi`.
+fn particles_fit<const D: usize>(
+    grid: &Grid<D>,
+    phi: &Array<f32, D>,
+    particles: &ParticleParameters,
+) -> Result<(), FluidError> {
+    let band = (particles.band * grid.dx()) as f32;
+    let cells = phi.as_slice().iter().filter(|p| p.abs() <= band).count();
+    let bytes_per_particle = (std::mem::size_of::<[f64; D]>() + 5) as f64;
+    // The vectors grow by doubling while the band is seeded.
+    let bytes = 2.0 * cells as f64 * particles.per_cell as f64 * bytes_per_particle;
+    meltburn_mesh::memory::ensure_fits(
+        || {
+            format!(
+                "seeding {} marker particles in each of {cells} cells near the liquid's surface",
+                particles.per_cell
+            )
+        },
+        bytes,
+    )
+    .map_err(|e| FluidError::Memory(format!("{e}: lower particles_per_cell")))
+}
+
 /// The liquid's physics and numerics.
 #[derive(Clone, Debug, PartialEq)]
 pub struct LiquidParameters<const D: usize> {
@@ -104,6 +174,12 @@ impl<const D: usize> LiquidParameters<D> {
             "particles_per_cell",
             self.particles.per_cell as u64,
             "must be at least 1 (the particle level set needs particles)",
+        )?;
+        check(
+            "particles_per_cell",
+            self.particles.per_cell as f64,
+            |v| v <= MAX_PARTICLES_PER_CELL as f64,
+            "must be at most 512 (Enright et al. use 16 in 2D and 64 in 3D)",
         )?;
         check(
             "particle band",
@@ -240,6 +316,7 @@ impl<const D: usize> Liquid<D> {
                 })
             })
             .collect::<Result<Vec<_>, FluidError>>()?;
+        particles_fit(grid, &phi, &parameters.particles)?;
         let surface = LiquidSurface::new(grid, phi, parameters.surface());
         let settings = FlowSettings {
             walls: parameters.walls,
@@ -307,21 +384,16 @@ impl<const D: usize> Liquid<D> {
         velocities: &[[f64; D]],
         radii: &[f32],
     ) -> Result<(), FluidError> {
-        if positions.len() != velocities.len() || positions.len() != radii.len() {
-            return Err(FluidError::Parameter {
-                name: "droplets",
-                value: positions.len() as f64,
-                requirement: "need as many velocities and radii as positions",
-            });
-        }
-        let finite = positions
+        check_droplets(&self.grid, positions, velocities, radii)?;
+        let (lower, upper) = (self.grid.lower(), self.grid.upper());
+        if let Some(x) = positions
             .iter()
-            .chain(velocities)
-            .all(|p| p.iter().all(|v| v.is_finite()));
-        if !finite || radii.iter().any(|r| !(r.is_finite() && *r > 0.0)) {
-            return Err(FluidError::NonFinite(
-                "a droplet's position, velocity or radius",
-            ));
+            .find(|x| (0..D).any(|a| !(lower[a]..=upper[a]).contains(&x[a])))
+        {
+            return Err(FluidError::Relation {
+                name: "droplets",
+                message: format!("must lie in the domain: one is at {x:?}"),
+            });
         }
         self.surface
             .droplets_mut()
@@ -487,18 +559,13 @@ impl<const D: usize> Liquid<D> {
         }
         if p.position.iter().any(|x| x.iter().any(|v| !v.is_finite()))
             || p.radius.iter().any(|r| !(r.is_finite() && *r > 0.0))
+            || p.radius.iter().any(|r| f64::from(*r) > self.grid.dx())
             || p.sign.iter().any(|s| *s != 1 && *s != -1)
         {
             return Err(FluidError::NonFinite("a marker particle"));
         }
         let d = &state.droplets;
-        if d.position.len() != d.velocity.len() || d.position.len() != d.radius.len() {
-            return Err(FluidError::Parameter {
-                name: "droplets",
-                value: d.position.len() as f64,
-                requirement: "need one velocity and one radius per position",
-            });
-        }
+        check_droplets(&self.grid, &d.position, &d.velocity, &d.radius)?;
         self.flow.restore(velocity, &state.pressure)?;
         self.surface.set_state(
             state.phi,

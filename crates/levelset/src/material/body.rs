@@ -48,6 +48,9 @@ pub enum MaterialError {
     /// The lattice cannot be built.
     #[error(transparent)]
     Lattice(#[from] MeshError),
+    /// What was asked would not fit in memory; the message gives the estimate.
+    #[error("{0}")]
+    Memory(String),
 }
 
 /// How finely a body's material space is meshed.
@@ -220,8 +223,47 @@ impl<const D: usize> MaterialBody<D> {
     }
 
     /// Seeds particles in the material near its boundary (replacing any).
-    pub fn seed_particles(&mut self, seeding: Seeding) {
+    ///
+    /// Refuses a `per_cell` outside (0, 512], a `fluid_dx` or `depth` that is
+    /// not a positive length, and a seeding whose particles (at most
+    /// `per_cell` for each fluid cell of the material) would not fit in memory.
+    pub fn seed_particles(&mut self, seeding: Seeding) -> Result<(), MaterialError> {
+        let positive = |parameter, value: f64| {
+            if value.is_finite() && value > 0.0 {
+                Ok(())
+            } else {
+                Err(MaterialError::Parameter {
+                    parameter,
+                    value,
+                    requirement: "a positive finite number",
+                })
+            }
+        };
+        positive("per_cell", seeding.per_cell)?;
+        positive("fluid_dx", seeding.fluid_dx)?;
+        positive("depth", seeding.depth)?;
+        if seeding.per_cell > MAX_PARTICLES_PER_CELL {
+            return Err(MaterialError::Parameter {
+                parameter: "per_cell",
+                value: seeding.per_cell,
+                requirement: "at most 512 particles per fluid cell",
+            });
+        }
+        let cells =
+            meltburn_mesh::boundary::material_measure(&self.mesh) / seeding.fluid_dx.powi(D as i32);
+        let bytes = cells * seeding.per_cell * (8 * D + 16) as f64;
+        meltburn_mesh::memory::ensure_fits(
+            || {
+                format!(
+                    "seeding {} particles in each of {cells:.3e} fluid cells of material",
+                    seeding.per_cell
+                )
+            },
+            bytes,
+        )
+        .map_err(|e| MaterialError::Memory(format!("{e}: seed fewer per cell")))?;
         self.particles = MaterialParticles::seed(&self.mesh, &self.tree, &self.tree_phi, seeding);
+        Ok(())
     }
 
     /// The level set on the tree nodes; at mesh vertices, the same values as
@@ -284,6 +326,9 @@ impl<const D: usize> MaterialBody<D> {
         Erosion { remesh, released }
     }
 }
+
+/// The most particles a fluid cell's worth of material may be seeded with.
+const MAX_PARTICLES_PER_CELL: f64 = 512.0;
 
 /// The most elements a body may have: about 2 GB of mesh and tree.
 const MAX_ELEMENTS: f64 = 2e7;

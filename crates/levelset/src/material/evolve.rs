@@ -118,12 +118,28 @@ fn eno_gradient_inward<const D: usize>(
 /// comes back): each substep ends with `phi <- max(phi_old, phi_new)`.
 /// Substeps keep `speed dt <= h_i / 2` at every node. Returns the number of
 /// substeps.
+///
+/// Where every node erodes, the front moves at least the slowest speed, so
+/// it has crossed the deepest material (plus two of the largest cells) by
+/// `(depth + 2 h) / slowest`: a longer `dt` only removes what is already
+/// gone, and is cut to that.
 pub fn erode<const D: usize>(
     tree: &MaterialTree<D>,
     phi: &mut [f64],
     speed: &[f64],
     dt: f64,
 ) -> usize {
+    let slowest = speed.iter().fold(f64::INFINITY, |m, &v| m.min(v.max(0.0)));
+    if slowest > 0.0 && slowest.is_finite() {
+        let deepest = phi.iter().fold(0.0_f64, |m, &p| m.max(-p));
+        let widest = (0..tree.node_count())
+            .map(|i| tree.spacing(i))
+            .fold(0.0, f64::max);
+        let all_gone = (deepest + 2.0 * widest) / slowest;
+        if dt > all_gone {
+            return erode(tree, phi, speed, all_gone);
+        }
+    }
     let courant = (0..tree.node_count())
         .map(|i| speed[i].max(0.0) * dt / (0.5 * tree.spacing(i)))
         .fold(0.0, f64::max);
