@@ -192,16 +192,23 @@ class MaterialMesh:
         surface = self.surface()
         if self.dimension == 3:
             written["surface"] = out / f"{name}_surface.ply"
-            boundary = trimesh.Trimesh(surface["points"], surface["faces"], process=False)
+            # A wholly eroded body has an empty surface: (0, 3) arrays still.
+            boundary = trimesh.Trimesh(
+                np.reshape(surface["points"], (-1, 3)),
+                np.reshape(surface["faces"], (-1, 3)),
+                process=False,
+            )
             with atomic_path(written["surface"]) as tmp:
                 boundary.export(tmp, file_type="ply")
         else:
             written["surface"] = out / f"{name}_surface.vtu"
-            curve = surface["points"]
+            curve = np.reshape(surface["points"], (-1, 2))
             curve = np.column_stack([curve, np.zeros(len(curve))])
             with atomic_path(written["surface"]) as tmp:
                 meshio.write(
-                    tmp, meshio.Mesh(curve, [("line", surface["faces"])]), file_format="vtu"
+                    tmp,
+                    meshio.Mesh(curve, [("line", np.reshape(surface["faces"], (-1, 2)))]),
+                    file_format="vtu",
                 )
         return written
 

@@ -70,7 +70,9 @@ def _vtk_image(
     from vtkmodules.util.numpy_support import numpy_to_vtk
     from vtkmodules.vtkCommonDataModel import vtkImageData
 
-    shape = next(iter(cells.values())).shape[:3]
+    # The grid has one axis per coordinate of the origin; a vector field's
+    # last axis holds its components.
+    shape = next(iter(cells.values())).shape[: len(origin)]
     image = vtkImageData()
     dims = [n + 1 for n in shape] + [1] * (3 - len(shape))
     image.SetDimensions(*dims)

@@ -287,6 +287,13 @@ class Scene:
         self.upper = vector("upper", upper, self.dimension)
         self.resolution = _resolution(resolution, self.lower, self.upper)
         self.walls = _walls({"y+": "open"} if walls is None else walls, self.dimension)
+        for name, value, kind in (
+            ("gas", gas, Gas),
+            ("liquid", liquid, Liquid),
+            ("fire", fire, Fire),
+        ):
+            if value is not None and not isinstance(value, kind):
+                raise TypeError(f"{name} must be a meltburn.{kind.__name__}, got {value!r}")
         self.gas = gas if gas is not None else Gas()
         self.liquid = liquid if liquid is not None else Liquid()
         self.fire = fire if fire is not None else Fire()
@@ -324,9 +331,7 @@ class Scene:
 
     def _check_shape(self, what: str, shape: Shape) -> Shape:
         if not isinstance(shape, Shape):
-            raise TypeError(
-                f"{what} must be a meltburn shape (mb.shapes.*), got {type(shape).__name__}"
-            )
+            raise TypeError(f"{what} must be a meltburn shape (mb.shapes.*), got {shape!r}")
         if shape.dimension != self.dimension:
             raise ValueError(f"{what} is {shape.dimension}D but the scene is {self.dimension}D")
         return shape

@@ -109,6 +109,10 @@ class Simulation:
 
     def set_state(self, state: dict) -> None:
         """Continues from a state returned by ``state()`` for the same scene."""
+        if not isinstance(state, dict):
+            raise TypeError(
+                f"state must be a dict as state() returns it, got {type(state).__name__}"
+            )
         self._world.set_state(state)
 
     def liquid_volume(self) -> float:
