@@ -527,7 +527,38 @@ def _levelset_cases() -> list[Case]:
             ValueError,
             "lu",
         ),
+        (
+            "pls particles 1e9",
+            lambda: mb.ParticleLevelSet(phi, 0.05, particles_per_cell=10**9),
+            ValueError,
+            "particles_per_cell",
+        ),
+        ("pls step dt 1e9", _pls_step_too_long, ValueError, "dt"),
+        (
+            "advect dt 1e9",
+            lambda: mb.levelset.advect(phi, [f + 1 for f in _faces(phi)], 1e9, 0.05),
+            ValueError,
+            "dt",
+        ),
+        (
+            "pressure max_iterations 1e12",
+            lambda: mb.pressure.solve(_faces(phi), dx=0.1, max_iterations=10**12),
+            ValueError,
+            "max_iterations",
+        ),
+        (
+            "Gas max_iterations 1e9",
+            lambda: mb.Gas(max_iterations=10**9),
+            ValueError,
+            "max_iterations",
+        ),
     ]
+
+
+def _pls_step_too_long() -> None:
+    phi = mb.levelset.from_function(lambda x, y: np.hypot(x - 0.5, y - 0.5) - 0.2, (20, 20), 0.05)
+    faces = [f.astype(np.float32) + 1 for f in _faces(phi)]
+    mb.ParticleLevelSet(phi, 0.05).step(faces, 1e9)
 
 
 def _faces(phi: np.ndarray) -> list[np.ndarray]:

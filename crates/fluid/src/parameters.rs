@@ -94,6 +94,12 @@ impl<const D: usize> GasParameters<D> {
             "max_iterations",
             self.tolerance.max_iterations as u64,
             "must be at least 1",
+        )?;
+        check(
+            "max_iterations",
+            self.tolerance.max_iterations as f64,
+            |v| v <= meltburn_pressure::MAX_ITERATIONS as f64,
+            "must be at most 100000",
         )
     }
 }

@@ -50,5 +50,5 @@ pub use mic0::Mic0;
 pub use multigrid::Multigrid;
 pub use pcg::{MgpcgSolver, Pcg, PcgSolver};
 pub use preconditioner::Preconditioner;
-pub use solver::{PoissonSolver, SolveReport, SolverKind, StopReason, Tolerance};
+pub use solver::{MAX_ITERATIONS, PoissonSolver, SolveReport, SolverKind, StopReason, Tolerance};
 pub use system::{CellRole, PoissonSystem};

@@ -16,6 +16,10 @@ pub struct Tolerance {
     pub max_iterations: usize,
 }
 
+/// The most iterations a solve may be allowed: past it a solve that has not
+/// converged will not, and only the wait grows.
+pub const MAX_ITERATIONS: usize = 100_000;
+
 impl Default for Tolerance {
     fn default() -> Self {
         Self {

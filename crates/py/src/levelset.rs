@@ -103,6 +103,23 @@ fn dimension(shape: &[usize], name: &str) -> PyResult<usize> {
     }
 }
 
+/// The most cells a prescribed velocity may carry the level set in one
+/// call: beyond it the transport's substeps, not the call, set its cost.
+const MAX_CELLS_PER_CALL: f64 = 1000.0;
+
+/// Refuses a step `dt` over which the fastest face of `u` crosses more than
+/// [`MAX_CELLS_PER_CALL`] cells.
+fn courant<const D: usize>(u: &MacVelocity<D>, dt: f64, grid: &Grid<D>) -> PyResult<()> {
+    let cells = u.max_speed() * dt / grid.dx();
+    if cells > MAX_CELLS_PER_CALL {
+        return Err(PyValueError::new_err(format!(
+            "dt = {dt} s carries the level set {cells:.3e} cells at the fastest face, more \
+             than {MAX_CELLS_PER_CALL}: take shorter steps"
+        )));
+    }
+    Ok(())
+}
+
 /// Transports level set `phi` (cells of spacing `dx`) by the MAC face
 /// `velocity` over `dt` with `scheme`; returns the new level set.
 #[pyfunction]
@@ -125,6 +142,7 @@ pub fn levelset_advect<'py>(
             let grid = grid::<$d>(lower.as_deref(), dx, cells)?;
             let values = field(&phi, "phi", &grid)?;
             let u = self::velocity(&velocity, &grid)?;
+            courant(&u, dt, &grid)?;
             let moved = py.detach(|| {
                 let mut carrier = ParticleLevelSet::new_without_particles(&grid, values);
                 carrier.advect(&u, dt, kind);
@@ -268,11 +286,6 @@ impl PyParticleLevelSet {
                 particles.band = band;
                 particles.seed = seed;
                 if let Some(n) = particles_per_cell {
-                    if n == 0 {
-                        return Err(PyValueError::new_err(
-                            "particles_per_cell must be at least 1",
-                        ));
-                    }
                     particles.per_cell = n;
                 }
                 let parameters = SurfaceParameters {
@@ -280,7 +293,9 @@ impl PyParticleLevelSet {
                     particles,
                     reinitialize_every,
                 };
-                let surface = py.detach(|| LiquidSurface::new(&grid, values, parameters));
+                let surface = py
+                    .detach(|| LiquidSurface::new(&grid, values, parameters))
+                    .map_err(|e| PyValueError::new_err(e.to_string()))?;
                 Surface::$variant(Box::new(surface), Array::new(grid.cells(), f32::MAX))
             }};
         }
@@ -300,6 +315,7 @@ impl PyParticleLevelSet {
         macro_rules! go {
             ($s:ident, $far:ident) => {{
                 let u = self::velocity(&velocity, $s.grid())?;
+                courant(&u, dt, $s.grid())?;
                 py.detach(|| {
                     $s.advect(&u, dt, None);
                     $s.correct_and_reseed(&u, dt, std::array::from_fn(|_| 0.0), $far, None);

@@ -275,8 +275,11 @@ pub fn project<'py>(
             "tolerance must lie between 0 and 1, got {tolerance}"
         )));
     }
-    if max_iterations == 0 {
-        return Err(PyValueError::new_err("max_iterations must be at least 1"));
+    if !(1..=meltburn_pressure::MAX_ITERATIONS).contains(&max_iterations) {
+        return Err(PyValueError::new_err(format!(
+            "max_iterations must be from 1 to {}, got {max_iterations}",
+            meltburn_pressure::MAX_ITERATIONS
+        )));
     }
     let tolerance = Tolerance {
         relative: tolerance,

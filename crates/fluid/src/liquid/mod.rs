@@ -79,34 +79,6 @@ fn check_droplets<const D: usize>(
     Ok(())
 }
 
-/// The most marker particles a band cell may be seeded with.
-pub const MAX_PARTICLES_PER_CELL: usize = 512;
-
-/// Refuses a liquid whose marker particles would not fit in memory: one
-/// particle takes a position, a radius and a sign, seeded `per_cell` to each
-/// cell within the band of the initial surface `phi`.
-fn particles_fit<const D: usize>(
-    grid: &Grid<D>,
-    phi: &Array<f32, D>,
-    particles: &ParticleParameters,
-) -> Result<(), FluidError> {
-    let band = (particles.band * grid.dx()) as f32;
-    let cells = phi.as_slice().iter().filter(|p| p.abs() <= band).count();
-    let bytes_per_particle = (std::mem::size_of::<[f64; D]>() + 5) as f64;
-    // The vectors grow by doubling while the band is seeded.
-    let bytes = 2.0 * cells as f64 * particles.per_cell as f64 * bytes_per_particle;
-    meltburn_mesh::memory::ensure_fits(
-        || {
-            format!(
-                "seeding {} marker particles in each of {cells} cells near the liquid's surface",
-                particles.per_cell
-            )
-        },
-        bytes,
-    )
-    .map_err(|e| FluidError::Memory(format!("{e}: lower particles_per_cell")))
-}
-
 /// The liquid's physics and numerics.
 #[derive(Clone, Debug, PartialEq)]
 pub struct LiquidParameters<const D: usize> {
@@ -178,7 +150,7 @@ impl<const D: usize> LiquidParameters<D> {
         check(
             "particles_per_cell",
             self.particles.per_cell as f64,
-            |v| v <= MAX_PARTICLES_PER_CELL as f64,
+            |v| v <= surface::MAX_PARTICLES_PER_CELL as f64,
             "must be at most 512 (Enright et al. use 16 in 2D and 64 in 3D)",
         )?;
         check(
@@ -316,8 +288,7 @@ impl<const D: usize> Liquid<D> {
                 })
             })
             .collect::<Result<Vec<_>, FluidError>>()?;
-        particles_fit(grid, &phi, &parameters.particles)?;
-        let surface = LiquidSurface::new(grid, phi, parameters.surface());
+        let surface = LiquidSurface::new(grid, phi, parameters.surface())?;
         let settings = FlowSettings {
             walls: parameters.walls,
             density: parameters.density,

@@ -8,6 +8,7 @@
 //! section 5), which is how its volume is validated.
 
 use super::Droplets;
+use crate::FluidError;
 use meltburn_levelset::barrier::Barrier;
 use meltburn_levelset::particle_level_set::{
     LevelSetScheme, ParticleLevelSet, ParticleParameters, Particles,
@@ -37,17 +38,66 @@ pub struct LiquidSurface<const D: usize> {
     steps: u64,
 }
 
+/// The most marker particles a band cell may be seeded with.
+pub const MAX_PARTICLES_PER_CELL: usize = 512;
+
+/// Refuses a liquid whose marker particles would not fit in memory: one
+/// particle takes a position, a radius and a sign, seeded `per_cell` to each
+/// cell within the band of the initial surface `phi`.
+fn particles_fit<const D: usize>(
+    grid: &Grid<D>,
+    phi: &Array<f32, D>,
+    particles: &ParticleParameters,
+) -> Result<(), FluidError> {
+    if !(1..=MAX_PARTICLES_PER_CELL).contains(&particles.per_cell) {
+        return Err(FluidError::Parameter {
+            name: "particles_per_cell",
+            value: particles.per_cell as f64,
+            requirement: "must be from 1 to 512 (Enright et al. use 16 in 2D and 64 in 3D)",
+        });
+    }
+    if !(particles.band.is_finite() && particles.band >= 1.0) {
+        return Err(FluidError::Parameter {
+            name: "band",
+            value: particles.band,
+            requirement: "must be at least one cell",
+        });
+    }
+    let band = (particles.band * grid.dx()) as f32;
+    let cells = phi.as_slice().iter().filter(|p| p.abs() <= band).count();
+    let bytes_per_particle = (std::mem::size_of::<[f64; D]>() + 5) as f64;
+    // The vectors grow by doubling while the band is seeded.
+    let bytes = 2.0 * cells as f64 * particles.per_cell as f64 * bytes_per_particle;
+    meltburn_mesh::memory::ensure_fits(
+        || {
+            format!(
+                "seeding {} marker particles in each of {cells} cells near the liquid's surface",
+                particles.per_cell
+            )
+        },
+        bytes,
+    )
+    .map_err(|e| FluidError::Memory(format!("{e}: lower particles_per_cell")))
+}
+
 impl<const D: usize> LiquidSurface<D> {
     /// The surface `phi = 0` (reinitialised here), its band seeded with
-    /// marker particles, without droplets.
-    pub fn new(grid: &Grid<D>, phi: Array<f32, D>, parameters: SurfaceParameters) -> Self {
-        Self {
+    /// marker particles, without droplets. Refuses from 1 to 512 particles
+    /// per cell and a band under a cell, and particles that would not fit
+    /// in memory.
+    pub fn new(
+        grid: &Grid<D>,
+        phi: Array<f32, D>,
+        parameters: SurfaceParameters,
+    ) -> Result<Self, FluidError> {
+        particles_fit(grid, &phi, &parameters.particles)?;
+        Ok(Self {
             grid: grid.clone(),
             pls: ParticleLevelSet::new(grid, phi, parameters.particles),
             parameters,
             droplets: Droplets::default(),
             steps: 0,
-        }
+        })
     }
 
     /// The grid.

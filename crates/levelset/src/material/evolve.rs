@@ -119,27 +119,22 @@ fn eno_gradient_inward<const D: usize>(
 /// Substeps keep `speed dt <= h_i / 2` at every node. Returns the number of
 /// substeps.
 ///
-/// Where every node erodes, the front moves at least the slowest speed, so
-/// it has crossed the deepest material (plus two of the largest cells) by
-/// `(depth + 2 h) / slowest`: a longer `dt` only removes what is already
-/// gone, and is cut to that.
+/// No node's boundary moves farther in one call than the deepest material
+/// lies plus two of the largest cells: material that far in is gone either
+/// way, so faster speeds are cut to that reach over `dt`, and the substeps
+/// are bounded by the material's depth, not by `speed dt`.
 pub fn erode<const D: usize>(
     tree: &MaterialTree<D>,
     phi: &mut [f64],
     speed: &[f64],
     dt: f64,
 ) -> usize {
-    let slowest = speed.iter().fold(f64::INFINITY, |m, &v| m.min(v.max(0.0)));
-    if slowest > 0.0 && slowest.is_finite() {
-        let deepest = phi.iter().fold(0.0_f64, |m, &p| m.max(-p));
-        let widest = (0..tree.node_count())
-            .map(|i| tree.spacing(i))
-            .fold(0.0, f64::max);
-        let all_gone = (deepest + 2.0 * widest) / slowest;
-        if dt > all_gone {
-            return erode(tree, phi, speed, all_gone);
-        }
-    }
+    let deepest = phi.iter().fold(0.0_f64, |m, &p| m.max(-p));
+    let widest = (0..tree.node_count())
+        .map(|i| tree.spacing(i))
+        .fold(0.0, f64::max);
+    let reach = (deepest + 2.0 * widest) / dt;
+    let speed: Vec<f64> = speed.iter().map(|&v| v.max(0.0).min(reach)).collect();
     let courant = (0..tree.node_count())
         .map(|i| speed[i].max(0.0) * dt / (0.5 * tree.spacing(i)))
         .fold(0.0, f64::max);
