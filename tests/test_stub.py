@@ -1,52 +1,18 @@
-"""The type stub of the compiled module names what the module has: every
-public function and class, and every public attribute of each class."""
+"""The type stub of the compiled module agrees with the module: every public
+function, class and attribute, and every signature (mypy's stubtest)."""
 
 from __future__ import annotations
 
-import ast
-from pathlib import Path
-
-import meltburn
-from meltburn import _core
-
-STUB = Path(meltburn.__file__).with_name("_core.pyi")
+import subprocess
+import sys
 
 
-def _stubbed() -> dict[str, set[str] | None]:
-    """Top-level names of the stub; for classes, the names they define."""
-    names: dict[str, set[str] | None] = {}
-    for node in ast.parse(STUB.read_text()).body:
-        if isinstance(node, ast.ClassDef):
-            members = set()
-            for item in node.body:
-                if isinstance(item, ast.FunctionDef):
-                    members.add(item.name)
-                elif isinstance(item, ast.AnnAssign) and isinstance(item.target, ast.Name):
-                    members.add(item.target.id)
-            names[node.name] = members
-        elif isinstance(node, ast.FunctionDef):
-            names[node.name] = None
-        elif isinstance(node, ast.AnnAssign) and isinstance(node.target, ast.Name):
-            names[node.target.id] = None
-    return names
-
-
-def test_the_stub_names_every_function_class_and_attribute_of_the_module():
-    stubbed = _stubbed()
-    missing = []
-    for name in dir(_core):
-        if name.startswith("_") and name != "__version__":
-            continue
-        if name not in stubbed:
-            missing.append(name)
-            continue
-        value = getattr(_core, name)
-        members = stubbed[name]
-        if isinstance(value, type) and members is not None:
-            for attribute in dir(value):
-                if attribute.startswith("_") or attribute in members:
-                    continue
-                if isinstance(value, type) and issubclass(value, BaseException):
-                    continue
-                missing.append(f"{name}.{attribute}")
-    assert not missing, f"missing from _core.pyi: {missing}"
+def test_the_stub_matches_the_compiled_module():
+    result = subprocess.run(
+        # PEP 800 disjoint bases are new; PyO3's classes do not declare them.
+        [sys.executable, "-m", "mypy.stubtest", "meltburn._core", "--ignore-disjoint-bases"],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert result.returncode == 0, result.stdout + result.stderr

@@ -1,9 +1,27 @@
 """The compiled core of meltburn (Rust, through PyO3)."""
 
-from typing import Any
+from typing import Any, Self, final
 
 import numpy as np
 import numpy.typing as npt
+
+__all__ = [
+    "__version__",
+    "SceneError",
+    "SolverError",
+    "check_parameters",
+    "World",
+    "StepReport",
+    "render_volume",
+    "project",
+    "MaterialMesh",
+    "lattice",
+    "levelset_advect",
+    "levelset_reinitialize",
+    "levelset_extrapolate",
+    "levelset_inside_measure",
+    "ParticleLevelSet",
+]
 
 __version__: str
 
@@ -13,6 +31,7 @@ class SceneError(ValueError):
 class SolverError(RuntimeError):
     """A solver failed: it did not converge, or the simulation became unstable."""
 
+@final
 class StepReport:
     """What one step did."""
 
@@ -41,14 +60,15 @@ def check_parameters(owner: str, part: str, json: str) -> None:
     ``"rigid_body"`` or ``"shell"``) by the core's rules; ValueError names the
     first parameter out of range, after ``owner``."""
 
+@final
 class World:
     """A scene being simulated."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         spec: str,
         meshes: list[tuple[npt.NDArray[np.float64], npt.NDArray[np.int64]]] = ...,
-    ) -> None: ...
+    ) -> Self: ...
     @property
     def dimension(self) -> int: ...
     @property
@@ -123,9 +143,10 @@ def project(
     max_iterations: int = 5000,
 ) -> tuple[tuple[npt.NDArray[np.float32], ...], npt.NDArray[np.float64], dict[str, Any]]: ...
 
+@final
 class MaterialMesh:
-    def __init__(
-        self,
+    def __new__(
+        cls,
         shape: str,
         dimension: int,
         spacing: float,
@@ -133,7 +154,7 @@ class MaterialMesh:
         band: float,
         prescore: str | None = None,
         meshes: list[tuple[npt.NDArray[np.float64], npt.NDArray[np.int64]]] = ...,
-    ) -> None: ...
+    ) -> Self: ...
     @property
     def dimension(self) -> int: ...
     def lattice(self) -> dict[str, Any]: ...
@@ -163,17 +184,20 @@ def levelset_advect(
     scheme: str = ...,
     lower: list[float] | None = ...,
 ) -> np.ndarray: ...
-def levelset_reinitialize(phi: np.ndarray, dx: float, band: float | None = ...) -> np.ndarray: ...
+def levelset_reinitialize(
+    phi: np.ndarray, dx: float, band: float | None = ..., keep: float = ...
+) -> np.ndarray: ...
 def levelset_extrapolate(
     values: np.ndarray, known: np.ndarray, layers: int
 ) -> tuple[np.ndarray, np.ndarray]: ...
 def levelset_inside_measure(phi: np.ndarray, dx: float) -> float: ...
 
+@final
 class ParticleLevelSet:
     """The liquid's particle level set, driven by a prescribed velocity."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         phi: np.ndarray,
         dx: float,
         lower: list[float] | None = ...,
@@ -182,7 +206,7 @@ class ParticleLevelSet:
         particles_per_cell: int | None = ...,
         band: float = ...,
         seed: int = ...,
-    ) -> None: ...
+    ) -> Self: ...
     def step(self, velocity: list[np.ndarray], dt: float) -> None: ...
     @property
     def phi(self) -> np.ndarray: ...

@@ -414,16 +414,17 @@ impl<const D: usize> World<D> {
                 ),
             ));
         }
+        let started = Instant::now();
         let before = self.state();
-        self.advance(dt).inspect_err(|_| {
+        self.advance(dt, started).inspect_err(|_| {
             // The state was taken from this world a moment ago, so it fits.
             let _ = self.set_state(before);
         })
     }
 
-    /// The step of [`World::step`] once `dt` is known to be allowed.
-    fn advance(&mut self, dt: f64) -> Result<WorldStep, SceneError> {
-        let started = Instant::now();
+    /// The step of [`World::step`] once `dt` is known to be allowed (begun
+    /// at `started`, the state taken).
+    fn advance(&mut self, dt: f64, started: Instant) -> Result<WorldStep, SceneError> {
         if self.steps == 0 {
             self.prime_coupling(dt)?;
         }
