@@ -6,21 +6,21 @@ import numpy as np
 import numpy.typing as npt
 
 __all__ = [
-    "__version__",
+    "MaterialMesh",
+    "ParticleLevelSet",
     "SceneError",
     "SolverError",
-    "check_parameters",
-    "World",
     "StepReport",
-    "render_volume",
-    "project",
-    "MaterialMesh",
+    "World",
+    "__version__",
+    "check_parameters",
     "lattice",
     "levelset_advect",
-    "levelset_reinitialize",
     "levelset_extrapolate",
     "levelset_inside_measure",
-    "ParticleLevelSet",
+    "levelset_reinitialize",
+    "project",
+    "render_volume",
 ]
 
 __version__: str
