@@ -552,6 +552,19 @@ def _levelset_cases() -> list[Case]:
             ValueError,
             "max_iterations",
         ),
+        (
+            "from_function huge",
+            lambda: mb.levelset.from_function(lambda x, y, z: x, (10**5,) * 3, 0.01),
+            ValueError,
+            "100000x100000x100000",
+        ),
+        (
+            "from_function cells",
+            lambda: mb.levelset.from_function(lambda x, y: x, (10, 2.5), 0.01),
+            ValueError,
+            "2.5",
+        ),
+        ("faces dx", lambda: mb.levelset.faces(lambda x, y: (x, y), (8, 8), -1), ValueError, "dx"),
     ]
 
 

@@ -53,6 +53,7 @@ def frame_files(root: Path) -> dict[str, object]:
         ("box_in_water.py", 16, 2),
         ("small_burner.py", 16, 3),
         ("small_plume.py", 24, 4),
+        ("dam_break_2d.py", 16, 5),
     ],
 )
 def test_kill_9_at_random_moments_then_resume_gives_every_frame_of_an_uninterrupted_run(

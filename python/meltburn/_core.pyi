@@ -49,6 +49,7 @@ class StepReport:
     seconds: float
     projection_seconds: float
     coupling_seconds: float
+    state_seconds: float
     solid_iterations: int
     solid_substeps: int
     solid_seconds: float

@@ -32,6 +32,7 @@ from collections.abc import Callable, Sequence
 import numpy as np
 
 from . import _core
+from ._validate import positive, vector
 
 ParticleLevelSet = _core.ParticleLevelSet
 
@@ -53,9 +54,34 @@ def centres(
     cells: Sequence[int], dx: float, lower: Sequence[float] | None = None
 ) -> tuple[np.ndarray, ...]:
     """The coordinates of the cell centres, one array per axis (``indexing="ij"``)."""
-    lower = [0.0] * len(cells) if lower is None else list(lower)
+    cells, dx, lower = _grid(cells, dx, lower)
     axes = [lo + (np.arange(n) + 0.5) * dx for lo, n in zip(lower, cells, strict=True)]
-    return tuple(np.meshgrid(*axes, indexing="ij"))
+    return _meshgrid(cells, axes)
+
+
+def _grid(
+    cells: Sequence[int], dx: float, lower: Sequence[float] | None
+) -> tuple[tuple[int, ...], float, list[float]]:
+    """``cells`` (2 or 3 positive whole numbers), ``dx`` and ``lower``, checked."""
+    try:
+        counts = tuple(cells)
+    except TypeError:
+        raise TypeError(f"cells must be 2 or 3 whole numbers, got {cells!r}") from None
+    if len(counts) not in (2, 3) or not all(
+        isinstance(n, int | np.integer) and not isinstance(n, bool) and n >= 1 for n in counts
+    ):
+        raise ValueError(f"cells must be 2 or 3 positive whole numbers, got {cells!r}")
+    corner = [0.0] * len(counts) if lower is None else list(vector("lower", lower, len(counts)))
+    return tuple(int(n) for n in counts), positive("dx", dx), corner
+
+
+def _meshgrid(cells: Sequence[int], axes: list[np.ndarray]) -> tuple[np.ndarray, ...]:
+    try:
+        return tuple(np.meshgrid(*axes, indexing="ij"))
+    except MemoryError as error:
+        raise ValueError(
+            f"a grid of {'x'.join(map(str, cells))} points cannot fit: {error}"
+        ) from None
 
 
 def from_function(
@@ -76,8 +102,8 @@ def faces(
 ) -> list[np.ndarray]:
     """A MAC velocity: component ``a`` of ``function(x, y[, z])`` (which returns
     one array per axis) sampled at the centres of the faces normal to axis ``a``."""
+    cells, dx, lower = _grid(cells, dx, lower)
     dimension = len(cells)
-    lower = [0.0] * dimension if lower is None else list(lower)
     out = []
     for a in range(dimension):
         axes = []
@@ -86,7 +112,7 @@ def faces(
                 axes.append(lo + np.arange(n + 1) * dx)
             else:
                 axes.append(lo + (np.arange(n) + 0.5) * dx)
-        points = np.meshgrid(*axes, indexing="ij")
+        points = _meshgrid(cells, axes)
         out.append(_float32(f"velocity[{a}]", function(*points)[a]))
     return out
 
@@ -99,12 +125,12 @@ def faces_from_stream_function(
 ) -> list[np.ndarray]:
     """The 2D MAC velocity ``u = d psi / dy, v = -d psi / dx`` from the stream
     function sampled at the cell corners: exactly divergence free on the grid."""
+    cells, dx, lower = _grid(cells, dx, lower)
     if len(cells) != 2:
         raise ValueError("a stream function gives a 2D velocity: cells needs 2 entries")
-    lower = [0.0, 0.0] if lower is None else list(lower)
     x = lower[0] + np.arange(cells[0] + 1) * dx
     y = lower[1] + np.arange(cells[1] + 1) * dx
-    corners = np.asarray(psi(*np.meshgrid(x, y, indexing="ij")), dtype=np.float64)
+    corners = np.asarray(psi(*_meshgrid(cells, [x, y])), dtype=np.float64)
     u = (corners[:, 1:] - corners[:, :-1]) / dx
     v = -(corners[1:, :] - corners[:-1, :]) / dx
     return [_float32("velocity[0]", u), _float32("velocity[1]", v)]

@@ -66,6 +66,8 @@ pub struct StepReport {
     /// Wall-clock seconds of the two-way coupling: the coupled solve and
     /// the forces on the solids.
     coupling_seconds: f64,
+    /// Wall-clock seconds of taking the state a failed step restores.
+    state_seconds: f64,
     /// Newton iterations of the deformable solids and sheets.
     solid_iterations: usize,
     /// Steps the solids' solvers took.
@@ -96,6 +98,7 @@ impl From<WorldStep> for StepReport {
             seconds: step.seconds,
             projection_seconds: step.projection_seconds,
             coupling_seconds: step.coupling_seconds,
+            state_seconds: step.state_seconds,
         }
     }
 }

@@ -39,6 +39,9 @@ pub struct WorldStep {
     /// Wall-clock seconds of the two-way coupling: the coupled solve and the
     /// forces on the solids' surfaces.
     pub coupling_seconds: f64,
+    /// Wall-clock seconds of taking the state the step would restore if it
+    /// failed.
+    pub state_seconds: f64,
 }
 
 /// Everything that evolves: enough to continue exactly where the world was.
@@ -416,10 +419,18 @@ impl<const D: usize> World<D> {
         }
         let started = Instant::now();
         let before = self.state();
-        self.advance(dt, started).inspect_err(|_| {
-            // The state was taken from this world a moment ago, so it fits.
-            let _ = self.set_state(before);
-        })
+        let state_seconds = started.elapsed().as_secs_f64();
+        match self.advance(dt, started) {
+            Ok(report) => Ok(WorldStep {
+                state_seconds,
+                ..report
+            }),
+            Err(error) => {
+                // The state was taken from this world a moment ago, so it fits.
+                let _ = self.set_state(before);
+                Err(error)
+            }
+        }
     }
 
     /// The step of [`World::step`] once `dt` is known to be allowed (begun
@@ -549,6 +560,7 @@ impl<const D: usize> World<D> {
             particles: liquid.map_or(0, |l| l.particles().len()),
             droplets: liquid.map_or(0, |l| l.droplets().len()),
             seconds: started.elapsed().as_secs_f64(),
+            state_seconds: 0.0,
         }
     }
 
