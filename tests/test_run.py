@@ -130,7 +130,8 @@ def test_resume_after_a_real_kill_gives_the_frames_of_an_uninterrupted_run(tmp_p
     assert not [p for p in killed.rglob(".*")], "temporary files were left behind"
 
 
-def test_ctrl_c_stops_between_steps_and_the_run_resumes(tmp_path):
+@pytest.mark.parametrize(("stop", "status"), [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+def test_ctrl_c_or_sigterm_stops_between_steps_and_the_run_resumes(tmp_path, stop, status):
     process = subprocess.Popen(
         [
             sys.executable,
@@ -155,9 +156,9 @@ def test_ctrl_c_stops_between_steps_and_the_run_resumes(tmp_path):
     while not checkpoint.folder(tmp_path, 2).is_dir():
         assert process.poll() is None and time.monotonic() < deadline
         time.sleep(0.005)
-    process.send_signal(signal.SIGINT)
+    process.send_signal(stop)
     _, stderr = process.communicate(timeout=60)
-    assert process.returncode == 130, stderr
+    assert process.returncode == status, stderr
     assert "interrupted after frame" in stderr and "--resume" in stderr
     last = checkpoint.complete(tmp_path)[-1]
     frame, state = checkpoint.load(checkpoint.folder(tmp_path, last), *_identity(tmp_path))

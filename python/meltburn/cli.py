@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import logging
 import runpy
+import signal
 import sys
 import time
 import traceback
@@ -149,12 +150,25 @@ def parser() -> argparse.ArgumentParser:
     return main
 
 
+class Terminated(KeyboardInterrupt):
+    """SIGTERM (a render farm's stop), handled as Ctrl-C is: the run stops
+    between steps, its files whole and its temporary files removed."""
+
+
+def _terminate(signum: int, frame: object) -> None:
+    raise Terminated()
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``meltburn`` command; returns the exit status."""
     args = parser().parse_args(argv)
     logging.basicConfig(level=logging.INFO, format="meltburn: %(message)s")
+    previous = signal.signal(signal.SIGTERM, _terminate)
     try:
         args.handler(args)
+    except Terminated:
+        print("meltburn: terminated", file=sys.stderr)
+        return 143
     except KeyboardInterrupt:
         print("meltburn: interrupted", file=sys.stderr)
         return 130
@@ -164,6 +178,8 @@ def main(argv: list[str] | None = None) -> int:
     except (SceneError, ValueError, TypeError) as error:
         print(f"meltburn: error: {error}", file=sys.stderr)
         return 2
+    finally:
+        signal.signal(signal.SIGTERM, previous)
     return 0
 
 
