@@ -50,8 +50,9 @@ def test_zalesak_disk_keeps_its_area_through_one_revolution():
         surface.step(velocity, dt=1.0)
     change, off = outcome(surface, phi, volume, dx)
     print(f"Zalesak's disk, 100^2: area {100 * change:+.2f}%, misplaced up to {off:.2f} cells")
-    # Measured: -0.48%, 0.08 cells (main before: -3.1% with the semi-Lagrangian
-    # level set, -2.7% with WENO5).
+    # Measured: -0.32%, 0.08 cells (-0.48% while escaped air particles near
+    # the surface were kept; main before: -3.1% with the semi-Lagrangian level
+    # set, -2.7% with WENO5).
     assert abs(change) < 0.01
     assert off < 1.0
 
@@ -86,8 +87,9 @@ def test_single_vortex_comes_back_with_its_area():
     # At the published resolution and period: 128 x 128, T = 8.
     change, off = single_vortex(128, 8.0)
     print(f"single vortex, 128^2, T = 8: area {100 * change:+.2f}%, misplaced {off:.2f} cells")
-    # Measured: -0.91%, misplaced up to 0.16 cells, no droplets (main before: -12% in the level set,
-    # -3.5% with its droplets).
+    # Measured: -0.75%, misplaced up to 0.16 cells, no droplets (-0.91% while escaped
+    # air particles near the surface were kept; main before: -12% in the level set, -3.5%
+    # with its droplets).
     assert abs(change) < 0.02
     assert off < 1.0
 

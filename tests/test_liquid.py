@@ -134,3 +134,18 @@ def test_a_liquid_source_fills_a_tank_at_its_inflow_rate():
     # rate. Measured: 2% over (the outside markers left in a refilled source once
     # carved it out, and half the inflow was lost).
     assert gained == pytest.approx(0.1 * 0.1 + 0.1 * sim.time, rel=0.05)
+
+
+def test_air_particles_caught_in_sloshing_water_do_not_eat_it():
+    """Enright, Marschner and Fedkiw (2002) delete outside particles that stay
+    escaped after the reinitialisation. Kept as markers, an air particle caught
+    in the liquid carves a bubble of its radius at every correction, and the
+    water of a sloshing tank (96 x 48, released from a tilted surface, CFL 0.5)
+    lost 7.0% in 3 s with the default WENO5 transport; measured now: 0.9%."""
+    scene = mb.Scene(lower=(0, 0), upper=(1, 0.5), resolution=(96, 48), walls="closed", cfl=0.5)
+    scene.add_liquid(mb.shapes.box((-1, -1), (2, 0.2)) | mb.shapes.box((-1, -1), (0.3, 0.3)))
+    sim = mb.Simulation(scene)
+    volume = sim.liquid_volume()
+    while sim.time < 3.0:
+        sim.step()
+    assert sim.liquid_volume() == pytest.approx(volume, rel=0.02)

@@ -21,8 +21,8 @@ def test_long_sloshing_keeps_the_volume_within_three_percent():
         sim.step()
         worst = max(worst, abs(sim.liquid_volume() / volume - 1))
     print(f"long sloshing: largest volume change over 10 s {100 * worst:.3f}%")
-    # Measured with the default WENO5 level set: 3.71%, steadily, about 0.3% a
-    # second after the first, violent second (semi-Lagrangian: 2.35%, 0.15% a
-    # second; it loses 15% of a sphere of radius 6 cells carried 12 cells and
-    # 3.5% of Zalesak's disk, WENO5 0.33% and 0.5%: benches/RESULTS.md).
+    # Measured with the default WENO5 level set: 3.21% (3.71% while escaped air
+    # particles near the surface were kept as markers; semi-Lagrangian: 2.35%;
+    # it loses 15% of a sphere of radius 6 cells carried 12 cells and 3.5% of
+    # Zalesak's disk, WENO5 0.33% and 0.5%: benches/RESULTS.md).
     assert worst < 0.04

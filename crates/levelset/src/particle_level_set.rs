@@ -386,14 +386,19 @@ impl<const D: usize> ParticleLevelSet<D> {
     }
 
     /// Reinitialises the level set with the corrections before and after and
-    /// resets the radii. With `remove_beyond = Some(d)`, the particles that stay
-    /// escaped by more than 1.5 radii and lie more than `d` (m) past the
-    /// surface are taken out: the inside ones are returned (position, radius)
-    /// for the caller to make droplets of, the outside ones are deleted. With
-    /// `None` (pure interface tracking) escaped particles stay and keep
-    /// correcting until they are back or out of the band.
+    /// resets the radii. With `remove_beyond = Some(d)`, the inside particles
+    /// that stay escaped by more than 1.5 radii and lie more than `d` (m) past
+    /// the surface are taken out and returned (position, radius) for the
+    /// caller to make droplets of, and the outside particles that stay
+    /// escaped by more than 1.5 radii are deleted wherever they are (as
+    /// Enright, Marschner and Fedkiw 2002 do: kept, an air particle caught in
+    /// the liquid carves a bubble of its radius at every correction, which the
+    /// reinitialisation closes again; a sloshing tank at 96 x 48 lost 10.8%
+    /// of its water in 5 s at CFL 0.5 so, 1.2% without). With `None` (pure
+    /// interface tracking) escaped particles stay and keep correcting until
+    /// they are back or out of the band.
     ///
-    /// Escaped particles nearer the surface than `d` stay markers: there they
+    /// Escaped inside particles nearer the surface than `d` stay markers: there they
     /// still hold the sub-cell detail the grid has lost (a sheet thinner than
     /// a cell) and restore it when the flow brings it back. Taking them out at
     /// 1.5 radii, as Enright, Marschner and Fedkiw (2002) do, loses 3.6% of the
@@ -418,6 +423,10 @@ impl<const D: usize> ParticleLevelSet<D> {
             .map(|p| {
                 remove_beyond.is_some_and(|d| {
                     let s = f64::from(self.particles.sign[p]);
+                    // Outside particles escaped into the liquid go wherever they
+                    // are: kept, each would carve a bubble of its radius at every
+                    // correction, and the reinitialisation close it again.
+                    let d = if s > 0.0 { 0.0 } else { d };
                     self.escaped(p, 1.5) && -s * self.phi_at(self.particles.position[p]) > d
                 })
             })
