@@ -85,7 +85,12 @@ class Simulation:
         return self._world.stable_dt()
 
     def step(self, dt: float | None = None) -> float:
-        """Advances by ``dt`` seconds, or by one CFL-limited step; returns the dt taken."""
+        """Advances by ``dt`` seconds, or by one CFL-limited step; returns the dt taken.
+
+        ``dt`` may be at most the scene's ``max_time_step`` and 100 times the
+        step the CFL condition allows (``stable_dt()``). A step that fails
+        (``SolverError``) leaves the simulation as it was before it: retry
+        with a shorter ``dt``, or save the state."""
         if dt is not None:
             if isinstance(dt, bool) or not isinstance(dt, numbers.Real):
                 raise TypeError(f"dt must be a number of seconds, got {dt!r}")
