@@ -122,7 +122,9 @@ def test_deformed_sphere_comes_back_with_its_volume():
     # At the published resolution: 100^3.
     change, off = deformed_sphere(100)
     print(f"3D deformation, 100^3: volume {100 * change:+.2f}%, misplaced up to {off:.2f} cells")
+    # Measured: -2.56%, 0.28 cells (13 min on 2 cores).
     assert abs(change) < 0.05
+    assert off < 1.0
 
 
 def test_a_translated_sphere_keeps_its_volume_in_3d():
