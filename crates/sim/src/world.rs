@@ -417,6 +417,12 @@ impl<const D: usize> World<D> {
                 ),
             ));
         }
+        self.transaction(dt)
+    }
+
+    /// [`World::advance`] once `dt` is known to be allowed, after taking the
+    /// state that it restores if the step fails.
+    fn transaction(&mut self, dt: f64) -> Result<WorldStep, SceneError> {
         let started = Instant::now();
         let before = self.state();
         let state_seconds = started.elapsed().as_secs_f64();
@@ -433,8 +439,7 @@ impl<const D: usize> World<D> {
         }
     }
 
-    /// The step of [`World::step`] once `dt` is known to be allowed (begun
-    /// at `started`, the state taken).
+    /// The stages of one step (begun at `started`, the state taken).
     fn advance(&mut self, dt: f64, started: Instant) -> Result<WorldStep, SceneError> {
         if self.steps == 0 {
             self.prime_coupling(dt)?;
@@ -604,7 +609,8 @@ impl<const D: usize> World<D> {
         } else {
             stable
         };
-        let mut report = self.step(dt)?;
+        // `dt` is at most the stable step, so `step`'s checks would pass.
+        let mut report = self.transaction(dt)?;
         if dt == remaining {
             self.time = target;
             report.time = target;

@@ -142,23 +142,7 @@ impl<const D: usize> LiquidParameters<D> {
             |v| v > 0.0,
             "must be positive (kg/m^3)",
         )?;
-        at_least_one(
-            "particles_per_cell",
-            self.particles.per_cell as u64,
-            "must be at least 1 (the particle level set needs particles)",
-        )?;
-        check(
-            "particles_per_cell",
-            self.particles.per_cell as f64,
-            |v| v <= surface::MAX_PARTICLES_PER_CELL as f64,
-            "must be at most 512 (Enright et al. use 16 in 2D and 64 in 3D)",
-        )?;
-        check(
-            "particle band",
-            self.particles.band,
-            |v| v >= 1.0,
-            "must be at least one cell",
-        )?;
+        surface::check_particles(&self.particles)?;
         at_least_one(
             "reinitialize_every",
             self.reinitialize_every,

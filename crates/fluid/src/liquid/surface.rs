@@ -9,6 +9,7 @@
 
 use super::Droplets;
 use crate::FluidError;
+use crate::error::{at_least_one, check};
 use meltburn_levelset::barrier::Barrier;
 use meltburn_levelset::particle_level_set::{
     LevelSetScheme, ParticleLevelSet, ParticleParameters, Particles,
@@ -44,25 +45,34 @@ pub const MAX_PARTICLES_PER_CELL: usize = 512;
 /// Refuses a liquid whose marker particles would not fit in memory: one
 /// particle takes a position, a radius and a sign, seeded `per_cell` to each
 /// cell within the band of the initial surface `phi`.
+/// The marker particles' parameters: from 1 to [`MAX_PARTICLES_PER_CELL`]
+/// per cell, in a band of at least one cell.
+pub(crate) fn check_particles(particles: &ParticleParameters) -> Result<(), FluidError> {
+    at_least_one(
+        "particles_per_cell",
+        particles.per_cell as u64,
+        "must be at least 1 (the particle level set needs particles)",
+    )?;
+    check(
+        "particles_per_cell",
+        particles.per_cell as f64,
+        |v| v <= MAX_PARTICLES_PER_CELL as f64,
+        "must be at most 512 (Enright et al. use 16 in 2D and 64 in 3D)",
+    )?;
+    check(
+        "particle band",
+        particles.band,
+        |v| v >= 1.0,
+        "must be at least one cell",
+    )
+}
+
 fn particles_fit<const D: usize>(
     grid: &Grid<D>,
     phi: &Array<f32, D>,
     particles: &ParticleParameters,
 ) -> Result<(), FluidError> {
-    if !(1..=MAX_PARTICLES_PER_CELL).contains(&particles.per_cell) {
-        return Err(FluidError::Parameter {
-            name: "particles_per_cell",
-            value: particles.per_cell as f64,
-            requirement: "must be from 1 to 512 (Enright et al. use 16 in 2D and 64 in 3D)",
-        });
-    }
-    if !(particles.band.is_finite() && particles.band >= 1.0) {
-        return Err(FluidError::Parameter {
-            name: "band",
-            value: particles.band,
-            requirement: "must be at least one cell",
-        });
-    }
+    check_particles(particles)?;
     let band = (particles.band * grid.dx()) as f32;
     let cells = phi.as_slice().iter().filter(|p| p.abs() <= band).count();
     let bytes_per_particle = (std::mem::size_of::<[f64; D]>() + 5) as f64;

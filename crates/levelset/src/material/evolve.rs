@@ -136,14 +136,14 @@ pub fn erode<const D: usize>(
     let reach = (deepest + 2.0 * widest) / dt;
     let speed: Vec<f64> = speed.iter().map(|&v| v.max(0.0).min(reach)).collect();
     let courant = (0..tree.node_count())
-        .map(|i| speed[i].max(0.0) * dt / (0.5 * tree.spacing(i)))
+        .map(|i| speed[i] * dt / (0.5 * tree.spacing(i)))
         .fold(0.0, f64::max);
     let steps = (courant.ceil() as usize).max(1);
     let step = dt / steps as f64;
     let euler = |from: &[f64], out: &mut [f64]| {
         let second = second_differences(tree, from);
         out.par_iter_mut().enumerate().for_each(|(i, out)| {
-            let v = speed[i].max(0.0);
+            let v = speed[i];
             *out = if v > 0.0 {
                 from[i] + step * v * eno_gradient_inward(tree, from, &second, i)
             } else {
