@@ -427,3 +427,76 @@ fn eroding_past_the_deepest_material_removes_it_in_bounded_substeps() {
     assert!(phi.iter().all(|&p| p > 0.0), "material is left");
     assert!(steps <= 50, "{steps} substeps");
 }
+
+/// A body restored from a snapshot taken mid-erosion goes on eroding, remeshing
+/// and releasing particles exactly as the body it was taken from.
+#[test]
+fn a_restored_body_erodes_exactly_as_the_original() {
+    let ball = Sphere::new([0.5; 3], 0.3).unwrap();
+    let resolution = Resolution {
+        spacing: 0.125,
+        levels: 2,
+        band: 0.75,
+    };
+    let mut body = MaterialBody::from_shape(&ball, resolution).unwrap();
+    body.seed_particles(seeding(3)).unwrap();
+    for _ in 0..3 {
+        body.erode(&|_| 0.1, 0.05);
+    }
+    let snapshot = body.snapshot();
+    let mut restored = MaterialBody::from_shape(&ball, resolution).unwrap();
+    restored.restore(&snapshot).unwrap();
+    assert_eq!(restored.snapshot(), snapshot);
+    for _ in 0..3 {
+        let a = body.erode(&|_| 0.1, 0.05);
+        let b = restored.erode(&|_| 0.1, 0.05);
+        assert_eq!(a.remesh, b.remesh);
+        assert_eq!(a.released, b.released);
+    }
+    assert_eq!(restored.snapshot(), body.snapshot());
+    // Another body's snapshot, or a damaged one, is refused.
+    let other = Sphere::new([0.5; 3], 0.2).unwrap();
+    let mut smaller = MaterialBody::from_shape(&other, resolution).unwrap();
+    assert!(smaller.restore(&snapshot).is_err());
+    assert!(restored.restore(&snapshot[..snapshot.len() - 8]).is_err());
+}
+
+/// A torus eroded at constant speed v keeps the exact volume
+/// V(t) = 2 pi^2 R (r0 - v t)^2 (the tube shrinks, its centre circle stays)
+/// within 2% until its tube is 4.5 of the finest cells thin (Losasso et al.
+/// 2006, Figure 7 melts a torus at a constant rate). Thinner, the error
+/// grows: -2.1% at 4.2 cells across, -4.9% at 3.2.
+#[test]
+fn a_torus_eroded_at_constant_speed_keeps_the_exact_volume() {
+    let (big, r0) = (0.25, 0.1);
+    let torus = Torus::new([0.5; 3], big, r0, 1).unwrap();
+    let resolution = Resolution {
+        spacing: 0.125,
+        levels: 3,
+        band: 1.0,
+    };
+    let mut body = MaterialBody::from_shape(&torus, resolution).unwrap();
+    let h = 0.125 / 8.0;
+    // Steps of 0.16 finest cells, as melting takes them (`meltburn-sim`'s
+    // melting waits for the surface to move 0.15 cells). Measured here at
+    // the end: in steps of 0.016 cells the volume was 4% too large (each
+    // reinitialisation moves the surface out by a sliver), in steps of 0.32
+    // and 0.64 cells 2.7% and 3.1% too small at 6.4 cells across.
+    let (v, dt) = (0.1, 0.025);
+    let exact = |t: f64| 2.0 * std::f64::consts::PI.powi(2) * big * (r0 - v * t).powi(2);
+    let mut worst: f64 = 0.0;
+    for step in 1.. {
+        let t = step as f64 * dt;
+        if 2.0 * (r0 - v * t) < 4.5 * h {
+            break;
+        }
+        body.erode(&|_| v, dt);
+        let error = material_measure(body.mesh()) / exact(t) - 1.0;
+        println!(
+            "t = {t:.3}: tube {:.2} cells across, volume error {error:+.4}",
+            2.0 * (r0 - v * t) / h
+        );
+        worst = worst.max(error.abs());
+    }
+    assert!(worst < 0.02, "worst volume error {worst}");
+}

@@ -42,4 +42,7 @@ pub enum MeshError {
     /// The mesh would not fit in memory; the message gives the estimate.
     #[error("{0}: use a coarser spacing or a smaller shape")]
     Memory(String),
+    /// A mesh snapshot cannot be read back; the message says why.
+    #[error("the material mesh's snapshot cannot be read: {0}")]
+    Snapshot(String),
 }

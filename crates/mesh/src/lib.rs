@@ -12,7 +12,9 @@
 //! * [`components`]: the connected pieces of the material;
 //! * [`quality`]: angles and conformity checks;
 //! * [`primitives`]: closed triangle meshes of simple solids;
-//! * [`memory`]: estimates checked before large allocations.
+//! * [`memory`]: estimates checked before large allocations;
+//! * [`snapshot`]: [`RedGreenMesh::snapshot`] and [`RedGreenMesh::from_snapshot`],
+//!   a mesh as bytes and back, exactly (checkpoints of melting bodies).
 
 pub mod boundary;
 pub mod components;
@@ -24,6 +26,7 @@ pub mod primitives;
 pub mod quality;
 pub mod red_green;
 pub mod simplex;
+pub mod snapshot;
 
 pub use error::MeshError;
 pub use lattice::Lattice;

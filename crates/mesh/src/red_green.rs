@@ -24,14 +24,14 @@ use crate::simplex::{NONE, edges, midpoint};
 use rustc_hash::FxHashMap;
 
 #[derive(Clone, Copy, Debug)]
-struct Red {
-    vertices: [u32; 4],
-    level: u8,
-    children: u32,
+pub(crate) struct Red {
+    pub(crate) vertices: [u32; 4],
+    pub(crate) level: u8,
+    pub(crate) children: u32,
 }
 
 impl Red {
-    fn is_alive(&self) -> bool {
+    pub(crate) fn is_alive(&self) -> bool {
         self.vertices[0] != NONE
     }
 
@@ -109,20 +109,20 @@ pub struct Remesh {
 /// A red-green refined BCS (2D) or BCC (3D) mesh with a level set on its vertices.
 #[derive(Clone, Debug)]
 pub struct RedGreenMesh<const D: usize> {
-    lattice: Lattice<D>,
-    points: Vec<[i64; D]>,
-    index: FxHashMap<[i64; D], u32>,
-    phi: Vec<f64>,
-    alive: Vec<bool>,
-    red_uses: Vec<u32>,
-    green: Vec<bool>,
-    free_vertices: Vec<u32>,
-    red: Vec<Red>,
-    free_blocks: Vec<u32>,
-    octahedra: Vec<u32>,
-    elements: Vec<[u32; 4]>,
-    element_red: Vec<u32>,
-    red_elements: Vec<(u32, u8)>,
+    pub(crate) lattice: Lattice<D>,
+    pub(crate) points: Vec<[i64; D]>,
+    pub(crate) index: FxHashMap<[i64; D], u32>,
+    pub(crate) phi: Vec<f64>,
+    pub(crate) alive: Vec<bool>,
+    pub(crate) red_uses: Vec<u32>,
+    pub(crate) green: Vec<bool>,
+    pub(crate) free_vertices: Vec<u32>,
+    pub(crate) red: Vec<Red>,
+    pub(crate) free_blocks: Vec<u32>,
+    pub(crate) octahedra: Vec<u32>,
+    pub(crate) elements: Vec<[u32; 4]>,
+    pub(crate) element_red: Vec<u32>,
+    pub(crate) red_elements: Vec<(u32, u8)>,
 }
 
 impl<const D: usize> RedGreenMesh<D> {
@@ -567,7 +567,7 @@ impl<const D: usize> RedGreenMesh<D> {
     /// Records, for BCC lattices, the first root of the octahedron around each
     /// face `(cube, axis)` toward the next cube along `axis` (roots are made cube
     /// by cube, axis by axis, four per octahedron; BCS squares hold four roots each).
-    fn index_roots(&mut self) {
+    pub(crate) fn index_roots(&mut self) {
         if D == 2 {
             return;
         }

@@ -3,6 +3,7 @@
 
 use super::{MaterialParticles, MaterialTree, Seeding, erode, reinitialize};
 use crate::shapes::SignedDistance;
+use meltburn_mesh::snapshot::{Reader, Writer};
 use meltburn_mesh::{
     Candidate, Lattice, MeshError, NewValues, RedGreenMesh, Remesh, inside_boundary,
 };
@@ -266,6 +267,12 @@ impl<const D: usize> MaterialBody<D> {
         Ok(())
     }
 
+    /// Removes and returns every particle still in the material, embedded in
+    /// the current mesh (a body melted away releases what is left).
+    pub fn release_all(&mut self) -> MaterialParticles<D> {
+        std::mem::take(&mut self.particles)
+    }
+
     /// The level set on the tree nodes; at mesh vertices, the same values as
     /// the mesh's.
     pub fn tree_phi(&self) -> &[f64] {
@@ -324,6 +331,90 @@ impl<const D: usize> MaterialBody<D> {
         }
         let released = self.particles.release(self.mesh.phi());
         Erosion { remesh, released }
+    }
+}
+
+impl<const D: usize> MaterialBody<D> {
+    /// The evolving part of the body as bytes (its mesh with the level set,
+    /// the tree's level set, the particles), for [`MaterialBody::restore`].
+    pub fn snapshot(&self) -> Vec<u8> {
+        let mesh = self.mesh.snapshot();
+        let mut w = Writer::default();
+        w.bytes(&mesh);
+        w.list(&self.tree_phi, |w, v| w.word(v.to_bits()));
+        let p = &self.particles;
+        w.list(&p.positions, |w, x| {
+            x.iter().for_each(|c| w.word(c.to_bits()))
+        });
+        w.list(&p.radii, |w, r| w.word(r.to_bits()));
+        w.list(&p.vertices, |w, e| {
+            e.iter().for_each(|&v| w.word(u64::from(v)))
+        });
+        w.list(&p.weights, |w, e| {
+            e.iter().for_each(|c| w.word(c.to_bits()))
+        });
+        w.0
+    }
+
+    /// Continues from a [`MaterialBody::snapshot`] of this body (built from
+    /// the same shape and resolution); refuses bytes that do not fit it.
+    pub fn restore(&mut self, bytes: &[u8]) -> Result<(), MaterialError> {
+        let mut r = Reader::new(bytes);
+        let float = |r: &mut Reader| Ok(f64::from_bits(r.word()?));
+        let mesh = RedGreenMesh::from_snapshot(self.mesh.lattice().clone(), r.bytes()?)?;
+        let tree = MaterialTree::new(&mesh);
+        let tree_phi = r.list(float)?;
+        let n = mesh.vertex_capacity();
+        let positions = r.list(|r| {
+            let mut x = [0.0; D];
+            for c in &mut x {
+                *c = float(r)?;
+            }
+            Ok(x)
+        })?;
+        let radii = r.list(float)?;
+        let vertices = r.list(|r| {
+            let mut e = [0u32; 4];
+            for v in &mut e {
+                *v = r.id(n, "a particle's vertex")?;
+            }
+            Ok(e)
+        })?;
+        let weights = r.list(|r| {
+            let mut e = [0.0; 4];
+            for c in &mut e {
+                *c = float(r)?;
+            }
+            Ok(e)
+        })?;
+        let count = positions.len();
+        let fits = r.at_end()
+            && tree_phi.len() == tree.node_count()
+            && [radii.len(), vertices.len(), weights.len()] == [count; 3]
+            && vertices
+                .iter()
+                .all(|e| e[..=D].iter().all(|&v| (v as usize) < n));
+        if !fits {
+            return Err(MeshError::Snapshot(
+                "its level set or particles do not fit its mesh".into(),
+            )
+            .into());
+        }
+        if let Some(p) = &mut self.prescore {
+            p.values = (0..n as u32)
+                .map(|v| p.shape.signed_distance(mesh.position(v)))
+                .collect();
+        }
+        self.mesh = mesh;
+        self.tree = tree;
+        self.tree_phi = tree_phi;
+        self.particles = MaterialParticles {
+            positions,
+            radii,
+            vertices,
+            weights,
+        };
+        Ok(())
     }
 }
 
