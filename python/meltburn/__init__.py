@@ -18,7 +18,7 @@ from .errors import SceneError, SolverError
 from .levelset import ParticleLevelSet
 from .scene import Fire, Gas, Liquid, Scene
 from .simulation import RunSummary, Simulation
-from .solids import Cloth, Elastic, Rigid
+from .solids import Cloth, Elastic, Melt, Rigid
 
 __all__ = [
     "Cloth",
@@ -26,6 +26,7 @@ __all__ = [
     "Fire",
     "Gas",
     "Liquid",
+    "Melt",
     "ParticleLevelSet",
     "Rigid",
     "RunSummary",

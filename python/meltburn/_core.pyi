@@ -50,6 +50,7 @@ class StepReport:
     projection_seconds: float
     coupling_seconds: float
     state_seconds: float
+    melt_seconds: float
     solid_iterations: int
     solid_substeps: int
     solid_seconds: float
@@ -88,10 +89,11 @@ class World:
     def set_state(self, state: dict[str, Any]) -> None: ...
     @property
     def fluid(self) -> str: ...
+    def melt_report(self) -> dict[str, float] | None: ...
     def liquid_volume(self) -> float | None: ...
     def liquid_surface(self) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.int64]]: ...
     def droplets(
-        self,
+        self, melt: bool = False
     ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float32]]: ...
     def inject_droplets(
         self,

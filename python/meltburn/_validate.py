@@ -110,7 +110,7 @@ def check_options(part: str, **values: float | int | None) -> None:
 
 def check_parameters(parameters: Any, part: str) -> None:
     """Checks the dataclass ``parameters`` (a ``part`` of the scene: ``"gas"``,
-    ``"liquid"``, ``"fire"``, ``"elastic"``, ``"cloth"`` or ``"rigid"``) by the
+    ``"liquid"``, ``"fire"``, ``"elastic"``, ``"cloth"``, ``"rigid"`` or ``"melt"``) by the
     core's rules, the one definition of what each may be: ValueError naming
     the first out of range."""
     owner = type(parameters).__name__

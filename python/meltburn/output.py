@@ -64,6 +64,27 @@ def write_json(path: Path, data: object) -> None:
     write_text(path, json.dumps(data, indent=2, sort_keys=True, allow_nan=False) + "\n")
 
 
+def write_csv(path: Path, rows: list[dict[str, float]]) -> None:
+    """Writes ``rows`` (each the same keys, numbers) as CSV with a header line,
+    atomically."""
+    if not rows:
+        return
+    keys = list(rows[0])
+    lines = [",".join(keys)] + [",".join(repr(float(row[k])) for k in keys) for row in rows]
+    write_text(path, "\n".join(lines) + "\n")
+
+
+def read_csv(path: Path) -> list[dict[str, float]]:
+    """The rows ``write_csv`` wrote to ``path`` (none if it does not exist)."""
+    if not path.exists():
+        return []
+    lines = path.read_text(encoding="utf-8").splitlines()
+    if not lines:
+        return []
+    keys = lines[0].split(",")
+    return [dict(zip(keys, map(float, line.split(",")), strict=True)) for line in lines[1:]]
+
+
 def _vtk_image(
     cells: Mapping[str, np.ndarray], origin: tuple[float, ...], spacing: float
 ) -> object:

@@ -17,7 +17,17 @@ FRAME_FILE = re.compile(r"^frame_(\d{4,})(_[A-Za-z0-9_-]+)?\.(vti|vdb|ply|obj|pn
 INDEX = "fields.pvd"
 # The static obstacles' surface, written once per run.
 OBSTACLES = "obstacles.ply"
-MADE_HERE = ("scene.json", INDEX, "smoke.pvd", OBSTACLES, "preview.mp4", "preview.png")
+# The melting bookkeeping, a row per frame.
+MELT_REPORT = "melt.csv"
+MADE_HERE = (
+    "scene.json",
+    INDEX,
+    "smoke.pvd",
+    OBSTACLES,
+    MELT_REPORT,
+    "preview.mp4",
+    "preview.png",
+)
 # What output.atomic_path and checkpoint.save stage under before renaming.
 TEMPORARY = re.compile(
     r"^\.(frame_\d{4,}|scene\.json|fields\.pvd|smoke\.pvd|obstacles\.ply|preview)[^/]*\.[A-Za-z0-9_]+$"

@@ -14,7 +14,7 @@ from . import _core
 from ._validate import check_options, check_parameters, finite, part_spec, positive, vector, whole
 from .errors import SceneError
 from .shapes import Box, Mesh, MeshData, Shape, Sphere
-from .solids import Cloth, Elastic, Rigid, Surface
+from .solids import Cloth, Elastic, Melt, Rigid, Surface
 
 _NAME = re.compile(r"^[A-Za-z0-9_-]+$")
 
@@ -132,6 +132,15 @@ class DeformableBody:
     name: str
     coupling: str = "two-way"
     pinned_region: Shape | None = None
+    melt: Melt | None = None
+
+
+@dataclass(frozen=True)
+class Heat:
+    """A region held at a fixed temperature (``Scene.add_heat``)."""
+
+    shape: Shape
+    temperature: float
 
 
 @dataclass(frozen=True)
@@ -323,6 +332,7 @@ class Scene:
         self.deformables: list[DeformableBody] = []
         self.rigids: list[RigidBody] = []
         self.shells: list[ShellBody] = []
+        self.heats: list[Heat] = []
 
     @property
     def dx(self) -> float:
@@ -368,8 +378,23 @@ class Scene:
 
     @property
     def has_liquid(self) -> bool:
-        """Whether the fluid is a liquid (the scene has liquid or liquid sources)."""
-        return bool(self.liquids or self.liquid_sources)
+        """Whether the fluid is a liquid: the scene has liquid, liquid sources
+        or melting solids (which make liquid)."""
+        return bool(self.liquids or self.liquid_sources or self.has_melting)
+
+    @property
+    def has_melting(self) -> bool:
+        """Whether a solid of the scene melts."""
+        return any(d.melt is not None for d in self.deformables)
+
+    def add_heat(self, shape: Shape, temperature: float) -> Heat:
+        """Holds the region ``shape`` at ``temperature`` (K): a hot plate, a warm
+        band. Melting solids feel the hottest region their surface is in, and
+        the gas's ambient temperature elsewhere. Returns it."""
+        self._check_shape("heat", shape)
+        heat = Heat(shape, positive("heat temperature", temperature, " K"))
+        self.heats.append(heat)
+        return heat
 
     def add_fuel(self, shape: Shape) -> Shape:
         """Fills ``shape`` with gaseous fuel at the start; returns it. Its surface
@@ -464,6 +489,7 @@ class Scene:
         name: str | None = None,
         coupling: str = "two-way",
         pinned: Shape | None = None,
+        melt: Melt | None = None,
     ) -> DeformableBody:
         """Adds an elastic volume filling ``shape`` at rest; returns it.
 
@@ -475,7 +501,9 @@ class Scene:
         at most ``max_step`` seconds. ``coupling`` is ``"two-way"`` (it moves
         the fluid and the fluid's pressure moves it), ``"one-way"`` (it moves
         the fluid and feels nothing of it) or ``"none"``. ``pinned`` is a shape
-        whose mesh vertices are held where they are (a clamped end).
+        whose mesh vertices are held where they are (a clamped end). ``melt``
+        (a ``meltburn.Melt``) makes it melt into liquid: the scene's fluid is
+        then a liquid, which may start empty.
         """
         self._check_shape("deformable shape", shape)
         region = None if pinned is None else self._check_shape("pinned region", pinned)
@@ -484,6 +512,15 @@ class Scene:
         material = Elastic() if material is None else material
         if not isinstance(material, Elastic):
             raise TypeError(f"a deformable's material is a meltburn.Elastic, got {material!r}")
+        if melt is not None:
+            if not isinstance(melt, Melt):
+                raise TypeError(f"melt is a meltburn.Melt, got {melt!r}")
+            if region is not None:
+                raise SceneError(
+                    "a melting body cannot be pinned yet (its pinned vertices would melt "
+                    "away): hold it with an obstacle instead"
+                )
+            self._no_liquid_with_gas()
         options = {
             "spacing": finite("spacing", self.dx if spacing is None else spacing),
             "levels": whole("levels", levels),
@@ -501,6 +538,7 @@ class Scene:
             name,
             coupling,
             region,
+            melt,
         )
         self.deformables.append(body)
         return body
@@ -653,6 +691,9 @@ class Scene:
                     if d.pinned_region is None
                     else d.pinned_region.spec(meshes),
                 }
+                # Only melting bodies say so: the descriptions (and the
+                # fingerprints) of other scenes stay as they were.
+                | ({} if d.melt is None else {"melt": asdict(d.melt)})
                 for d in self.deformables
             ],
             "rigids": [
@@ -689,7 +730,16 @@ class Scene:
             "solid_obstacles": [as_collider(o) for o in self.obstacles],
             "wall_friction": self.wall_friction,
             "coupling_correction": self.coupling_correction,
-        }
+        } | (
+            {
+                "heats": [
+                    {"shape": h.shape.spec(meshes), "temperature": h.temperature}
+                    for h in self.heats
+                ]
+            }
+            if self.heats
+            else {}
+        )
 
     def spec(self) -> tuple[dict, list[MeshData]]:
         """The description the core reads, and the meshes it refers to."""

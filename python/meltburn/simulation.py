@@ -17,6 +17,8 @@ from tqdm import tqdm
 from . import _core, checkpoint, run_folder
 from .errors import SceneError
 from .output import (
+    read_csv,
+    write_csv,
     write_json,
     write_mesh,
     write_points,
@@ -69,6 +71,7 @@ class Simulation:
         self._fingerprint = fingerprint(spec_json, meshes)
         self._world = _core.World(spec_json, [(m.vertices, m.triangles) for m in meshes])
         self.last_step: _core.StepReport | None = None
+        self._melt_rows: list[dict[str, float]] = []
 
     @property
     def time(self) -> float:
@@ -151,9 +154,26 @@ class Simulation:
         vertices, triangles = self._world.liquid_surface()
         return trimesh.Trimesh(vertices, triangles, process=False)
 
-    def droplets(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """The droplets: positions (n, D), velocities (n, D) and radii (n,)."""
-        return self._world.droplets()
+    def droplets(self, melt: bool = False) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The droplets: positions (n, D), velocities (n, D) and radii (n,); with
+        ``melt``, the melt droplets (liquid melted from solids still in flight,
+        each a sphere of the volume it carries)."""
+        return self._world.droplets(melt)
+
+    def melted(self) -> dict[str, float] | None:
+        """What melting has done so far, in m^3: ``solid_volume`` (the melting
+        bodies' volume now), ``melted`` (their volume lost), ``released`` (what
+        their released particles carried into the liquid) and ``liquid_gained``
+        (the liquid's volume less its volume at the start); None when nothing
+        melts."""
+        return self._world.melt_report()
+
+    def melt_report(self) -> list[dict[str, float]]:
+        """The melting bookkeeping at every frame ``run`` has written (and those
+        of the run it resumed): ``frame``, ``time`` and the volumes of
+        ``melted()``, with ``difference`` = liquid gained - solid melted. The run
+        writes the same rows to ``melt.csv``."""
+        return list(self._melt_rows)
 
     def add_droplets(self, positions: object, velocities: object, radii: object) -> None:
         """Adds droplets of liquid (positions and velocities (n, D), radii (n,), SI)."""
@@ -272,6 +292,7 @@ class Simulation:
                     if report.solid_substeps:
                         status["newton"] = report.solid_iterations
                     bar.set_postfix(status, refresh=False)
+                self._record_melt(root, frame, fps)
                 if root is not None:
                     self._write_frame(root, frame, fps, vdb_writer)
                     checkpoint.save(root, frame, self.state(), self._fingerprint, fps)
@@ -294,6 +315,16 @@ class Simulation:
             seconds=wallclock.perf_counter() - started,
         )
 
+    def _record_melt(self, root: Path | None, frame: int, fps: float) -> None:
+        report = self.melted()
+        if report is None:
+            return
+        row = {"frame": float(frame), "time": frame_time(frame, fps), **report}
+        row["difference"] = report["liquid_gained"] - report["melted"]
+        self._melt_rows = [r for r in self._melt_rows if r["frame"] < frame] + [row]
+        if root is not None:
+            write_csv(root / run_folder.MELT_REPORT, self._melt_rows)
+
     def _resume(self, root: Path, fps: float) -> int:
         recorded = run_folder.recorded_fingerprint(root)
         if recorded is not None and recorded != self._fingerprint:
@@ -307,6 +338,12 @@ class Simulation:
             return 1
         frame, state = checkpoint.load(checkpoint.folder(root, frames[-1]), self._fingerprint, fps)
         self.set_state(state)
+        try:
+            rows = read_csv(root / run_folder.MELT_REPORT)
+        except (ValueError, OSError) as error:
+            log.warning("%s cannot be read (%s): it starts again", run_folder.MELT_REPORT, error)
+            rows = []
+        self._melt_rows = [r for r in rows if r.get("frame", math.inf) <= frame]
         log.info("resuming %s after frame %d (t = %.4f s)", root, frame, self.time)
         return frame + 1
 
@@ -398,6 +435,9 @@ class Simulation:
             write_points(
                 root / f"{name}_droplets.ply", positions, {"pscale": radii, "v": velocities}
             )
+        if self.scene.has_melting:
+            positions, velocities, radii = self.droplets(melt=True)
+            write_points(root / f"{name}_melt.ply", positions, {"pscale": radii, "v": velocities})
         write_pvd(
             root / run_folder.INDEX,
             [(frame_time(f, fps), f"frame_{f:04d}.vti") for f in range(1, frame + 1)],

@@ -42,6 +42,27 @@ class Elastic:
 
 
 @dataclass(frozen=True)
+class Melt:
+    """How a solid melts into liquid (Losasso et al. 2006, section V): its
+    surface moves inward at a constant ``rate`` (m/s), or at ``coefficient *
+    (T - melt_temperature)`` (m/s, with ``coefficient`` in m/(s K)) where the
+    temperature ``T`` it feels is above ``melt_temperature`` (K). Give
+    either ``rate``, or ``melt_temperature`` and ``coefficient``.
+
+    The temperature is that of the scene's heat regions (``Scene.add_heat``)
+    where the surface is inside one, and the gas's ambient temperature
+    elsewhere. What melts becomes liquid, volume for volume.
+    """
+
+    rate: float | None = None
+    melt_temperature: float | None = None
+    coefficient: float | None = None
+
+    def __post_init__(self) -> None:
+        check_parameters(self, "melt")
+
+
+@dataclass(frozen=True)
 class Rigid:
     """A rigid body's material: ``density`` (kg/m^3), ``restitution`` (the
     share of the approach speed it leaves a collision with, in [0, 1]) and

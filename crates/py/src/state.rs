@@ -102,6 +102,14 @@ impl<const D: usize> StateVisitor<D> for DictWriter<'_, D> {
         self.dict
             .set_item(key, PyArray1::from_vec(self.py, values.to_vec()))
     }
+
+    fn bytes(&mut self, key: &str, values: &mut Vec<u8>) -> PyResult<()> {
+        if self.grid_only {
+            return Ok(());
+        }
+        self.dict
+            .set_item(key, PyArray1::from_vec(self.py, std::mem::take(values)))
+    }
 }
 
 /// Replaces every part it visits with the entry of `dict` under its key,
@@ -208,6 +216,11 @@ impl<const D: usize> StateVisitor<D> for DictReader<'_, '_, D> {
             )));
         }
         values.copy_from_slice(&stored);
+        Ok(())
+    }
+
+    fn bytes(&mut self, key: &str, values: &mut Vec<u8>) -> PyResult<()> {
+        *values = flat(&self.item(key)?, key)?;
         Ok(())
     }
 }

@@ -68,6 +68,8 @@ pub struct StepReport {
     coupling_seconds: f64,
     /// Wall-clock seconds of taking the state a failed step restores.
     state_seconds: f64,
+    /// Wall-clock seconds of melting (erosion, remeshing, released liquid).
+    melt_seconds: f64,
     /// Newton iterations of the deformable solids and sheets.
     solid_iterations: usize,
     /// Steps the solids' solvers took.
@@ -99,6 +101,7 @@ impl From<WorldStep> for StepReport {
             projection_seconds: step.projection_seconds,
             coupling_seconds: step.coupling_seconds,
             state_seconds: step.state_seconds,
+            melt_seconds: step.melt_seconds,
         }
     }
 }
@@ -416,6 +419,22 @@ impl World {
         })
     }
 
+    /// What melting has done so far, as a dict of volumes in m^3:
+    /// ``solid_volume`` (the melting bodies' now), ``melted`` (their volume
+    /// lost), ``released`` (what their released particles carried),
+    /// ``liquid_gained`` (the liquid's volume less its first); None when
+    /// nothing melts.
+    fn melt_report(&self) -> Option<std::collections::BTreeMap<&'static str, f64>> {
+        dispatch!(&self.inner, w => w.melt_report().map(|r| {
+            std::collections::BTreeMap::from([
+                ("solid_volume", r.solid_volume),
+                ("melted", r.melted),
+                ("released", r.released),
+                ("liquid_gained", r.liquid_gained),
+            ])
+        }))
+    }
+
     /// The liquid's volume (area in 2D) with its droplets, or None for a gas.
     fn liquid_volume(&self) -> Option<f64> {
         dispatch!(&self.inner, w => w.liquid().map(|l| l.volume()))
@@ -450,13 +469,19 @@ impl World {
         ))
     }
 
-    /// The droplets as `(positions (n, D), velocities (n, D), radii (n,))`.
+    /// The droplets as `(positions (n, D), velocities (n, D), radii (n,))`;
+    /// with `melt`, the melt droplets (liquid melted from solids, in flight).
+    #[pyo3(signature = (melt = false))]
     fn droplets<'py>(
         &self,
         py: Python<'py>,
+        melt: bool,
     ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>, Bound<'py, PyAny>)> {
         dispatch!(&self.inner, w => {
-            let d = w.liquid().map(|l| l.droplets().clone()).unwrap_or_default();
+            let d = w
+                .liquid()
+                .map(|l| if melt { l.surface().melt_droplets().clone() } else { l.droplets().clone() })
+                .unwrap_or_default();
             Ok((points_to_numpy(py, &d.position)?, points_to_numpy(py, &d.velocity)?, numpy::PyArray1::from_vec(py, d.radius).into_any()))
         })
     }

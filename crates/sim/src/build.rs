@@ -94,7 +94,9 @@ pub(crate) fn liquid<const D: usize>(
         .iter()
         .zip(liquid.solid().as_slice())
         .any(|(phi, solid)| *phi < 0.0 && !solid);
-    if !wet && sources.is_empty() {
+    // A melting scene may start dry: its liquid comes from the melt.
+    let melting = spec.deformables.iter().any(|d| d.melt.is_some());
+    if !wet && sources.is_empty() && !melting {
         return Err(SceneError::invalid(
             "liquids",
             format!(

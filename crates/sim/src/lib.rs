@@ -14,6 +14,7 @@ mod build;
 mod coupling;
 mod error;
 mod fluid;
+mod melting;
 mod options;
 mod parameters;
 mod record;
@@ -25,12 +26,14 @@ mod world;
 pub use coupling::{Coupling, FluidForces};
 pub use error::SceneError;
 pub use fluid::{Fluid, FluidState};
+pub use melting::{MeltLaw, MeltReport};
 pub use parameters::{PARTS, check_parameters};
 pub use record::{StateVisitor, VELOCITY_KEYS};
 pub use shapes::{TriangleMesh, build_shape};
 pub use solids::{RigidState, SheetState, Solid, SolidKind, Solids, SolidsState, SolidsStep};
 pub use spec::{
-    ClothSpec, DeformableSpec, ElasticSpec, FireSpec, FuelSourceSpec, GasSpec, LiquidSourceSpec,
-    LiquidSpec, RigidSpec, SceneSpec, ShapeSpec, ShellSpec, SmokeSourceSpec, WallSpec,
+    ClothSpec, DeformableSpec, ElasticSpec, FireSpec, FuelSourceSpec, GasSpec, HeatSpec,
+    LiquidSourceSpec, LiquidSpec, MeltSpec, RigidSpec, SceneSpec, ShapeSpec, ShellSpec,
+    SmokeSourceSpec, WallSpec,
 };
 pub use world::{World, WorldState, WorldStep};

@@ -193,7 +193,7 @@ pub(crate) fn fire_parameters<const D: usize>(
 }
 
 /// The parts of a scene [`check_parameters`] checks.
-pub const PARTS: [&str; 13] = [
+pub const PARTS: [&str; 14] = [
     "gas",
     "liquid",
     "fire",
@@ -207,6 +207,7 @@ pub const PARTS: [&str; 13] = [
     "deformable",
     "rigid_body",
     "shell",
+    "melt",
 ];
 
 /// A source's values, as a user sets them.
@@ -358,6 +359,10 @@ pub fn check_parameters(part: &str, json: &str) -> Result<(), SceneError> {
                 )
                 .map(|_| ()),
             }
+        }
+        "melt" => {
+            let spec: crate::MeltSpec = serde_json::from_str(json).map_err(format)?;
+            crate::MeltLaw::parse("", &spec).map(|_| ())
         }
         "time_step" => {
             let values: OptionValues = serde_json::from_str(json).map_err(format)?;

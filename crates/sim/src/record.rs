@@ -49,6 +49,9 @@ pub trait StateVisitor<const D: usize> {
 
     /// A fixed number of real numbers.
     fn numbers(&mut self, key: &str, values: &mut [f64]) -> Result<(), Self::Error>;
+
+    /// Bytes: a structure that writes itself out (a melting body's mesh).
+    fn bytes(&mut self, key: &str, values: &mut Vec<u8>) -> Result<(), Self::Error>;
 }
 
 fn velocity<const D: usize, V: StateVisitor<D>>(
@@ -101,6 +104,10 @@ impl<const D: usize> FluidState<D> {
                 v.points("droplet_position", &mut droplets.position)?;
                 v.points("droplet_velocity", &mut droplets.velocity)?;
                 v.floats("droplet_radius", &mut droplets.radius)?;
+                let melt = &mut liquid.melt;
+                v.points("melt_droplet_position", &mut melt.position)?;
+                v.points("melt_droplet_velocity", &mut melt.velocity)?;
+                v.floats("melt_droplet_radius", &mut melt.radius)?;
                 v.count("liquid_steps", &mut liquid.steps)?;
                 v.count("reseeds", &mut liquid.reseeds)?;
             }
@@ -115,6 +122,10 @@ impl SolidsState {
     /// quaternion `[w, x, y, z]`), velocity and angular velocity in one row
     /// of 13 numbers.
     pub fn visit<const D: usize, V: StateVisitor<D>>(&mut self, v: &mut V) -> Result<(), V::Error> {
+        for (k, m) in self.melting.iter_mut().enumerate() {
+            v.bytes(&format!("melting_material_{k}"), &mut m.material)?;
+            v.numbers(&format!("melting_volumes_{k}"), &mut m.volumes)?;
+        }
         let mut bodies = self.bodies.len() as u64;
         v.count("solid_bodies", &mut bodies)?;
         let mut rigids = self.rigids.len() as u64;

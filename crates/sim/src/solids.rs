@@ -13,6 +13,7 @@
 
 use crate::boundary::{Coverage, RigidCoupling};
 use crate::coupling::{self, Coupling, FluidForces};
+use crate::melting::{self, Heat, MeltLaw, MeltReport, Melting, Released};
 use crate::options;
 use crate::spec::{ClothSpec, DeformableSpec, ElasticSpec, RigidSpec, ShellSpec};
 use crate::{SceneError, SceneSpec, ShapeSpec, TriangleMesh, build_shape};
@@ -108,9 +109,22 @@ pub struct RigidState {
     pub angular_velocity: [f64; 3],
 }
 
+/// A melting body's material and what it has melted.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MeltingState {
+    /// Its material space (mesh, level sets, particles), as bytes.
+    pub material: Vec<u8>,
+    /// Volume melted and volume released as liquid so far, m^3; 1 once it
+    /// has melted away (else 0); the time since it last eroded, s.
+    pub volumes: [f64; 4],
+}
+
 /// Everything about the solids that evolves.
 #[derive(Clone, Debug, PartialEq, Default)]
 pub struct SolidsState {
+    /// The melting elastic volumes' material, in scene order (taken first:
+    /// their vertices are the material mesh's).
+    pub melting: Vec<MeltingState>,
     /// The elastic volumes, then the sheets, in scene order.
     pub bodies: Vec<SheetState>,
     /// The rigid bodies, in scene order.
@@ -146,6 +160,15 @@ struct Elastic3 {
     /// Its density in the coupled solve: kg/m^3 for a volume, mass per
     /// area (kg/m^2) for a sheet.
     density: f64,
+    /// How it melts, and what it has melted (`None`: it does not melt).
+    melting: Option<Melting>,
+}
+
+impl Elastic3 {
+    /// Whether it has melted away: it no longer moves or meets anything.
+    fn is_gone(&self) -> bool {
+        self.melting.as_ref().is_some_and(|m| m.gone)
+    }
 }
 
 /// Where the solids that move the fluid are at the start of a step: each
@@ -175,6 +198,8 @@ pub struct Solids {
     /// Whether a two-way solid's velocity in the coupled solve leaves out
     /// what the last coupling forces gave it.
     coupling_correction: bool,
+    /// The fixed temperatures melting bodies feel.
+    heat: Heat,
 }
 
 fn vector3(at: &str, v: &[f64]) -> Result<[f64; 3], SceneError> {
@@ -383,6 +408,15 @@ impl Solids {
             rigid_density: Vec::new(),
             forces: FluidForces::default(),
             coupling_correction: spec.coupling_correction,
+            heat: Heat::new(
+                &spec.heats,
+                meshes,
+                spec.gas.ambient_temperature,
+                (
+                    vector3("lower", &spec.lower)?,
+                    vector3("upper", &spec.upper)?,
+                ),
+            )?,
         };
         solids.rigid.colliders = solids.statics.clone();
         for (i, d) in spec.deformables.iter().enumerate() {
@@ -548,6 +582,9 @@ impl Solids {
             .chain(self.sheets.iter_mut())
             .zip(&self.forces.bodies)
         {
+            if body.is_gone() {
+                continue;
+            }
             body.body.set_colliders(colliders.clone());
             let n = substeps(dt, body.max_step);
             for _ in 0..n {
@@ -569,6 +606,66 @@ impl Solids {
             }
         }
         Ok(())
+    }
+
+    /// Whether any solid melts.
+    pub(crate) fn any_melting(&self) -> bool {
+        self.volumes.iter().any(|v| v.melting.is_some())
+    }
+
+    /// Seeds every melting body with the particles that become its liquid,
+    /// at `per_cell` particles per cell of the fluid's grid of cell `dx`.
+    pub(crate) fn seed_melt(&mut self, dx: f64, per_cell: f64) -> Result<(), SceneError> {
+        for (i, v) in self.volumes.iter_mut().enumerate() {
+            if let (Some(melting), Some(material)) = (&mut v.melting, &mut v.material) {
+                let at = format!("deformables[{i}]");
+                melting.seed(&at, material, dx, per_cell, 0x6d65_6c74 + i as u64)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Melts every melting body for `dt` seconds (`crate::melting`), and
+    /// returns the liquid each released.
+    pub(crate) fn melt(&mut self, dt: f64) -> Result<Vec<Released>, SceneError> {
+        let mut out = Vec::new();
+        for (v, forces) in self.volumes.iter_mut().zip(&mut self.forces.bodies) {
+            let (Some(melting), Some(material)) = (&mut v.melting, &mut v.material) else {
+                continue;
+            };
+            if melting.gone {
+                continue;
+            }
+            let released = melting::melt(material, &mut v.body, melting, &self.heat, dt).map_err(
+                |e| match e {
+                    SceneError::SolidSolver(m) => {
+                        SceneError::SolidSolver(format!("solid {:?}: {m}", v.name))
+                    }
+                    other => other,
+                },
+            )?;
+            // The fluid's forces for the next step, on the new vertices too
+            // (none on those just made; the next coupled solve gives them).
+            forces.resize(v.body.positions.len(), [0.0; 3]);
+            out.push(released);
+        }
+        Ok(out)
+    }
+
+    /// What melting has done so far (`None`: nothing melts).
+    pub fn melt_report(&self) -> Option<MeltReport> {
+        let mut report: Option<MeltReport> = None;
+        for v in &self.volumes {
+            if let Some(m) = &v.melting {
+                let r = report.get_or_insert_with(MeltReport::default);
+                if !m.gone {
+                    r.solid_volume += melting::enclosed_volume(&v.body);
+                }
+                r.melted += m.melted;
+                r.released += m.released;
+            }
+        }
+        report
     }
 
     /// Where the solids that move the fluid are at the start of a step.
@@ -654,7 +751,7 @@ impl Solids {
             .zip(&start.volumes)
             .zip(&self.forces.bodies)
         {
-            if !volume.coupling.moves_fluid() {
+            if !volume.coupling.moves_fluid() || volume.is_gone() {
                 continue;
             }
             // The body's rigid motion now, less what the last forces gave it
@@ -785,7 +882,7 @@ impl Solids {
                 }
             }
             for (volume, target) in self.volumes.iter().zip(&mut forces.bodies) {
-                if volume.coupling.feels_fluid() {
+                if volume.coupling.feels_fluid() && !volume.is_gone() {
                     let body =
                         coupling::MassProperties::new(&volume.body.positions, volume.body.masses());
                     let (points, triangles) = volume.body.surface();
@@ -814,6 +911,20 @@ impl Solids {
     /// Every solid, for output: elastic volumes, rigid bodies, then sheets.
     pub fn solids(&self) -> Vec<Solid> {
         let elastic = |b: &Elastic3, kind| {
+            if b.is_gone() {
+                // Melted away: nothing is left to show.
+                return Solid {
+                    kind,
+                    name: b.name.clone(),
+                    vertices: Vec::new(),
+                    velocities: Vec::new(),
+                    elements: Vec::new(),
+                    surface_vertices: Vec::new(),
+                    surface_triangles: Vec::new(),
+                    mass: 0.0,
+                    momentum: [0.0; 3],
+                };
+            }
             let (surface_vertices, faces) = b.body.surface();
             let masses = b.body.masses();
             let mut momentum = [0.0; 3];
@@ -870,6 +981,17 @@ impl Solids {
     /// A copy of the evolving state.
     pub fn state(&self) -> SolidsState {
         SolidsState {
+            melting: self
+                .volumes
+                .iter()
+                .filter_map(|v| match (&v.melting, &v.material) {
+                    (Some(m), Some(material)) => Some(MeltingState {
+                        material: material.snapshot(),
+                        volumes: [m.melted, m.released, f64::from(u8::from(m.gone)), m.pending],
+                    }),
+                    _ => None,
+                })
+                .collect(),
             bodies: self
                 .volumes
                 .iter()
@@ -899,6 +1021,7 @@ impl Solids {
 
     /// Continues from `state`, as [`Solids::state`] gave it for the same scene.
     pub fn set_state(&mut self, state: SolidsState) -> Result<(), SceneError> {
+        self.restore_melting(&state.melting)?;
         let bodies = self.volumes.len() + self.sheets.len();
         if state.bodies.len() != bodies || state.rigids.len() != self.rigid.bodies().len() {
             return Err(SceneError::invalid(
@@ -984,6 +1107,49 @@ impl Solids {
             body.orientation = UnitQuaternion::new_unchecked(nalgebra::Quaternion::new(w, x, y, z));
             body.velocity = r.velocity.into();
             body.angular_velocity = r.angular_velocity.into();
+        }
+        Ok(())
+    }
+}
+
+impl Solids {
+    /// Restores each melting body's material from `melting` (in the order of
+    /// [`Solids::state`]) and rebuilds the body on its mesh.
+    fn restore_melting(&mut self, melting: &[MeltingState]) -> Result<(), SceneError> {
+        let count = self.volumes.iter().filter(|v| v.melting.is_some()).count();
+        if melting.len() != count {
+            return Err(SceneError::invalid(
+                "state.solids.melting",
+                format!(
+                    "holds {} melting bodies; the scene has {count}",
+                    melting.len()
+                ),
+            ));
+        }
+        let mut states = melting.iter();
+        for v in &mut self.volumes {
+            let (Some(m), Some(material)) = (&mut v.melting, &mut v.material) else {
+                continue;
+            };
+            let Some(s) = states.next() else { break };
+            let [melted, released, gone, pending] = s.volumes;
+            let finite = [melted, released, pending].iter().all(|v| v.is_finite());
+            if !finite || pending < 0.0 || !(gone == 0.0 || gone == 1.0) {
+                return Err(SceneError::invalid(
+                    format!("state.solids.melting ({:?})", v.name),
+                    "needs finite volumes, a 0 or 1 for whether it is gone and a time not negative",
+                ));
+            }
+            material.restore(&s.material).map_err(|e| {
+                SceneError::invalid(
+                    format!("state.solids.melting ({:?})", v.name),
+                    e.to_string(),
+                )
+            })?;
+            v.body
+                .rebuild_on(material.mesh())
+                .map_err(|e| solid_error(&format!("state.solids.melting ({:?})", v.name), e))?;
+            (m.melted, m.released, m.gone, m.pending) = (melted, released, gone == 1.0, pending);
         }
         Ok(())
     }
@@ -1079,6 +1245,17 @@ fn deformable(
         ));
     }
     inside_domain(at, spec, &body.surface().0)?;
+    let melting = d
+        .melt
+        .as_ref()
+        .map(|m| MeltLaw::parse(&format!("{at}.melt"), m).map(|law| Melting::new(law, &body)))
+        .transpose()?;
+    if melting.is_some() && d.pinned_region.is_some() {
+        return Err(SceneError::invalid(
+            format!("{at}.pinned_region"),
+            "a melting body cannot be pinned yet: its pinned vertices would melt away;              hold it with an obstacle instead",
+        ));
+    }
     set_motion(
         &mut body,
         vector3(&format!("{at}.velocity"), &d.velocity)?,
@@ -1115,6 +1292,7 @@ fn deformable(
         material: Some(Box::new(material_body)),
         coupling: Coupling::parse(at, &d.coupling)?,
         density: d.material.density,
+        melting,
     })
 }
 
@@ -1194,5 +1372,6 @@ fn shell(at: &str, s: &ShellSpec, meshes: &[TriangleMesh]) -> Result<Elastic3, S
         material: None,
         coupling: Coupling::parse(at, &s.coupling)?,
         density: s.material.density * s.material.thickness,
+        melting: None,
     })
 }

@@ -76,6 +76,37 @@ pub struct SceneSpec {
     /// to see what it corrects.
     #[serde(default = "yes")]
     pub coupling_correction: bool,
+    /// Fixed temperatures: regions held at a temperature (a hot plate), which
+    /// melting bodies feel; elsewhere the gas's ambient temperature.
+    #[serde(default)]
+    pub heats: Vec<HeatSpec>,
+}
+
+/// A region held at a fixed temperature.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HeatSpec {
+    /// Where.
+    pub shape: ShapeSpec,
+    /// Its temperature, K.
+    pub temperature: f64,
+}
+
+/// How a solid melts (Losasso et al. 2006, section V): its material level set
+/// moves inward at a constant `rate` (m/s), or at `coefficient (T -
+/// melt_temperature)` where the temperature `T` is above `melt_temperature`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MeltSpec {
+    /// Constant melting speed, m/s.
+    #[serde(default)]
+    pub rate: Option<f64>,
+    /// The temperature above which it melts, K.
+    #[serde(default)]
+    pub melt_temperature: Option<f64>,
+    /// Melting speed per kelvin above `melt_temperature`, m/(s K).
+    #[serde(default)]
+    pub coefficient: Option<f64>,
 }
 
 fn two_way() -> String {
@@ -129,6 +160,9 @@ pub struct DeformableSpec {
     /// The region whose mesh vertices are held where they are.
     #[serde(default)]
     pub pinned_region: Option<ShapeSpec>,
+    /// How it melts (`None`: it does not).
+    #[serde(default)]
+    pub melt: Option<MeltSpec>,
 }
 
 /// A rigid body.

@@ -2,6 +2,7 @@
 
 use crate::build;
 use crate::fluid::{Fluid, FluidState};
+use crate::melting::MeltReport;
 use crate::options;
 use crate::parameters::{self, array, domain_check, gas_parameters};
 use crate::solids::{Solids, SolidsState, SolidsStep};
@@ -42,6 +43,8 @@ pub struct WorldStep {
     /// Wall-clock seconds of taking the state the step would restore if it
     /// failed.
     pub state_seconds: f64,
+    /// Wall-clock seconds of melting: erosion, remeshing, releasing liquid.
+    pub melt_seconds: f64,
 }
 
 /// Everything that evolves: enough to continue exactly where the world was.
@@ -72,6 +75,8 @@ pub struct World<const D: usize> {
     /// The fluid is a gas with no sources and nothing moving it: it stays
     /// at rest, and is not stepped.
     fluid_idle: bool,
+    /// The liquid's volume at the start, m^3 (for what melting adds).
+    initial_liquid: f64,
     time: f64,
     steps: u64,
 }
@@ -84,6 +89,15 @@ fn seconds(value: f64) -> String {
     } else {
         format!("{value:.3e}")
     }
+}
+
+/// Points in space as points of the grid's dimension (solids live in 3D
+/// scenes only, so this drops nothing there).
+fn in_grid<const D: usize>(points: &[[f64; 3]]) -> Vec<[f64; D]> {
+    points
+        .iter()
+        .map(|p| std::array::from_fn(|a| p[a]))
+        .collect()
 }
 
 /// How many times the CFL-limited step a step given explicitly may be: beyond
@@ -139,7 +153,9 @@ impl<const D: usize> World<D> {
         });
         let parameters = gas_parameters(&spec, gravity, walls)?;
         options::time_step(spec.cfl, spec.max_time_step, spec.max_steps_per_frame)?;
-        let liquid_scene = !spec.liquids.is_empty() || !spec.liquid_sources.is_empty();
+        // Melting makes liquid: a melting scene's fluid is a liquid.
+        let melting = spec.deformables.iter().any(|d| d.melt.is_some());
+        let liquid_scene = !spec.liquids.is_empty() || !spec.liquid_sources.is_empty() || melting;
         let fire_scene = spec.fire.is_some()
             || !spec.fuels.is_empty()
             || !spec.ignitions.is_empty()
@@ -180,7 +196,8 @@ impl<const D: usize> World<D> {
             (true, true) => {
                 return Err(SceneError::invalid(
                     "fuels",
-                    "a scene cannot hold both liquid and fire yet: remove the liquids or the fuel",
+                    "a scene cannot hold both liquid and fire yet: remove the liquids (and \
+                     melting solids, which make liquid) or the fuel",
                 ));
             }
             (true, false) => {
@@ -243,6 +260,13 @@ impl<const D: usize> World<D> {
             }
             Solids::new(&spec, meshes, g)?
         };
+        let mut solids = solids;
+        if let (Some(solids), Some(liquid)) = (&mut solids, fluid.liquid_mut())
+            && solids.any_melting()
+        {
+            let per_cell = liquid.parameters().particles.per_cell as f64;
+            solids.seed_melt(grid.dx(), per_cell)?;
+        }
         // A light sheet under water's weight, pressed one step behind, is
         // not stable yet (measured: a cloth catching a falling block of water
         // took 9 kN and flung it away).
@@ -266,6 +290,7 @@ impl<const D: usize> World<D> {
                 liquid.continue_through_solids();
             }
         }
+        let initial_liquid = fluid.liquid_mut().map_or(0.0, |l| l.volume());
         Ok(Self {
             spec,
             grid,
@@ -274,6 +299,7 @@ impl<const D: usize> World<D> {
             obstacle_distance,
             solids,
             fluid_idle,
+            initial_liquid,
             time: 0.0,
             steps: 0,
         })
@@ -454,14 +480,16 @@ impl<const D: usize> World<D> {
         let mut projection = match self.moving_fluid() {
             Some(fluid) => {
                 fluid.advect_and_force(dt)?;
-                let projection = fluid.project(dt)?;
-                if let Some(liquid) = fluid.liquid_mut() {
-                    liquid.correct_and_reseed(dt);
-                }
-                Some(projection)
+                Some(fluid.project(dt)?)
             }
             None => None,
         };
+        let melt_started = Instant::now();
+        self.phase_change(dt)?;
+        let melt_seconds = melt_started.elapsed().as_secs_f64();
+        if let Some(liquid) = self.moving_fluid().and_then(Fluid::liquid_mut) {
+            liquid.correct_and_reseed(dt);
+        }
         let forces_started = Instant::now();
         self.fluid_into_solids();
         if let Some((p, _)) = &mut projection {
@@ -469,7 +497,38 @@ impl<const D: usize> World<D> {
         }
         self.time += dt;
         self.steps += 1;
-        Ok(self.report(dt, solids, projection, started))
+        Ok(WorldStep {
+            melt_seconds,
+            ..self.report(dt, solids, projection, started)
+        })
+    }
+
+    /// Stage 4, phase change (DESIGN.md, "One time step"): the melting
+    /// bodies melt, and what they release joins the liquid
+    /// (`crate::melting`), before the liquid's particle correction.
+    fn phase_change(&mut self, dt: f64) -> Result<(), SceneError> {
+        let (Some(solids), Some(liquid)) = (&mut self.solids, self.fluid.liquid_mut()) else {
+            return Ok(());
+        };
+        if !solids.any_melting() {
+            return Ok(());
+        }
+        for released in solids.melt(dt)? {
+            let positions = in_grid::<D>(&released.positions);
+            let velocities = in_grid::<D>(&released.velocities);
+            liquid.add_melt(&positions, &velocities, &released.radii, released.volume);
+        }
+        Ok(())
+    }
+
+    /// What melting has done so far, with the liquid gained since the start
+    /// (`None`: nothing melts).
+    pub fn melt_report(&self) -> Option<MeltReport> {
+        let report = self.solids.as_ref()?.melt_report()?;
+        Some(MeltReport {
+            liquid_gained: self.liquid().map_or(0.0, |l| l.volume()) - self.initial_liquid,
+            ..report
+        })
     }
 
     /// Stage 3, the solids' side: the coupled solve's pressure on the
@@ -566,6 +625,7 @@ impl<const D: usize> World<D> {
             droplets: liquid.map_or(0, |l| l.droplets().len()),
             seconds: started.elapsed().as_secs_f64(),
             state_seconds: 0.0,
+            melt_seconds: 0.0,
         }
     }
 

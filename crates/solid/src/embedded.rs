@@ -67,6 +67,20 @@ impl Deformable {
         Ok(body)
     }
 
+    /// Takes `mesh` as it now is, every vertex id of it (a melting body
+    /// restored from a checkpoint): the per-vertex arrays get one entry per
+    /// id, and the elements holding material, their masses and the
+    /// collision surface are taken afresh. Positions and velocities are the
+    /// caller's to set.
+    pub fn rebuild_on(&mut self, mesh: &RedGreenMesh<3>) -> Result<(), SolidError> {
+        self.resize(mesh.vertex_capacity());
+        self.set_elements(
+            &rest_positions(mesh),
+            simulated_elements_and_fill(mesh),
+            embedded_surface(mesh),
+        )
+    }
+
     /// Follows `mesh` after it changed by `remesh`: new vertices take the mean
     /// position and velocity of the edge they bisect (in creation order, so new
     /// ends come first), and the elements holding material are taken afresh.

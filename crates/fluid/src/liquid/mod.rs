@@ -21,6 +21,7 @@
 //! (melting) is corrected with it.
 
 mod droplets;
+mod melt;
 mod surface;
 
 pub use droplets::Droplets;
@@ -40,12 +41,13 @@ use std::sync::Arc;
 /// Droplets' values as [`Liquid::inject_droplets`] and a saved state must
 /// give them: as many velocities and radii as positions, all finite, each
 /// radius positive and at most a cell (more liquid than that belongs in the
-/// level set).
+/// level set) unless `any_size` (melt droplets carry what they melted).
 fn check_droplets<const D: usize>(
     grid: &Grid<D>,
     positions: &[[f64; D]],
     velocities: &[[f64; D]],
     radii: &[f32],
+    any_size: bool,
 ) -> Result<(), FluidError> {
     if positions.len() != velocities.len() || positions.len() != radii.len() {
         return Err(FluidError::Parameter {
@@ -65,7 +67,7 @@ fn check_droplets<const D: usize>(
     }
     if let Some(r) = radii
         .iter()
-        .find(|r| !(**r > 0.0 && f64::from(**r) <= grid.dx()))
+        .find(|r| !(**r > 0.0 && (any_size || f64::from(**r) <= grid.dx())))
     {
         return Err(FluidError::Relation {
             name: "droplet radius",
@@ -171,6 +173,8 @@ pub struct LiquidState<const D: usize> {
     pub particles: Particles<D>,
     /// Droplets.
     pub droplets: Droplets<D>,
+    /// Melt droplets (liquid melted from solids, in flight).
+    pub melt: Droplets<D>,
     /// Pressure per cell, Pa.
     pub pressure: Vec<f64>,
     /// Steps taken (they time the reinitialisations).
@@ -339,7 +343,7 @@ impl<const D: usize> Liquid<D> {
         velocities: &[[f64; D]],
         radii: &[f32],
     ) -> Result<(), FluidError> {
-        check_droplets(&self.grid, positions, velocities, radii)?;
+        check_droplets(&self.grid, positions, velocities, radii, false)?;
         let (lower, upper) = (self.grid.lower(), self.grid.upper());
         if let Some(x) = positions
             .iter()
@@ -494,6 +498,7 @@ impl<const D: usize> Liquid<D> {
             phi: self.surface.phi().clone(),
             particles: self.surface.particles().clone(),
             droplets: self.surface.droplets().clone(),
+            melt: self.surface.melt_droplets().clone(),
             pressure: self.flow.pressure().to_vec(),
             steps: self.surface.steps(),
             reseeds: self.surface.reseeds(),
@@ -520,12 +525,15 @@ impl<const D: usize> Liquid<D> {
             return Err(FluidError::NonFinite("a marker particle"));
         }
         let d = &state.droplets;
-        check_droplets(&self.grid, &d.position, &d.velocity, &d.radius)?;
+        check_droplets(&self.grid, &d.position, &d.velocity, &d.radius, false)?;
+        let m = &state.melt;
+        check_droplets(&self.grid, &m.position, &m.velocity, &m.radius, true)?;
         self.flow.restore(velocity, &state.pressure)?;
         self.surface.set_state(
             state.phi,
             state.particles,
             state.droplets,
+            state.melt,
             state.steps,
             state.reseeds,
         );
@@ -597,7 +605,20 @@ impl<const D: usize> Liquid<D> {
             &self.solid_distance,
             self.flow.barrier(),
         );
+        self.surface.deposit_melt(self.flow.solid());
         self.continue_through_solids();
+    }
+
+    /// Liquid released by a melting solid ([`LiquidSurface::add_melt`]):
+    /// particles with marker radii `radii`, each carrying `volume` of melt.
+    pub fn add_melt(
+        &mut self,
+        positions: &[[f64; D]],
+        velocities: &[[f64; D]],
+        radii: &[f64],
+        volume: f64,
+    ) {
+        self.surface.add_melt(positions, velocities, radii, volume);
     }
 
     /// The coupled solve before the first step ([`Flow::prime_coupling`]),

@@ -8,6 +8,7 @@
 //! section 5), which is how its volume is validated.
 
 use super::Droplets;
+use super::melt::{deposit, radius_of};
 use crate::FluidError;
 use crate::error::{at_least_one, check};
 use meltburn_levelset::barrier::Barrier;
@@ -16,6 +17,7 @@ use meltburn_levelset::particle_level_set::{
 };
 use meltburn_levelset::sample::{self, Boundary};
 use meltburn_levelset::{Array, Grid, MacVelocity};
+use std::collections::{HashMap, HashSet};
 
 /// The numerics of a liquid's surface.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -36,7 +38,19 @@ pub struct LiquidSurface<const D: usize> {
     parameters: SurfaceParameters,
     pls: ParticleLevelSet<D>,
     droplets: Droplets<D>,
+    /// Melt droplets: liquid released by melting solids, each a sphere of
+    /// the volume it carries (`super::melt`).
+    melt: Droplets<D>,
     steps: u64,
+}
+
+/// The volume of a sphere (a disc in 2D) of radius `r`.
+fn sphere_volume<const D: usize>(r: f64) -> f64 {
+    if D == 2 {
+        std::f64::consts::PI * r * r
+    } else {
+        4.0 / 3.0 * std::f64::consts::PI * r.powi(3)
+    }
 }
 
 /// The most marker particles a band cell may be seeded with.
@@ -106,6 +120,7 @@ impl<const D: usize> LiquidSurface<D> {
             pls: ParticleLevelSet::new(grid, phi, parameters.particles),
             parameters,
             droplets: Droplets::default(),
+            melt: Droplets::default(),
             steps: 0,
         })
     }
@@ -151,6 +166,131 @@ impl<const D: usize> LiquidSurface<D> {
         &mut self.droplets
     }
 
+    /// The melt droplets: liquid melted from solids, in flight.
+    pub fn melt_droplets(&self) -> &Droplets<D> {
+        &self.melt
+    }
+
+    /// Liquid released by a melting solid: particles at `positions` moving
+    /// at `velocities`, with the marker radii `radii` (m), each carrying
+    /// `volume` (m^3, m^2 in 2D) of melt. Those inside the liquid become its
+    /// inside markers (the solid's shrinking adds their volume); the others
+    /// fly as melt droplets of that volume.
+    pub fn add_melt(
+        &mut self,
+        positions: &[[f64; D]],
+        velocities: &[[f64; D]],
+        radii: &[f64],
+        volume: f64,
+    ) {
+        let dx = self.grid.dx();
+        let droplet = radius_of::<D>(volume) as f32;
+        let mut markers = Vec::new();
+        for ((x, v), r) in positions.iter().zip(velocities).zip(radii) {
+            if self.pls.phi_at(*x) < 0.0 {
+                markers.push((*x, r.clamp(0.1 * dx, 0.5 * dx) as f32, -1));
+            } else {
+                self.melt.inject(&[*x], &[*v], &[droplet]);
+            }
+        }
+        self.pls.add_particles(&markers);
+    }
+
+    /// Puts the melt droplets that reached the liquid (within a cell of its
+    /// surface) or gathered half a cell of volume in one cell into the level
+    /// set ([`super::melt`]), in cells that are not `solid`: the cell's
+    /// centre first, then its neighbours nearest the liquid; what no cell can
+    /// take stays in flight as one droplet at the cell's centre. The outside
+    /// markers in the cells that took liquid are deleted, since they would
+    /// carve it out again.
+    pub fn deposit_melt(&mut self, solid: &Array<bool, D>) {
+        if self.melt.is_empty() {
+            return;
+        }
+        let grid = self.grid.clone();
+        let dx = grid.dx();
+        let cell_volume = dx.powi(D as i32);
+        let shape = grid.cells();
+        let cell_of = |x: &[f64; D]| -> [usize; D] {
+            std::array::from_fn(|a| {
+                let u = (x[a] - grid.lower()[a]) / dx;
+                (u.max(0.0) as usize).min(shape[a] - 1)
+            })
+        };
+        // The melt in each cell, and which droplets are ready to join.
+        let mut gathered: HashMap<[usize; D], f64> = HashMap::new();
+        for (x, r) in self.melt.position.iter().zip(&self.melt.radius) {
+            *gathered.entry(cell_of(x)).or_default() += sphere_volume::<D>(f64::from(*r));
+        }
+        let pls = &self.pls;
+        // Cells in the order their first droplet comes, so that the result
+        // does not depend on the map's order.
+        let mut joining: Vec<([usize; D], f64)> = Vec::new();
+        let mut slot: HashMap<[usize; D], usize> = HashMap::new();
+        let mut flying = Droplets::default();
+        for k in 0..self.melt.len() {
+            let (x, v, r) = (
+                self.melt.position[k],
+                self.melt.velocity[k],
+                self.melt.radius[k],
+            );
+            let c = cell_of(&x);
+            let go = !solid[c] && (pls.phi_at(x) < dx || gathered[&c] >= 0.5 * cell_volume);
+            if !go {
+                flying.inject(&[x], &[v], &[r]);
+                continue;
+            }
+            let volume = sphere_volume::<D>(f64::from(r));
+            let at = *slot.entry(c).or_insert_with(|| {
+                joining.push((c, 0.0));
+                joining.len() - 1
+            });
+            joining[at].1 += volume;
+        }
+        let mut changed: Vec<[usize; D]> = Vec::new();
+        for (c, volume) in joining {
+            let mut left = volume;
+            let mut targets = vec![c];
+            let mut around: Vec<[usize; D]> = (0..2 * D)
+                .filter_map(|dir| {
+                    let (a, up) = (dir / 2, dir % 2 == 1);
+                    let mut n = c;
+                    if up && c[a] + 1 < shape[a] {
+                        n[a] += 1;
+                    } else if !up && c[a] > 0 {
+                        n[a] -= 1;
+                    } else {
+                        return None;
+                    }
+                    (!solid[n]).then_some(n)
+                })
+                .collect();
+            let phi = self.pls.phi();
+            around.sort_by(|p, q| phi[*p].total_cmp(&phi[*q]));
+            targets.extend(around);
+            for t in targets {
+                let gained = deposit(self.pls.phi_mut(), &grid, t, left);
+                if gained > 0.0 {
+                    changed.push(t);
+                }
+                left -= gained;
+                if left <= 1e-9 * volume {
+                    break;
+                }
+            }
+            if left > 1e-9 * volume {
+                let centre = grid.cell_center(c);
+                flying.inject(&[centre], &[[0.0; D]], &[radius_of::<D>(left) as f32]);
+            }
+        }
+        self.melt = flying;
+        if !changed.is_empty() {
+            let changed: HashSet<[usize; D]> = changed.into_iter().collect();
+            self.pls
+                .remove_particles(|x, sign| sign > 0 && changed.contains(&cell_of(&x)));
+        }
+    }
+
     /// Steps taken (they time the reinitialisations).
     pub fn steps(&self) -> u64 {
         self.steps
@@ -167,11 +307,13 @@ impl<const D: usize> LiquidSurface<D> {
         phi: Array<f32, D>,
         particles: Particles<D>,
         droplets: Droplets<D>,
+        melt: Droplets<D>,
         steps: u64,
         reseeds: u64,
     ) {
         self.pls.set_state(phi, particles, reseeds);
         self.droplets = droplets;
+        self.melt = melt;
         self.steps = steps;
     }
 
@@ -204,9 +346,10 @@ impl<const D: usize> LiquidSurface<D> {
         self.pls.inside_measure()
     }
 
-    /// The liquid's volume: inside the level set plus the droplets, m^3.
+    /// The liquid's volume: inside the level set plus the droplets and the
+    /// melt droplets, m^3.
     pub fn volume(&self) -> f64 {
-        self.pls.inside_measure() + self.droplets.volume()
+        self.pls.inside_measure() + self.droplets.volume() + self.melt.volume()
     }
 
     /// Transports the level set and its particles by `velocity` over `dt`,
@@ -247,6 +390,8 @@ impl<const D: usize> LiquidSurface<D> {
             self.pls.reseed();
         }
         self.droplets
+            .fly(&self.grid, gravity, dt, solid_distance, barrier);
+        self.melt
             .fly(&self.grid, gravity, dt, solid_distance, barrier);
         let pls = &self.pls;
         let landed = self

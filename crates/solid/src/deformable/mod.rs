@@ -362,7 +362,7 @@ impl Deformable {
         }
     }
 
-    /// Grows the per-vertex arrays to `count` vertices.
+    /// Sizes the per-vertex arrays to `count` vertices.
     pub(crate) fn resize(&mut self, count: usize) {
         self.positions.resize(count, [0.0; 3]);
         self.velocities.resize(count, [0.0; 3]);

@@ -1,0 +1,390 @@
+//! Melting (Losasso et al. 2006, sections V and VI): a body's material level
+//! set, on its octree in material space, moves inward at the melting speed
+//! `f(T)` along its normal (`MaterialBody::erode_at_nodes`); the red-green mesh
+//! follows the receding surface, the elastic body follows the mesh
+//! (`Deformable::follow_remesh`), and the particles seeded in the material
+//! that the surface passes by their radius leave in world space, with the
+//! position and velocity of the material around them, as liquid.
+//!
+//! Volume is accounted for, which the original did not do: every particle
+//! seeded in a body carries the same share of its volume, so that what the
+//! body releases over a whole melt is its volume; the liquid takes each share
+//! exactly (`meltburn_fluid::LiquidSurface::add_melt`).
+
+use crate::spec::{HeatSpec, MeltSpec};
+use crate::{SceneError, TriangleMesh, build_shape};
+use meltburn_levelset::material::{MaterialBody, Seeding};
+use meltburn_levelset::shapes::SignedDistance;
+use meltburn_mesh::boundary::material_measure;
+use meltburn_mesh::simplex::NONE;
+use meltburn_solid::Deformable;
+use nalgebra::Vector3;
+
+/// How fast a body melts.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum MeltLaw {
+    /// A constant speed, m/s (the paper's Figure 7).
+    Rate(f64),
+    /// `coefficient * max(0, T - melt_temperature)`, m/s, with `T` the
+    /// temperature where the surface is (Figures 8, 10 and 13).
+    Temperature {
+        /// K.
+        melt_temperature: f64,
+        /// m/(s K).
+        coefficient: f64,
+    },
+}
+
+impl MeltLaw {
+    /// The law `spec` describes (at `at` in the scene, such as
+    /// `deformables[0].melt`; empty for the law alone), checked: a rate, or
+    /// a melting temperature with a coefficient, each finite and not negative.
+    pub fn parse(at: &str, spec: &MeltSpec) -> Result<Self, SceneError> {
+        let path = |name: &str| {
+            if at.is_empty() {
+                name.to_string()
+            } else {
+                format!("{at}.{name}")
+            }
+        };
+        let check = |name: &str, value: f64, what: &str| {
+            if value.is_finite() && value >= 0.0 {
+                Ok(value)
+            } else {
+                Err(SceneError::invalid(
+                    path(name),
+                    format!("must be {what}, got {value}"),
+                ))
+            }
+        };
+        match (spec.rate, spec.melt_temperature, spec.coefficient) {
+            (Some(rate), None, None) => Ok(Self::Rate(check(
+                "rate",
+                rate,
+                "a finite speed of at least 0 m/s",
+            )?)),
+            (None, Some(t), Some(c)) => Ok(Self::Temperature {
+                melt_temperature: check("melt_temperature", t, "a finite temperature in K")?,
+                coefficient: check("coefficient", c, "a finite speed per kelvin, at least 0")?,
+            }),
+            _ => Err(SceneError::invalid(
+                if at.is_empty() { "melt" } else { at },
+                "needs either a rate, or a melt_temperature with a coefficient",
+            )),
+        }
+    }
+
+    /// The fastest it melts anywhere under `heat`, m/s.
+    fn fastest(&self, heat: &Heat) -> f64 {
+        self.speed(heat.hottest())
+    }
+
+    /// The melting speed at temperature `t`, m/s.
+    pub fn speed(&self, t: f64) -> f64 {
+        match *self {
+            Self::Rate(rate) => rate,
+            Self::Temperature {
+                melt_temperature,
+                coefficient,
+            } => coefficient * (t - melt_temperature).max(0.0),
+        }
+    }
+}
+
+/// The scene's fixed temperatures: regions held at a temperature, the gas's
+/// ambient temperature elsewhere.
+#[derive(Debug)]
+pub(crate) struct Heat {
+    regions: Vec<(Box<dyn SignedDistance<3>>, f64)>,
+    ambient: f64,
+}
+
+impl Heat {
+    /// The heat regions of `heats` around `ambient` (K), in the domain from
+    /// `lower` to `upper`: each must reach into it.
+    pub(crate) fn new(
+        heats: &[HeatSpec],
+        meshes: &[TriangleMesh],
+        ambient: f64,
+        (lower, upper): ([f64; 3], [f64; 3]),
+    ) -> Result<Self, SceneError> {
+        let mut regions = Vec::with_capacity(heats.len());
+        for (i, h) in heats.iter().enumerate() {
+            let at = format!("heats[{i}]");
+            if !(h.temperature.is_finite() && h.temperature > 0.0) {
+                return Err(SceneError::invalid(
+                    format!("{at}.temperature"),
+                    format!("must be a positive temperature in K, got {}", h.temperature),
+                ));
+            }
+            let shape = build_shape::<3>(&h.shape, meshes, &format!("{at}.shape"))?;
+            let bounds = shape.bounds();
+            if (0..3).any(|a| bounds.min[a] >= upper[a] || bounds.max[a] <= lower[a]) {
+                return Err(SceneError::invalid(
+                    format!("{at}.shape"),
+                    format!(
+                        "lies outside the domain {lower:?} to {upper:?}: move the heat region into it"
+                    ),
+                ));
+            }
+            regions.push((shape, h.temperature));
+        }
+        Ok(Self { regions, ambient })
+    }
+
+    /// The highest temperature anywhere, K.
+    fn hottest(&self) -> f64 {
+        self.regions
+            .iter()
+            .map(|(_, t)| *t)
+            .fold(self.ambient, f64::max)
+    }
+
+    /// The temperature at `x`, K: the hottest region holding it, else the
+    /// ambient temperature.
+    pub(crate) fn temperature(&self, x: [f64; 3]) -> f64 {
+        self.regions
+            .iter()
+            .filter(|(shape, _)| shape.contains(x))
+            .map(|(_, t)| *t)
+            .fold(None, |hottest: Option<f64>, t| {
+                Some(hottest.map_or(t, |h| h.max(t)))
+            })
+            .unwrap_or(self.ambient)
+    }
+}
+
+/// What melting has done, over the whole run so far.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct MeltReport {
+    /// The melting bodies' volume now, m^3.
+    pub solid_volume: f64,
+    /// Their volume lost to melting, m^3.
+    pub melted: f64,
+    /// The volume their released particles carried into the liquid, m^3.
+    pub released: f64,
+    /// The liquid's volume now less its volume at the start, m^3.
+    pub liquid_gained: f64,
+}
+
+/// A body removed once it holds less than this share of its first volume.
+const GONE: f64 = 1e-3;
+
+/// The surface moves by at least this many of the finest material cells in
+/// one erosion: the steps between wait. Reinitialising the material's level
+/// set after each far smaller move biases the surface outward (a torus
+/// eroded in steps of 0.016 finest cells kept 4% too much volume by the time
+/// its tube was 6 cells thin; in steps of 0.16 it stayed within 0.1%:
+/// `meltburn-levelset`'s material tests).
+const EROSION_STEP: f64 = 0.15;
+
+/// One melting body's law and bookkeeping.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct Melting {
+    pub(crate) law: MeltLaw,
+    /// The volume each particle carries, m^3 (0 until they are seeded).
+    pub(crate) particle_volume: f64,
+    /// Its volume at the start, m^3.
+    pub(crate) initial_volume: f64,
+    /// Volume lost so far, m^3.
+    pub(crate) melted: f64,
+    /// Volume released as liquid so far, m^3.
+    pub(crate) released: f64,
+    /// Whether it has melted away.
+    pub(crate) gone: bool,
+    /// The time since it last eroded, s (it erodes once the surface may
+    /// have moved [`EROSION_STEP`] cells).
+    pub(crate) pending: f64,
+}
+
+impl Melting {
+    pub(crate) fn new(law: MeltLaw, body: &Deformable) -> Self {
+        Self {
+            law,
+            particle_volume: 0.0,
+            initial_volume: enclosed_volume(body),
+            melted: 0.0,
+            released: 0.0,
+            gone: false,
+            pending: 0.0,
+        }
+    }
+
+    /// Seeds the particles that become its liquid, throughout its material,
+    /// at `per_cell` particles per cell of a fluid grid of cells `dx`, and
+    /// shares its volume among them.
+    pub(crate) fn seed(
+        &mut self,
+        at: &str,
+        material: &mut MaterialBody<3>,
+        dx: f64,
+        per_cell: f64,
+        seed: u64,
+    ) -> Result<(), SceneError> {
+        let bounds = material.mesh().lattice();
+        let depth = bounds.spacing() * bounds.cells().iter().map(|&c| c as f64).sum::<f64>();
+        material
+            .seed_particles(Seeding {
+                per_cell,
+                fluid_dx: dx,
+                depth,
+                seed,
+            })
+            .map_err(|e| SceneError::invalid(format!("{at}.melt"), e.to_string()))?;
+        let count = material.particles().len();
+        if count == 0 {
+            return Err(SceneError::invalid(
+                format!("{at}.melt"),
+                format!(
+                    "the body holds no liquid particle at a fluid cell of {dx} m: it is too small to melt into liquid on this grid"
+                ),
+            ));
+        }
+        self.particle_volume = self.initial_volume / count as f64;
+        Ok(())
+    }
+}
+
+/// Liquid released by a body in one step, in world space.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub(crate) struct Released {
+    pub(crate) positions: Vec<[f64; 3]>,
+    pub(crate) velocities: Vec<[f64; 3]>,
+    pub(crate) radii: Vec<f64>,
+    /// The volume each carries, m^3.
+    pub(crate) volume: f64,
+}
+
+/// The volume the body's embedded surface encloses where it is, m^3.
+pub(crate) fn enclosed_volume(body: &Deformable) -> f64 {
+    let (points, faces) = body.surface();
+    faces
+        .iter()
+        .map(|f| {
+            let [a, b, c] = f.map(|v| Vector3::from(points[v as usize]));
+            a.dot(&b.cross(&c)) / 6.0
+        })
+        .sum()
+}
+
+/// Melts `body`, meshed by `material`, for `dt` seconds under `heat`: once
+/// the surface may have moved [`EROSION_STEP`] of the finest cells since the
+/// last erosion, the erosion over that time at each tree node's speed (from
+/// the temperature where the node now is, in world space), the body
+/// following the new mesh, and the particles the surface passed, leaving
+/// with the embedded position and velocity. A body left with less than
+/// [`GONE`] of its volume releases all its particles and is gone.
+pub(crate) fn melt(
+    material: &mut MaterialBody<3>,
+    body: &mut Deformable,
+    melting: &mut Melting,
+    heat: &Heat,
+    dt: f64,
+) -> Result<Released, SceneError> {
+    melting.pending += dt;
+    let reach = melting.law.fastest(heat) * melting.pending;
+    if reach < EROSION_STEP * material.tree().finest_spacing() {
+        return Ok(Released::default());
+    }
+    let dt = std::mem::take(&mut melting.pending);
+    let tree = material.tree();
+    let mesh = material.mesh();
+    let speeds: Vec<f64> = match melting.law {
+        MeltLaw::Rate(rate) => vec![rate; tree.node_count()],
+        law @ MeltLaw::Temperature { .. } => (0..tree.node_count())
+            .map(|i| {
+                let v = tree.mesh_vertex(i);
+                let world = if v != NONE {
+                    Some(body.positions[v as usize])
+                } else {
+                    mesh.locate(tree.node_position(i)).map(|(e, w)| {
+                        let s = mesh.elements()[e as usize];
+                        std::array::from_fn(|a| {
+                            (0..4)
+                                .map(|k| w[k] * body.positions[s[k] as usize][a])
+                                .sum()
+                        })
+                    })
+                };
+                world.map_or(0.0, |x| law.speed(heat.temperature(x)))
+            })
+            .collect(),
+    };
+    let before = enclosed_volume(body);
+    let erosion = material.erode_at_nodes(&speeds, dt);
+    body.follow_remesh(material.mesh(), &erosion.remesh)
+        .map_err(|e| SceneError::SolidSolver(format!("melting: {e}")))?;
+    let mut released = erosion.released;
+    if material_measure(material.mesh()) < GONE * melting.initial_volume.max(0.0) {
+        let rest = material.release_all();
+        released.positions.extend(rest.positions);
+        released.radii.extend(rest.radii);
+        released.vertices.extend(rest.vertices);
+        released.weights.extend(rest.weights);
+        melting.gone = true;
+    }
+    let after = if melting.gone {
+        0.0
+    } else {
+        enclosed_volume(body)
+    };
+    melting.melted += before - after;
+    let interpolate = |field: &[[f64; 3]], k: usize| -> [f64; 3] {
+        let (s, w) = (released.vertices[k], released.weights[k]);
+        std::array::from_fn(|a| (0..4).map(|j| w[j] * field[s[j] as usize][a]).sum())
+    };
+    let out = Released {
+        positions: (0..released.len())
+            .map(|k| interpolate(&body.positions, k))
+            .collect(),
+        velocities: (0..released.len())
+            .map(|k| interpolate(&body.velocities, k))
+            .collect(),
+        radii: released.radii.clone(),
+        volume: melting.particle_volume,
+    };
+    melting.released += melting.particle_volume * out.positions.len() as f64;
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_temperature_law_melts_above_its_temperature_only() {
+        let law = MeltLaw::Temperature {
+            melt_temperature: 273.0,
+            coefficient: 1e-3,
+        };
+        assert_eq!(law.speed(263.0), 0.0);
+        assert_eq!(law.speed(273.0), 0.0);
+        assert!((law.speed(293.0) - 0.02).abs() < 1e-15);
+        assert_eq!(MeltLaw::Rate(0.01).speed(0.0), 0.01);
+    }
+
+    #[test]
+    fn a_law_needs_a_rate_or_a_temperature_and_coefficient() {
+        let spec = |rate, melt_temperature, coefficient| MeltSpec {
+            rate,
+            melt_temperature,
+            coefficient,
+        };
+        assert!(MeltLaw::parse("", &spec(Some(0.1), None, None)).is_ok());
+        assert!(MeltLaw::parse("", &spec(None, Some(273.0), Some(1e-3))).is_ok());
+        for bad in [
+            spec(Some(-0.1), None, None),
+            spec(Some(f64::NAN), None, None),
+            spec(None, Some(f64::INFINITY), Some(1e-3)),
+            spec(None, Some(273.0), None),
+            spec(Some(0.1), Some(273.0), Some(1e-3)),
+            spec(None, None, None),
+        ] {
+            let error = MeltLaw::parse("deformables[0].melt", &bad)
+                .err()
+                .map(|e| e.to_string())
+                .unwrap_or_default();
+            assert!(error.contains("deformables[0].melt"), "{error}");
+        }
+    }
+}

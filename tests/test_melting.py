@@ -1,0 +1,207 @@
+"""Melting (Losasso et al. 2006, sections V and VI): elastic volumes whose
+material erodes at a constant rate or with the temperature, through scenes."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import trimesh
+
+import meltburn as mb
+from meltburn.output import read_csv
+
+
+def _empty_box(resolution: int = 12, **scene: object) -> mb.Scene:
+    return mb.Scene(lower=(0, 0, 0), upper=(1, 1, 1), resolution=(resolution,) * 3, **scene)
+
+
+def _ball(
+    scene: mb.Scene, melt: mb.Melt, radius: float = 0.2, levels: int = 3, **body: object
+) -> None:
+    scene.add_deformable(
+        mb.shapes.sphere((0.5, 0.5, 0.5), radius),
+        material=mb.Elastic(youngs_modulus=1e5, density=900),
+        spacing=1 / 8,
+        levels=levels,
+        melt=melt,
+        coupling="none",
+        name="ball",
+        **body,
+    )
+
+
+def _frames(sim: mb.Simulation, frames: int, fps: float = 5) -> list[dict[str, float]]:
+    rows = []
+    for frame in range(1, frames + 1):
+        sim.run(frames=frame, fps=fps, progress=False)
+        report = sim.melted()
+        assert report is not None
+        rows.append(report)
+    return rows
+
+
+def test_a_ball_melted_at_a_constant_rate_keeps_the_exact_volume():
+    """phi_t = v |grad phi| moves a sphere's surface inward at v: V(t) = 4/3 pi
+    (R0 - v t)^3 (Losasso et al. 2006, Figure 7 melts at a constant rate). The
+    ball stays 10 or more of its finest cells (1/64 m) across."""
+    scene = _empty_box(gravity=(0, 0, 0))
+    radius, rate = 0.2, 0.05
+    _ball(scene, mb.Melt(rate=rate), radius)
+    sim = mb.Simulation(scene)
+    initial = sim.melted()
+    assert initial is not None
+    for k, report in enumerate(_frames(sim, 5), start=1):
+        t = k / 5
+        exact = 4 / 3 * math.pi * (radius - rate * t) ** 3
+        assert 2 * (radius - rate * t) * 64 >= 10
+        error = report["solid_volume"] / exact - 1
+        assert abs(error) < 0.02, f"t = {t}: volume off by {error:+.2%}"
+        # What left the ball is what it lost.
+        assert report["melted"] == pytest.approx(
+            initial["solid_volume"] - report["solid_volume"], rel=1e-9
+        )
+
+
+def test_the_temperature_law_melts_at_its_rate_above_the_melting_point_only():
+    """f = c max(0, T - T_melt) (Losasso et al. 2006, section V): in a uniform
+    373 K, c = 1e-3 m/(s K) and T_melt = 323 K melt as fast as a rate of 0.05
+    m/s; at 300 K nothing melts."""
+
+    def volumes(ambient: float, melt: mb.Melt) -> tuple[float, float]:
+        scene = _empty_box(gravity=(0, 0, 0), gas=mb.Gas(ambient_temperature=ambient))
+        _ball(scene, melt, levels=1)
+        sim = mb.Simulation(scene)
+        start = sim.melted()
+        assert start is not None
+        return start["solid_volume"], _frames(sim, 3)[-1]["solid_volume"]
+
+    law = mb.Melt(melt_temperature=323.0, coefficient=1e-3)
+    start, warm = volumes(373.0, law)
+    assert warm == pytest.approx(volumes(373.0, mb.Melt(rate=0.05))[1], rel=1e-4)
+    assert warm < 0.8 * start
+    start, cold = volumes(300.0, law)
+    assert cold == start
+
+
+def test_a_cube_over_a_hot_plate_melts_from_below():
+    """Heat from a hot plate (Losasso et al. 2006, Figure 10): the cube's
+    bottom, inside the plate's hot region, recedes; its top, in the cool air,
+    stays."""
+    scene = _empty_box(gravity=(0, 0, 0), gas=mb.Gas(ambient_temperature=280.0))
+    scene.add_heat(mb.shapes.box((0, 0, 0), (1, 0.35, 1)), temperature=400.0)
+    scene.add_deformable(
+        mb.shapes.box((0.35, 0.3, 0.35), (0.65, 0.6, 0.65)),
+        material=mb.Elastic(youngs_modulus=1e5, density=900),
+        spacing=1 / 16,
+        levels=1,
+        melt=mb.Melt(melt_temperature=300.0, coefficient=5e-4),
+        coupling="none",
+        name="cube",
+    )
+    sim = mb.Simulation(scene)
+    _frames(sim, 3)
+    surface = sim.solids[0].surface()
+    bottom, top = surface.vertices[:, 1].min(), surface.vertices[:, 1].max()
+    # 0.05 m/s for 0.6 s: the bottom rises by about 0.03 m; the top keeps its
+    # place within a hair.
+    assert bottom > 0.3 + 0.02, bottom
+    assert top == pytest.approx(0.6, abs=1e-6)
+
+
+def test_a_body_melted_away_is_removed_and_all_of_it_is_released():
+    """Every particle of a body carries an equal share of its volume, so that
+    a body melted whole releases exactly its volume as liquid; once it holds
+    next to nothing it goes, and its liquid stays counted."""
+    scene = _empty_box(gravity=(0, 0, 0))
+    _ball(scene, mb.Melt(rate=0.3), radius=0.12)
+    sim = mb.Simulation(scene)
+    report = _frames(sim, 4)[-1]
+    volume = 4 / 3 * math.pi * 0.12**3
+    assert report["solid_volume"] == 0.0
+    assert sim.solids[0].surface().faces.shape[0] == 0
+    assert report["released"] == pytest.approx(report["melted"], rel=0.03)
+    assert report["released"] == pytest.approx(volume, rel=0.03)
+    positions, _, radii = sim.droplets(melt=True)
+    in_flight = float(np.sum(4 / 3 * np.pi * radii.astype(float) ** 3))
+    # Melt not yet in the level set flies as droplets of the volume it carries.
+    assert in_flight > 0.0
+    assert len(positions) == len(radii)
+
+
+def test_a_melting_run_writes_its_report_and_resumes_exactly(tmp_path):
+    def scene() -> mb.Scene:
+        s = _empty_box(resolution=10)
+        s.add_deformable(
+            mb.shapes.sphere((0.5, 0.35, 0.5), 0.2),
+            material=mb.Elastic(youngs_modulus=1e5, density=900),
+            spacing=1 / 12,
+            levels=1,
+            melt=mb.Melt(rate=0.1),
+            name="ball",
+        )
+        return s
+
+    whole = tmp_path / "whole"
+    sim = mb.Simulation(scene())
+    sim.run(frames=6, fps=12, out=whole, progress=False)
+    rows = read_csv(whole / "melt.csv")
+    assert [r["frame"] for r in rows] == [1, 2, 3, 4, 5, 6]
+    assert rows == sim.melt_report()
+    assert rows[-1]["melted"] > rows[0]["melted"] > 0
+    assert rows[-1]["difference"] == pytest.approx(rows[-1]["liquid_gained"] - rows[-1]["melted"])
+
+    split = tmp_path / "split"
+    mb.Simulation(scene()).run(frames=3, fps=12, out=split, progress=False)
+    resumed = mb.Simulation(scene())
+    resumed.run(frames=6, fps=12, out=split, resume=True, progress=False)
+    assert read_csv(split / "melt.csv") == rows
+    for frame in range(4, 7):
+        for suffix in ("solid_ball.ply", "melt.ply", "droplets.ply"):
+            name = f"frame_{frame:04d}_{suffix}"
+            assert (whole / name).read_bytes() == (split / name).read_bytes(), name
+    a = trimesh.load(whole / "frame_0006_solid_ball.ply", process=False)
+    b = trimesh.load(whole / "frame_0001_solid_ball.ply", process=False)
+    # The surface is remeshed as it melts: frames need not share vertices.
+    assert a.volume < b.volume
+
+
+@pytest.mark.parametrize(
+    ("melt", "words"),
+    [
+        (dict(rate=-0.1), "rate"),
+        (dict(rate=float("nan")), "rate"),
+        (dict(melt_temperature=float("inf"), coefficient=1e-3), "melt_temperature"),
+        (dict(melt_temperature=300.0, coefficient=-1.0), "coefficient"),
+        (dict(melt_temperature=300.0), "melt_temperature with a coefficient"),
+        (dict(rate=0.1, melt_temperature=300.0, coefficient=1e-3), "either a rate"),
+        (dict(), "either a rate"),
+    ],
+)
+def test_a_melt_law_that_makes_no_sense_is_refused_by_name(melt, words):
+    with pytest.raises(ValueError, match=words):
+        mb.Melt(**melt)
+
+
+def test_bad_melting_scenes_are_refused():
+    scene = _empty_box()
+    with pytest.raises(TypeError, match="melt"):
+        scene.add_deformable(mb.shapes.sphere((0.5, 0.5, 0.5), 0.2), melt=0.1)  # type: ignore[arg-type]
+    with pytest.raises(mb.SceneError, match="pinned"):
+        scene.add_deformable(
+            mb.shapes.sphere((0.5, 0.5, 0.5), 0.2),
+            melt=mb.Melt(rate=0.1),
+            pinned=mb.shapes.box((0.4, 0.4, 0.4), (0.6, 0.6, 0.6)),
+        )
+    with pytest.raises(ValueError, match="temperature"):
+        scene.add_heat(mb.shapes.box((0, 0, 0), (1, 0.1, 1)), temperature=-5.0)
+    outside = _empty_box()
+    outside.add_heat(mb.shapes.box((2, 2, 2), (3, 3, 3)), temperature=400.0)
+    outside.add_deformable(mb.shapes.sphere((0.5, 0.5, 0.5), 0.2), melt=mb.Melt(rate=0.1))
+    with pytest.raises(mb.SceneError, match=r"heats\[0\].shape.*outside the domain"):
+        mb.Simulation(outside)
+    smoky = _empty_box()
+    smoky.add_smoke_source(mb.shapes.sphere((0.5, 0.2, 0.5), 0.1), density=1.0, temperature=400.0)
+    with pytest.raises(mb.SceneError, match="liquid"):
+        smoky.add_deformable(mb.shapes.sphere((0.5, 0.6, 0.5), 0.2), melt=mb.Melt(rate=0.1))
