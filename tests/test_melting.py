@@ -4,12 +4,14 @@ material erodes at a constant rate or with the temperature, through scenes."""
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
 import trimesh
 
 import meltburn as mb
+from meltburn.cli import main
 from meltburn.output import read_csv
 
 
@@ -205,3 +207,16 @@ def test_bad_melting_scenes_are_refused():
     smoky.add_smoke_source(mb.shapes.sphere((0.5, 0.2, 0.5), 0.1), density=1.0, temperature=400.0)
     with pytest.raises(mb.SceneError, match="liquid"):
         smoky.add_deformable(mb.shapes.sphere((0.5, 0.6, 0.5), 0.2), melt=mb.Melt(rate=0.1))
+
+
+def test_the_melting_torus_example_runs_through_the_command_line(tmp_path):
+    # The example as a user runs it: the torus, its melt and the report.
+    example = Path(__file__).parent.parent / "examples" / "melting_torus.py"
+    assert main(["run", str(example), "--frames", "3", "--out", str(tmp_path)]) == 0
+    for name in ("frame_0003_solid_torus.ply", "frame_0003_melt.ply", "frame_0003.vti"):
+        assert (tmp_path / name).stat().st_size > 0, name
+    rows = read_csv(tmp_path / "melt.csv")
+    assert [r["frame"] for r in rows] == [1, 2, 3]
+    # It erodes once its surface may have moved 0.15 of its finest cell
+    # (3 mm, a tenth of a second at 3 cm/s).
+    assert rows[0]["melted"] == 0 and rows[2]["melted"] > 0
