@@ -239,7 +239,7 @@ impl<const D: usize> World<D> {
         }
         let has_solids =
             !(spec.deformables.is_empty() && spec.rigids.is_empty() && spec.shells.is_empty());
-        let solids = if !has_solids {
+        let mut solids = if !has_solids {
             None
         } else if D != 3 {
             return Err(SceneError::invalid(
@@ -260,7 +260,6 @@ impl<const D: usize> World<D> {
             }
             Solids::new(&spec, meshes, g)?
         };
-        let mut solids = solids;
         if let (Some(solids), Some(liquid)) = (&mut solids, fluid.liquid_mut())
             && solids.any_melting()
         {

@@ -44,14 +44,9 @@ impl<const D: usize> Droplets<D> {
 
     /// Their total volume, `sum 4/3 pi r^3` (`pi r^2` in 2D), m^3 or m^2.
     pub fn volume(&self) -> f64 {
-        let unit = if D == 2 {
-            std::f64::consts::PI
-        } else {
-            4.0 / 3.0 * std::f64::consts::PI
-        };
         self.radius
             .iter()
-            .map(|r| unit * f64::from(*r).powi(D as i32))
+            .map(|r| super::melt::sphere_volume::<D>(f64::from(*r)))
             .sum()
     }
 

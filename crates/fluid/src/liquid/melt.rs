@@ -17,7 +17,17 @@
 use meltburn_levelset::measure::negative_measure_around;
 use meltburn_levelset::{Array, Grid};
 
-/// The radius of a sphere (a disc in 2D) of `volume`, m.
+/// The volume of a sphere (a disc in 2D) of radius `r`, m^3 (m^2).
+pub(crate) fn sphere_volume<const D: usize>(r: f64) -> f64 {
+    if D == 2 {
+        std::f64::consts::PI * r * r
+    } else {
+        4.0 / 3.0 * std::f64::consts::PI * r.powi(3)
+    }
+}
+
+/// The radius of a sphere (a disc in 2D) of `volume`, m: the inverse of
+/// [`sphere_volume`].
 pub(crate) fn radius_of<const D: usize>(volume: f64) -> f64 {
     if D == 2 {
         (volume / std::f64::consts::PI).sqrt()

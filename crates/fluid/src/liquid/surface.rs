@@ -8,7 +8,7 @@
 //! section 5), which is how its volume is validated.
 
 use super::Droplets;
-use super::melt::{deposit, radius_of};
+use super::melt::{deposit, radius_of, sphere_volume};
 use crate::FluidError;
 use crate::error::{at_least_one, check};
 use meltburn_levelset::barrier::Barrier;
@@ -42,15 +42,6 @@ pub struct LiquidSurface<const D: usize> {
     /// the volume it carries (`super::melt`).
     melt: Droplets<D>,
     steps: u64,
-}
-
-/// The volume of a sphere (a disc in 2D) of radius `r`.
-fn sphere_volume<const D: usize>(r: f64) -> f64 {
-    if D == 2 {
-        std::f64::consts::PI * r * r
-    } else {
-        4.0 / 3.0 * std::f64::consts::PI * r.powi(3)
-    }
 }
 
 /// The most marker particles a band cell may be seeded with.
