@@ -1,5 +1,6 @@
-"""Melting (Losasso et al. 2006, sections V and VI): elastic volumes whose
-material erodes at a constant rate or with the temperature, through scenes."""
+"""Melting (Losasso et al. 2006, sections V and VI): elastic volumes and rigid
+bodies whose material erodes at a constant rate or with the temperature,
+through scenes."""
 
 from __future__ import annotations
 
@@ -298,6 +299,67 @@ def test_a_cube_melting_in_a_tank_keeps_the_liquid_and_the_solid_together():
     assert report["liquid_gained"] == pytest.approx(report["melted"], rel=0.05)
 
 
+def _ice_cube(side: float = 0.3) -> mb.Scene:
+    """A rigid cube of ice on the floor of a closed empty well, narrow so that
+    its melt pools several cells deep."""
+    scene = mb.Scene(lower=(0, 0, 0), upper=(0.4, 0.6, 0.4), resolution=(8, 12, 8), walls="closed")
+    low, high = 0.2 - side / 2, 0.2 + side / 2
+    scene.add_rigid(
+        mb.shapes.box((low, 0.0, low), (high, side, high)),
+        material=mb.Rigid(density=900),
+        melt=mb.Melt(rate=0.1),
+        spacing=1 / 10,
+        levels=2,
+        name="ice",
+    )
+    return scene
+
+
+def test_a_melting_rigid_cube_weighs_its_volume_times_its_density():
+    """A rigid cube melting at a constant rate v on the floor: its mass is its
+    material's volume times its density at every frame, to rounding (the
+    issue's "exactly"; measured 3e-14), its volume follows the eroded cube
+    (a - 2 v t)^3 within 3% while it is 5 or more of its finest cells across
+    (measured within 1.1%), and once melted away it is removed and the
+    liquid holds what it lost within 5% (measured 0.5% over)."""
+    sim = mb.Simulation(_ice_cube())
+    first = sim.solids[0]
+    assert first.volume() == pytest.approx(0.3**3, rel=1e-9)
+    assert first.mass() == pytest.approx(900 * first.volume(), rel=1e-12)
+    for frame in range(1, 5):
+        sim.run(frames=frame, fps=5, progress=False)
+        ice = sim.solids[0]
+        volume = ice.volume()
+        assert ice.mass() == pytest.approx(900 * volume, rel=1e-12)
+        side = 0.3 - 2 * 0.1 * sim.time
+        assert volume == pytest.approx(side**3, rel=0.03), (frame, volume / side**3)
+        report = sim.melted()
+        assert report is not None
+        assert report["solid_volume"] == pytest.approx(volume, rel=1e-12)
+    sim.run(frames=9, fps=5, progress=False)
+    report = sim.melted()
+    assert report is not None
+    assert report["solid_volume"] == 0.0
+    assert sim.solids[0].surface().faces.shape[0] == 0
+    assert sim.solids[0].mass() == 0.0
+    assert report["released"] == pytest.approx(0.3**3, rel=1e-9)
+    assert report["liquid_gained"] == pytest.approx(report["melted"], rel=0.05)
+
+
+def test_a_melting_rigid_cube_resumes_exactly(tmp_path):
+    """The material, the surface, mass and inertia of a melting rigid body
+    come back from a checkpoint: the resumed run writes the same frames."""
+    whole, split = tmp_path / "whole", tmp_path / "split"
+    mb.Simulation(_ice_cube()).run(frames=4, fps=10, out=whole, progress=False)
+    mb.Simulation(_ice_cube()).run(frames=2, fps=10, out=split, progress=False)
+    mb.Simulation(_ice_cube()).run(frames=4, fps=10, out=split, resume=True, progress=False)
+    assert read_csv(split / "melt.csv") == read_csv(whole / "melt.csv")
+    for frame in (3, 4):
+        for suffix in ("solid_ice.ply", "melt.ply"):
+            name = f"frame_{frame:04d}_{suffix}"
+            assert (whole / name).read_bytes() == (split / name).read_bytes(), name
+
+
 def test_a_melting_run_writes_its_report_and_resumes_exactly(tmp_path):
     def scene() -> mb.Scene:
         s = _empty_box(resolution=10)
@@ -373,6 +435,20 @@ def test_bad_melting_scenes_are_refused():
     smoky.add_smoke_source(mb.shapes.sphere((0.5, 0.2, 0.5), 0.1), density=1.0, temperature=400.0)
     with pytest.raises(mb.SceneError, match="liquid"):
         smoky.add_deformable(mb.shapes.sphere((0.5, 0.6, 0.5), 0.2), melt=mb.Melt(rate=0.1))
+    with pytest.raises(mb.SceneError, match="liquid"):
+        smoky.add_rigid(mb.shapes.sphere((0.5, 0.6, 0.5), 0.2), melt=mb.Melt(rate=0.1))
+    with pytest.raises(TypeError, match="melt"):
+        scene.add_rigid(mb.shapes.sphere((0.5, 0.5, 0.5), 0.2), melt=0.1)  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match="spacing"):
+        scene.add_rigid(
+            mb.shapes.sphere((0.5, 0.5, 0.5), 0.2), melt=mb.Melt(rate=0.1), spacing=-1.0
+        )
+    thin = _empty_box()
+    thin.add_rigid(
+        mb.shapes.box((0.4, 0.4, 0.4), (0.6, 0.6, 0.6)), melt=mb.Melt(rate=0.1), spacing=1.0
+    )
+    with pytest.raises(mb.SceneError, match=r"rigids\[0\]"):
+        mb.Simulation(thin)
 
 
 def test_the_melting_torus_example_runs_through_the_command_line(tmp_path):

@@ -160,6 +160,9 @@ class RigidBody:
     max_step: float
     name: str
     coupling: str = "two-way"
+    melt: Melt | None = None
+    spacing: float | None = None
+    levels: int = 0
 
 
 @dataclass(frozen=True)
@@ -391,7 +394,7 @@ class Scene:
     @property
     def has_melting(self) -> bool:
         """Whether a solid of the scene melts."""
-        return any(d.melt is not None for d in self.deformables)
+        return any(b.melt is not None for b in [*self.deformables, *self.rigids])
 
     def add_heat(self, shape: Shape, temperature: float) -> Heat:
         """Holds the region ``shape`` at ``temperature`` (K): a hot plate, a warm
@@ -558,13 +561,25 @@ class Scene:
         max_step: float = 1.0 / 240.0,
         name: str | None = None,
         coupling: str = "two-way",
+        melt: Melt | None = None,
+        spacing: float | None = None,
+        levels: int = 0,
     ) -> RigidBody:
         """Adds a rigid body filling ``shape`` (its surface from ``shape.to_mesh()``,
         which must be closed), moving at ``velocity`` (m/s) and spinning at
         ``angular_velocity`` (rad/s); returns it. The rigid bodies of a scene step
         together, at most ``max_step`` seconds at a time (the smallest asked).
         ``coupling`` is ``"two-way"``, ``"one-way"`` or ``"none"``, as for
-        ``add_deformable``; its density is its material's."""
+        ``add_deformable``; its density is its material's.
+
+        ``melt`` (a ``meltburn.Melt``) makes it melt into liquid, as an elastic
+        volume does: it carries a material mesh, a body-centred cubic lattice of
+        cubes of side ``spacing`` (default: the grid's cell) red refined
+        ``levels`` times toward its surface, whose embedded surface is the
+        body's surface from the start. Its dynamics stay rigid; after each
+        erosion its mass, centre of mass and inertia are those of what is left,
+        every remaining point keeping its motion.
+        """
         self._check_shape("rigid shape", shape)
         coupling = _coupling(coupling)
         name = self._solid_name("rigid", name)
@@ -573,6 +588,16 @@ class Scene:
             raise TypeError(f"a rigid body's material is a meltburn.Rigid, got {material!r}")
         max_step = finite("max_step", max_step)
         check_options("rigid_body", max_step=max_step)
+        lattice: dict = {}
+        if melt is not None:
+            if not isinstance(melt, Melt):
+                raise TypeError(f"melt is a meltburn.Melt, got {melt!r}")
+            self._no_liquid_with_gas()
+            lattice = {
+                "spacing": finite("spacing", self.dx if spacing is None else spacing),
+                "levels": whole("levels", levels),
+            }
+            check_options("deformable", **lattice)
         body = RigidBody(
             shape,
             material,
@@ -581,6 +606,8 @@ class Scene:
             max_step,
             name,
             coupling,
+            melt,
+            **lattice,
         )
         self.rigids.append(body)
         return body
@@ -714,6 +741,12 @@ class Scene:
                     "name": r.name,
                     "coupling": r.coupling,
                 }
+                # As for elastic volumes: only melting bodies say so.
+                | (
+                    {}
+                    if r.melt is None
+                    else {"melt": asdict(r.melt), "spacing": r.spacing, "levels": r.levels}
+                )
                 for r in self.rigids
             ],
             "shells": [

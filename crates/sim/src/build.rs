@@ -95,7 +95,7 @@ pub(crate) fn liquid<const D: usize>(
         .zip(liquid.solid().as_slice())
         .any(|(phi, solid)| *phi < 0.0 && !solid);
     // A melting scene may start dry: its liquid comes from the melt.
-    let melting = spec.deformables.iter().any(|d| d.melt.is_some());
+    let melting = spec.melts();
     if !wet && sources.is_empty() && !melting {
         return Err(SceneError::invalid(
             "liquids",

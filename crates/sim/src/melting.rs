@@ -2,9 +2,11 @@
 //! set, on its octree in material space, moves inward at the melting speed
 //! `f(T)` along its normal (`MaterialBody::erode_at_nodes`); the red-green mesh
 //! follows the receding surface, the elastic body follows the mesh
-//! (`Deformable::follow_remesh`), and the particles seeded in the material
-//! that the surface passes by their radius leave in world space, with the
-//! position and velocity of the material around them, as liquid.
+//! (`Deformable::follow_remesh`), a rigid body takes the new embedded surface
+//! with its mass, centre of mass and inertia (`RigidWorld::reshape`), and
+//! the particles seeded in the material that the surface passes by their
+//! radius leave in world space, with the position and velocity of the
+//! material around them, as liquid.
 //!
 //! Volume is accounted for, which the original did not do: every particle
 //! seeded in a body carries the same share of its volume, so that what the
@@ -15,9 +17,9 @@ use crate::spec::{HeatSpec, MeltSpec};
 use crate::{SceneError, TriangleMesh, build_shape};
 use meltburn_levelset::material::{MaterialBody, Seeding};
 use meltburn_levelset::shapes::SignedDistance;
-use meltburn_mesh::boundary::material_measure;
+use meltburn_mesh::boundary::{extract, material_measure};
 use meltburn_mesh::simplex::NONE;
-use meltburn_solid::Deformable;
+use meltburn_solid::{Deformable, RigidWorld};
 use nalgebra::Vector3;
 
 /// How fast a body melts.
@@ -198,11 +200,12 @@ pub(crate) struct Melting {
 }
 
 impl Melting {
-    pub(crate) fn new(law: MeltLaw, body: &Deformable) -> Self {
+    /// A body of `initial_volume` (m^3) that melts by `law`.
+    pub(crate) fn new(law: MeltLaw, initial_volume: f64) -> Self {
         Self {
             law,
             particle_volume: 0.0,
-            initial_volume: enclosed_volume(body),
+            initial_volume,
             melted: 0.0,
             released: 0.0,
             gone: false,
@@ -267,6 +270,84 @@ pub(crate) fn enclosed_volume(body: &Deformable) -> f64 {
         .sum()
 }
 
+/// The surface of `material`'s material, in material space: the embedded
+/// boundary's vertices and triangles (outward).
+pub(crate) fn material_surface(material: &MaterialBody<3>) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
+    let mesh = material.mesh();
+    let boundary = extract(mesh);
+    let points = boundary
+        .vertices
+        .iter()
+        .map(|v| {
+            let (a, b) = (mesh.position(v.ends[0]), mesh.position(v.ends[1]));
+            std::array::from_fn(|d| (1.0 - v.t) * a[d] + v.t * b[d])
+        })
+        .collect();
+    (points, boundary.faces)
+}
+
+/// What one erosion of a body did, in material space.
+struct Eroded {
+    remesh: meltburn_mesh::Remesh,
+    released: meltburn_levelset::material::MaterialParticles<3>,
+}
+
+/// Erodes `material` if it is due ([`EROSION_STEP`]) after `dt` more
+/// seconds: each tree node at the speed of the temperature where `world`
+/// puts it in the world (`None`: nowhere, it does not melt). A body left with less than
+/// [`GONE`] of its volume releases all its particles and is marked gone.
+fn erode(
+    material: &mut MaterialBody<3>,
+    melting: &mut Melting,
+    heat: &Heat,
+    dt: f64,
+    world: &dyn Fn(&MaterialBody<3>, usize) -> Option<[f64; 3]>,
+) -> Option<Eroded> {
+    melting.pending += dt;
+    let reach = melting.law.fastest(heat) * melting.pending;
+    if reach < EROSION_STEP * material.tree().finest_spacing() {
+        return None;
+    }
+    let dt = std::mem::take(&mut melting.pending);
+    let speeds: Vec<f64> = match melting.law {
+        MeltLaw::Rate(rate) => vec![rate; material.tree().node_count()],
+        law @ MeltLaw::Temperature { .. } => (0..material.tree().node_count())
+            .map(|i| world(material, i).map_or(0.0, |x| law.speed(heat.temperature(x))))
+            .collect(),
+    };
+    let erosion = material.erode_at_nodes(&speeds, dt);
+    let mut released = erosion.released;
+    if material_measure(material.mesh()) < GONE * melting.initial_volume.max(0.0) {
+        let rest = material.release_all();
+        released.positions.extend(rest.positions);
+        released.radii.extend(rest.radii);
+        released.vertices.extend(rest.vertices);
+        released.weights.extend(rest.weights);
+        melting.gone = true;
+    }
+    Some(Eroded {
+        remesh: erosion.remesh,
+        released,
+    })
+}
+
+/// The released particles' liquid, from each one's world position and
+/// velocity; counted as released.
+fn release(
+    melting: &mut Melting,
+    positions: Vec<[f64; 3]>,
+    velocities: Vec<[f64; 3]>,
+    radii: Vec<f64>,
+) -> Released {
+    melting.released += melting.particle_volume * positions.len() as f64;
+    Released {
+        positions,
+        velocities,
+        radii,
+        volume: melting.particle_volume,
+    }
+}
+
 /// Melts `body`, meshed by `material`, for `dt` seconds under `heat`: once
 /// the surface may have moved [`EROSION_STEP`] of the finest cells since the
 /// last erosion, the erosion over that time at each tree node's speed (from
@@ -281,70 +362,117 @@ pub(crate) fn melt(
     heat: &Heat,
     dt: f64,
 ) -> Result<Released, SceneError> {
-    melting.pending += dt;
-    let reach = melting.law.fastest(heat) * melting.pending;
-    if reach < EROSION_STEP * material.tree().finest_spacing() {
-        return Ok(Released::default());
-    }
-    let dt = std::mem::take(&mut melting.pending);
-    let tree = material.tree();
-    let mesh = material.mesh();
-    let speeds: Vec<f64> = match melting.law {
-        MeltLaw::Rate(rate) => vec![rate; tree.node_count()],
-        law @ MeltLaw::Temperature { .. } => (0..tree.node_count())
-            .map(|i| {
-                let v = tree.mesh_vertex(i);
-                let world = if v != NONE {
-                    Some(body.positions[v as usize])
-                } else {
-                    mesh.locate(tree.node_position(i)).map(|(e, w)| {
-                        let s = mesh.elements()[e as usize];
-                        std::array::from_fn(|a| {
-                            (0..4)
-                                .map(|k| w[k] * body.positions[s[k] as usize][a])
-                                .sum()
-                        })
-                    })
-                };
-                world.map_or(0.0, |x| law.speed(heat.temperature(x)))
+    let world = |material: &MaterialBody<3>, i: usize| {
+        let (tree, mesh) = (material.tree(), material.mesh());
+        let v = tree.mesh_vertex(i);
+        if v != NONE {
+            return Some(body.positions[v as usize]);
+        }
+        mesh.locate(tree.node_position(i)).map(|(e, w)| {
+            let s = mesh.elements()[e as usize];
+            std::array::from_fn(|a| {
+                (0..4)
+                    .map(|k| w[k] * body.positions[s[k] as usize][a])
+                    .sum()
             })
-            .collect(),
+        })
     };
     let before = enclosed_volume(body);
-    let erosion = material.erode_at_nodes(&speeds, dt);
-    body.follow_remesh(material.mesh(), &erosion.remesh)
+    let Some(eroded) = erode(material, melting, heat, dt, &world) else {
+        return Ok(Released::default());
+    };
+    body.follow_remesh(material.mesh(), &eroded.remesh)
         .map_err(|e| SceneError::SolidSolver(format!("melting: {e}")))?;
-    let mut released = erosion.released;
-    if material_measure(material.mesh()) < GONE * melting.initial_volume.max(0.0) {
-        let rest = material.release_all();
-        released.positions.extend(rest.positions);
-        released.radii.extend(rest.radii);
-        released.vertices.extend(rest.vertices);
-        released.weights.extend(rest.weights);
-        melting.gone = true;
-    }
     let after = if melting.gone {
         0.0
     } else {
         enclosed_volume(body)
     };
     melting.melted += before - after;
+    let released = eroded.released;
     let interpolate = |field: &[[f64; 3]], k: usize| -> [f64; 3] {
         let (s, w) = (released.vertices[k], released.weights[k]);
         std::array::from_fn(|a| (0..4).map(|j| w[j] * field[s[j] as usize][a]).sum())
     };
-    let out = Released {
-        positions: (0..released.len())
-            .map(|k| interpolate(&body.positions, k))
-            .collect(),
-        velocities: (0..released.len())
-            .map(|k| interpolate(&body.velocities, k))
-            .collect(),
-        radii: released.radii.clone(),
-        volume: melting.particle_volume,
+    let positions = (0..released.len())
+        .map(|k| interpolate(&body.positions, k))
+        .collect();
+    let velocities = (0..released.len())
+        .map(|k| interpolate(&body.velocities, k))
+        .collect();
+    Ok(release(melting, positions, velocities, released.radii))
+}
+
+/// A melting rigid body's material space and bookkeeping.
+#[derive(Clone, Debug)]
+pub(crate) struct RigidMelting {
+    /// Its material: the mesh, level set and particles its surface,
+    /// mass and inertia come from.
+    pub(crate) material: Box<MaterialBody<3>>,
+    pub(crate) melting: Melting,
+    /// Its centre of mass in material space, m: a material point `X` is at
+    /// `x + R (X - centre)` in the world, for the body's pose `(x, R)`.
+    pub(crate) centre: Vector3<f64>,
+}
+
+/// Melts rigid body `b` of `rigids`, of density `density` (kg/m^3), for
+/// `dt` seconds under `heat`, as [`melt`] an elastic one: when the erosion
+/// is due, the body takes the new embedded surface with its mass, centre
+/// and inertia (every remaining point keeping its motion), and the
+/// released particles leave at the rigid motion where they are. Once its
+/// material is gone the body is taken out of play.
+pub(crate) fn melt_rigid(
+    rigids: &mut RigidWorld,
+    b: usize,
+    melting: &mut RigidMelting,
+    density: f64,
+    heat: &Heat,
+    dt: f64,
+) -> Result<Released, SceneError> {
+    let body = rigids.bodies()[b].clone();
+    let centre = melting.centre;
+    let world = |x: [f64; 3]| -> Vector3<f64> {
+        body.position + body.orientation * (Vector3::from(x) - centre)
     };
-    melting.released += melting.particle_volume * out.positions.len() as f64;
-    Ok(out)
+    let before = body.mass() / density;
+    let Some(eroded) = erode(
+        &mut melting.material,
+        &mut melting.melting,
+        heat,
+        dt,
+        &|material, i| Some(world(material.tree().node_position(i)).into()),
+    ) else {
+        return Ok(Released::default());
+    };
+    let released = eroded.released;
+    let positions: Vec<Vector3<f64>> = released.positions.iter().map(|&x| world(x)).collect();
+    let velocities = positions
+        .iter()
+        .map(|p| (body.velocity + body.angular_velocity.cross(&(p - body.position))).into())
+        .collect();
+    let positions = positions.into_iter().map(Into::into).collect();
+    let mut after = 0.0;
+    if !melting.melting.gone {
+        let (points, faces) = material_surface(&melting.material);
+        match rigids.reshape(b, &points, &faces, density, centre) {
+            Ok(moved) => {
+                melting.centre = moved;
+                after = rigids.bodies()[b].mass() / density;
+            }
+            // The material left encloses nothing: it has melted away.
+            Err(_) => melting.melting.gone = true,
+        }
+    }
+    if melting.melting.gone {
+        rigids.retire(b);
+    }
+    melting.melting.melted += before - after;
+    Ok(release(
+        &mut melting.melting,
+        positions,
+        velocities,
+        released.radii,
+    ))
 }
 
 #[cfg(test)]

@@ -13,7 +13,7 @@
 
 use crate::boundary::{Coverage, RigidCoupling};
 use crate::coupling::{self, Coupling, FluidForces};
-use crate::melting::{self, Heat, MeltLaw, MeltReport, Melting, Released};
+use crate::melting::{self, Heat, MeltLaw, MeltReport, Melting, Released, RigidMelting};
 use crate::options;
 use crate::spec::{ClothSpec, DeformableSpec, ElasticSpec, RigidSpec, ShellSpec};
 use crate::{SceneError, SceneSpec, ShapeSpec, TriangleMesh, build_shape};
@@ -125,8 +125,9 @@ pub struct MeltingState {
 /// Everything about the solids that evolves.
 #[derive(Clone, Debug, PartialEq, Default)]
 pub struct SolidsState {
-    /// The melting elastic volumes' material, in scene order (taken first:
-    /// their vertices are the material mesh's).
+    /// The melting elastic volumes' material, in scene order, then the
+    /// melting rigid bodies' (taken first: an elastic volume's vertices are
+    /// its material mesh's, a rigid body's surface is its material's).
     pub melting: Vec<MeltingState>,
     /// The elastic volumes, then the sheets, in scene order.
     pub bodies: Vec<SheetState>,
@@ -196,6 +197,8 @@ pub struct Solids {
     rigid_coupling: Vec<Coupling>,
     /// Each rigid body's density, kg/m^3.
     rigid_density: Vec<f64>,
+    /// Each rigid body's material space and melting, if it melts.
+    rigid_melting: Vec<Option<RigidMelting>>,
     /// The fluid's forces from the last coupled solve, for the next step.
     forces: FluidForces,
     /// Whether a two-way solid's velocity in the coupled solve leaves out
@@ -409,6 +412,7 @@ impl Solids {
             gravity,
             rigid_coupling: Vec::new(),
             rigid_density: Vec::new(),
+            rigid_melting: Vec::new(),
             forces: FluidForces::default(),
             coupling_correction: spec.coupling_correction,
             heat: Heat::new(
@@ -428,7 +432,8 @@ impl Solids {
         }
         for (i, r) in spec.rigids.iter().enumerate() {
             let at = format!("rigids[{i}]");
-            let body = rigid(&at, r, spec, meshes)?;
+            let (body, melting) = rigid(&at, r, spec, meshes)?;
+            solids.rigid_melting.push(melting);
             solids.rigid_step = solids.rigid_step.min(options::max_step(&at, r.max_step)?);
             solids.rigid.add(body);
             solids.rigid_names.push(r.name.clone());
@@ -548,7 +553,11 @@ impl Solids {
             let g = Vector3::from(self.gravity);
             for _ in 0..n {
                 let h = dt / n as f64;
-                for (body, f) in self.rigid.bodies_mut().iter_mut().zip(&self.forces.rigid) {
+                for (b, f) in self.forces.rigid.iter().enumerate() {
+                    if self.rigid.is_retired(b) {
+                        continue;
+                    }
+                    let body = &mut self.rigid.bodies_mut()[b];
                     let (force, torque) = (
                         Vector3::new(f[0], f[1], f[2]),
                         Vector3::new(f[3], f[4], f[5]),
@@ -614,6 +623,7 @@ impl Solids {
     /// Whether any solid melts.
     pub(crate) fn any_melting(&self) -> bool {
         self.volumes.iter().any(|v| v.melting.is_some())
+            || self.rigid_melting.iter().any(Option::is_some)
     }
 
     /// Seeds every melting body with the particles that become its liquid,
@@ -623,6 +633,13 @@ impl Solids {
             if let (Some(melting), Some(material)) = (&mut v.melting, &mut v.material) {
                 let at = format!("deformables[{i}]");
                 melting.seed(&at, material, dx, per_cell, 0x6d65_6c74 + i as u64)?;
+            }
+        }
+        for (i, m) in self.rigid_melting.iter_mut().enumerate() {
+            if let Some(m) = m {
+                let at = format!("rigids[{i}]");
+                let seed = 0x7269_6769 + i as u64;
+                m.melting.seed(&at, &mut m.material, dx, per_cell, seed)?;
             }
         }
         Ok(())
@@ -652,6 +669,20 @@ impl Solids {
             forces.resize(v.body.positions.len(), [0.0; 3]);
             out.push(released);
         }
+        for (b, m) in self.rigid_melting.iter_mut().enumerate() {
+            let Some(m) = m.as_mut().filter(|m| !m.melting.gone) else {
+                continue;
+            };
+            let density = self.rigid_density[b];
+            out.push(melting::melt_rigid(
+                &mut self.rigid,
+                b,
+                m,
+                density,
+                &self.heat,
+                dt,
+            )?);
+        }
         Ok(out)
     }
 
@@ -666,6 +697,16 @@ impl Solids {
                 }
                 r.melted += m.melted;
                 r.released += m.released;
+            }
+        }
+        for (b, m) in self.rigid_melting.iter().enumerate() {
+            if let Some(m) = m {
+                let r = report.get_or_insert_with(MeltReport::default);
+                if !m.melting.gone {
+                    r.solid_volume += self.rigid.bodies()[b].mass() / self.rigid_density[b];
+                }
+                r.melted += m.melting.melted;
+                r.released += m.melting.released;
             }
         }
         report
@@ -872,7 +913,7 @@ impl Solids {
         let mut forces = self.no_forces();
         if let Some(pressure) = pressure {
             for (b, body) in self.rigid.bodies().iter().enumerate() {
-                if self.rigid_coupling[b].feels_fluid() {
+                if self.rigid_coupling[b].feels_fluid() && !self.rigid.is_retired(b) {
                     let points: Vec<[f64; 3]> =
                         body.world_points().into_iter().map(Into::into).collect();
                     forces.rigid[b] = coupling::rigid_force(
@@ -913,21 +954,22 @@ impl Solids {
 
     /// Every solid, for output: elastic volumes, rigid bodies, then sheets.
     pub fn solids(&self) -> Vec<Solid> {
+        // Melted away: nothing is left to show.
+        let gone = |kind, name: &str| Solid {
+            kind,
+            name: name.to_string(),
+            vertices: Vec::new(),
+            velocities: Vec::new(),
+            elements: Vec::new(),
+            surface_vertices: Vec::new(),
+            surface_triangles: Vec::new(),
+            mass: 0.0,
+            momentum: [0.0; 3],
+            kinetic_energy: 0.0,
+        };
         let elastic = |b: &Elastic3, kind| {
             if b.is_gone() {
-                // Melted away: nothing is left to show.
-                return Solid {
-                    kind,
-                    name: b.name.clone(),
-                    vertices: Vec::new(),
-                    velocities: Vec::new(),
-                    elements: Vec::new(),
-                    surface_vertices: Vec::new(),
-                    surface_triangles: Vec::new(),
-                    mass: 0.0,
-                    momentum: [0.0; 3],
-                    kinetic_energy: 0.0,
-                };
+                return gone(kind, &b.name);
             }
             let (surface_vertices, faces) = b.body.surface();
             let masses = b.body.masses();
@@ -957,7 +999,17 @@ impl Solids {
             .iter()
             .map(|b| elastic(b, SolidKind::Deformable))
             .collect();
-        for (body, name) in self.rigid.bodies().iter().zip(&self.rigid_names) {
+        for (b, (body, name)) in self
+            .rigid
+            .bodies()
+            .iter()
+            .zip(&self.rigid_names)
+            .enumerate()
+        {
+            if self.rigid.is_retired(b) {
+                out.push(gone(SolidKind::Rigid, name));
+                continue;
+            }
             let world = body.world_points();
             let points: Vec<[f64; 3]> = world.iter().map(|p| (*p).into()).collect();
             let velocities = world
@@ -999,10 +1051,14 @@ impl Solids {
                 .filter_map(|v| match (&v.melting, &v.material) {
                     (Some(m), Some(material)) => Some(MeltingState {
                         material: material.snapshot(),
-                        volumes: [m.melted, m.released, f64::from(u8::from(m.gone)), m.pending],
+                        volumes: melting_numbers(m),
                     }),
                     _ => None,
                 })
+                .chain(self.rigid_melting.iter().flatten().map(|m| MeltingState {
+                    material: m.material.snapshot(),
+                    volumes: melting_numbers(&m.melting),
+                }))
                 .collect(),
             bodies: self
                 .volumes
@@ -1126,9 +1182,12 @@ impl Solids {
 
 impl Solids {
     /// Restores each melting body's material from `melting` (in the order of
-    /// [`Solids::state`]) and rebuilds the body on its mesh.
+    /// [`Solids::state`]) and rebuilds the body on its mesh: an elastic
+    /// volume's elements and surface, a rigid body's surface, mass and
+    /// inertia (its pose and motion are the state's to set).
     fn restore_melting(&mut self, melting: &[MeltingState]) -> Result<(), SceneError> {
-        let count = self.volumes.iter().filter(|v| v.melting.is_some()).count();
+        let count = self.volumes.iter().filter(|v| v.melting.is_some()).count()
+            + self.rigid_melting.iter().flatten().count();
         if melting.len() != count {
             return Err(SceneError::invalid(
                 "state.solids.melting",
@@ -1144,27 +1203,57 @@ impl Solids {
                 continue;
             };
             let Some(s) = states.next() else { break };
-            let [melted, released, gone, pending] = s.volumes;
-            let finite = [melted, released, pending].iter().all(|v| v.is_finite());
-            if !finite || pending < 0.0 || !(gone == 0.0 || gone == 1.0) {
-                return Err(SceneError::invalid(
-                    format!("state.solids.melting ({:?})", v.name),
-                    "needs finite volumes, a 0 or 1 for whether it is gone and a time not negative",
-                ));
-            }
-            material.restore(&s.material).map_err(|e| {
-                SceneError::invalid(
-                    format!("state.solids.melting ({:?})", v.name),
-                    e.to_string(),
-                )
-            })?;
+            let at = format!("state.solids.melting ({:?})", v.name);
+            restore_material(&at, material, m, s)?;
             v.body
                 .rebuild_on(material.mesh())
-                .map_err(|e| solid_error(&format!("state.solids.melting ({:?})", v.name), e))?;
-            (m.melted, m.released, m.gone, m.pending) = (melted, released, gone == 1.0, pending);
+                .map_err(|e| solid_error(&at, e))?;
+        }
+        for (b, m) in self.rigid_melting.iter_mut().enumerate() {
+            let Some(m) = m else { continue };
+            let Some(s) = states.next() else { break };
+            let at = format!("state.solids.melting ({:?})", self.rigid_names[b]);
+            restore_material(&at, &mut m.material, &mut m.melting, s)?;
+            if m.melting.gone {
+                self.rigid.retire(b);
+                continue;
+            }
+            let (points, faces) = melting::material_surface(&m.material);
+            m.centre = self
+                .rigid
+                .reshape(b, &points, &faces, self.rigid_density[b], m.centre)
+                .map_err(|e| solid_error(&at, e))?;
         }
         Ok(())
     }
+}
+
+/// A melting body's bookkeeping as numbers: volume melted and released,
+/// m^3; 1 once it has melted away (else 0); the time since it last eroded, s.
+fn melting_numbers(m: &Melting) -> [f64; 4] {
+    [m.melted, m.released, f64::from(u8::from(m.gone)), m.pending]
+}
+
+/// Restores a melting body's `material` and bookkeeping `m` from `state`.
+fn restore_material(
+    at: &str,
+    material: &mut MaterialBody<3>,
+    m: &mut Melting,
+    state: &MeltingState,
+) -> Result<(), SceneError> {
+    let [melted, released, gone, pending] = state.volumes;
+    let finite = [melted, released, pending].iter().all(|v| v.is_finite());
+    if !finite || pending < 0.0 || !(gone == 0.0 || gone == 1.0) {
+        return Err(SceneError::invalid(
+            at,
+            "needs finite volumes, a 0 or 1 for whether it is gone and a time not negative",
+        ));
+    }
+    material
+        .restore(&state.material)
+        .map_err(|e| SceneError::invalid(at, e.to_string()))?;
+    (m.melted, m.released, m.gone, m.pending) = (melted, released, gone == 1.0, pending);
+    Ok(())
 }
 
 /// Gives `body` what the fluid's `forces` (N per vertex) do over a step `h`:
@@ -1260,7 +1349,10 @@ fn deformable(
     let melting = d
         .melt
         .as_ref()
-        .map(|m| MeltLaw::parse(&format!("{at}.melt"), m).map(|law| Melting::new(law, &body)))
+        .map(|m| {
+            MeltLaw::parse(&format!("{at}.melt"), m)
+                .map(|law| Melting::new(law, melting::enclosed_volume(&body)))
+        })
         .transpose()?;
     if melting.is_some() && d.pinned_region.is_some() {
         return Err(SceneError::invalid(
@@ -1313,7 +1405,7 @@ fn rigid(
     r: &RigidSpec,
     spec: &SceneSpec,
     meshes: &[TriangleMesh],
-) -> Result<RigidBody, SceneError> {
+) -> Result<(RigidBody, Option<RigidMelting>), SceneError> {
     let mesh = mesh_at(at, r.mesh, meshes)?;
     // Closed and consistently oriented, or refused with what is wrong.
     TriangleMeshShape::new(&mesh.vertices, &mesh.triangles)
@@ -1321,13 +1413,65 @@ fn rigid(
     inside_domain(at, spec, &mesh.vertices)?;
     let material = rigid_material(r);
     material.validate().map_err(|e| solid_error(at, e))?;
-    let mut body = RigidBody::from_mesh(&mesh.vertices, &triangles_u32(at, mesh)?, r.density)
-        .map_err(|e| solid_error(at, e))?;
+    let (mut body, melting) = match &r.melt {
+        None => (
+            RigidBody::from_mesh(&mesh.vertices, &triangles_u32(at, mesh)?, r.density)
+                .map_err(|e| solid_error(at, e))?,
+            None,
+        ),
+        Some(melt) => {
+            let (body, melting) = melting_rigid(at, r, melt, meshes)?;
+            (body, Some(melting))
+        }
+    };
     body.restitution = material.restitution;
     body.friction = material.friction;
     body.velocity = vector3(&format!("{at}.velocity"), &r.velocity)?.into();
     body.angular_velocity = vector3(&format!("{at}.angular_velocity"), &r.angular_velocity)?.into();
-    Ok(body)
+    Ok((body, melting))
+}
+
+/// A melting rigid body: its mesh's material space on a lattice of the
+/// spec's spacing and levels, and the body bounded by the material's
+/// embedded surface (so that its mass is always its material's volume
+/// times its density, before and after every erosion).
+fn melting_rigid(
+    at: &str,
+    r: &RigidSpec,
+    melt: &crate::spec::MeltSpec,
+    meshes: &[TriangleMesh],
+) -> Result<(RigidBody, RigidMelting), SceneError> {
+    let law = MeltLaw::parse(&format!("{at}.melt"), melt)?;
+    let spacing = r.spacing.ok_or_else(|| {
+        SceneError::invalid(
+            format!("{at}.spacing"),
+            "a melting rigid body needs the spacing of its material lattice",
+        )
+    })?;
+    let resolution = options::lattice(at, spacing, r.levels.unwrap_or(0))?;
+    let shape = build_shape::<3>(
+        &ShapeSpec::Mesh {
+            mesh: r.mesh,
+            name: Some(r.name.clone()),
+        },
+        meshes,
+        &format!("{at}.mesh"),
+    )?;
+    let material = MaterialBody::from_shape(shape.as_ref(), resolution)
+        .map_err(|e| SceneError::invalid(format!("{at}.mesh"), e.to_string()))?;
+    let (points, faces) = melting::material_surface(&material);
+    let body = RigidBody::from_mesh(&points, &faces, r.density).map_err(|e| {
+        SceneError::invalid(
+            format!("{at}.mesh"),
+            format!("{e}; is the body thinner than the spacing {spacing} m?"),
+        )
+    })?;
+    let melting = RigidMelting {
+        material: Box::new(material),
+        melting: Melting::new(law, body.mass() / r.density),
+        centre: body.position,
+    };
+    Ok((body, melting))
 }
 
 fn shell(at: &str, s: &ShellSpec, meshes: &[TriangleMesh]) -> Result<Elastic3, SceneError> {

@@ -189,6 +189,18 @@ pub struct RigidSpec {
     /// `"one-way"` (it moves the fluid and feels nothing) or `"none"`.
     #[serde(default = "two_way")]
     pub coupling: String,
+    /// How it melts (`None`: it does not). A melting rigid body carries a
+    /// material mesh, as an elastic one does, for its surface and its
+    /// liquid; its dynamics stay rigid.
+    #[serde(default)]
+    pub melt: Option<MeltSpec>,
+    /// A melting body's material lattice: the side of its cubes, m.
+    #[serde(default)]
+    pub spacing: Option<f64>,
+    /// A melting body's material lattice: red refinement levels toward its
+    /// surface.
+    #[serde(default)]
+    pub levels: Option<i64>,
 }
 
 /// A thin sheet's material.
@@ -467,6 +479,12 @@ pub struct SmokeSourceSpec {
 }
 
 impl SceneSpec {
+    /// Whether a solid of the scene melts (its fluid is then a liquid).
+    pub fn melts(&self) -> bool {
+        self.deformables.iter().any(|d| d.melt.is_some())
+            || self.rigids.iter().any(|r| r.melt.is_some())
+    }
+
     /// Parses the JSON form.
     pub fn from_json(text: &str) -> Result<Self, crate::SceneError> {
         serde_json::from_str(text).map_err(|e| crate::SceneError::Format(e.to_string()))

@@ -154,7 +154,7 @@ impl<const D: usize> World<D> {
         let parameters = gas_parameters(&spec, gravity, walls)?;
         options::time_step(spec.cfl, spec.max_time_step, spec.max_steps_per_frame)?;
         // Melting makes liquid: a melting scene's fluid is a liquid.
-        let melting = spec.deformables.iter().any(|d| d.melt.is_some());
+        let melting = spec.melts();
         let liquid_scene = !spec.liquids.is_empty() || !spec.liquid_sources.is_empty() || melting;
         let fire_scene = spec.fire.is_some()
             || !spec.fuels.is_empty()

@@ -21,31 +21,19 @@ pub struct Ground {
     pub friction: f64,
 }
 
-/// A rigid body.
-#[derive(Clone, Debug)]
-pub struct RigidBody {
+/// Mass, centre of mass and inertia of a closed surface of uniform
+/// density, and its vertices about the centre.
+struct MassProperties {
     mass: f64,
+    centre: Vector3<f64>,
     inertia: Matrix3<f64>,
-    pub(crate) points: Vec<Vector3<f64>>,
-    pub(crate) triangles: Vec<[u32; 3]>,
-    /// Coefficient of restitution against other bodies, in `[0, 1]`.
-    pub restitution: f64,
-    /// Coefficient of friction against other bodies.
-    pub friction: f64,
-    /// Centre of mass, m.
-    pub position: Vector3<f64>,
-    /// Orientation.
-    pub orientation: UnitQuaternion<f64>,
-    /// Velocity of the centre of mass, m/s.
-    pub velocity: Vector3<f64>,
-    /// Angular velocity, rad/s (world frame).
-    pub angular_velocity: Vector3<f64>,
+    points: Vec<Vector3<f64>>,
 }
 
-impl RigidBody {
-    /// The body of density `density` bounded by the closed, outward-oriented
-    /// triangle mesh (`vertices`, `triangles`), at rest where the mesh is.
-    pub fn from_mesh(
+impl MassProperties {
+    /// By the divergence theorem over the tetrahedra joining each triangle
+    /// to the origin (Mirtich 1996).
+    fn of_mesh(
         vertices: &[[f64; 3]],
         triangles: &[[u32; 3]],
         density: f64,
@@ -84,22 +72,89 @@ impl RigidBody {
         }
         let centre = first / volume;
         let covariance = density * (second - volume * centre * centre.transpose());
-        let inertia = Matrix3::identity() * covariance.trace() - covariance;
         Ok(Self {
             mass: density * volume,
-            inertia,
+            centre,
+            inertia: Matrix3::identity() * covariance.trace() - covariance,
             points: vertices
                 .iter()
                 .map(|&x| Vector3::from(x) - centre)
                 .collect(),
+        })
+    }
+}
+
+/// A rigid body.
+#[derive(Clone, Debug)]
+pub struct RigidBody {
+    mass: f64,
+    inertia: Matrix3<f64>,
+    pub(crate) points: Vec<Vector3<f64>>,
+    pub(crate) triangles: Vec<[u32; 3]>,
+    /// Coefficient of restitution against other bodies, in `[0, 1]`.
+    pub restitution: f64,
+    /// Coefficient of friction against other bodies.
+    pub friction: f64,
+    /// Centre of mass, m.
+    pub position: Vector3<f64>,
+    /// Orientation.
+    pub orientation: UnitQuaternion<f64>,
+    /// Velocity of the centre of mass, m/s.
+    pub velocity: Vector3<f64>,
+    /// Angular velocity, rad/s (world frame).
+    pub angular_velocity: Vector3<f64>,
+}
+
+impl RigidBody {
+    /// The body of density `density` bounded by the closed, outward-oriented
+    /// triangle mesh (`vertices`, `triangles`), at rest where the mesh is.
+    pub fn from_mesh(
+        vertices: &[[f64; 3]],
+        triangles: &[[u32; 3]],
+        density: f64,
+    ) -> Result<Self, SolidError> {
+        let shape = MassProperties::of_mesh(vertices, triangles, density)?;
+        Ok(Self {
+            mass: shape.mass,
+            inertia: shape.inertia,
+            points: shape.points,
             triangles: triangles.to_vec(),
             restitution: 0.0,
             friction: 0.5,
-            position: centre,
+            position: shape.centre,
             orientation: UnitQuaternion::identity(),
             velocity: Vector3::zeros(),
             angular_velocity: Vector3::zeros(),
         })
+    }
+
+    /// Gives the body a new surface (`vertices`, `triangles`), closed and
+    /// outward, of density `density`: a melting body's, after its material
+    /// has eroded. The vertices are in a frame that is the body's up to a
+    /// translation (its material space), where the centre of mass was at
+    /// `centre`; returns where it is now in that frame.
+    ///
+    /// Every point of the material that remains keeps its place and its
+    /// velocity `v + omega x r`: the centre moves to the new centre of mass,
+    /// its velocity takes the rigid motion there, the spin is kept, and mass
+    /// and inertia are those of the new surface. What is gone takes its own
+    /// momentum with it.
+    pub fn reshape(
+        &mut self,
+        vertices: &[[f64; 3]],
+        triangles: &[[u32; 3]],
+        density: f64,
+        centre: Vector3<f64>,
+    ) -> Result<Vector3<f64>, SolidError> {
+        let shape = MassProperties::of_mesh(vertices, triangles, density)?;
+        let moved = self.orientation * (shape.centre - centre);
+        self.position += moved;
+        self.velocity += self.angular_velocity.cross(&moved);
+        self.mass = shape.mass;
+        self.inertia = shape.inertia;
+        self.points = shape.points;
+        self.triangles = triangles.to_vec();
+        Ok(shape.centre)
     }
 
     /// Mass, kg.

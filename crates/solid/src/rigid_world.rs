@@ -160,6 +160,8 @@ pub struct RigidWorld {
     /// Points of each body's surface tested for contact (body frame): see
     /// [`surface_samples`].
     samples: Vec<Vec<Vector3<f64>>>,
+    /// Bodies taken out of play (melted away): they neither move nor touch.
+    retired: Vec<bool>,
     ground: Option<Ground>,
     /// Kinematic objects: they move at their own velocities, unaffected.
     pub colliders: Vec<Collider>,
@@ -184,19 +186,69 @@ impl RigidWorld {
 
     /// Adds a body; returns its index.
     pub fn add(&mut self, body: RigidBody) -> usize {
+        let (shape, convex, size, samples) = Self::geometry(&body);
+        self.shapes.push(shape);
+        self.convex.push(convex);
+        self.sizes.push(size);
+        self.samples.push(samples);
+        self.retired.push(false);
+        self.bodies.push(body);
+        self.bodies.len() - 1
+    }
+
+    /// What contact needs of a body's surface: its collider, its convex
+    /// shape if it is convex, its size and its sample points.
+    #[allow(clippy::type_complexity)]
+    fn geometry(
+        body: &RigidBody,
+    ) -> (
+        Option<Collider>,
+        Option<ConvexShape>,
+        f64,
+        Vec<Vector3<f64>>,
+    ) {
         let local: Vec<[f64; 3]> = body.points.iter().map(|p| [p.x, p.y, p.z]).collect();
         // A mesh parry refuses (it was validated as closed) only loses
         // body-body contact for this body; ground and colliders still work.
         let shape = Collider::mesh(&local, &body.triangles, Isometry3::identity()).ok();
         let size = body.points.iter().map(|p| p.norm()).fold(0.0, f64::max);
-        self.sizes.push(size);
         let samples = surface_samples(&body.points, &body.triangles, SAMPLE_SPACING * size);
-        self.convex
-            .push(ConvexShape::of_mesh(&body.points, &body.triangles));
-        self.samples.push(samples);
-        self.bodies.push(body);
-        self.shapes.push(shape);
-        self.bodies.len() - 1
+        let convex = ConvexShape::of_mesh(&body.points, &body.triangles);
+        (shape, convex, size, samples)
+    }
+
+    /// Gives body `b` a new surface ([`RigidBody::reshape`]: `vertices` in
+    /// its material frame, where its centre of mass was at `centre`) and
+    /// contact the new shape; returns the new centre in that frame.
+    pub fn reshape(
+        &mut self,
+        b: usize,
+        vertices: &[[f64; 3]],
+        triangles: &[[u32; 3]],
+        density: f64,
+        centre: Vector3<f64>,
+    ) -> Result<Vector3<f64>, crate::SolidError> {
+        let centre = self.bodies[b].reshape(vertices, triangles, density, centre)?;
+        let (shape, convex, size, samples) = Self::geometry(&self.bodies[b]);
+        self.shapes[b] = shape;
+        self.convex[b] = convex;
+        self.sizes[b] = size;
+        self.samples[b] = samples;
+        Ok(centre)
+    }
+
+    /// Takes body `b` out of play (it has melted away): from now on it
+    /// stays where it is and nothing meets it. Its index stays its own.
+    pub fn retire(&mut self, b: usize) {
+        self.retired[b] = true;
+        let body = &mut self.bodies[b];
+        body.velocity = Vector3::zeros();
+        body.angular_velocity = Vector3::zeros();
+    }
+
+    /// Whether body `b` is out of play.
+    pub fn is_retired(&self, b: usize) -> bool {
+        self.retired[b]
     }
 
     /// The bodies.
@@ -212,6 +264,9 @@ impl RigidWorld {
     /// Body `b` as a collider where it is now, moving as it moves (for
     /// deformable bodies and cloth to collide with).
     pub fn collider(&self, b: usize) -> Option<Collider> {
+        if self.retired[b] {
+            return None;
+        }
         let body = &self.bodies[b];
         let mut c = self.shapes[b].clone()?;
         c.pose = Isometry3::from_parts(Translation3::from(body.position), body.orientation);
@@ -256,6 +311,9 @@ impl RigidWorld {
             .collect();
         let mut out = Vec::new();
         for (i, body) in self.bodies.iter().enumerate() {
+            if self.retired[i] {
+                continue;
+            }
             let touching = ALLOWED_PENETRATION * self.sizes[i];
             // The separating axis against each convex body, when this one is
             // convex too, found once per pair.
@@ -300,7 +358,7 @@ impl RigidWorld {
                     let Some(shape) = &self.shapes[j] else {
                         continue;
                     };
-                    if j == i {
+                    if j == i || self.retired[j] {
                         continue;
                     }
                     let (gap, normal) = shape.signed_distance(
@@ -498,8 +556,10 @@ impl RigidWorld {
         if !collisions.is_empty() {
             self.resolve(&collisions, &motions, &none, dt, false, None);
         }
-        for b in &mut self.bodies {
-            b.velocity += gravity * dt;
+        for (b, retired) in self.bodies.iter_mut().zip(&self.retired) {
+            if !retired {
+                b.velocity += gravity * dt;
+            }
         }
         let mut contacts = self.contacts(dt, &gravity);
         for c in &mut contacts {

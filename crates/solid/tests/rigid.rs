@@ -393,3 +393,75 @@ fn a_ball_in_the_world_rebounds_to_e_squared_of_its_height_at_the_default_step()
         );
     }
 }
+
+/// A spinning, tumbling box that loses its upper part (a melting body, in
+/// its material frame) keeps the motion of every point of what remains:
+/// rigid kinematics, `v(x) = v_cm + omega x (x - x_cm)`; its mass,
+/// centre and inertia are the remaining box's (the parallel-axis theorem
+/// moves the centre by half the height lost).
+#[test]
+fn a_reshaped_body_keeps_the_motion_of_what_remains() {
+    let (v, t) = cube(0.4);
+    let mut body = RigidBody::from_mesh(&v, &t, 900.0).unwrap();
+    let material_centre = body.position;
+    body.position = Vector3::new(1.0, 2.0, 3.0);
+    body.orientation = nalgebra::UnitQuaternion::from_euler_angles(0.3, -0.7, 1.1);
+    body.velocity = Vector3::new(0.5, -1.0, 0.25);
+    body.angular_velocity = Vector3::new(2.0, -1.0, 3.0);
+    let to_world = |b: &RigidBody, centre: Vector3<f64>, x: [f64; 3]| {
+        b.position + b.orientation * (Vector3::from(x) - centre)
+    };
+    let velocity_at =
+        |b: &RigidBody, p: Vector3<f64>| b.velocity + b.angular_velocity.cross(&(p - b.position));
+    // The remaining box: the lower 0.3 m of the 0.4 m.
+    let (left, lt) = meltburn_mesh::primitives::box_surface([0.0; 3], [0.4, 0.3, 0.4]);
+    let corner = [0.4, 0.3, 0.0];
+    let before_place = to_world(&body, material_centre, corner);
+    let before_speed = velocity_at(&body, before_place);
+    let spin = body.angular_velocity;
+    let centre = body.reshape(&left, &lt, 900.0, material_centre).unwrap();
+    assert!((centre - Vector3::new(0.2, 0.15, 0.2)).norm() < 1e-12);
+    let after_place = to_world(&body, centre, corner);
+    assert!((after_place - before_place).norm() < 1e-12);
+    assert!((velocity_at(&body, after_place) - before_speed).norm() < 1e-12);
+    assert_eq!(body.angular_velocity, spin);
+    let mass = 900.0 * 0.4 * 0.3 * 0.4;
+    assert!((body.mass() - mass).abs() < 1e-10);
+    // A box's inertia about its centre: m (b^2 + c^2) / 12 about each axis.
+    let expected = [
+        mass * (0.3f64.powi(2) + 0.4f64.powi(2)) / 12.0,
+        mass * (0.4f64.powi(2) + 0.4f64.powi(2)) / 12.0,
+        mass * (0.4f64.powi(2) + 0.3f64.powi(2)) / 12.0,
+    ];
+    for (a, e) in expected.iter().enumerate() {
+        assert!(
+            (body.inertia()[(a, a)] - e).abs() < 1e-12,
+            "{}",
+            body.inertia()
+        );
+    }
+}
+
+/// A body taken out of play neither falls nor holds anything up: a box
+/// dropped onto a retired one hanging in the air falls through it to the
+/// floor.
+#[test]
+fn a_retired_body_neither_moves_nor_meets_anything() {
+    let mut world = RigidWorld::new(Some(floor(0.5)));
+    for height in [0.2, 0.5] {
+        let (v, t) = cube(0.2);
+        let mut body = RigidBody::from_mesh(&v, &t, 500.0).unwrap();
+        body.position = Vector3::new(0.0, height, 0.0);
+        world.add(body);
+    }
+    let hanging = world.bodies()[0].position;
+    world.retire(0);
+    assert!(world.is_retired(0) && !world.is_retired(1));
+    assert!(world.collider(0).is_none());
+    for _ in 0..300 {
+        world.step(1.0 / 200.0, Vector3::new(0.0, -9.81, 0.0));
+    }
+    assert_eq!(world.bodies()[0].position, hanging);
+    let resting = world.bodies()[1].position.y;
+    assert!((resting - 0.1).abs() < 2e-3, "{resting}");
+}
