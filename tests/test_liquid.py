@@ -177,3 +177,79 @@ def test_air_particles_caught_in_sloshing_water_do_not_eat_it():
     while sim.time < 3.0:
         sim.step()
     assert sim.liquid_volume() == pytest.approx(volume, rel=0.02)
+
+
+def _hot_pour() -> mb.Scene:
+    """A 2D nozzle pouring water at 350 K into a pool at 290 K."""
+    scene = mb.Scene(
+        lower=(0, 0),
+        upper=(1, 1),
+        resolution=(32, 32),
+        walls="closed",
+        gas=mb.Gas(ambient_temperature=280.0),
+    )
+    scene.add_liquid(mb.shapes.box((-1, -1), (2, 0.3)), temperature=290.0)
+    scene.add_liquid_source(
+        mb.shapes.box((0.45, 0.8), (0.55, 0.9)), velocity=(0.0, -1.5), temperature=350.0
+    )
+    return scene
+
+
+def test_hot_water_poured_into_a_cold_pool_carries_its_heat():
+    """The liquid's temperature is carried with it, T_t + u . grad T = 0
+    (Losasso et al. 2006, Figures 8 and 9: hot water injected into a scene):
+    the nozzle's cells hold 350 K, the jet brings 350 K water into the 290 K
+    pool, and transport makes no temperature outside the range it was given.
+    The felt temperature (what melts solids) is the liquid's in the liquid
+    and the air's ambient elsewhere."""
+    sim = mb.Simulation(_hot_pour())
+    start = sim.fields()
+    assert start["liquid_temperature"][:, :5].max() == pytest.approx(290.0)
+    assert start["liquid_temperature"][15, 27] == pytest.approx(350.0)
+    while sim.time < 0.4:
+        sim.step()
+    fields = sim.fields()
+    carried, felt = fields["liquid_temperature"], fields["temperature"]
+    assert carried.min() >= 280.0 - 1e-3 and carried.max() <= 350.0 + 1e-3
+    assert carried[15, 27] == pytest.approx(350.0)
+    # Where the jet meets the pool, below the nozzle: warmed by the jet.
+    pool = fields["liquid_phi"] < 0
+    below = np.zeros_like(pool)
+    below[13:19, :9] = True
+    assert carried[pool & below].max() > 330.0
+    # Far from the jet, the pool keeps its own temperature.
+    assert carried[:4, :4].max() == pytest.approx(290.0, abs=0.5)
+    air = fields["liquid_phi"] > sim.scene.dx
+    assert np.all(felt[air] == 280.0)
+    deep = fields["liquid_phi"] < -sim.scene.dx
+    np.testing.assert_allclose(felt[deep], carried[deep], atol=1e-3)
+
+
+def test_resume_of_a_run_with_a_warm_liquid_repeats_it(tmp_path):
+    whole, resumed = tmp_path / "whole", tmp_path / "resumed"
+    mb.Simulation(_hot_pour()).run(frames=4, out=whole, progress=False)
+    mb.Simulation(_hot_pour()).run(frames=2, out=resumed, progress=False)
+    mb.Simulation(_hot_pour()).run(frames=4, out=resumed, resume=True, progress=False)
+    for frame in ("frame_0003.vti", "frame_0004.vti"):
+        a, _, _ = read_vti(whole / frame)
+        b, _, _ = read_vti(resumed / frame)
+        np.testing.assert_array_equal(a["temperature"], b["temperature"])
+        np.testing.assert_array_equal(a["liquid_phi"], b["liquid_phi"])
+
+
+def test_bad_liquid_temperatures_are_refused():
+    scene = tank()
+    with pytest.raises(ValueError, match="liquid temperature must be positive"):
+        scene.add_liquid(mb.shapes.box((0.3, 0, 0), (0.4, 0.1, 0.3)), temperature=-5.0)
+    with pytest.raises(ValueError, match="liquid source temperature"):
+        scene.add_liquid_source(
+            mb.shapes.box((0.3, 0, 0), (0.4, 0.1, 0.3)),
+            velocity=(0, 0, 0),
+            temperature=float("nan"),
+        )
+    sim = mb.Simulation(_hot_pour())
+    state = sim.state()
+    state["liquid_temperature"] = state["liquid_temperature"].copy()
+    state["liquid_temperature"][3, 3] = -1.0
+    with pytest.raises(ValueError, match="temperature"):
+        sim.set_state(state)

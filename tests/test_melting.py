@@ -88,6 +88,38 @@ def test_the_temperature_law_melts_at_its_rate_above_the_melting_point_only():
     assert cold == start
 
 
+def test_a_ball_under_warm_water_melts_at_the_water_s_rate_and_one_in_cold_air_stays():
+    """Melting under water feels the water's temperature (Losasso et al. 2006,
+    Figure 13: ice in warm water), in the air the air's: in 330 K water with
+    T_melt = 320 K and c = 5e-3 m/(s K), a submerged ball melts at 0.05 m/s
+    and keeps 4/3 pi (R0 - v t)^3 within 2% (measured 0.5%) at 10 or more
+    of its finest cells across; a ball above the water, in 300 K air, loses
+    nothing at all."""
+    scene = _empty_box(gravity=(0, 0, 0), gas=mb.Gas(ambient_temperature=300.0))
+    scene.add_liquid(mb.shapes.box((0, 0, 0), (1, 0.8, 1)), temperature=330.0)
+    law = mb.Melt(melt_temperature=320.0, coefficient=5e-3)
+    radius = 0.2
+    _ball(scene, law, radius, levels=2)
+    scene.add_deformable(
+        mb.shapes.sphere((0.5, 0.9, 0.5), 0.07),
+        material=mb.Elastic(youngs_modulus=1e5, density=900),
+        spacing=1 / 16,
+        levels=1,
+        melt=law,
+        coupling="none",
+        name="dry",
+    )
+    sim = mb.Simulation(scene)
+    dry = sim.solids[1].volume()
+    for frame in range(1, 4):
+        sim.run(frames=frame, fps=5, progress=False)
+        t = frame / 5
+        assert 2 * (radius - 0.05 * t) * 32 >= 10
+        exact = 4 / 3 * math.pi * (radius - 0.05 * t) ** 3
+        assert sim.solids[0].volume() == pytest.approx(exact, rel=0.02)
+        assert sim.solids[1].volume() == dry
+
+
 def test_a_cube_over_a_hot_plate_melts_from_below():
     """Heat from a hot plate (Losasso et al. 2006, Figure 10): the cube's
     bottom, inside the plate's hot region, recedes; its top, in the cool air,

@@ -118,10 +118,12 @@ class FuelSource:
 
 @dataclass(frozen=True)
 class LiquidSource:
-    """A region kept full of liquid flowing at ``velocity`` (m/s)."""
+    """A region kept full of liquid flowing at ``velocity`` (m/s), at
+    ``temperature`` (K; ``None``: the ambient temperature)."""
 
     shape: Shape
     velocity: tuple[float, ...]
+    temperature: float | None = None
 
 
 @dataclass(frozen=True)
@@ -334,6 +336,8 @@ class Scene:
         self.obstacles: list[Shape] = []
         self.smoke_sources: list[SmokeSource] = []
         self.liquids: list[Shape] = []
+        # Each liquid's temperature at the start, K (None: the ambient one).
+        self.liquid_temperatures: list[float | None] = []
         self.liquid_sources: list[LiquidSource] = []
         self.fuels: list[Shape] = []
         self.ignitions: list[Shape] = []
@@ -370,20 +374,44 @@ class Scene:
         if self.has_liquid:
             raise SceneError("a scene cannot hold both liquid and fire yet")
 
-    def add_liquid(self, shape: Shape) -> Shape:
-        """Fills ``shape`` with liquid at rest at the start; returns it."""
+    def add_liquid(self, shape: Shape, temperature: float | None = None) -> Shape:
+        """Fills ``shape`` with liquid at rest at the start; returns it.
+
+        With a ``temperature`` (K) here or on a source, the liquid carries a
+        temperature: advected with it, neither diffused nor exchanged with
+        the solids, so hot water stays hot. Melting bodies feel it where they
+        are in the liquid. Liquid given none is at the gas's
+        ``ambient_temperature``."""
         self._check_shape("liquid", shape)
         self._no_liquid_with_gas()
+        if temperature is not None:
+            temperature = positive("liquid temperature", temperature, " K")
         self.liquids.append(shape)
+        self.liquid_temperatures.append(temperature)
         return shape
 
-    def add_liquid_source(self, shape: Shape, velocity: Sequence[float]) -> LiquidSource:
-        """Adds a region kept full of liquid flowing at ``velocity`` (m/s); returns it."""
+    def add_liquid_source(
+        self, shape: Shape, velocity: Sequence[float], temperature: float | None = None
+    ) -> LiquidSource:
+        """Adds a region kept full of liquid flowing at ``velocity`` (m/s), at
+        ``temperature`` (K; as for ``add_liquid``); returns it."""
         self._check_shape("liquid source", shape)
         self._no_liquid_with_gas()
-        source = LiquidSource(shape, vector("liquid source velocity", velocity, self.dimension))
+        if temperature is not None:
+            temperature = positive("liquid source temperature", temperature, " K")
+        source = LiquidSource(
+            shape, vector("liquid source velocity", velocity, self.dimension), temperature
+        )
         self.liquid_sources.append(source)
         return source
+
+    @property
+    def liquid_has_temperature(self) -> bool:
+        """Whether the liquid carries a temperature: a liquid or a source
+        was given one."""
+        return any(t is not None for t in self.liquid_temperatures) or any(
+            s.temperature is not None for s in self.liquid_sources
+        )
 
     @property
     def has_liquid(self) -> bool:
@@ -398,8 +426,9 @@ class Scene:
 
     def add_heat(self, shape: Shape, temperature: float) -> Heat:
         """Holds the region ``shape`` at ``temperature`` (K): a hot plate, a warm
-        band. Melting solids feel the hottest region their surface is in, and
-        the gas's ambient temperature elsewhere. Returns it."""
+        band. Melting solids feel the hottest region their surface is in, else
+        the liquid's temperature under water, else the gas's ambient
+        temperature. Returns it."""
         self._check_shape("heat", shape)
         heat = Heat(shape, positive("heat temperature", temperature, " K"))
         self.heats.append(heat)
@@ -807,9 +836,17 @@ class Scene:
             "liquids": [shape.spec(meshes) for shape in self.liquids],
             "liquid_sources": [
                 {"shape": s.shape.spec(meshes), "velocity": list(s.velocity)}
+                # Only sources with a temperature say so (other scenes'
+                # descriptions stay as they were).
+                | ({} if s.temperature is None else {"temperature": s.temperature})
                 for s in self.liquid_sources
             ],
         }
+        if any(t is not None for t in self.liquid_temperatures):
+            ambient = self.gas.ambient_temperature
+            spec["liquid_temperatures"] = [
+                ambient if t is None else t for t in self.liquid_temperatures
+            ]
         if self.has_fire:
             spec["fire"] = part_spec(self.fire)
             spec["fuels"] = [shape.spec(meshes) for shape in self.fuels]

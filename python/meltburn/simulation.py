@@ -108,7 +108,12 @@ class Simulation:
         entry along it), and per cell ``density``, ``temperature`` (K),
         ``pressure`` (Pa) and the obstacles' ``solid`` mask; for fire also the
         fuel's level set ``fuel_phi`` (m, negative in fuel) and the flame's
-        ``emission`` in [0, 1]; for liquids ``liquid_phi`` instead of smoke."""
+        ``emission`` in [0, 1]; for liquids ``liquid_phi`` instead of smoke,
+        with ``liquid_temperature`` (K) when the liquid carries one, and
+        ``temperature`` (K) when it does or the scene has heat regions: what
+        a melting body would feel at each cell (the hottest heat region
+        there, else the liquid's temperature in the liquid, else the ambient
+        one)."""
         return dict(self._world.fields())
 
     def state(self) -> dict:
@@ -214,12 +219,16 @@ class Simulation:
 
         With ``out``, writes per frame ``frame_NNNN.vti`` (smoke density and
         temperature; for fire also the fuel's level set ``fuel_phi`` and the
-        ``flame`` emission in [0, 1]; for liquids the liquid's level set;
-        velocity, pressure, obstacles),
+        ``flame`` emission in [0, 1]; for liquids the liquid's level set,
+        and the felt ``temperature`` where ``fields()`` has one; velocity,
+        pressure, obstacles),
         ``obstacles.ply`` (once: they do not move), for liquids ``frame_NNNN_liquid.ply`` (the
         surface) and ``frame_NNNN_droplets.ply`` (points with radius ``pscale``),
         for each solid ``frame_NNNN_solid_NAME.ply`` (its surface; vertex ids
-        stay the same from frame to frame) and for elastic volumes
+        stay the same from frame to frame, except for a melting body, whose
+        surface is remeshed as it recedes: each frame's mesh stands alone,
+        matched to the body by NAME, and empty once it has melted away) and
+        for elastic volumes
         ``frame_NNNN_solid_NAME.vtu`` (the tetrahedra, with velocities),
         the ParaView index ``fields.pvd``, ``scene.json`` and a checkpoint in
         ``checkpoint/``; and ``frame_NNNN.vdb`` (density and temperature, and
@@ -405,6 +414,8 @@ class Simulation:
         }
         if liquid:
             cells["liquid_phi"] = fields["liquid_phi"]
+            if "temperature" in fields:
+                cells["temperature"] = fields["temperature"]
         else:
             cells["density"] = fields["density"]
             cells["temperature"] = fields["temperature"]

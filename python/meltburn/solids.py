@@ -49,9 +49,11 @@ class Melt:
     temperature ``T`` it feels is above ``melt_temperature`` (K). Give
     either ``rate``, or ``melt_temperature`` and ``coefficient``.
 
-    The temperature is that of the scene's heat regions (``Scene.add_heat``)
-    where the surface is inside one, and the gas's ambient temperature
-    elsewhere. What melts becomes liquid, volume for volume.
+    The temperature is that of the hottest of the scene's heat regions
+    (``Scene.add_heat``) where the surface is inside one, else the liquid's
+    own where the surface is under a liquid given a temperature
+    (``Scene.add_liquid(temperature=)``), else the gas's ambient
+    temperature. What melts becomes liquid, volume for volume.
     """
 
     rate: float | None = None

@@ -219,6 +219,9 @@ fn fields_of<'py, const D: usize>(
     if let Some(fire) = world.fire() {
         out.set_item("emission", to_numpy(py, fire.emission().into_vec(), cells)?)?;
     }
+    if let Some(felt) = world.felt_temperature() {
+        out.set_item("temperature", to_numpy(py, felt.into_vec(), cells)?)?;
+    }
     let solid = world.fluid().solid();
     out.set_item("solid", to_numpy(py, solid.as_slice().to_vec(), cells)?)?;
     out.set_item(

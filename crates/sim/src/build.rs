@@ -78,9 +78,13 @@ pub(crate) fn liquid<const D: usize>(
                 "must be finite",
             ));
         }
-        sources.push(LiquidSource { shape, velocity });
+        sources.push(LiquidSource {
+            shape,
+            velocity,
+            temperature: s.temperature,
+        });
     }
-    let (liquid, covered) = Liquid::new(
+    let (mut liquid, covered) = Liquid::new(
         grid,
         parameters,
         &refs(&initial),
@@ -88,6 +92,7 @@ pub(crate) fn liquid<const D: usize>(
         obstacle_distance.clone(),
         &sources,
     )?;
+    carry_temperature(spec, &initial, &mut liquid)?;
     let wet = liquid
         .phi()
         .as_slice()
@@ -107,6 +112,56 @@ pub(crate) fn liquid<const D: usize>(
         ));
     }
     Ok((liquid, covered))
+}
+
+/// The liquid's temperature, if the scene gives its liquid or a source
+/// one: each of the `initial` liquids at its own, the rest at the gas's
+/// ambient temperature.
+fn carry_temperature<const D: usize>(
+    spec: &SceneSpec,
+    initial: &[Box<dyn SignedDistance<D>>],
+    liquid: &mut Liquid<D>,
+) -> Result<(), SceneError> {
+    let sourced = spec.liquid_sources.iter().any(|s| s.temperature.is_some());
+    if spec.liquid_temperatures.is_none() && !sourced {
+        return Ok(());
+    }
+    let ambient = spec.gas.ambient_temperature;
+    let temperatures = spec
+        .liquid_temperatures
+        .clone()
+        .unwrap_or_else(|| vec![ambient; initial.len()]);
+    if temperatures.len() != initial.len() {
+        return Err(SceneError::invalid(
+            "liquid_temperatures",
+            format!(
+                "gives {} temperatures for {} liquids: give one per liquid",
+                temperatures.len(),
+                initial.len()
+            ),
+        ));
+    }
+    let at = |what: String, t: f64| -> Result<f64, SceneError> {
+        if t.is_finite() && t > 0.0 {
+            Ok(t)
+        } else {
+            Err(SceneError::invalid(
+                what,
+                format!("must be a positive temperature in K, got {t}"),
+            ))
+        }
+    };
+    let mut regions: Vec<(&dyn SignedDistance<D>, f64)> = Vec::with_capacity(initial.len());
+    for (i, (shape, &t)) in initial.iter().zip(&temperatures).enumerate() {
+        regions.push((shape.as_ref(), at(format!("liquid_temperatures[{i}]"), t)?));
+    }
+    for (i, s) in spec.liquid_sources.iter().enumerate() {
+        if let Some(t) = s.temperature {
+            at(format!("liquid_sources[{i}].temperature"), t)?;
+        }
+    }
+    liquid.carry_temperature(ambient, &regions)?;
+    Ok(())
 }
 
 /// The fire of a fire scene, and how many cells each obstacle covers.

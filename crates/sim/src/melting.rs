@@ -76,9 +76,9 @@ impl MeltLaw {
         }
     }
 
-    /// The fastest it melts anywhere under `heat`, m/s.
-    fn fastest(&self, heat: &Heat) -> f64 {
-        self.speed(heat.hottest())
+    /// The fastest it melts anywhere under `felt`, m/s.
+    fn fastest(&self, felt: &Felt) -> f64 {
+        self.speed(felt.hottest())
     }
 
     /// The melting speed at temperature `t`, m/s.
@@ -142,9 +142,19 @@ impl Heat {
             .fold(self.ambient, f64::max)
     }
 
-    /// The temperature at `x`, K: the hottest region holding it, else the
-    /// ambient temperature.
-    pub(crate) fn temperature(&self, x: [f64; 3]) -> f64 {
+    /// Whether the scene holds no region at a temperature.
+    pub(crate) fn is_empty(&self) -> bool {
+        self.regions.is_empty()
+    }
+
+    /// The ambient temperature, K.
+    pub(crate) fn ambient(&self) -> f64 {
+        self.ambient
+    }
+
+    /// The temperature the regions hold `x` at, K: the hottest region
+    /// holding it (`None`: none does).
+    pub(crate) fn held(&self, x: [f64; 3]) -> Option<f64> {
         self.regions
             .iter()
             .filter(|(shape, _)| shape.contains(x))
@@ -152,7 +162,36 @@ impl Heat {
             .fold(None, |hottest: Option<f64>, t| {
                 Some(hottest.map_or(t, |h| h.max(t)))
             })
-            .unwrap_or(self.ambient)
+    }
+}
+
+/// The temperature a melting body feels, where each of its nodes is: that
+/// of the hottest heat region holding the node (they are held at it); else,
+/// in the liquid, the liquid's own (`meltburn_fluid::LiquidTemperature`:
+/// under water, the water's); else the ambient temperature of the air.
+pub(crate) struct Felt<'a> {
+    /// The scene's fixed temperatures.
+    pub(crate) heat: &'a Heat,
+    /// The liquid's temperature at a point in the liquid (`None`: the point
+    /// is not in the liquid, or the liquid carries no temperature).
+    pub(crate) liquid: &'a dyn Fn([f64; 3]) -> Option<f64>,
+    /// The liquid's highest temperature, K, if it carries one.
+    pub(crate) liquid_hottest: Option<f64>,
+}
+
+impl Felt<'_> {
+    /// The temperature at `x`, K.
+    pub(crate) fn temperature(&self, x: [f64; 3]) -> f64 {
+        self.heat
+            .held(x)
+            .or_else(|| (self.liquid)(x))
+            .unwrap_or(self.heat.ambient)
+    }
+
+    /// The highest temperature anywhere, K.
+    fn hottest(&self) -> f64 {
+        self.liquid_hottest
+            .map_or(self.heat.hottest(), |t| t.max(self.heat.hottest()))
     }
 }
 
@@ -299,12 +338,12 @@ struct Eroded {
 fn erode(
     material: &mut MaterialBody<3>,
     melting: &mut Melting,
-    heat: &Heat,
+    felt: &Felt,
     dt: f64,
     world: &dyn Fn(&MaterialBody<3>, usize) -> Option<[f64; 3]>,
 ) -> Option<Eroded> {
     melting.pending += dt;
-    let reach = melting.law.fastest(heat) * melting.pending;
+    let reach = melting.law.fastest(felt) * melting.pending;
     if reach < EROSION_STEP * material.tree().finest_spacing() {
         return None;
     }
@@ -312,9 +351,21 @@ fn erode(
     let speeds: Vec<f64> = match melting.law {
         MeltLaw::Rate(rate) => vec![rate; material.tree().node_count()],
         law @ MeltLaw::Temperature { .. } => (0..material.tree().node_count())
-            .map(|i| world(material, i).map_or(0.0, |x| law.speed(heat.temperature(x))))
+            .map(|i| world(material, i).map_or(0.0, |x| law.speed(felt.temperature(x))))
             .collect(),
     };
+    // Nowhere on the surface warm enough (a node within a finest cell of
+    // it): nothing melts, and the level set is left as it is
+    // (reinitialising it would move the surface a little: a ball in cold
+    // air whose padding reached into warm water lost 1% of its volume so).
+    let near = material.tree().finest_spacing();
+    if speeds
+        .iter()
+        .zip(material.tree_phi())
+        .all(|(&v, phi)| v <= 0.0 || phi.abs() > near)
+    {
+        return None;
+    }
     let erosion = material.erode_at_nodes(&speeds, dt);
     let mut released = erosion.released;
     if material_measure(material.mesh()) < GONE * melting.initial_volume.max(0.0) {
@@ -348,7 +399,8 @@ fn release(
     }
 }
 
-/// Melts `body`, meshed by `material`, for `dt` seconds under `heat`: once
+/// Melts `body`, meshed by `material`, for `dt` seconds at the temperatures
+/// it feels (`felt`): once
 /// the surface may have moved [`EROSION_STEP`] of the finest cells since the
 /// last erosion, the erosion over that time at each tree node's speed (from
 /// the temperature where the node now is, in world space), the body
@@ -359,7 +411,7 @@ pub(crate) fn melt(
     material: &mut MaterialBody<3>,
     body: &mut Deformable,
     melting: &mut Melting,
-    heat: &Heat,
+    felt: &Felt,
     dt: f64,
 ) -> Result<Released, SceneError> {
     let world = |material: &MaterialBody<3>, i: usize| {
@@ -378,7 +430,7 @@ pub(crate) fn melt(
         })
     };
     let before = enclosed_volume(body);
-    let Some(eroded) = erode(material, melting, heat, dt, &world) else {
+    let Some(eroded) = erode(material, melting, felt, dt, &world) else {
         return Ok(Released::default());
     };
     body.follow_remesh(material.mesh(), &eroded.remesh)
@@ -416,7 +468,7 @@ pub(crate) struct RigidMelting {
 }
 
 /// Melts rigid body `b` of `rigids`, of density `density` (kg/m^3), for
-/// `dt` seconds under `heat`, as [`melt`] an elastic one: when the erosion
+/// `dt` seconds at the temperatures it feels, as [`melt`] an elastic one: when the erosion
 /// is due, the body takes the new embedded surface with its mass, centre
 /// and inertia (every remaining point keeping its motion), and the
 /// released particles leave at the rigid motion where they are. Once its
@@ -426,7 +478,7 @@ pub(crate) fn melt_rigid(
     b: usize,
     melting: &mut RigidMelting,
     density: f64,
-    heat: &Heat,
+    felt: &Felt,
     dt: f64,
 ) -> Result<Released, SceneError> {
     let body = rigids.bodies()[b].clone();
@@ -438,7 +490,7 @@ pub(crate) fn melt_rigid(
     let Some(eroded) = erode(
         &mut melting.material,
         &mut melting.melting,
-        heat,
+        felt,
         dt,
         &|material, i| Some(world(material.tree().node_position(i)).into()),
     ) else {

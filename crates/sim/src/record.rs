@@ -114,6 +114,9 @@ impl<const D: usize> FluidState<D> {
                 let mut control = liquid.volume_control.to_numbers();
                 v.numbers("volume_control", &mut control)?;
                 liquid.volume_control = VolumeControl::from_numbers(control);
+                if let Some(temperature) = &mut liquid.temperature {
+                    v.cells("liquid_temperature", temperature)?;
+                }
             }
         }
         Ok(())

@@ -646,8 +646,20 @@ impl Solids {
     }
 
     /// Melts every melting body for `dt` seconds (`crate::melting`), and
-    /// returns the liquid each released.
-    pub(crate) fn melt(&mut self, dt: f64) -> Result<Vec<Released>, SceneError> {
+    /// returns the liquid each released. `liquid` is the liquid's
+    /// temperature at a point in it (`None` elsewhere, or if it carries
+    /// none), `liquid_hottest` its highest.
+    pub(crate) fn melt(
+        &mut self,
+        dt: f64,
+        liquid: &dyn Fn([f64; 3]) -> Option<f64>,
+        liquid_hottest: Option<f64>,
+    ) -> Result<Vec<Released>, SceneError> {
+        let felt = melting::Felt {
+            heat: &self.heat,
+            liquid,
+            liquid_hottest,
+        };
         let mut out = Vec::new();
         for (v, forces) in self.volumes.iter_mut().zip(&mut self.forces.bodies) {
             let (Some(melting), Some(material)) = (&mut v.melting, &mut v.material) else {
@@ -656,14 +668,13 @@ impl Solids {
             if melting.gone {
                 continue;
             }
-            let released = melting::melt(material, &mut v.body, melting, &self.heat, dt).map_err(
-                |e| match e {
+            let released =
+                melting::melt(material, &mut v.body, melting, &felt, dt).map_err(|e| match e {
                     SceneError::SolidSolver(m) => {
                         SceneError::SolidSolver(format!("solid {:?}: {m}", v.name))
                     }
                     other => other,
-                },
-            )?;
+                })?;
             // The fluid's forces for the next step, on the new vertices too
             // (none on those just made; the next coupled solve gives them).
             forces.resize(v.body.positions.len(), [0.0; 3]);
@@ -679,11 +690,16 @@ impl Solids {
                 b,
                 m,
                 density,
-                &self.heat,
+                &felt,
                 dt,
             )?);
         }
         Ok(out)
+    }
+
+    /// The scene's fixed temperatures.
+    pub(crate) fn heat(&self) -> &Heat {
+        &self.heat
     }
 
     /// What melting has done so far (`None`: nothing melts).

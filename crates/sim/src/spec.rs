@@ -38,6 +38,11 @@ pub struct SceneSpec {
     /// Liquid at the start.
     #[serde(default)]
     pub liquids: Vec<ShapeSpec>,
+    /// The temperature of each liquid at the start, K, in the order of
+    /// `liquids` (`None`: the liquid carries a temperature only if a source
+    /// gives one, and is then at the ambient temperature).
+    #[serde(default)]
+    pub liquid_temperatures: Option<Vec<f64>>,
     /// Regions kept full of liquid moving at a velocity.
     #[serde(default)]
     pub liquid_sources: Vec<LiquidSourceSpec>,
@@ -328,6 +333,9 @@ pub struct LiquidSourceSpec {
     pub shape: ShapeSpec,
     /// Velocity of the liquid, m/s.
     pub velocity: Vec<f64>,
+    /// Temperature of the liquid it makes, K (`None`: the ambient one).
+    #[serde(default)]
+    pub temperature: Option<f64>,
 }
 
 /// A side of the domain.

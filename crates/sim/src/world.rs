@@ -512,12 +512,43 @@ impl<const D: usize> World<D> {
         if !solids.any_melting() {
             return Ok(());
         }
-        for released in solids.melt(dt)? {
+        let hottest = liquid.temperature().map(|t| t.hottest());
+        let sample = |x: [f64; 3]| liquid.temperature_at(std::array::from_fn(|a| x[a]));
+        let all = solids.melt(dt, &sample, hottest)?;
+        for released in all {
             let positions = in_grid::<D>(&released.positions);
             let velocities = in_grid::<D>(&released.velocities);
             liquid.add_melt(&positions, &velocities, &released.radii, released.volume);
         }
         Ok(())
+    }
+
+    /// The temperature per cell a melting body would feel there, K
+    /// (`crate::melting::Felt`): the hottest heat region holding the cell's
+    /// centre, else the liquid's own temperature in the liquid, else the
+    /// ambient temperature. `None` unless the fluid is a liquid that carries
+    /// a temperature or the scene has heat regions.
+    pub fn felt_temperature(&self) -> Option<Array<f32, D>> {
+        let liquid = self.liquid()?;
+        let heat = self
+            .solids
+            .as_ref()
+            .map(|s| s.heat())
+            .filter(|h| !h.is_empty());
+        if liquid.temperature().is_none() && heat.is_none() {
+            return None;
+        }
+        let ambient = heat
+            .map(|h| h.ambient())
+            .or_else(|| liquid.temperature().map(|t| t.ambient()))?;
+        let grid = liquid.grid();
+        Some(Array::from_fn_par(grid.cells(), |i| {
+            let p = grid.cell_center(i);
+            let x: [f64; 3] = std::array::from_fn(|a| if a < D { p[a] } else { 0.0 });
+            heat.and_then(|h| h.held(x))
+                .or_else(|| liquid.temperature_at(p))
+                .unwrap_or(ambient) as f32
+        }))
     }
 
     /// What melting has done so far, with the liquid gained since the start

@@ -26,10 +26,12 @@
 mod droplets;
 mod melt;
 mod surface;
+pub mod temperature;
 pub mod volume_control;
 
 pub use droplets::Droplets;
 pub use surface::{LiquidSurface, SurfaceParameters};
+pub use temperature::LiquidTemperature;
 pub use volume_control::VolumeControl;
 
 use crate::FluidError;
@@ -169,6 +171,10 @@ pub struct LiquidSource<const D: usize> {
     pub shape: Arc<dyn SignedDistance<D>>,
     /// Velocity of the liquid it makes, m/s.
     pub velocity: [f64; D],
+    /// Temperature of the liquid it makes, K (`None`: the ambient one),
+    /// where the liquid carries a temperature
+    /// ([`Liquid::carry_temperature`]).
+    pub temperature: Option<f64>,
 }
 
 /// Everything a liquid simulation evolves: enough to continue it exactly.
@@ -192,6 +198,8 @@ pub struct LiquidState<const D: usize> {
     pub reseeds: u64,
     /// The volume the liquid should hold, its error and its summed errors.
     pub volume_control: VolumeControl,
+    /// Its temperature per cell, K, if it carries one.
+    pub temperature: Option<Array<f32, D>>,
 }
 
 /// What one liquid step did.
@@ -231,6 +239,8 @@ pub struct Liquid<const D: usize> {
     control: VolumeControl,
     /// The faces of the open walls ([`open_wall_faces`]).
     open_faces: Vec<OpenFace<D>>,
+    /// Its temperature, if it carries one ([`Liquid::carry_temperature`]).
+    temperature: Option<LiquidTemperature<D>>,
 }
 
 /// A face of an open wall: its axis, its flat index among that axis's
@@ -272,6 +282,7 @@ struct PreparedSource<const D: usize> {
     /// makes the velocity there outward.
     rim: Vec<(usize, f64)>,
     velocity: [f32; D],
+    temperature: Option<f32>,
 }
 
 impl<const D: usize> PreparedSource<D> {
@@ -343,6 +354,14 @@ impl<const D: usize> Liquid<D> {
                 for v in s.velocity {
                     check("liquid source velocity", v, |_| true, "must be finite")?;
                 }
+                if let Some(t) = s.temperature {
+                    check(
+                        "liquid source temperature",
+                        t,
+                        |t| t > 0.0,
+                        "must be a positive temperature in K",
+                    )?;
+                }
                 let phi = Array::from_fn_par(grid.cells(), |i| {
                     s.shape.signed_distance(grid.cell_center(i)) as f32
                 });
@@ -362,6 +381,7 @@ impl<const D: usize> Liquid<D> {
                             .collect()
                     }),
                     velocity: s.velocity.map(|v| v as f32),
+                    temperature: s.temperature.map(|t| t as f32),
                 })
             })
             .collect::<Result<Vec<_>, FluidError>>()?;
@@ -394,6 +414,7 @@ impl<const D: usize> Liquid<D> {
             parameters,
             control: VolumeControl::new(0.0),
             open_faces,
+            temperature: None,
         };
         liquid.control = VolumeControl::new(liquid.volume());
         Ok((liquid, covered))
@@ -615,6 +636,7 @@ impl<const D: usize> Liquid<D> {
             steps: self.surface.steps(),
             reseeds: self.surface.reseeds(),
             volume_control: self.control,
+            temperature: self.temperature.as_ref().map(|t| t.field().clone()),
         }
     }
 
@@ -660,6 +682,27 @@ impl<const D: usize> Liquid<D> {
             |_| true,
             "must be finite",
         )?;
+        match (&mut self.temperature, state.temperature) {
+            (Some(carried), Some(field)) => {
+                check_cell_field("liquid temperature", &field, &self.grid)?;
+                if field
+                    .as_slice()
+                    .iter()
+                    .any(|t| !(t.is_finite() && *t > 0.0))
+                {
+                    return Err(FluidError::NonFinite("the liquid's temperature"));
+                }
+                carried.set_field(field);
+            }
+            (None, None) => {}
+            (carried, _) => {
+                return Err(FluidError::Parameter {
+                    name: "temperature",
+                    value: f64::from(u8::from(carried.is_some())),
+                    requirement: "the state must carry a temperature exactly when the liquid does",
+                });
+            }
+        }
         self.flow.restore(velocity, &state.pressure)?;
         self.surface.set_state(
             state.phi,
@@ -711,6 +754,15 @@ impl<const D: usize> Liquid<D> {
         self.surface
             .advect(self.flow.velocity(), dt, self.flow.barrier());
         self.admit_air(&edge);
+        if let Some(t) = &mut self.temperature {
+            t.advect(
+                self.parameters.advection,
+                self.flow.velocity(),
+                dt,
+                self.flow.open_walls(),
+                self.flow.barrier(),
+            );
+        }
         self.continue_through_solids();
         self.flow.finish_advection();
         self.apply_sources();
@@ -764,6 +816,54 @@ impl<const D: usize> Liquid<D> {
     /// last step ([`VolumeControl`]).
     pub fn volume_control(&self) -> &VolumeControl {
         &self.control
+    }
+
+    /// Makes the liquid carry a temperature ([`LiquidTemperature`]): every
+    /// cell at `ambient` (K), those inside each of `regions` at its
+    /// temperature, the sources' cells at theirs.
+    pub fn carry_temperature(
+        &mut self,
+        ambient: f64,
+        regions: &[(&dyn SignedDistance<D>, f64)],
+    ) -> Result<(), FluidError> {
+        check(
+            "liquid ambient temperature",
+            ambient,
+            |t| t > 0.0,
+            "must be a positive temperature in K",
+        )?;
+        for (_, t) in regions {
+            check(
+                "liquid temperature",
+                *t,
+                |t| t > 0.0,
+                "must be a positive temperature in K",
+            )?;
+        }
+        let mut carried = LiquidTemperature::new(&self.grid, ambient, regions);
+        for s in &self.sources {
+            carried.hold(&s.phi, s.temperature.map_or(ambient as f32, |t| t));
+        }
+        self.temperature = Some(carried);
+        Ok(())
+    }
+
+    /// The liquid's temperature, if it carries one.
+    pub fn temperature(&self) -> Option<&LiquidTemperature<D>> {
+        self.temperature.as_ref()
+    }
+
+    /// The liquid's temperature at `x` (m), K, where `x` is in the liquid
+    /// (`None` elsewhere, or if it carries none).
+    pub fn temperature_at(&self, x: [f64; D]) -> Option<f64> {
+        let carried = self.temperature.as_ref()?;
+        let index = self.grid.index_coordinate(x, [0.5; D]);
+        let phi = meltburn_levelset::sample::linear(
+            self.surface.phi(),
+            index,
+            [meltburn_levelset::sample::Boundary::Clamp; D],
+        );
+        (phi < 0.0).then(|| carried.at(&self.grid, x))
     }
 
     /// The divergence of [`VolumeControl::divergence`] in every liquid
@@ -890,6 +990,10 @@ impl<const D: usize> Liquid<D> {
         let before = self.volume();
         for s in &self.sources {
             self.surface.add_liquid(&s.phi);
+            if let Some(t) = &mut self.temperature {
+                let held = s.temperature.unwrap_or(t.ambient() as f32);
+                t.hold(&s.phi, held);
+            }
             for a in 0..D {
                 let u = self.flow.velocity_mut().component_mut(a).as_mut_slice();
                 for &f in &s.faces[a] {
