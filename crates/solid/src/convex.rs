@@ -48,9 +48,15 @@ fn enclosed_volume(points: &[Vector3<f64>], triangles: &[[u32; 3]]) -> f64 {
 }
 
 impl ConvexShape {
-    /// The shape bounded by the closed mesh (`points`, `triangles`), if it is
-    /// convex: its convex hull encloses the same volume, to `1e-9` of it.
-    pub fn of_mesh(points: &[Vector3<f64>], triangles: &[[u32; 3]]) -> Option<Self> {
+    /// The convex hull of the closed mesh (`points`, `triangles`), if it
+    /// encloses at most the share `tolerance` more than the mesh: a body
+    /// whose surface has only shallow dents (a melting ice cube's, rounded
+    /// and rippled by a fraction of a cell) collides as its hull.
+    pub fn of_nearly_convex_mesh(
+        points: &[Vector3<f64>],
+        triangles: &[[u32; 3]],
+        tolerance: f64,
+    ) -> Option<Self> {
         let volume = enclosed_volume(points, triangles);
         let parry_points: Vec<Vector> = points.iter().map(to_parry).collect();
         let polyhedron = ConvexPolyhedron::from_convex_hull(&parry_points)?;
@@ -58,7 +64,7 @@ impl ConvexShape {
             polyhedron.points().iter().map(|&p| from_parry(p)).collect();
         let (_, hull_triangles) = polyhedron.to_trimesh();
         let hull_volume = enclosed_volume(&hull_points, &hull_triangles);
-        ((hull_volume - volume).abs() <= 1e-9 * hull_volume).then_some(Self { polyhedron })
+        ((hull_volume - volume).abs() <= tolerance * hull_volume).then_some(Self { polyhedron })
     }
 
     /// The separating axis of `self` at `pose_self` and `other` at
@@ -127,7 +133,8 @@ mod tests {
     #[test]
     fn flush_boxes_separate_along_the_stacking_axis() {
         let (points, triangles) = cube(0.2);
-        let shape = ConvexShape::of_mesh(&points, &triangles).expect("a cube is convex");
+        let shape = ConvexShape::of_nearly_convex_mesh(&points, &triangles, 1e-9)
+            .expect("a cube is convex");
         let below = Isometry3::translation(0.0, 0.1, 0.0);
         // Flush in z, 2 mm off in x, 0.5 mm into the box below.
         let above = Isometry3::translation(0.002, 0.2995 - 0.0, 0.0);
@@ -171,7 +178,11 @@ mod tests {
                 }
             })
             .collect();
-        assert!(ConvexShape::of_mesh(&points, &dented).is_none());
-        assert!(ConvexShape::of_mesh(&points[..8], &triangles).is_some());
+        assert!(ConvexShape::of_nearly_convex_mesh(&points, &dented, 1e-9).is_none());
+        assert!(ConvexShape::of_nearly_convex_mesh(&points[..8], &triangles, 1e-9).is_some());
+        // The dent takes a sixth of the cube (a pyramid to the centre): a
+        // body that may be a fifth off convex collides as its hull.
+        assert!(ConvexShape::of_nearly_convex_mesh(&points, &dented, 0.1).is_none());
+        assert!(ConvexShape::of_nearly_convex_mesh(&points, &dented, 0.2).is_some());
     }
 }

@@ -148,6 +148,17 @@ struct Impulses {
     friction: Vec<Vector3<f64>>,
 }
 
+/// A body collides as its convex hull when that encloses the same volume as
+/// its surface, to this share of it: when it is convex.
+const CONVEXITY: f64 = 1e-9;
+
+/// A reshaped body (a melting one) collides as its convex hull when that
+/// encloses at most this share more than its surface: erosion ripples a
+/// convex body's surface by a fraction of a material cell, and contact
+/// against the dents through the mesh's signed distance, instead of the
+/// separating axis, let a heap of melting cubes in water throw itself apart.
+const RESHAPED_CONVEXITY: f64 = 0.02;
+
 /// Rigid bodies, the ground and kinematic colliders.
 #[derive(Debug, Default)]
 pub struct RigidWorld {
@@ -186,7 +197,7 @@ impl RigidWorld {
 
     /// Adds a body; returns its index.
     pub fn add(&mut self, body: RigidBody) -> usize {
-        let (shape, convex, size, samples) = Self::geometry(&body);
+        let (shape, convex, size, samples) = Self::geometry(&body, CONVEXITY);
         self.shapes.push(shape);
         self.convex.push(convex);
         self.sizes.push(size);
@@ -201,6 +212,7 @@ impl RigidWorld {
     #[allow(clippy::type_complexity)]
     fn geometry(
         body: &RigidBody,
+        convexity: f64,
     ) -> (
         Option<Collider>,
         Option<ConvexShape>,
@@ -213,7 +225,7 @@ impl RigidWorld {
         let shape = Collider::mesh(&local, &body.triangles, Isometry3::identity()).ok();
         let size = body.points.iter().map(|p| p.norm()).fold(0.0, f64::max);
         let samples = surface_samples(&body.points, &body.triangles, SAMPLE_SPACING * size);
-        let convex = ConvexShape::of_mesh(&body.points, &body.triangles);
+        let convex = ConvexShape::of_nearly_convex_mesh(&body.points, &body.triangles, convexity);
         (shape, convex, size, samples)
     }
 
@@ -229,7 +241,7 @@ impl RigidWorld {
         centre: Vector3<f64>,
     ) -> Result<Vector3<f64>, crate::SolidError> {
         let centre = self.bodies[b].reshape(vertices, triangles, density, centre)?;
-        let (shape, convex, size, samples) = Self::geometry(&self.bodies[b]);
+        let (shape, convex, size, samples) = Self::geometry(&self.bodies[b], RESHAPED_CONVEXITY);
         self.shapes[b] = shape;
         self.convex[b] = convex;
         self.sizes[b] = size;
