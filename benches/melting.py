@@ -1,14 +1,15 @@
-"""Seconds per frame of the melting torus (the paper's Figure 7,
-`examples/melting_torus.py`), and the share of the phase change in them:
-the erosion on the material tree, the remeshing and the body following it,
-and the released particles entering the liquid (`StepReport.melt_seconds`),
-against the solids' own steps, the projection and the rest.
+"""Seconds per frame of the paper's melting scenes, and the share of the
+phase change in them: the erosion on the material tree, the remeshing and
+the body following it, and the released particles entering the liquid
+(`StepReport.melt_seconds`), against the solids' own steps, the projection
+and the rest. The scenes are the examples of Figure 7 (the melting torus,
+`examples/melting_torus.py`) and Figure 10 (six tori on a hot table,
+`examples/hot_table.py`).
 
-The scene runs for a number of frames at 24 frames per second from its
-start (the torus falls, bounces and rolls, melting all the while); every
-step's report is summed, by the core's clock.
+Each scene runs for a number of frames at 24 frames per second from its
+start; every step's report is summed, by the core's clock.
 
-    .venv/bin/python benches/melting.py [frames]
+    .venv/bin/python benches/melting.py [frames] [melting_torus|hot_table ...]
 """
 
 from __future__ import annotations
@@ -22,11 +23,11 @@ from pathlib import Path
 
 import meltburn as mb
 
-EXAMPLE = Path(__file__).resolve().parent.parent / "examples" / "melting_torus.py"
+EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 
 
-def main(frames: int) -> None:
-    scene = runpy.run_path(str(EXAMPLE))["scene"]
+def main(frames: int, example: str) -> None:
+    scene = runpy.run_path(str(EXAMPLES / f"{example}.py"))["scene"]
     sim = mb.Simulation(scene)
     totals = {"step": 0.0, "melt": 0.0, "solids": 0.0, "projection": 0.0, "state": 0.0}
     steps = 0
@@ -46,6 +47,7 @@ def main(frames: int) -> None:
     print(
         json.dumps(
             {
+                "scene": example,
                 "machine": f"{platform.machine()}, {platform.processor() or 'cpu'}",
                 "frames": frames,
                 "steps": steps,
@@ -62,4 +64,6 @@ def main(frames: int) -> None:
 
 
 if __name__ == "__main__":
-    main(int(sys.argv[1]) if len(sys.argv) > 1 else 12)
+    frames = int(sys.argv[1]) if len(sys.argv) > 1 else 12
+    for example in sys.argv[2:] or ["melting_torus", "hot_table"]:
+        main(frames, example)

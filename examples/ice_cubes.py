@@ -1,27 +1,35 @@
-"""Ice cubes dropped into a tank of water splash in, bob and float with a
-tenth of their height above the surface (the paper's Figure 13, before they
-melt): rigid bodies coupled two ways with the liquid.
+"""Ice cubes dropped into a tank of warm water splash in, bob, float with a
+tenth of their height above the surface and melt (the paper's Figure 13):
+rigid bodies coupled two ways with the liquid, melting where the water
+touches them.
 
     meltburn run examples/ice_cubes.py --frames 72 --out out/ice_cubes
     meltburn preview out/ice_cubes
+
+The run writes, beside the frames, ``melt.csv``: per frame the ice's volume,
+what it has lost, what its particles carried into the water, and the water's
+gain.
 """
 
 import meltburn as mb
 
-# A closed tank 0.8 m square, open at the top, 2 cm cells.
+# A closed tank 0.8 m square, open at the top, 2 cm cells, in air at -5 C.
 scene = mb.Scene(
     lower=(0.0, 0.0, 0.0),
     upper=(0.8, 0.8, 0.8),
     resolution=40,
     walls={"y+": "open"},
+    gas=mb.Gas(ambient_temperature=268.0),
 )
 
-# Water 0.3 m deep.
-scene.add_liquid(mb.shapes.box(lower=(0.0, 0.0, 0.0), upper=(0.8, 0.3, 0.8)))
+# Warm water, 25 C, 0.3 m deep.
+scene.add_liquid(mb.shapes.box(lower=(0.0, 0.0, 0.0), upper=(0.8, 0.3, 0.8)), temperature=298.0)
 
 # Four cubes of ice (900 kg/m^3) of 10 cm, dropped from different heights,
-# tumbling.
+# tumbling. Ice melts at 0 C, 0.6 mm/s for every kelvin the water around it is
+# warmer: 1.5 cm/s in this water, nothing in the cold air.
 ice = mb.Rigid(density=900.0)
+melt = mb.Melt(melt_temperature=273.0, coefficient=6e-4)
 for (x, y, z), spin in [
     ((0.25, 0.45, 0.3), (2.0, 0.0, 1.0)),
     ((0.55, 0.55, 0.3), (0.0, 1.0, -2.0)),
@@ -32,4 +40,6 @@ for (x, y, z), spin in [
         mb.shapes.box((x - 0.05, y - 0.05, z - 0.05), (x + 0.05, y + 0.05, z + 0.05)),
         material=ice,
         angular_velocity=spin,
+        melt=melt,
+        levels=1,
     )

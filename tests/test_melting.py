@@ -13,7 +13,7 @@ import trimesh
 
 import meltburn as mb
 from meltburn.cli import main
-from meltburn.output import read_csv
+from meltburn.output import read_csv, read_vti
 
 
 def _empty_box(resolution: int = 12, **scene: object) -> mb.Scene:
@@ -118,6 +118,43 @@ def test_a_ball_under_warm_water_melts_at_the_water_s_rate_and_one_in_cold_air_s
         exact = 4 / 3 * math.pi * (radius - 0.05 * t) ** 3
         assert sim.solids[0].volume() == pytest.approx(exact, rel=0.02)
         assert sim.solids[1].volume() == dry
+
+
+def test_a_heat_function_of_position_melts_as_the_temperature_it_gives():
+    """Heat from a Python function of position (Losasso et al. 2006, Figure
+    10: "the temperature was defined procedurally"): a function giving 373 K
+    everywhere melts a ball with c (T - T_melt) = 0.05 m/s exactly as that
+    rate does; one giving the ambient 300 K melts nothing."""
+
+    def melted(function: object, melt: mb.Melt) -> float:
+        scene = _empty_box(gravity=(0, 0, 0), gas=mb.Gas(ambient_temperature=300.0))
+        if function is not None:
+            scene.add_heat(function)
+        _ball(scene, melt, levels=1)
+        sim = mb.Simulation(scene)
+        return _frames(sim, 3)[-1]["solid_volume"]
+
+    law = mb.Melt(melt_temperature=323.0, coefficient=1e-3)
+    hot = melted(lambda x, y, z: np.full_like(x, 373.0), law)
+    assert hot == pytest.approx(melted(None, mb.Melt(rate=0.05)), rel=1e-4)
+    assert melted(lambda x, y, z: np.full_like(x, 300.0), law) == melted(None, law)
+
+
+def test_a_heat_function_that_gives_no_temperature_per_cell_is_refused():
+    scene = _empty_box()
+    with pytest.raises(ValueError, match=r"returned shape \(12, 12\); .* shape \(12, 12, 12\)"):
+        scene.add_heat(lambda x, y, z: x[:, :, 0])
+    with pytest.raises(ValueError, match=r"positive temperatures in K; it returned nan at cell"):
+        scene.add_heat(lambda x, y, z: np.where(y > 0.5, np.nan, 300.0))
+    with pytest.raises(ValueError, match="failed on the grid"):
+        scene.add_heat(lambda x, y: x)  # type: ignore[arg-type, misc]
+    with pytest.raises(ValueError, match="pass no temperature"):
+        scene.add_heat(lambda x, y, z: 300.0 + 0 * x, temperature=400.0)
+    with pytest.raises(ValueError, match="needs a temperature"):
+        scene.add_heat(mb.shapes.box((0, 0, 0), (1, 0.1, 1)))
+    flat = mb.Scene(lower=(0, 0), upper=(1, 1), resolution=(8, 8))
+    with pytest.raises(mb.SceneError, match="3D scene"):
+        flat.add_heat(lambda x, y, z: 300.0 + 0 * x)
 
 
 def test_a_cube_over_a_hot_plate_melts_from_below():
@@ -494,3 +531,19 @@ def test_the_melting_torus_example_runs_through_the_command_line(tmp_path):
     # It erodes once its surface may have moved 0.15 of its finest cell
     # (3 mm, a tenth of a second at 3 cm/s).
     assert rows[0]["melted"] == 0 and rows[2]["melted"] > 0
+
+
+@pytest.mark.validate  # a frame each: 13 s and 20 s
+@pytest.mark.parametrize(
+    ("example", "solid"),
+    [("hot_stream", "ice0"), ("hot_table", "torus0")],
+)
+def test_the_paper_s_melting_examples_run_through_the_command_line(tmp_path, example, solid):
+    # Figures 8 and 10 as a user runs them: the solids, the water, the felt
+    # temperature and the melt report.
+    path = Path(__file__).parent.parent / "examples" / f"{example}.py"
+    assert main(["run", str(path), "--frames", "1", "--out", str(tmp_path)]) == 0
+    for name in (f"frame_0001_solid_{solid}.ply", "frame_0001.vti", "melt.csv"):
+        assert (tmp_path / name).stat().st_size > 0, name
+    cells, _, _ = read_vti(tmp_path / "frame_0001.vti")
+    assert cells["temperature"].max() > 350.0

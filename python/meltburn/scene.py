@@ -2,10 +2,11 @@
 
 from __future__ import annotations
 
+import hashlib
 import json
 import math
 import re
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import asdict, dataclass
 
 import numpy as np
@@ -346,6 +347,8 @@ class Scene:
         self.rigids: list[RigidBody] = []
         self.shells: list[ShellBody] = []
         self.heats: list[Heat] = []
+        # The hottest of the temperatures the heat functions gave each cell.
+        self.heat_field: np.ndarray | None = None
 
     @property
     def dx(self) -> float:
@@ -424,15 +427,65 @@ class Scene:
         """Whether a solid of the scene melts."""
         return any(b.melt is not None for b in [*self.deformables, *self.rigids])
 
-    def add_heat(self, shape: Shape, temperature: float) -> Heat:
+    def add_heat(
+        self,
+        shape: Shape | Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray],
+        temperature: float | None = None,
+    ) -> Heat | np.ndarray:
         """Holds the region ``shape`` at ``temperature`` (K): a hot plate, a warm
         band. Melting solids feel the hottest region their surface is in, else
         the liquid's temperature under water, else the gas's ambient
-        temperature. Returns it."""
+        temperature. Returns it.
+
+        Or ``shape`` is a function of position, ``f(x, y, z)``: called once
+        with the cell centres' coordinates (arrays of the grid's shape,
+        indexed ``[i, j, k]``), it returns the temperature (K) of every cell,
+        an array of that shape. Where that is above the gas's ambient
+        temperature it holds, as a region does (between cell centres it is
+        interpolated); elsewhere the liquid or the air decides. Several
+        functions combine by the hottest. Returns the temperatures."""
+        if callable(shape) and not isinstance(shape, Shape):
+            if temperature is not None:
+                raise ValueError(
+                    "a heat function gives the temperature itself: pass no temperature"
+                )
+            return self._add_heat_function(shape)
+        if temperature is None:
+            raise ValueError("a heat region needs a temperature (K)")
         self._check_shape("heat", shape)
         heat = Heat(shape, positive("heat temperature", temperature, " K"))
         self.heats.append(heat)
         return heat
+
+    def _add_heat_function(
+        self, function: Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray]
+    ) -> np.ndarray:
+        if self.dimension != 3:
+            raise SceneError("a heat function needs a 3D scene: only 3D solids melt")
+        axes = [
+            self.lower[a] + (np.arange(n) + 0.5) * self.dx for a, n in enumerate(self.resolution)
+        ]
+        x, y, z = np.meshgrid(*axes, indexing="ij")
+        name = getattr(function, "__name__", "heat function")
+        try:
+            values = np.asarray(function(x, y, z), dtype=np.float64)
+        except (TypeError, ValueError) as error:
+            raise ValueError(f"the heat function {name} failed on the grid: {error}") from error
+        if values.shape != x.shape:
+            raise ValueError(
+                f"the heat function {name} returned shape {values.shape}; it must return "
+                f"one temperature per cell, shape {x.shape}"
+            )
+        bad = ~(np.isfinite(values) & (values > 0))
+        if bad.any():
+            i, j, k = np.argwhere(bad)[0]
+            raise ValueError(
+                f"the heat function {name} must return positive temperatures in K; it "
+                f"returned {values[i, j, k]} at cell ({i}, {j}, {k})"
+            )
+        field = values.astype(np.float32)
+        self.heat_field = field if self.heat_field is None else np.maximum(self.heat_field, field)
+        return values
 
     def add_fuel(self, shape: Shape) -> Shape:
         """Fills ``shape`` with gaseous fuel at the start; returns it. Its surface
@@ -737,76 +790,89 @@ class Scene:
             mesh = shape.to_mesh()
             return mesh_index(MeshData(np.asarray(mesh.vertices), np.asarray(mesh.faces), name))
 
-        return {
-            "deformables": [
-                {
-                    "shape": d.shape.spec(meshes),
-                    "material": asdict(d.material),
-                    "spacing": d.spacing,
-                    "levels": d.levels,
-                    "velocity": list(d.velocity),
-                    "angular_velocity": list(d.angular_velocity),
-                    "max_step": d.max_step,
-                    "name": d.name,
-                    "coupling": d.coupling,
-                    "pinned_region": None
-                    if d.pinned_region is None
-                    else d.pinned_region.spec(meshes),
-                }
-                # Only melting bodies say so: the descriptions (and the
-                # fingerprints) of other scenes stay as they were.
-                | ({} if d.melt is None else {"melt": asdict(d.melt)})
-                for d in self.deformables
-            ],
-            "rigids": [
-                {
-                    "mesh": rigid_mesh(r.shape, r.name),
-                    "density": r.material.density,
-                    "restitution": r.material.restitution,
-                    "friction": r.material.friction,
-                    "velocity": list(r.velocity),
-                    "angular_velocity": list(r.angular_velocity),
-                    "max_step": r.max_step,
-                    "name": r.name,
-                    "coupling": r.coupling,
-                }
-                # As for elastic volumes: only melting bodies say so.
-                | (
-                    {}
-                    if r.melt is None
-                    else {"melt": asdict(r.melt), "spacing": r.spacing, "levels": r.levels}
-                )
-                for r in self.rigids
-            ],
-            "shells": [
-                {
-                    "mesh": mesh_index(MeshData(s.surface.vertices, s.surface.triangles, s.name)),
-                    "material": asdict(s.material),
-                    "pinned": list(s.pinned),
-                    "pinned_region": None
-                    if s.pinned_region is None
-                    else s.pinned_region.spec(meshes),
-                    "velocity": list(s.velocity),
-                    "self_collision": s.self_collision,
-                    "max_step": s.max_step,
-                    "newton_iterations": s.newton_iterations,
-                    "name": s.name,
-                    "coupling": s.coupling,
-                }
-                for s in self.shells
-            ],
-            "solid_obstacles": [as_collider(o) for o in self.obstacles],
-            "wall_friction": self.wall_friction,
-            "coupling_correction": self.coupling_correction,
-        } | (
+        return (
             {
-                "heats": [
-                    {"shape": h.shape.spec(meshes), "temperature": h.temperature}
-                    for h in self.heats
-                ]
+                "deformables": [
+                    {
+                        "shape": d.shape.spec(meshes),
+                        "material": asdict(d.material),
+                        "spacing": d.spacing,
+                        "levels": d.levels,
+                        "velocity": list(d.velocity),
+                        "angular_velocity": list(d.angular_velocity),
+                        "max_step": d.max_step,
+                        "name": d.name,
+                        "coupling": d.coupling,
+                        "pinned_region": None
+                        if d.pinned_region is None
+                        else d.pinned_region.spec(meshes),
+                    }
+                    # Only melting bodies say so: the descriptions (and the
+                    # fingerprints) of other scenes stay as they were.
+                    | ({} if d.melt is None else {"melt": asdict(d.melt)})
+                    for d in self.deformables
+                ],
+                "rigids": [
+                    {
+                        "mesh": rigid_mesh(r.shape, r.name),
+                        "density": r.material.density,
+                        "restitution": r.material.restitution,
+                        "friction": r.material.friction,
+                        "velocity": list(r.velocity),
+                        "angular_velocity": list(r.angular_velocity),
+                        "max_step": r.max_step,
+                        "name": r.name,
+                        "coupling": r.coupling,
+                    }
+                    # As for elastic volumes: only melting bodies say so.
+                    | (
+                        {}
+                        if r.melt is None
+                        else {"melt": asdict(r.melt), "spacing": r.spacing, "levels": r.levels}
+                    )
+                    for r in self.rigids
+                ],
+                "shells": [
+                    {
+                        "mesh": mesh_index(
+                            MeshData(s.surface.vertices, s.surface.triangles, s.name)
+                        ),
+                        "material": asdict(s.material),
+                        "pinned": list(s.pinned),
+                        "pinned_region": None
+                        if s.pinned_region is None
+                        else s.pinned_region.spec(meshes),
+                        "velocity": list(s.velocity),
+                        "self_collision": s.self_collision,
+                        "max_step": s.max_step,
+                        "newton_iterations": s.newton_iterations,
+                        "name": s.name,
+                        "coupling": s.coupling,
+                    }
+                    for s in self.shells
+                ],
+                "solid_obstacles": [as_collider(o) for o in self.obstacles],
+                "wall_friction": self.wall_friction,
+                "coupling_correction": self.coupling_correction,
             }
-            if self.heats
-            else {}
+            | (
+                {
+                    "heats": [
+                        {"shape": h.shape.spec(meshes), "temperature": h.temperature}
+                        for h in self.heats
+                    ]
+                }
+                if self.heats
+                else {}
+            )
+            | (
+                # The values go to the core beside the description
+                # (``Simulation``); their digest keeps the scene's fingerprint
+                # honest.
+                {"heat_field": hashlib.sha256(self.heat_field.tobytes()).hexdigest()}
+                if self.heat_field is not None
+                else {}
+            )
         )
 
     def spec(self) -> tuple[dict, list[MeshData]]:

@@ -70,6 +70,8 @@ class Simulation:
         self._spec = spec_json
         self._fingerprint = fingerprint(spec_json, meshes)
         self._world = _core.World(spec_json, [(m.vertices, m.triangles) for m in meshes])
+        if scene.heat_field is not None:
+            self._world.set_heat_field(scene.heat_field)
         self.last_step: _core.StepReport | None = None
         self._melt_rows: list[dict[str, float]] = []
 

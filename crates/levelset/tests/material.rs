@@ -134,6 +134,60 @@ fn a_sphere_eroded_at_constant_speed_shrinks_to_r_minus_vt() {
     }
 }
 
+/// The mesh follows the receding surface (Losasso et al. 2006, section V;
+/// the original code refined where -3 v_max dt <= phi <= 0): after every
+/// erosion each element holding material within 3 v dt inside the surface
+/// is of the finest level, and where the surface has gone the finest
+/// elements have gone too (coarsened back). Refinement is decided on the
+/// red elements' corners, so a green element the closure makes may hold a
+/// sliver of material at a vertex it brought (measured: at most 0.04 of a
+/// finest cell deep) until the next erosion refines its parent: the band
+/// counts elements holding material a tenth of a finest cell deep.
+#[test]
+fn refinement_tracks_the_receding_surface() {
+    let ball = Sphere::new([0.5; 3], 0.3).unwrap();
+    let levels = 2;
+    let resolution = Resolution {
+        spacing: 0.125,
+        levels,
+        band: 1.5,
+    };
+    let mut body = MaterialBody::from_shape(&ball, resolution).unwrap();
+    let (v, dt) = (0.1, 0.05);
+    let finest_where = |body: &MaterialBody<3>, keep: &dyn Fn(f64, f64) -> bool| {
+        let mesh = body.mesh();
+        let phi = mesh.phi();
+        mesh.elements()
+            .iter()
+            .enumerate()
+            .filter(|(_, s)| {
+                let values = s.map(|v| phi[v as usize]);
+                let low = values.iter().copied().fold(f64::INFINITY, f64::min);
+                let high = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+                keep(low, high)
+            })
+            .map(|(e, _)| mesh.element_level(e) == levels)
+            .collect::<Vec<bool>>()
+    };
+    let started_outside = finest_where(&body, &|low, _| low > -0.02);
+    assert!(started_outside.iter().any(|&f| f));
+    for _ in 0..30 {
+        body.erode(&|_| v, dt);
+        let sliver = -0.1 * 0.125 / 4.0;
+        let band = finest_where(&body, &|low, high| low < sliver && high >= -3.0 * v * dt);
+        let coarse = band.iter().filter(|&&f| !f).count();
+        assert!(
+            !band.is_empty() && coarse == 0,
+            "{coarse} of {} coarse",
+            band.len()
+        );
+    }
+    // The surface has moved 0.15 m in: the finest elements that were there
+    // (|phi| < 0.02 then, phi > 0.1 now) are gone.
+    let left_behind = finest_where(&body, &|low, _| low > 0.1);
+    assert!(!left_behind.is_empty() && left_behind.iter().all(|&f| !f));
+}
+
 /// A torus erodes too; its level set stays a distance function.
 #[test]
 fn reinitialisation_on_the_tree_restores_a_distance_keeping_the_boundary() {

@@ -422,6 +422,16 @@ impl World {
         })
     }
 
+    /// Holds the cells at `values` (K, a float32 array of the grid's cells)
+    /// where they are above the ambient temperature: the scene's heat field
+    /// (`Scene.add_heat` with a function).
+    fn set_heat_field(&mut self, values: &Bound<'_, PyAny>) -> PyResult<()> {
+        dispatch!(&mut self.inner, w => {
+            let field = from_numpy::<f32, _>(values, "heat field", w.grid().cells())?;
+            w.set_heat_field(field.into_vec()).map_err(to_py)
+        })
+    }
+
     /// What melting has done so far, as a dict of volumes in m^3:
     /// ``solid_volume`` (the melting bodies' now), ``melted`` (their volume
     /// lost), ``released`` (what their released particles carried),

@@ -16,7 +16,9 @@
 use crate::spec::{HeatSpec, MeltSpec};
 use crate::{SceneError, TriangleMesh, build_shape};
 use meltburn_levelset::material::{MaterialBody, Seeding};
+use meltburn_levelset::sample::{Boundary, linear};
 use meltburn_levelset::shapes::SignedDistance;
+use meltburn_levelset::{Array, Grid};
 use meltburn_mesh::boundary::{extract, material_measure};
 use meltburn_mesh::simplex::NONE;
 use meltburn_solid::{Deformable, RigidWorld};
@@ -98,6 +100,9 @@ impl MeltLaw {
 #[derive(Debug)]
 pub(crate) struct Heat {
     regions: Vec<(Box<dyn SignedDistance<3>>, f64)>,
+    /// A temperature per cell of a grid (`Scene.add_heat` with a function),
+    /// holding where it is above the ambient temperature.
+    field: Option<(Grid<3>, Array<f32, 3>)>,
     ambient: f64,
 }
 
@@ -131,20 +136,59 @@ impl Heat {
             }
             regions.push((shape, h.temperature));
         }
-        Ok(Self { regions, ambient })
+        Ok(Self {
+            regions,
+            field: None,
+            ambient,
+        })
+    }
+
+    /// Holds the cells of `grid` at `values` (K, one per cell, finite and
+    /// positive) where they are above the ambient temperature, sampled
+    /// multilinearly between cell centres.
+    pub(crate) fn set_field(
+        &mut self,
+        grid: Grid<3>,
+        values: Array<f32, 3>,
+    ) -> Result<(), SceneError> {
+        if values.shape() != grid.cells() {
+            return Err(SceneError::invalid(
+                "heat_field",
+                format!(
+                    "has shape {:?}; the grid has {:?} cells: give one temperature per cell",
+                    values.shape(),
+                    grid.cells()
+                ),
+            ));
+        }
+        if let Some(bad) = values
+            .as_slice()
+            .iter()
+            .find(|t| !(t.is_finite() && **t > 0.0))
+        {
+            return Err(SceneError::invalid(
+                "heat_field",
+                format!("must hold positive temperatures in K, got {bad}"),
+            ));
+        }
+        self.field = Some((grid, values));
+        Ok(())
     }
 
     /// The highest temperature anywhere, K.
     fn hottest(&self) -> f64 {
+        let field = self.field.as_ref().map_or(0.0, |(_, values)| {
+            f64::from(values.as_slice().iter().copied().fold(0.0, f32::max))
+        });
         self.regions
             .iter()
             .map(|(_, t)| *t)
-            .fold(self.ambient, f64::max)
+            .fold(self.ambient.max(field), f64::max)
     }
 
-    /// Whether the scene holds no region at a temperature.
+    /// Whether the scene holds nothing at a temperature.
     pub(crate) fn is_empty(&self) -> bool {
-        self.regions.is_empty()
+        self.regions.is_empty() && self.field.is_none()
     }
 
     /// The ambient temperature, K.
@@ -155,10 +199,16 @@ impl Heat {
     /// The temperature the regions hold `x` at, K: the hottest region
     /// holding it (`None`: none does).
     pub(crate) fn held(&self, x: [f64; 3]) -> Option<f64> {
+        let field = self.field.as_ref().and_then(|(grid, values)| {
+            let index = grid.index_coordinate(x, [0.5; 3]);
+            let t = f64::from(linear(values, index, [Boundary::Clamp; 3]));
+            (t > self.ambient).then_some(t)
+        });
         self.regions
             .iter()
             .filter(|(shape, _)| shape.contains(x))
             .map(|(_, t)| *t)
+            .chain(field)
             .fold(None, |hottest: Option<f64>, t| {
                 Some(hottest.map_or(t, |h| h.max(t)))
             })

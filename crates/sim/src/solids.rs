@@ -702,6 +702,16 @@ impl Solids {
         &self.heat
     }
 
+    /// Holds the cells of `grid` at `values` (K) where they are above the
+    /// ambient temperature (`Scene.add_heat` with a function).
+    pub(crate) fn set_heat_field(
+        &mut self,
+        grid: Grid<3>,
+        values: meltburn_levelset::Array<f32, 3>,
+    ) -> Result<(), SceneError> {
+        self.heat.set_field(grid, values)
+    }
+
     /// What melting has done so far (`None`: nothing melts).
     pub fn melt_report(&self) -> Option<MeltReport> {
         let mut report: Option<MeltReport> = None;

@@ -85,6 +85,12 @@ pub struct SceneSpec {
     /// melting bodies feel; elsewhere the gas's ambient temperature.
     #[serde(default)]
     pub heats: Vec<HeatSpec>,
+    /// A fixed temperature field over the grid's cells (a Python function of
+    /// position, evaluated on the grid), by the digest of its values: the
+    /// values themselves come with `World::set_heat_field`, before the first
+    /// step.
+    #[serde(default)]
+    pub heat_field: Option<String>,
 }
 
 /// A region held at a fixed temperature.

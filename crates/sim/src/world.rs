@@ -77,6 +77,9 @@ pub struct World<const D: usize> {
     fluid_idle: bool,
     /// The liquid's volume at the start, m^3 (for what melting adds).
     initial_liquid: f64,
+    /// Whether the heat field the scene names has been given
+    /// ([`World::set_heat_field`]).
+    heat_field_given: bool,
     time: f64,
     steps: u64,
 }
@@ -299,6 +302,7 @@ impl<const D: usize> World<D> {
             solids,
             fluid_idle,
             initial_liquid,
+            heat_field_given: false,
             time: 0.0,
             steps: 0,
         })
@@ -412,6 +416,13 @@ impl<const D: usize> World<D> {
     /// step that fails leaves the world as it was before it, so that it can
     /// be retried (with a shorter `dt`) or saved.
     pub fn step(&mut self, dt: f64) -> Result<WorldStep, SceneError> {
+        if self.spec.heat_field.is_some() && !self.heat_field_given {
+            return Err(SceneError::invalid(
+                "heat_field",
+                "the scene names a heat field whose values were never given: \
+                 call set_heat_field before stepping",
+            ));
+        }
         if !(dt.is_finite() && dt > 0.0) {
             return Err(SceneError::invalid(
                 "dt",
@@ -520,6 +531,42 @@ impl<const D: usize> World<D> {
             let velocities = in_grid::<D>(&released.velocities);
             liquid.add_melt(&positions, &velocities, &released.radii, released.volume);
         }
+        Ok(())
+    }
+
+    /// Holds the cells at `values` (K, one per cell, in the cells' flat
+    /// order) where they are above the ambient temperature: the scene's heat
+    /// field (`Scene.add_heat` with a function). Only 3D solids melt, so a
+    /// 2D scene refuses one; without solids it has nothing to heat.
+    pub fn set_heat_field(&mut self, values: Vec<f32>) -> Result<(), SceneError> {
+        let as3 = |v: &[f64]| -> Option<[f64; 3]> { v.try_into().ok() };
+        let (Ok(cells), Some(lower), Some(upper)) = (
+            <[usize; 3]>::try_from(self.grid.cells().as_slice()),
+            as3(self.grid.lower().as_slice()),
+            as3(self.grid.upper().as_slice()),
+        ) else {
+            return Err(SceneError::invalid(
+                "heat_field",
+                "needs a 3D scene: only 3D solids melt",
+            ));
+        };
+        if values.len() != cells.iter().product::<usize>() {
+            return Err(SceneError::invalid(
+                "heat_field",
+                format!(
+                    "holds {} values; the grid has {cells:?} cells: give one temperature per cell",
+                    values.len()
+                ),
+            ));
+        }
+        let field = Array::from_vec(cells, values)
+            .map_err(|e| SceneError::invalid("heat_field", e.to_string()))?;
+        if let Some(solids) = &mut self.solids {
+            let grid = Grid::new(lower, upper, cells)
+                .map_err(|e| SceneError::invalid("heat_field", e.to_string()))?;
+            solids.set_heat_field(grid, field)?;
+        }
+        self.heat_field_given = true;
         Ok(())
     }
 
