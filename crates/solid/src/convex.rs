@@ -67,6 +67,17 @@ impl ConvexShape {
         ((hull_volume - volume).abs() <= tolerance * hull_volume).then_some(Self { polyhedron })
     }
 
+    /// Its hull as a closed triangle mesh: vertices and outward triangles.
+    pub fn hull(&self) -> (Vec<Vector3<f64>>, Vec<[u32; 3]>) {
+        let points = self
+            .polyhedron
+            .points()
+            .iter()
+            .map(|&p| from_parry(p))
+            .collect();
+        (points, self.polyhedron.to_trimesh().1)
+    }
+
     /// The separating axis of `self` at `pose_self` and `other` at
     /// `pose_other`: the unit normal out of `other` toward `self` (through
     /// their closest points when apart, along the least penetration when

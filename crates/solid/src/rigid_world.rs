@@ -224,8 +224,17 @@ impl RigidWorld {
         // body-body contact for this body; ground and colliders still work.
         let shape = Collider::mesh(&local, &body.triangles, Isometry3::identity()).ok();
         let size = body.points.iter().map(|p| p.norm()).fold(0.0, f64::max);
-        let samples = surface_samples(&body.points, &body.triangles, SAMPLE_SPACING * size);
         let convex = ConvexShape::of_nearly_convex_mesh(&body.points, &body.triangles, convexity);
+        // A convex body touches only with its hull: sampling that, not every
+        // triangle of a fine surface (a melting body's embedded one has
+        // thousands), gives the same contacts.
+        let samples = match &convex {
+            Some(hull) => {
+                let (points, triangles) = hull.hull();
+                surface_samples(&points, &triangles, SAMPLE_SPACING * size)
+            }
+            None => surface_samples(&body.points, &body.triangles, SAMPLE_SPACING * size),
+        };
         (shape, convex, size, samples)
     }
 
