@@ -3,7 +3,7 @@ them (the paper's Figure 8): rigid bodies that settle, float up as the tank
 fills, jostle and melt where the hot water runs over them, the water
 carrying its heat (the paper's Figure 9 draws that temperature).
 
-    meltburn run examples/hot_stream.py --frames 72 --out out/hot_stream
+    meltburn run examples/hot_stream.py --frames 48 --out out/hot_stream
     meltburn preview out/hot_stream
 
 The run writes ``melt.csv`` beside the frames, and each frame's ``.vti``
