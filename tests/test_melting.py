@@ -520,6 +520,7 @@ def test_bad_melting_scenes_are_refused():
         mb.Simulation(thin)
 
 
+@pytest.mark.validate  # about 40 s of make test, which stays under 20 minutes
 def test_the_melting_torus_example_runs_through_the_command_line(tmp_path):
     # The example as a user runs it: the torus, its melt and the report.
     example = Path(__file__).parent.parent / "examples" / "melting_torus.py"
