@@ -1,8 +1,10 @@
 # meltburn: `make demo` and `make test` work on a fresh clone with nothing else.
 #
 # One virtual environment (.venv) holds the Python side; the extension is built in
-# release mode by maturin, and the Rust tests run in the same profile so every
-# dependency compiles once.
+# release mode by maturin, and the Rust tests run in the same profile and with the
+# same features (the bindings crate is in their workspace, the criterion benches
+# are not) so every dependency compiles once. `--tests` builds the libraries' unit
+# tests and one integration test binary per crate, not the examples.
 
 PYTHON ?= python3
 VENV   := .venv
@@ -33,14 +35,14 @@ demo: $(STAMP)
 test: test-rust test-python
 
 test-rust: $(STAMP)
-	cargo test --release --workspace --exclude meltburn-py
+	cargo test --release --workspace --exclude meltburn-bench --tests
 
 test-python: $(STAMP)
 	$(PY) -m pytest -q
 
 # The slow validation suite, at published resolutions.
 validate: $(STAMP)
-	cargo test --release --workspace --exclude meltburn-py -- --ignored --nocapture
+	cargo test --release --workspace --exclude meltburn-bench --tests -- --ignored --nocapture
 	$(PY) -m pytest -q -m validate
 
 bench: $(STAMP)

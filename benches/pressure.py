@@ -1,6 +1,6 @@
 """Pressure solves at 64^3, 128^3 and 256^3: iterations, seconds and peak memory.
 
-Runs the Rust example `poisson_benchmark` (crates/pressure/examples) once per
+Runs the Rust example `poisson_benchmark` (crates/bench/examples) once per
 case in a fresh process, so that each peak resident memory is that case's alone
 (measured by GNU time). Cases: a smoke domain (open top, a ball and a slab) and a
 free-surface liquid (a tank 60% full with a sloshing surface over a ball), in
@@ -41,7 +41,7 @@ def main(sizes: list[int]) -> None:
             "build",
             "--release",
             "-p",
-            "meltburn-pressure",
+            "meltburn-bench",
             "--example",
             "poisson_benchmark",
         ],

@@ -3,7 +3,7 @@
 
 use crate::parameters::{array, domain_check, fire_parameters, liquid_parameters, of_source};
 use crate::shapes::shared;
-use crate::{SceneError, SceneSpec, TriangleMesh, build_shape};
+use crate::{SceneError, SceneSpec, TriangleMesh, build_shape, options};
 use meltburn_fluid::{
     Fire, FluidError, FuelSource, GasParameters, Liquid, LiquidSource, SmokeSource,
 };
@@ -141,23 +141,16 @@ fn carry_temperature<const D: usize>(
             ),
         ));
     }
-    let at = |what: String, t: f64| -> Result<f64, SceneError> {
-        if t.is_finite() && t > 0.0 {
-            Ok(t)
-        } else {
-            Err(SceneError::invalid(
-                what,
-                format!("must be a positive temperature in K, got {t}"),
-            ))
-        }
-    };
     let mut regions: Vec<(&dyn SignedDistance<D>, f64)> = Vec::with_capacity(initial.len());
     for (i, (shape, &t)) in initial.iter().zip(&temperatures).enumerate() {
-        regions.push((shape.as_ref(), at(format!("liquid_temperatures[{i}]"), t)?));
+        regions.push((
+            shape.as_ref(),
+            options::temperature(&format!("liquid_temperatures[{i}]"), t)?,
+        ));
     }
     for (i, s) in spec.liquid_sources.iter().enumerate() {
         if let Some(t) = s.temperature {
-            at(format!("liquid_sources[{i}].temperature"), t)?;
+            options::temperature(&format!("liquid_sources[{i}].temperature"), t)?;
         }
     }
     liquid.carry_temperature(ambient, &regions)?;

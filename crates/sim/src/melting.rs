@@ -14,7 +14,7 @@
 //! exactly (`meltburn_fluid::LiquidSurface::add_melt`).
 
 use crate::spec::{HeatSpec, MeltSpec};
-use crate::{SceneError, TriangleMesh, build_shape};
+use crate::{SceneError, TriangleMesh, build_shape, options};
 use meltburn_levelset::material::{MaterialBody, Seeding};
 use meltburn_levelset::sample::{Boundary, linear};
 use meltburn_levelset::shapes::SignedDistance;
@@ -118,12 +118,7 @@ impl Heat {
         let mut regions = Vec::with_capacity(heats.len());
         for (i, h) in heats.iter().enumerate() {
             let at = format!("heats[{i}]");
-            if !(h.temperature.is_finite() && h.temperature > 0.0) {
-                return Err(SceneError::invalid(
-                    format!("{at}.temperature"),
-                    format!("must be a positive temperature in K, got {}", h.temperature),
-                ));
-            }
+            options::temperature(&format!("{at}.temperature"), h.temperature)?;
             let shape = build_shape::<3>(&h.shape, meshes, &format!("{at}.shape"))?;
             let bounds = shape.bounds();
             if (0..3).any(|a| bounds.min[a] >= upper[a] || bounds.max[a] <= lower[a]) {
@@ -531,12 +526,13 @@ pub(crate) fn melt_rigid(
     felt: &Felt,
     dt: f64,
 ) -> Result<Released, SceneError> {
-    let body = rigids.bodies()[b].clone();
-    let centre = melting.centre;
-    let world = |x: [f64; 3]| -> Vector3<f64> {
-        body.position + body.orientation * (Vector3::from(x) - centre)
-    };
+    let body = &rigids.bodies()[b];
+    let (position, orientation) = (body.position, body.orientation);
+    let (velocity, spin) = (body.velocity, body.angular_velocity);
     let before = body.mass() / density;
+    let centre = melting.centre;
+    let world =
+        |x: [f64; 3]| -> Vector3<f64> { position + orientation * (Vector3::from(x) - centre) };
     let Some(eroded) = erode(
         &mut melting.material,
         &mut melting.melting,
@@ -550,7 +546,7 @@ pub(crate) fn melt_rigid(
     let positions: Vec<Vector3<f64>> = released.positions.iter().map(|&x| world(x)).collect();
     let velocities = positions
         .iter()
-        .map(|p| (body.velocity + body.angular_velocity.cross(&(p - body.position))).into())
+        .map(|p| (velocity + spin.cross(&(p - position))).into())
         .collect();
     let positions = positions.into_iter().map(Into::into).collect();
     let mut after = 0.0;

@@ -18,6 +18,18 @@ pub const MAX_LEVELS: i64 = 4;
 /// refined (Molino et al. 2003 refine a band around the surface).
 const REFINEMENT_BAND: f64 = 1.5;
 
+/// A temperature (K) that must be finite and positive, reported at `at`.
+pub(crate) fn temperature(at: &str, t: f64) -> Result<f64, SceneError> {
+    if t.is_finite() && t > 0.0 {
+        Ok(t)
+    } else {
+        Err(SceneError::invalid(
+            at,
+            format!("must be a positive temperature in K, got {t}"),
+        ))
+    }
+}
+
 fn positive(at: &str, v: f64, unit: &str) -> Result<f64, SceneError> {
     if v.is_finite() && v > 0.0 {
         Ok(v)

@@ -3,53 +3,17 @@
 //! the way STREAM's triad does, to set the solver's time per iteration against.
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use meltburn_levelset::shapes::{Cuboid, SignedDistance, Sphere};
-use meltburn_levelset::{Array, Grid, MacVelocity};
-use meltburn_pressure::{CellKind, Domain, Projection, SolverKind, Tolerance, Wall};
+use meltburn_bench::pressure::{Case, Problem};
+use meltburn_levelset::MacVelocity;
+use meltburn_pressure::{Domain, Projection, SolverKind, Tolerance};
 use rayon::prelude::*;
 
 fn smoke_domain(n: usize, kind: SolverKind) -> (Projection<3>, MacVelocity<3>) {
-    let size = n as f64;
-    let grid = Grid::new([0.0; 3], [size; 3], [n; 3]).expect("grid");
-    let ball = Sphere::new([0.45 * size, 0.4 * size, 0.5 * size], 0.15 * size).expect("ball");
-    let slab = Cuboid::new(
-        [0.5 * size, 0.7 * size, 0.25 * size],
-        [0.9 * size, 0.76 * size, 0.75 * size],
-    )
-    .expect("slab");
-    let cells = Array::from_fn_par(grid.cells(), |i| {
-        let p = grid.cell_center(i);
-        if ball.contains(p) || slab.contains(p) {
-            CellKind::Solid
-        } else {
-            CellKind::Fluid
-        }
-    });
-    let walls = [
-        [Wall::Closed; 2],
-        [Wall::Closed, Wall::Open],
-        [Wall::Closed; 2],
-    ];
-    let projection = Projection::new(
-        &grid,
-        &Domain::new(&cells, walls, 1.0),
-        kind,
-        Tolerance::default(),
-    )
-    .expect("projection");
-    let mut u = MacVelocity::zeros(&grid);
-    for a in 0..3 {
-        let g = grid.clone();
-        u.component_mut(a).par_update(|f, v| {
-            let [x, y, z] = g.face_center(a, f).map(|c| c / size);
-            let r2 = (x - 0.5).powi(2) + (z - 0.5).powi(2);
-            *v = match a {
-                1 => (-r2 / 0.02).exp() * (1.0 + 0.3 * (7.0 * y).sin()),
-                0 => 0.3 * (z - 0.5) * (5.0 * y).cos(),
-                _ => -0.3 * (x - 0.5) * (5.0 * y).cos(),
-            } as f32;
-        });
-    }
+    let problem = Problem::new(n, Case::Smoke).expect("problem");
+    let domain = Domain::new(&problem.cells, problem.walls, problem.density);
+    let projection =
+        Projection::new(&problem.grid, &domain, kind, Tolerance::default()).expect("projection");
+    let mut u = problem.velocity;
     projection.apply_solid_velocity(&mut u, |_, _| 0.0);
     (projection, u)
 }
