@@ -4,6 +4,7 @@
 //! only here.
 
 use crate::SolidError;
+use crate::winding::winding_number;
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use parry3d_f64::math::Vector;
 use parry3d_f64::query::Ray;
@@ -178,13 +179,33 @@ impl Collider {
         let projection = self.shape.project_local_point(query, false);
         let offset = query - projection.point;
         let distance = offset.length();
-        let sign = if projection.is_inside { -1.0 } else { 1.0 };
+        let inside = projection.is_inside && self.winds_around(query);
+        let sign = if inside { -1.0 } else { 1.0 };
         let local_normal = if distance > 1e-12 {
             Vector3::new(offset.x, offset.y, offset.z) * (sign / distance)
         } else {
             self.surface_normal(query)
         };
         (sign * distance, self.pose.rotation * local_normal)
+    }
+
+    /// Whether a point that parry's nearest-feature test puts inside the
+    /// shape is inside it: for a triangle mesh, by its winding number
+    /// ([`crate::winding`]). The angle-weighted pseudo-normals that test
+    /// relies on are wrong next to slivers, such as those of a melting
+    /// body's embedded surface, and put points there inside from as far as
+    /// the body is wide.
+    fn winds_around(&self, q: Vector) -> bool {
+        let Some(mesh) = self.shape.as_trimesh() else {
+            return true;
+        };
+        let vertices = mesh.vertices();
+        let corner = |v: u32| {
+            let x = vertices[v as usize];
+            Vector3::new(x.x, x.y, x.z)
+        };
+        let triangles = mesh.indices().iter().map(|t| t.map(corner));
+        winding_number(triangles, &Vector3::new(q.x, q.y, q.z)) > 0.5
     }
 
     /// The outward normal at a point on the surface (local frame), from the
@@ -254,6 +275,76 @@ impl Collider {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The unit box with its corner `c` = (1, 1, 1) doubled by `c'`, a hair
+    /// away, and two triangles of no area between them: what an embedded
+    /// surface through a lattice node is made of. `c'` takes the corner's
+    /// place in every triangle but the one `T1 = (c, x, y)` along the edge to
+    /// `x` = (1, 1, 0); the slivers `(x, c, c')` and `(c, y, c')` close the
+    /// surface. The first sliver's normal is noise, and points into the box.
+    fn box_with_slivers() -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
+        let (mut v, t) = meltburn_mesh::primitives::box_surface([0.0; 3], [1.0; 3]);
+        let (c, x) = (7u32, 3u32);
+        let doubled = v.len() as u32;
+        let hair = 1e-13;
+        v.push([1.0 - hair, 1.0 + hair, 1.0]);
+        let first = t
+            .iter()
+            .position(|tri| (0..3).any(|k| (tri[k], tri[(k + 1) % 3]) == (c, x)))
+            .expect("an edge from c to x");
+        let k = (0..3).find(|&k| t[first][k] == c).expect("c");
+        let y = t[first][(k + 2) % 3];
+        let mut triangles: Vec<[u32; 3]> = t
+            .iter()
+            .enumerate()
+            .map(|(i, tri)| {
+                if i == first {
+                    *tri
+                } else {
+                    tri.map(|w| if w == c { doubled } else { w })
+                }
+            })
+            .collect();
+        triangles.push([x, c, doubled]);
+        triangles.push([c, y, doubled]);
+        (v, triangles)
+    }
+
+    #[test]
+    fn a_mesh_with_slivers_at_a_corner_knows_its_outside() {
+        let (v, t) = box_with_slivers();
+        let corners: Vec<[Vector3<f64>; 3]> = t
+            .iter()
+            .map(|tri| tri.map(|k| Vector3::from(v[k as usize])))
+            .collect();
+        assert!(
+            (winding_number(corners.iter().copied(), &Vector3::repeat(0.5)) - 1.0).abs() < 1e-9
+        );
+        let cube = Collider::mesh(&v, &t, Isometry3::identity()).expect("cube");
+        let mut wrong = Vec::new();
+        for i in 0..9 {
+            for j in 0..9 {
+                for k in 0..9 {
+                    let p = Vector3::new(
+                        0.81 + 0.05 * i as f64,
+                        0.81 + 0.05 * j as f64,
+                        0.05 + 0.1 * k as f64,
+                    );
+                    let inside = p.iter().all(|&x| x < 1.0);
+                    let (d, _) = cube.signed_distance(&p);
+                    if (d < 0.0) != inside {
+                        wrong.push((p, d));
+                    }
+                }
+            }
+        }
+        assert!(
+            wrong.is_empty(),
+            "{} wrong: {:?}",
+            wrong.len(),
+            &wrong[..wrong.len().min(5)]
+        );
+    }
 
     /// A closed mesh gives the signed distance of a solid: negative inside.
     #[test]

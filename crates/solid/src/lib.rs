@@ -31,6 +31,7 @@ mod rigid;
 mod rigid_world;
 mod self_collision;
 mod tetrahedra;
+mod winding;
 
 pub use backward_euler::SolveReport;
 pub use collider::Collider;
@@ -40,3 +41,4 @@ pub use error::SolidError;
 pub use material::{Cloth, Elastic, RigidMaterial};
 pub use rigid::{Ground, RigidBody};
 pub use rigid_world::RigidWorld;
+pub use winding::winding_number;
