@@ -1,7 +1,8 @@
-"""Ten ice cubes in a tank are melted by a stream of hot water poured onto
-them (the paper's Figure 8): rigid bodies that settle, float up as the tank
-fills, jostle and melt where the hot water runs over them, the water
-carrying its heat (the paper's Figure 9 draws that temperature).
+"""Ten ice cubes heaped in a tank are melted by a stream of hot water poured
+onto them (the paper's Figure 8): rigid bodies that tumble into a heap,
+float up as the tank fills, jostle and melt where the hot water runs over
+them, the water carrying its heat (the paper's Figure 9 draws that
+temperature).
 
     meltburn run examples/hot_stream.py --frames 48 --out out/hot_stream
     meltburn preview out/hot_stream
@@ -22,22 +23,28 @@ scene = mb.Scene(
     gas=mb.Gas(ambient_temperature=273.0),
 )
 
-# Ten cubes of ice (900 kg/m^3) of 8 cm on the floor in two rows, turned a
-# little each, dropped from a few centimetres so that they settle, then float
+# Ten cubes of ice (900 kg/m^3) of 8 cm, dropped in three layers onto the
+# floor and turned a little each, so that they tumble into a heap, then float
 # and jostle as the tank fills.
 ice = mb.Rigid(density=900.0, friction=0.3)
 melt = mb.Melt(melt_temperature=273.0, coefficient=3e-4)  # 2.4 cm/s in 80 K water
 half = 0.04
-for n in range(10):
-    x, z = 0.08 + 0.11 * (n % 5), 0.24 + 0.13 * (n // 5)
-    scene.add_rigid(
-        mb.shapes.box((x - half, 0.05, z - half), (x + half, 0.05 + 2 * half, z + half)),
-        material=ice,
-        angular_velocity=((-1) ** n * 0.8, 0.4, (-1) ** (n // 5) * 0.6),
-        melt=melt,
-        levels=1,
-        name=f"ice{n}",
-    )
+layers = [
+    (0.05, [(0.22, 0.22), (0.38, 0.22), (0.22, 0.38), (0.38, 0.38)]),
+    (0.16, [(0.30, 0.18), (0.18, 0.31), (0.42, 0.30), (0.31, 0.43)]),
+    (0.27, [(0.255, 0.30), (0.355, 0.31)]),
+]
+for k, (y, places) in enumerate(layers):
+    for n, (x, z) in enumerate(places):
+        spin = ((-1) ** n * 1.5, 0.5 * k, (-1) ** k * 1.0)
+        scene.add_rigid(
+            mb.shapes.box((x - half, y - half, z - half), (x + half, y + half, z + half)),
+            material=ice,
+            angular_velocity=spin,
+            melt=melt,
+            levels=1,
+            name=f"ice{4 * k + n}" if k < 2 else f"ice{8 + n}",
+        )
 
 # A jet of water at 80 C, 8 cm across, pouring down onto the heap at 1.5 m/s.
 scene.add_liquid_source(
