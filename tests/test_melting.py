@@ -536,10 +536,17 @@ def test_the_melting_torus_example_runs_through_the_command_line(tmp_path):
 
 @pytest.mark.validate  # a frame each: 13 s and 20 s
 @pytest.mark.parametrize(
-    ("example", "solid"),
-    [("hot_stream", "ice0"), ("hot_table", "torus0")],
+    ("example", "solid", "hottest", "within"),
+    [
+        # The jet's 353 K water.
+        ("hot_stream", "ice0", 353.0, 3.0),
+        # The table's heat at the first cell centres above its top, 4 cm up.
+        ("hot_table", "torus0", 293.0 + 207.0 * np.exp(-0.04 / 0.03), 0.01),
+    ],
 )
-def test_the_paper_s_melting_examples_run_through_the_command_line(tmp_path, example, solid):
+def test_the_paper_s_melting_examples_run_through_the_command_line(
+    tmp_path, example, solid, hottest, within
+):
     # Figures 8 and 10 as a user runs them: the solids, the water, the felt
     # temperature and the melt report.
     path = Path(__file__).parent.parent / "examples" / f"{example}.py"
@@ -547,4 +554,4 @@ def test_the_paper_s_melting_examples_run_through_the_command_line(tmp_path, exa
     for name in (f"frame_0001_solid_{solid}.ply", "frame_0001.vti", "melt.csv"):
         assert (tmp_path / name).stat().st_size > 0, name
     cells, _, _ = read_vti(tmp_path / "frame_0001.vti")
-    assert cells["temperature"].max() > 350.0
+    assert hottest - within <= cells["temperature"].max() <= hottest + 0.01
