@@ -790,90 +790,77 @@ class Scene:
             mesh = shape.to_mesh()
             return mesh_index(MeshData(np.asarray(mesh.vertices), np.asarray(mesh.faces), name))
 
-        return (
-            {
-                "deformables": [
-                    {
-                        "shape": d.shape.spec(meshes),
-                        "material": asdict(d.material),
-                        "spacing": d.spacing,
-                        "levels": d.levels,
-                        "velocity": list(d.velocity),
-                        "angular_velocity": list(d.angular_velocity),
-                        "max_step": d.max_step,
-                        "name": d.name,
-                        "coupling": d.coupling,
-                        "pinned_region": None
-                        if d.pinned_region is None
-                        else d.pinned_region.spec(meshes),
-                    }
-                    # Only melting bodies say so: the descriptions (and the
-                    # fingerprints) of other scenes stay as they were.
-                    | ({} if d.melt is None else {"melt": asdict(d.melt)})
-                    for d in self.deformables
-                ],
-                "rigids": [
-                    {
-                        "mesh": rigid_mesh(r.shape, r.name),
-                        "density": r.material.density,
-                        "restitution": r.material.restitution,
-                        "friction": r.material.friction,
-                        "velocity": list(r.velocity),
-                        "angular_velocity": list(r.angular_velocity),
-                        "max_step": r.max_step,
-                        "name": r.name,
-                        "coupling": r.coupling,
-                    }
-                    # As for elastic volumes: only melting bodies say so.
-                    | (
-                        {}
-                        if r.melt is None
-                        else {"melt": asdict(r.melt), "spacing": r.spacing, "levels": r.levels}
-                    )
-                    for r in self.rigids
-                ],
-                "shells": [
-                    {
-                        "mesh": mesh_index(
-                            MeshData(s.surface.vertices, s.surface.triangles, s.name)
-                        ),
-                        "material": asdict(s.material),
-                        "pinned": list(s.pinned),
-                        "pinned_region": None
-                        if s.pinned_region is None
-                        else s.pinned_region.spec(meshes),
-                        "velocity": list(s.velocity),
-                        "self_collision": s.self_collision,
-                        "max_step": s.max_step,
-                        "newton_iterations": s.newton_iterations,
-                        "name": s.name,
-                        "coupling": s.coupling,
-                    }
-                    for s in self.shells
-                ],
-                "solid_obstacles": [as_collider(o) for o in self.obstacles],
-                "wall_friction": self.wall_friction,
-                "coupling_correction": self.coupling_correction,
-            }
-            | (
+        solids = {
+            "deformables": [
                 {
-                    "heats": [
-                        {"shape": h.shape.spec(meshes), "temperature": h.temperature}
-                        for h in self.heats
-                    ]
+                    "shape": d.shape.spec(meshes),
+                    "material": asdict(d.material),
+                    "spacing": d.spacing,
+                    "levels": d.levels,
+                    "velocity": list(d.velocity),
+                    "angular_velocity": list(d.angular_velocity),
+                    "max_step": d.max_step,
+                    "name": d.name,
+                    "coupling": d.coupling,
+                    "pinned_region": None
+                    if d.pinned_region is None
+                    else d.pinned_region.spec(meshes),
                 }
-                if self.heats
-                else {}
-            )
-            | (
-                # The values go to the core beside the description
-                # (``Simulation``); their digest keeps the scene's fingerprint
-                # honest.
-                {"heat_field": hashlib.sha256(self.heat_field.tobytes()).hexdigest()}
-                if self.heat_field is not None
-                else {}
-            )
-        )
+                # Only melting bodies say so: the descriptions (and the
+                # fingerprints) of other scenes stay as they were.
+                | ({} if d.melt is None else {"melt": asdict(d.melt)})
+                for d in self.deformables
+            ],
+            "rigids": [
+                {
+                    "mesh": rigid_mesh(r.shape, r.name),
+                    "density": r.material.density,
+                    "restitution": r.material.restitution,
+                    "friction": r.material.friction,
+                    "velocity": list(r.velocity),
+                    "angular_velocity": list(r.angular_velocity),
+                    "max_step": r.max_step,
+                    "name": r.name,
+                    "coupling": r.coupling,
+                }
+                # As for elastic volumes: only melting bodies say so.
+                | (
+                    {}
+                    if r.melt is None
+                    else {"melt": asdict(r.melt), "spacing": r.spacing, "levels": r.levels}
+                )
+                for r in self.rigids
+            ],
+            "shells": [
+                {
+                    "mesh": mesh_index(MeshData(s.surface.vertices, s.surface.triangles, s.name)),
+                    "material": asdict(s.material),
+                    "pinned": list(s.pinned),
+                    "pinned_region": None
+                    if s.pinned_region is None
+                    else s.pinned_region.spec(meshes),
+                    "velocity": list(s.velocity),
+                    "self_collision": s.self_collision,
+                    "max_step": s.max_step,
+                    "newton_iterations": s.newton_iterations,
+                    "name": s.name,
+                    "coupling": s.coupling,
+                }
+                for s in self.shells
+            ],
+            "solid_obstacles": [as_collider(o) for o in self.obstacles],
+            "wall_friction": self.wall_friction,
+            "coupling_correction": self.coupling_correction,
+        }
+        if self.heats:
+            solids["heats"] = [
+                {"shape": h.shape.spec(meshes), "temperature": h.temperature} for h in self.heats
+            ]
+        if self.heat_field is not None:
+            # The values go to the core beside the description
+            # (``Simulation``); their digest keeps the scene's fingerprint honest.
+            solids["heat_field"] = hashlib.sha256(self.heat_field.tobytes()).hexdigest()
+        return solids
 
     def spec(self) -> tuple[dict, list[MeshData]]:
         """The description the core reads, and the meshes it refers to."""

@@ -102,8 +102,16 @@ pub(crate) struct Heat {
     regions: Vec<(Box<dyn SignedDistance<3>>, f64)>,
     /// A temperature per cell of a grid (`Scene.add_heat` with a function),
     /// holding where it is above the ambient temperature.
-    field: Option<(Grid<3>, Array<f32, 3>)>,
+    field: Option<HeatField>,
     ambient: f64,
+}
+
+/// A fixed temperature per cell of a grid, and its highest value.
+#[derive(Debug)]
+struct HeatField {
+    grid: Grid<3>,
+    values: Array<f32, 3>,
+    hottest: f64,
 }
 
 impl Heat {
@@ -166,15 +174,18 @@ impl Heat {
                 format!("must hold positive temperatures in K, got {bad}"),
             ));
         }
-        self.field = Some((grid, values));
+        let hottest = f64::from(values.as_slice().iter().copied().fold(0.0, f32::max));
+        self.field = Some(HeatField {
+            grid,
+            values,
+            hottest,
+        });
         Ok(())
     }
 
     /// The highest temperature anywhere, K.
     fn hottest(&self) -> f64 {
-        let field = self.field.as_ref().map_or(0.0, |(_, values)| {
-            f64::from(values.as_slice().iter().copied().fold(0.0, f32::max))
-        });
+        let field = self.field.as_ref().map_or(0.0, |f| f.hottest);
         self.regions
             .iter()
             .map(|(_, t)| *t)
@@ -194,9 +205,9 @@ impl Heat {
     /// The temperature the regions hold `x` at, K: the hottest region
     /// holding it (`None`: none does).
     pub(crate) fn held(&self, x: [f64; 3]) -> Option<f64> {
-        let field = self.field.as_ref().and_then(|(grid, values)| {
-            let index = grid.index_coordinate(x, [0.5; 3]);
-            let t = f64::from(linear(values, index, [Boundary::Clamp; 3]));
+        let field = self.field.as_ref().and_then(|f| {
+            let index = f.grid.index_coordinate(x, [0.5; 3]);
+            let t = f64::from(linear(&f.values, index, [Boundary::Clamp; 3]));
             (t > self.ambient).then_some(t)
         });
         self.regions
@@ -235,8 +246,8 @@ impl Felt<'_> {
 
     /// The highest temperature anywhere, K.
     fn hottest(&self) -> f64 {
-        self.liquid_hottest
-            .map_or(self.heat.hottest(), |t| t.max(self.heat.hottest()))
+        let held = self.heat.hottest();
+        self.liquid_hottest.map_or(held, |t| t.max(held))
     }
 }
 
