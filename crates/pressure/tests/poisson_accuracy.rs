@@ -346,6 +346,95 @@ fn ghost_fluid_gradient_converges_at_first_order() {
     );
 }
 
+/// The worst error of the face gradients `beta (p_upper - p_lower) / h` that the
+/// projection applies, on every interior and Dirichlet face of a ball with
+/// `p = R^2 - r^2`, against the exact `-2 (x_a - 1/2)` at the face centre (the
+/// air's pressure is zero).
+fn worst_face_gradient_error<const D: usize>(n: usize, r: f64, solver: SolverKind) -> f64 {
+    let (p, cells, assembly, grid) = ball::<D>(n, r, 2.0 * D as f64, solver);
+    let h = grid.dx();
+    let mut worst = 0.0f64;
+    for a in 0..D {
+        let shape = grid.face_shape(a);
+        let strides = meltburn_levelset::array::strides_of(shape);
+        for f in 0..shape.iter().product::<usize>() {
+            if !matches!(
+                assembly.role(a, f),
+                FaceRole::Interior | FaceRole::Dirichlet
+            ) {
+                continue;
+            }
+            let face = meltburn_levelset::array::unravel(f, &shape, &strides);
+            let mut lower = face;
+            lower[a] -= 1;
+            let pressure = |c: [usize; D]| {
+                let i = cells.linear(c);
+                if assembly.system().is_unknown(i) {
+                    p[i]
+                } else {
+                    0.0
+                }
+            };
+            let gradient = assembly.coefficient(a, f) * (pressure(face) - pressure(lower)) / h;
+            let exact = -2.0 * (grid.face_center(a, face)[a] - 0.5);
+            worst = worst.max((gradient - exact).abs());
+        }
+    }
+    worst
+}
+
+/// A radius that puts the surface of the ball `offset` cells beyond the
+/// centres of the cells at `(m + 1/2, 1/2, ..) h` from the domain's centre
+/// (and their mirror images), with `m` the cell nearest `r`.
+fn radius_through_centres<const D: usize>(n: usize, r: f64, offset: f64) -> f64 {
+    let h = 1.0 / n as f64;
+    let m = (r / h - 0.5).round();
+    h * (((m + 0.5).powi(2) + 0.25 * (D - 1) as f64).sqrt() + offset)
+}
+
+#[test]
+fn ghost_fluid_gradient_converges_when_the_surface_passes_next_to_a_cell_centre() {
+    // Gibou, Fedkiw, Cheng and Kang 2002 move an interface closer than a small
+    // fraction of a cell out to that fraction to bound 1 / theta. Done for a
+    // cell whose centre lies closer than that to the surface, all of its faces
+    // into the air take the same gradient whatever the surface's normal: with
+    // the bound at 1e-3 and the surface 1e-6 of a cell from some centres, the
+    // worst face was 0.42 off in 3D at 32^3 and 64^3 and 0.30 in 2D at 128^2
+    // to 512^2, not shrinking. The gradient on every face the projection
+    // updates must converge at first order in the max norm however close the
+    // surface passes.
+    for offset in [1e-7, 1e-6, 1e-4, 1e-3, 1e-2, 0.2] {
+        let errors_3d: Vec<f64> = [32, 64]
+            .iter()
+            .map(|&n| {
+                let r = radius_through_centres::<3>(n, 0.32, offset);
+                worst_face_gradient_error::<3>(n, r, SolverKind::Mgpcg)
+            })
+            .collect();
+        let errors_2d: Vec<f64> = [128, 256, 512]
+            .iter()
+            .map(|&n| {
+                let r = radius_through_centres::<2>(n, 0.3, offset);
+                worst_face_gradient_error::<2>(n, r, SolverKind::Cholesky)
+            })
+            .collect();
+        eprintln!(
+            "surface {offset:e} cells from a centre: 3D errors {errors_3d:?} (orders {:.2?}), \
+             2D errors {errors_2d:?} (orders {:.2?})",
+            orders(&errors_3d),
+            orders(&errors_2d)
+        );
+        for errors in [&errors_3d, &errors_2d] {
+            // Gradients are of order 0.6 here; first order, with the scatter
+            // of an interface that cuts the cells differently at each h.
+            assert!(
+                errors.iter().all(|&e| e < 0.1) && fitted_order(errors) > 0.8,
+                "offset {offset:e}: errors {errors:?}"
+            );
+        }
+    }
+}
+
 #[test]
 fn hydrostatic_tank_has_exactly_linear_pressure_and_stays_at_rest() {
     // Water (1000 kg/m^3) up to H = 0.61 m in a closed 1 m box; one step of gravity

@@ -82,6 +82,17 @@ impl<const D: usize> Assembly<D> {
             });
         }
         domain.validate()?;
+        let at_surface = domain
+            .free_surface
+            .map(|phi| cells_at_the_surface(domain.cells, phi));
+        let adjusted;
+        let domain = match &at_surface {
+            Some(cells) => {
+                adjusted = Domain { cells, ..*domain };
+                &adjusted
+            }
+            None => domain,
+        };
         let cells = domain.cells;
         let cell_strides = cells.strides();
         let fuel_cells: Option<Vec<bool>> = domain
@@ -206,6 +217,65 @@ impl<const D: usize> Assembly<D> {
     }
 }
 
+/// The fraction `theta` of the way from a liquid cell's centre, where the
+/// level set is `inner < 0`, to the surface before its neighbour's centre,
+/// where it is `outer >= 0` (Gibou et al. 2002).
+fn surface_fraction(inner: f64, outer: f64) -> f64 {
+    inner / (inner - outer)
+}
+
+/// `cells` with every fluid cell whose centre lies closer to a free surface
+/// than [`GHOST_FLUID_MIN_THETA`] of a cell, along a face into the air, taken
+/// for air: its pressure is the surface's to within that fraction of a cell's
+/// pressure difference, and its neighbours' faces into it get the Dirichlet
+/// condition at its centre.
+///
+/// Kept as fluid with its `theta` raised to that bound, as Gibou et al. do,
+/// the gradient across each of its faces into the air, `-p / (theta h)`,
+/// follows from its pressure and the raised `theta` alone: every such face of
+/// the cell gets the same gradient, whatever the surface's normal, an error
+/// of the gradient's own order at every resolution (0.42 of a gradient of
+/// about 0.6 at 32^3 and 64^3 with the bound at 1e-3, for a sphere passing
+/// 1e-6 of a cell from some centres). Taken for air, it errs by the bound's
+/// fraction of the pressure difference across a cell.
+fn cells_at_the_surface<const D: usize>(
+    cells: &Array<CellKind, D>,
+    phi: &Array<f32, D>,
+) -> Array<CellKind, D> {
+    let shape = cells.shape();
+    Array::from_fn_par(shape, |i| {
+        let kind = cells[i];
+        let inner = f64::from(phi[i]);
+        if kind != CellKind::Fluid || inner >= 0.0 {
+            return kind;
+        }
+        for a in 0..D {
+            for up in [false, true] {
+                let mut nb = i;
+                if up {
+                    if nb[a] + 1 >= shape[a] {
+                        continue;
+                    }
+                    nb[a] += 1;
+                } else {
+                    if nb[a] == 0 {
+                        continue;
+                    }
+                    nb[a] -= 1;
+                }
+                let outer = f64::from(phi[nb]);
+                if cells[nb] == CellKind::Air
+                    && outer >= 0.0
+                    && surface_fraction(inner, outer) < GHOST_FLUID_MIN_THETA
+                {
+                    return CellKind::Air;
+                }
+            }
+        }
+        kind
+    })
+}
+
 /// `1 / rho` of face `f` (linear index) normal to `axis`.
 fn face_beta<const D: usize>(domain: &Domain<'_, D>, axis: usize, f: usize) -> f64 {
     match domain.density {
@@ -271,7 +341,8 @@ fn face_entry<const D: usize>(
                     f64::from(phi.as_slice()[outside_cell]),
                 );
                 if inner < 0.0 && outer >= 0.0 {
-                    (inner / (inner - outer)).clamp(GHOST_FLUID_MIN_THETA, 1.0)
+                    // At least GHOST_FLUID_MIN_THETA: closer cells are air.
+                    surface_fraction(inner, outer)
                 } else {
                     1.0
                 }

@@ -71,11 +71,13 @@ pub struct Front<'a, const D: usize> {
     pub burnt_density: f64,
 }
 
-/// Smallest fraction of a cell between a fluid cell's centre and a free surface:
-/// closer interfaces are moved out to it, which bounds the ghost fluid
-/// coefficient `1 / theta` (Gibou, Fedkiw, Cheng and Kang 2002 use the same
-/// safeguard).
-pub const GHOST_FLUID_MIN_THETA: f64 = 1e-3;
+/// Smallest fraction of a cell between a fluid cell's centre and a free
+/// surface, along a face into the air: a cell closer to it is taken for air,
+/// with the surface's pressure at its centre. This bounds the ghost fluid
+/// coefficient `1 / theta` (which Gibou, Fedkiw, Cheng and Kang 2002 bound by
+/// moving the interface out to such a fraction) and keeps the gradient on
+/// every face first-order accurate however close the surface passes.
+pub const GHOST_FLUID_MIN_THETA: f64 = 1e-5;
 
 /// Everything that determines the Poisson matrix.
 #[derive(Clone, Copy, Debug)]
