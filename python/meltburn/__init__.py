@@ -18,9 +18,10 @@ from .errors import SceneError, SolverError
 from .levelset import ParticleLevelSet
 from .scene import Fire, Gas, Liquid, Scene
 from .simulation import RunSummary, Simulation
-from .solids import Cloth, Elastic, Melt, Rigid
+from .solids import Burn, Cloth, Elastic, Melt, Rigid
 
 __all__ = [
+    "Burn",
     "Cloth",
     "Elastic",
     "Fire",

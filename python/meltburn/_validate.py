@@ -110,8 +110,8 @@ def check_options(part: str, **values: float | int | None) -> None:
 
 def check_parameters(parameters: Any, part: str) -> None:
     """Checks the dataclass ``parameters`` (a ``part`` of the scene: ``"gas"``,
-    ``"liquid"``, ``"fire"``, ``"elastic"``, ``"cloth"``, ``"rigid"`` or ``"melt"``) by the
-    core's rules, the one definition of what each may be: ValueError naming
+    ``"liquid"``, ``"fire"``, ``"elastic"``, ``"cloth"``, ``"rigid"``, ``"melt"``
+    or ``"burn"``) by the core's rules, the one definition of what each may be: ValueError naming
     the first out of range."""
     owner = type(parameters).__name__
     _core.check_parameters(owner, part, json.dumps(part_spec(parameters)))

@@ -15,7 +15,7 @@ from . import _core
 from ._validate import check_options, check_parameters, finite, part_spec, positive, vector, whole
 from .errors import SceneError
 from .shapes import Box, Mesh, MeshData, Shape, Sphere
-from .solids import Cloth, Elastic, Melt, Rigid, Surface
+from .solids import Burn, Cloth, Elastic, Melt, Rigid, Surface
 
 _NAME = re.compile(r"^[A-Za-z0-9_-]+$")
 
@@ -182,6 +182,7 @@ class ShellBody:
     newton_iterations: int | None
     name: str
     coupling: str = "two-way"
+    burn: Burn | None = None
 
 
 @dataclass(frozen=True)
@@ -196,6 +197,16 @@ class SmokeSource:
 
 
 COUPLINGS = ("two-way", "one-way", "none")
+
+
+def _no_burning_volume(what: str, burn: object) -> None:
+    """Refuses ``burn`` on a volume: only shells burn, as in Losasso et al. 2006."""
+    if burn is not None:
+        raise SceneError(
+            f"{what} cannot burn: only shells burn (as in Losasso et al. 2006, whose "
+            "burning solids are thin sheets); give burn= to add_shell, or melt= for a "
+            "volume that turns to liquid"
+        )
 
 
 def _coupling(coupling: str) -> str:
@@ -581,6 +592,7 @@ class Scene:
         coupling: str = "two-way",
         pinned: Shape | None = None,
         melt: Melt | None = None,
+        burn: Burn | None = None,
     ) -> DeformableBody:
         """Adds an elastic volume filling ``shape`` at rest; returns it.
 
@@ -596,6 +608,7 @@ class Scene:
         (a ``meltburn.Melt``) makes it melt into liquid: the scene's fluid is
         then a liquid, which may start empty.
         """
+        _no_burning_volume("an elastic volume", burn)
         self._check_shape("deformable shape", shape)
         region = None if pinned is None else self._check_shape("pinned region", pinned)
         coupling = _coupling(coupling)
@@ -646,6 +659,7 @@ class Scene:
         melt: Melt | None = None,
         spacing: float | None = None,
         levels: int = 0,
+        burn: Burn | None = None,
     ) -> RigidBody:
         """Adds a rigid body filling ``shape`` (its surface from ``shape.to_mesh()``,
         which must be closed), moving at ``velocity`` (m/s) and spinning at
@@ -666,6 +680,7 @@ class Scene:
         coupling = _coupling(coupling)
         name = self._solid_name("rigid", name)
         material = Rigid() if material is None else material
+        _no_burning_volume("a rigid body", burn)
         if not isinstance(material, Rigid):
             raise TypeError(f"a rigid body's material is a meltburn.Rigid, got {material!r}")
         max_step = finite("max_step", max_step)
@@ -705,6 +720,7 @@ class Scene:
         newton_iterations: int | None = None,
         name: str | None = None,
         coupling: str = "two-way",
+        burn: Burn | None = None,
     ) -> ShellBody:
         """Adds a sheet of cloth, or a shell when its rest shape is curved, with the
         triangles of ``surface`` (``mb.shapes.sheet`` or ``mb.shapes.surface``);
@@ -729,8 +745,13 @@ class Scene:
         nothing the flow carries passes it; ``"two-way"``, the pressure
         difference across it pushes it (Guendelman et al. 2005). In a liquid
         a sheet is coupled ``"one-way"`` for now: it holds the liquid back
-        and moves it."""
+        and moves it. ``burn`` (a ``meltburn.Burn``) makes it heat up in the
+        air around it, ignite and burn: each vertex's temperature, reaction
+        coordinate, ignition time and whether it is burnt through come with
+        ``Simulation.solids`` and as vertex attributes of its frames."""
         coupling = _coupling(coupling)
+        if burn is not None and not isinstance(burn, Burn):
+            raise TypeError(f"a shell's burn is a meltburn.Burn, got {burn!r}")
         if not isinstance(surface, Surface):
             raise TypeError(
                 "a shell's surface is a meltburn.solids.Surface (mb.shapes.sheet or "
@@ -770,6 +791,7 @@ class Scene:
             newton_iterations,
             name,
             coupling,
+            burn,
         )
         self.shells.append(body)
         return body
@@ -846,6 +868,8 @@ class Scene:
                     "name": s.name,
                     "coupling": s.coupling,
                 }
+                # Only burning sheets say so, as melting bodies do.
+                | ({} if s.burn is None else {"burn": s.burn.spec(meshes)})
                 for s in self.shells
             ],
             "solid_obstacles": [as_collider(o) for o in self.obstacles],

@@ -12,12 +12,18 @@ pinned vertices, and continuous self-collision.
 
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 import trimesh
 
-from ._validate import as_points, check_parameters
+from . import _core
+from ._validate import as_points, check_parameters, finite
+
+if TYPE_CHECKING:
+    from .shapes import Shape
 
 
 @dataclass(frozen=True)
@@ -62,6 +68,54 @@ class Melt:
 
     def __post_init__(self) -> None:
         check_parameters(self, "melt")
+
+
+@dataclass(frozen=True)
+class Burn:
+    """How a shell burns (Losasso et al. 2006, section VII): each node's
+    temperature relaxes toward the air's around it at ``heating`` (1/s,
+    ``dT/dt = heating (T_air - T)``), it ignites at ``ignition_temperature``
+    (K, above the scene's ambient), and ``burn_time`` seconds later the
+    material there is gone. ``fuel_yield`` (in (0, 1]) is the mass of fuel
+    gas made per mass of sheet burnt. Only nodes inside ``prescore`` (a
+    shape), where given, can burn.
+
+    The air's temperature at a node is that of the hottest heat region
+    holding it (``Scene.add_heat``: a hot shape lights what it touches),
+    else the gas's or the fire's there, else the ambient temperature.
+    """
+
+    ignition_temperature: float = 500.0
+    heating: float = 2.0
+    burn_time: float = 1.5
+    fuel_yield: float = 1.0
+    prescore: Shape | None = None
+
+    def __post_init__(self) -> None:
+        from .shapes import Shape  # shapes build on this module's Surface
+
+        if self.prescore is not None and not isinstance(self.prescore, Shape):
+            raise TypeError(
+                f"Burn prescore must be a meltburn shape (mb.shapes.*), got {self.prescore!r}"
+            )
+        numbers = {
+            name: finite(f"Burn {name}", getattr(self, name))
+            for name in ("ignition_temperature", "heating", "burn_time", "fuel_yield")
+        }
+        for name, value in numbers.items():
+            if isinstance(getattr(self, name), bool):
+                raise ValueError(f"Burn {name} must be a number, got {value!r}")
+        _core.check_parameters("Burn", "burn", json.dumps(numbers))
+
+    def spec(self, meshes: list) -> dict:
+        """Its part of the scene description."""
+        return {
+            "ignition_temperature": self.ignition_temperature,
+            "heating": self.heating,
+            "burn_time": self.burn_time,
+            "fuel_yield": self.fuel_yield,
+            "prescore": None if self.prescore is None else self.prescore.spec(meshes),
+        }
 
 
 @dataclass(frozen=True)
@@ -165,10 +219,34 @@ class SolidView:
 
     def surface(self) -> trimesh.Trimesh:
         """The surface, its vertex ids stable while the topology does not change
-        (for an elastic volume, the embedded boundary of its material)."""
-        return trimesh.Trimesh(
+        (for an elastic volume, the embedded boundary of its material). A
+        burning sheet's carries its :meth:`burning` as vertex attributes
+        (written into its PLY frames, for a renderer to char it)."""
+        mesh = trimesh.Trimesh(
             self._data["surface_vertices"], self._data["surface_triangles"], process=False
         )
+        for name, values in (self.burning() or {}).items():
+            mesh.vertex_attributes[name] = values.astype(np.float32)
+        return mesh
+
+    def burning(self) -> dict[str, np.ndarray] | None:
+        """A burning sheet's state per vertex (``None`` for a solid that does
+        not burn): ``temperature`` (K), ``reaction`` (seconds since it
+        ignited, 0 before), ``ignition_time`` (s, -1 before it ignites) and
+        ``burnt`` (1 where the material is gone, else 0)."""
+        rows = self._data.get("burning")
+        if rows is None:
+            return None
+        burn_time = self._data.get("burn_time")
+        reaction = rows[:, 1]
+        return {
+            "temperature": rows[:, 0],
+            "reaction": reaction,
+            "ignition_time": rows[:, 2],
+            "burnt": (reaction > burn_time).astype(np.float64)
+            if burn_time is not None
+            else np.zeros(len(rows)),
+        }
 
     def volume(self) -> float:
         """The volume its surface encloses, m^3 (0 for a sheet)."""
@@ -193,4 +271,4 @@ class SolidView:
         )
 
 
-__all__ = ["Cloth", "Elastic", "Rigid", "SolidView", "Surface"]
+__all__ = ["Burn", "Cloth", "Elastic", "Rigid", "SolidView", "Surface"]

@@ -32,6 +32,10 @@ fn solid_dict<'py>(py: Python<'py>, solid: &Solid) -> PyResult<Bound<'py, PyDict
     out.set_item("mass", solid.mass)?;
     out.set_item("momentum", solid.momentum.to_vec())?;
     out.set_item("kinetic_energy", solid.kinetic_energy)?;
+    if !solid.burning.is_empty() {
+        out.set_item("burning", points_to_numpy(py, &solid.burning)?)?;
+        out.set_item("burn_time", solid.burn_time)?;
+    }
     Ok(out)
 }
 

@@ -29,6 +29,16 @@ pub enum FluidState<const D: usize> {
 }
 
 impl<const D: usize> Fluid<D> {
+    /// The air's temperature per cell, K: a gas's or a fire's (`None` for a
+    /// liquid, whose air is not simulated).
+    pub fn air_temperature(&self) -> Option<&Array<f32, D>> {
+        match self {
+            Self::Gas(smoke) => Some(smoke.temperature()),
+            Self::Fire(fire) => Some(fire.temperature()),
+            Self::Liquid(_) => None,
+        }
+    }
+
     /// `"gas"`, `"fire"` or `"liquid"`.
     pub fn kind(&self) -> &'static str {
         match self {

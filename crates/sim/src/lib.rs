@@ -11,6 +11,7 @@
 
 mod boundary;
 mod build;
+mod burning;
 mod coupling;
 mod error;
 mod fluid;
@@ -23,6 +24,7 @@ mod solids;
 mod spec;
 mod world;
 
+pub use burning::{BurnLaw, NodeBurn};
 pub use coupling::{Coupling, FluidForces};
 pub use error::SceneError;
 pub use fluid::{Fluid, FluidState};
@@ -32,7 +34,7 @@ pub use record::{StateVisitor, VELOCITY_KEYS};
 pub use shapes::{TriangleMesh, build_shape};
 pub use solids::{RigidState, SheetState, Solid, SolidKind, Solids, SolidsState, SolidsStep};
 pub use spec::{
-    ClothSpec, DeformableSpec, ElasticSpec, FireSpec, FuelSourceSpec, GasSpec, HeatSpec,
+    BurnSpec, ClothSpec, DeformableSpec, ElasticSpec, FireSpec, FuelSourceSpec, GasSpec, HeatSpec,
     LiquidSourceSpec, LiquidSpec, MeltSpec, RigidSpec, SceneSpec, ShapeSpec, ShellSpec,
     SmokeSourceSpec, WallSpec,
 };

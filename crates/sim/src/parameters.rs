@@ -194,7 +194,7 @@ pub(crate) fn fire_parameters<const D: usize>(
 }
 
 /// The parts of a scene [`check_parameters`] checks.
-pub const PARTS: [&str; 14] = [
+pub const PARTS: [&str; 15] = [
     "gas",
     "liquid",
     "fire",
@@ -209,6 +209,7 @@ pub const PARTS: [&str; 14] = [
     "rigid_body",
     "shell",
     "melt",
+    "burn",
 ];
 
 /// A source's values, as a user sets them.
@@ -364,6 +365,12 @@ pub fn check_parameters(part: &str, json: &str) -> Result<(), SceneError> {
         "melt" => {
             let spec: crate::MeltSpec = serde_json::from_str(json).map_err(format)?;
             crate::MeltLaw::parse("", &spec).map(|_| ())
+        }
+        "burn" => {
+            // The law alone: its ignition temperature is held against the
+            // scene's ambient when the scene is built.
+            let spec: crate::BurnSpec = serde_json::from_str(json).map_err(format)?;
+            crate::BurnLaw::parse("", &spec, 0.0).map(|_| ())
         }
         "time_step" => {
             let values: OptionValues = serde_json::from_str(json).map_err(format)?;

@@ -177,6 +177,11 @@ impl SolidsState {
         for (k, force) in self.forces.rigid.iter_mut().enumerate() {
             v.numbers(&format!("rigid_fluid_force_{k}"), force)?;
         }
+        // The burning sheets' nodes: temperature, reaction coordinate and
+        // ignition time per vertex.
+        for (k, nodes) in self.burning.iter_mut().enumerate() {
+            v.points3(&format!("burning_{k}"), nodes)?;
+        }
         Ok(())
     }
 }

@@ -12,6 +12,7 @@
 //! coupling, one step behind, like the fluid's forces on the solids.
 
 use crate::boundary::{Coverage, RigidCoupling};
+use crate::burning::{BurnLaw, SheetBurning};
 use crate::coupling::{self, Coupling, FluidForces};
 use crate::melting::{self, Heat, MeltLaw, MeltReport, Melting, Released, RigidMelting};
 use crate::options;
@@ -74,6 +75,13 @@ pub struct Solid {
     /// Its kinetic energy, J: `sum m_i |v_i|^2 / 2` over the lumped masses
     /// of a mesh, `M |v|^2 / 2 + omega . I omega / 2` for a rigid body.
     pub kinetic_energy: f64,
+    /// A burning sheet's nodes, one per vertex: temperature (K), reaction
+    /// coordinate (s) and ignition time (s; -1 before it ignites). Empty for
+    /// a solid that does not burn.
+    pub burning: Vec<[f64; 3]>,
+    /// A burning sheet's burn time, s: where a node's reaction coordinate
+    /// is above it, the material is gone.
+    pub burn_time: Option<f64>,
 }
 
 impl Solid {
@@ -135,6 +143,10 @@ pub struct SolidsState {
     pub rigids: Vec<RigidState>,
     /// The fluid's forces on them, for their next step.
     pub forces: FluidForces,
+    /// The burning sheets' nodes, in scene order: per vertex its
+    /// temperature (K), reaction coordinate (s) and ignition time (s; -1
+    /// before it ignites).
+    pub burning: Vec<Vec<[f64; 3]>>,
 }
 
 /// What one step of the solids did.
@@ -166,6 +178,8 @@ struct Elastic3 {
     density: f64,
     /// How it melts, and what it has melted (`None`: it does not melt).
     melting: Option<Melting>,
+    /// How a sheet burns, and each node's burning (`None`: it does not burn).
+    burning: Option<SheetBurning>,
 }
 
 impl Elastic3 {
@@ -444,7 +458,9 @@ impl Solids {
         }
         for (i, s) in spec.shells.iter().enumerate() {
             let at = format!("shells[{i}]");
-            solids.sheets.push(shell(&at, s, meshes)?);
+            solids
+                .sheets
+                .push(shell(&at, s, meshes, spec.gas.ambient_temperature)?);
         }
         solids.forces = solids.no_forces();
         solids.check_apart()?;
@@ -618,6 +634,29 @@ impl Solids {
             }
         }
         Ok(())
+    }
+
+    /// Whether any sheet burns.
+    pub(crate) fn any_burning(&self) -> bool {
+        self.sheets.iter().any(|s| s.burning.is_some())
+    }
+
+    /// Burns every burning sheet over `dt` from time `t` (`crate::burning`):
+    /// each node in air at the temperature of the hottest heat region
+    /// holding it, else the fluid's there (`air`, `None` where it carries
+    /// none), else the ambient temperature.
+    pub(crate) fn burn(&mut self, t: f64, dt: f64, air: &dyn Fn([f64; 3]) -> Option<f64>) {
+        let heat = &self.heat;
+        for sheet in &mut self.sheets {
+            let Some(burning) = &mut sheet.burning else {
+                continue;
+            };
+            let positions = &sheet.body.positions;
+            burning.advance(t, dt, |i| {
+                let x = positions[i];
+                heat.held(x).or_else(|| air(x)).unwrap_or(heat.ambient())
+            });
+        }
     }
 
     /// Whether any solid melts.
@@ -992,6 +1031,8 @@ impl Solids {
             mass: 0.0,
             momentum: [0.0; 3],
             kinetic_energy: 0.0,
+            burning: Vec::new(),
+            burn_time: None,
         };
         let elastic = |b: &Elastic3, kind| {
             if b.is_gone() {
@@ -1018,6 +1059,12 @@ impl Solids {
                 mass: masses.iter().sum(),
                 momentum,
                 kinetic_energy,
+                burning: b
+                    .burning
+                    .as_ref()
+                    .map(SheetBurning::rows)
+                    .unwrap_or_default(),
+                burn_time: b.burning.as_ref().map(|burning| burning.law.burn_time),
             }
         };
         let mut out: Vec<Solid> = self
@@ -1057,6 +1104,8 @@ impl Solids {
                     0.5 * body.mass() * body.velocity.norm_squared()
                         + 0.5 * spin.dot(&(body.inertia() * spin))
                 },
+                burning: Vec::new(),
+                burn_time: None,
             });
         }
         out.extend(self.sheets.iter().map(|b| elastic(b, SolidKind::Shell)));
@@ -1110,6 +1159,11 @@ impl Solids {
                 })
                 .collect(),
             forces: self.forces.clone(),
+            burning: self
+                .sheets
+                .iter()
+                .filter_map(|b| b.burning.as_ref().map(SheetBurning::rows))
+                .collect(),
         }
     }
 
@@ -1183,6 +1237,25 @@ impl Solids {
                 "state.solids.forces",
                 "needs a finite force per rigid body and per vertex of every other solid",
             ));
+        }
+        let burning = self.sheets.iter().filter(|b| b.burning.is_some()).count();
+        if state.burning.len() != burning {
+            return Err(SceneError::invalid(
+                "state.solids.burning",
+                format!(
+                    "holds {} burning sheets; the scene has {burning}",
+                    state.burning.len()
+                ),
+            ));
+        }
+        for (k, (b, rows)) in self
+            .sheets
+            .iter_mut()
+            .filter_map(|b| b.burning.as_mut())
+            .zip(&state.burning)
+            .enumerate()
+        {
+            b.set_rows(&format!("state.solids.burning[{k}]"), rows)?;
         }
         self.forces = state.forces;
         let mut states = state.bodies.into_iter();
@@ -1416,6 +1489,7 @@ fn deformable(
         }
     }
     Ok(Elastic3 {
+        burning: None,
         name: d.name.clone(),
         body,
         max_step: options::max_step(at, d.max_step)?,
@@ -1500,7 +1574,12 @@ fn melting_rigid(
     Ok((body, melting))
 }
 
-fn shell(at: &str, s: &ShellSpec, meshes: &[TriangleMesh]) -> Result<Elastic3, SceneError> {
+fn shell(
+    at: &str,
+    s: &ShellSpec,
+    meshes: &[TriangleMesh],
+    ambient: f64,
+) -> Result<Elastic3, SceneError> {
     let material = cloth(at, &s.material)?;
     let mesh = mesh_at(at, s.mesh, meshes)?;
     let triangles = triangles_u32(at, mesh)?;
@@ -1547,7 +1626,23 @@ fn shell(at: &str, s: &ShellSpec, meshes: &[TriangleMesh]) -> Result<Elastic3, S
     for &v in &pinned {
         body.velocities[v] = [0.0; 3];
     }
+    let burning = match &s.burn {
+        None => None,
+        Some(burn) => {
+            let at = format!("{at}.burn");
+            let law = BurnLaw::parse(&at, burn, ambient)?;
+            let can_burn = match &burn.prescore {
+                None => vec![true; mesh.vertices.len()],
+                Some(shape) => {
+                    let shape = build_shape::<3>(shape, meshes, &format!("{at}.prescore"))?;
+                    mesh.vertices.iter().map(|p| shape.contains(*p)).collect()
+                }
+            };
+            Some(SheetBurning::new(law, can_burn, ambient))
+        }
+    };
     Ok(Elastic3 {
+        burning,
         name: s.name.clone(),
         body,
         max_step: options::max_step(at, s.max_step)?,

@@ -120,6 +120,23 @@ pub struct MeltSpec {
     pub coefficient: Option<f64>,
 }
 
+/// How a shell burns (Losasso et al. 2006, section VII; [`crate::burning`]).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BurnSpec {
+    /// The temperature at which a node ignites, K.
+    pub ignition_temperature: f64,
+    /// The rate at which a node's temperature relaxes toward the air's, 1/s.
+    pub heating: f64,
+    /// Seconds from ignition until the material at a node is gone.
+    pub burn_time: f64,
+    /// Fuel gas made per mass of sheet burnt, in (0, 1].
+    pub fuel_yield: f64,
+    /// Only nodes inside this shape can burn (`None`: all of them).
+    #[serde(default)]
+    pub prescore: Option<ShapeSpec>,
+}
+
 fn two_way() -> String {
     "two-way".to_string()
 }
@@ -269,6 +286,9 @@ pub struct ShellSpec {
     /// `"one-way"` (it moves the fluid and feels nothing) or `"none"`.
     #[serde(default = "two_way")]
     pub coupling: String,
+    /// How it burns (`None`: it does not).
+    #[serde(default)]
+    pub burn: Option<BurnSpec>,
 }
 
 /// The fire's physics (Nguyen, Fedkiw and Jensen 2002).

@@ -9,6 +9,7 @@ use crate::solids::{Solids, SolidsState, SolidsStep};
 use crate::spec::WallSpec;
 use crate::{SceneError, SceneSpec, TriangleMesh, build_shape};
 use meltburn_fluid::{DivergenceBand, Fire, Liquid, Smoke, SmokeSource};
+use meltburn_levelset::sample::{Boundary, linear};
 use meltburn_levelset::shapes::SignedDistance;
 use meltburn_levelset::{Array, Grid};
 use meltburn_pressure::ProjectionReport;
@@ -517,6 +518,19 @@ impl<const D: usize> World<D> {
     /// bodies melt, and what they release joins the liquid
     /// (`crate::melting`), before the liquid's particle correction.
     fn phase_change(&mut self, dt: f64) -> Result<(), SceneError> {
+        if let Some(solids) = &mut self.solids
+            && solids.any_burning()
+        {
+            let air = self.fluid.air_temperature();
+            let grid = &self.grid;
+            let sample = |x: [f64; 3]| {
+                air.map(|t| {
+                    let index = grid.index_coordinate(std::array::from_fn(|a| x[a]), [0.5; D]);
+                    f64::from(linear(t, index, [Boundary::Clamp; D]))
+                })
+            };
+            solids.burn(self.time, dt, &sample);
+        }
         let (Some(solids), Some(liquid)) = (&mut self.solids, self.fluid.liquid_mut()) else {
             return Ok(());
         };
