@@ -12,6 +12,7 @@ import pytest
 import trimesh
 
 import meltburn as mb
+from meltburn import preview
 from meltburn.cli import main
 from meltburn.solids import SolidView
 
@@ -135,7 +136,8 @@ def test_its_frames_carry_the_burning_as_vertex_attributes(tmp_path):
         "scene = mb.Scene(lower=(0, 0, 0), upper=(1, 1, 1), resolution=12)\n"
         "sheet = mb.shapes.sheet((0.5, 0.5, 0.5), (0.6, 0.6), 0.1)\n"
         "scene.add_shell(sheet, pinned=mb.shapes.box((0, 0.4, 0), (1, 0.6, 1)),\n"
-        "                burn=mb.Burn(ignition_temperature=400.0, heating=4.0), name='paper')\n"
+        "                burn=mb.Burn(ignition_temperature=400.0, heating=4.0, burn_time=0.05),\n"
+        "                name='paper')\n"
         "scene.add_heat(mb.shapes.box((0, 0, 0), (0.5, 1, 1)), 900.0)\n"
     )
     out = tmp_path / "out"
@@ -147,6 +149,10 @@ def test_its_frames_carry_the_burning_as_vertex_attributes(tmp_path):
     x = np.asarray(mesh.vertices)[:, 0]
     assert np.all(raw["ignition_time"][x < 0.45] > 0)
     assert np.all(raw["ignition_time"][x > 0.55] == -1)
+    # The preview draws the charred half dark and the fresh half in the
+    # sheet's colour.
+    colors = [tuple(color) for _, _, color in preview._surfaces(out, 6)]
+    assert preview.CHARRED_COLOR in colors and preview.SOLID_COLORS[0] in colors
 
 
 @pytest.mark.parametrize(

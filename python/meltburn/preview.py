@@ -50,6 +50,37 @@ SOLID_COLORS = (
     (0.45, 0.20, 0.50),
 )
 OBSTACLE_COLOR = (0.35, 0.35, 0.35)
+# A burning sheet's triangles: alight (a vertex has ignited) and charred (all
+# of its vertices burnt through).
+ALIGHT_COLOR = (0.85, 0.25, 0.03)
+CHARRED_COLOR = (0.04, 0.03, 0.025)
+
+
+def _burning_parts(
+    mesh: object, color: list[float]
+) -> list[tuple[np.ndarray, np.ndarray, list[float]]]:
+    """A sheet's surface split by how far it has burnt, each part in its
+    colour (the vertex attributes ``ignition_time`` and ``burnt`` of a
+    burning sheet's PLY); a solid that does not burn as it is."""
+    vertices = np.ascontiguousarray(mesh.vertices, dtype=np.float64)
+    triangles = np.ascontiguousarray(mesh.faces, dtype=np.int64)
+    raw = getattr(mesh, "metadata", {}).get("_ply_raw", {}).get("vertex", {}).get("data")
+    names = () if raw is None or raw.dtype.names is None else raw.dtype.names
+    if "ignition_time" not in names or "burnt" not in names or not len(triangles):
+        return [(vertices, triangles, color)]
+    lit = np.asarray(raw["ignition_time"]) >= 0
+    burnt = np.asarray(raw["burnt"]) > 0.5
+    charred = burnt[triangles].all(axis=1)
+    alight = lit[triangles].any(axis=1) & ~charred
+    parts = []
+    for chosen, part_color in (
+        (~alight & ~charred, color),
+        (alight, list(ALIGHT_COLOR)),
+        (charred, list(CHARRED_COLOR)),
+    ):
+        if chosen.any():
+            parts.append((vertices, np.ascontiguousarray(triangles[chosen]), part_color))
+    return parts
 
 
 def _surfaces(root: Path, frame: int) -> list[tuple[np.ndarray, np.ndarray, list[float]]]:
@@ -68,10 +99,7 @@ def _surfaces(root: Path, frame: int) -> list[tuple[np.ndarray, np.ndarray, list
     out = []
     for path, color in zip(paths, colors, strict=True):
         mesh = trimesh.load(path, force="mesh", process=False)
-        vertices = np.ascontiguousarray(mesh.vertices, dtype=np.float64)
-        triangles = np.ascontiguousarray(mesh.faces, dtype=np.int64)
-        if len(triangles):
-            out.append((vertices, triangles, color))
+        out.extend(part for part in _burning_parts(mesh, color) if len(part[1]))
     return out
 
 
