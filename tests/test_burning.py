@@ -195,3 +195,42 @@ def test_a_sheet_that_does_not_burn_says_so():
     scene.add_shell(mb.shapes.sheet((0.5, 0.5, 0.5), (0.4, 0.4), 0.1))
     sim = mb.Simulation(scene)
     assert sim.solids[0].burning() is None
+
+
+def test_an_ignition_lights_the_sheet_where_and_when_it_is_placed():
+    # Figure 1 of the paper starts from a lit corner: vertices lit by an
+    # ignition burn from its time on, in air that would never light them.
+    burn = mb.Burn(ignition_temperature=500.0, heating=2.0, burn_time=1.0)
+    scene = _sheet_scene(burn)
+    shell = scene.shells[0]
+    corner = mb.shapes.box((0.15, 0.4, 0.15), (0.31, 0.6, 0.31))
+    scene.add_ignition(corner, shell=shell, time=0.25)
+    scene.add_ignition((0.8, 0.5, 0.8), shell=shell)
+    sim = mb.Simulation(scene)
+    while sim.time < 0.5 - 1e-9:
+        sim.step(1.0 / 48.0)
+    sheet = sim.solids[0]
+    state = sheet.burning()
+    x = sheet.vertices()
+    in_corner = np.all((x > [0.15, 0.4, 0.15]) & (x < [0.31, 0.6, 0.31]), axis=1)
+    nearest = int(np.argmin(np.linalg.norm(x - [0.8, 0.5, 0.8], axis=1)))
+    assert in_corner.sum() == 9  # 3 x 3 vertices 5 cm apart
+    assert np.allclose(state["ignition_time"][in_corner], 0.25)
+    assert np.allclose(state["reaction"][in_corner], sim.time - 0.25)
+    assert state["ignition_time"][nearest] == 0.0
+    others = ~in_corner
+    others[nearest] = False
+    assert np.all(state["ignition_time"][others] == -1.0)
+
+
+def test_an_ignition_off_the_sheet_or_on_a_sheet_that_cannot_burn_is_refused():
+    scene = _sheet_scene(mb.Burn())
+    scene.add_ignition(mb.shapes.box((0.9, 0.9, 0.9), (1, 1, 1)), shell=scene.shells[0])
+    with pytest.raises(mb.SceneError, match=r"shells\[0\]\.burn\.ignitions\[0\]"):
+        mb.Simulation(scene)
+    plain = mb.Scene(lower=(0, 0, 0), upper=(1, 1, 1), resolution=8)
+    cloth = plain.add_shell(mb.shapes.sheet((0.5, 0.5, 0.5), (0.4, 0.4), 0.1))
+    with pytest.raises(mb.SceneError, match="does not burn"):
+        plain.add_ignition((0.5, 0.5, 0.5), shell=cloth)
+    with pytest.raises(ValueError, match="ignition time"):
+        scene.add_ignition((0.5, 0.5, 0.5), shell=scene.shells[0], time=-1.0)

@@ -357,6 +357,8 @@ class Scene:
         self.deformables: list[DeformableBody] = []
         self.rigids: list[RigidBody] = []
         self.shells: list[ShellBody] = []
+        # Per burning shell (by its index), where and when it is lit.
+        self.shell_ignitions: list[tuple[int, Shape | tuple[float, ...], float]] = []
         self.heats: list[Heat] = []
         # The hottest of the temperatures the heat functions gave each cell.
         self.heat_field: np.ndarray | None = None
@@ -506,13 +508,53 @@ class Scene:
         self.fuels.append(shape)
         return shape
 
-    def add_ignition(self, shape: Shape) -> Shape:
-        """Burns the fuel inside ``shape`` at the start, so a flame front also
-        starts there and burns outward; returns it."""
-        self._check_shape("ignition", shape)
-        self._no_fire_with_liquid()
-        self.ignitions.append(shape)
-        return shape
+    def add_ignition(
+        self,
+        at: Shape | Sequence[float],
+        shell: ShellBody | None = None,
+        time: float = 0.0,
+    ) -> Shape | tuple[float, ...]:
+        """Lights a fire; returns where.
+
+        Without ``shell``: burns the fuel inside the shape ``at`` at the start,
+        so a flame front also starts there and burns outward.
+
+        With ``shell`` (a sheet ``add_shell(burn=...)`` returned): lights its
+        vertices inside the shape ``at``, or the vertex nearest the point
+        ``at``, at ``time`` (s), whatever their temperature. From then on they
+        burn like vertices the air lit."""
+        if shell is None:
+            if not isinstance(at, Shape):
+                raise TypeError(
+                    f"a fire's ignition is a meltburn shape (mb.shapes.*), got {at!r}; a "
+                    "point lights a burning shell (pass shell=)"
+                )
+            shape = self._check_shape("ignition", at)
+            if finite("ignition time", time) != 0.0:
+                raise ValueError(
+                    f"a fire's fuel is lit at the start: time must be 0, got {time} "
+                    "(a later ignition is for a burning shell: pass shell=)"
+                )
+            self._no_fire_with_liquid()
+            self.ignitions.append(shape)
+            return shape
+        index = next((k for k, s in enumerate(self.shells) if s is shell), None)
+        if index is None:
+            raise SceneError("add_ignition needs a shell of this scene, as add_shell returned it")
+        if shell.burn is None:
+            raise SceneError(
+                f"shell {shell.name!r} does not burn: give it burn=mb.Burn(...) to light it"
+            )
+        place: Shape | tuple[float, ...]
+        if isinstance(at, Shape):
+            place = self._check_shape("ignition region", at)
+        else:
+            place = tuple(vector("ignition point", at, 3))
+        time = finite("ignition time", time)
+        if time < 0:
+            raise ValueError(f"ignition time must be at least 0 s, got {time}")
+        self.shell_ignitions.append((index, place, time))
+        return place
 
     def add_fuel_source(self, shape: Shape, rate: float) -> FuelSource:
         """Adds an object that injects gaseous fuel through its surface at ``rate``
@@ -796,6 +838,20 @@ class Scene:
         self.shells.append(body)
         return body
 
+    def _burn_spec(self, index: int, burn: Burn, meshes: list[MeshData]) -> dict:
+        """Shell ``index``'s burning, with its ignitions."""
+        spec = burn.spec(meshes)
+        lit = [
+            {"shape": place.spec(meshes), "time": time}
+            if isinstance(place, Shape)
+            else {"point": list(place), "time": time}
+            for k, place, time in self.shell_ignitions
+            if k == index
+        ]
+        if lit:
+            spec["ignitions"] = lit
+        return spec
+
     def _solid_specs(self, meshes: list[MeshData]) -> dict:
         def mesh_index(data: MeshData) -> int:
             meshes.append(data)
@@ -869,8 +925,8 @@ class Scene:
                     "coupling": s.coupling,
                 }
                 # Only burning sheets say so, as melting bodies do.
-                | ({} if s.burn is None else {"burn": s.burn.spec(meshes)})
-                for s in self.shells
+                | ({} if s.burn is None else {"burn": self._burn_spec(k, s.burn, meshes)})
+                for k, s in enumerate(self.shells)
             ],
             "solid_obstacles": [as_collider(o) for o in self.obstacles],
             "wall_friction": self.wall_friction,

@@ -150,6 +150,9 @@ pub(crate) struct SheetBurning {
     /// Per vertex: whether it lies inside the prescore (all, without one).
     pub(crate) can_burn: Vec<bool>,
     pub(crate) nodes: Vec<NodeBurn>,
+    /// Vertices lit at a time whatever their temperature (the scene's
+    /// ignitions), and that time, s.
+    pub(crate) ignitions: Vec<(Vec<usize>, f64)>,
 }
 
 impl SheetBurning {
@@ -161,14 +164,30 @@ impl SheetBurning {
             law,
             can_burn,
             nodes,
+            ignitions: Vec::new(),
         }
     }
 
     /// Advances every node over `dt` from time `t`, node `i` in air at
-    /// `air(i)` K.
+    /// `air(i)` K; a node an ignition lights within the step (or before it)
+    /// and not yet alight is lit then, if it can burn.
     pub(crate) fn advance(&mut self, t: f64, dt: f64, air: impl Fn(usize) -> f64) {
         for (i, (node, &can_burn)) in self.nodes.iter_mut().zip(&self.can_burn).enumerate() {
             self.law.advance(node, air(i), can_burn, t, dt);
+        }
+        for (vertices, time) in &self.ignitions {
+            if *time >= t + dt {
+                continue;
+            }
+            let lit_at = time.max(t);
+            for &v in vertices {
+                let node = &mut self.nodes[v];
+                let sooner = node.ignited_at.is_none_or(|at| at > lit_at);
+                if self.can_burn[v] && sooner {
+                    node.ignited_at = Some(lit_at);
+                    node.reaction = t + dt - lit_at;
+                }
+            }
         }
     }
 
@@ -290,6 +309,7 @@ mod tests {
             burn_time: 1.5,
             fuel_yield: 0.5,
             prescore: None,
+            ignitions: Vec::new(),
         };
         assert!(BurnLaw::parse("shells[0].burn", &good, 293.0).is_ok());
         let cases = [

@@ -16,7 +16,7 @@ use crate::burning::{BurnLaw, SheetBurning};
 use crate::coupling::{self, Coupling, FluidForces};
 use crate::melting::{self, Heat, MeltLaw, MeltReport, Melting, Released, RigidMelting};
 use crate::options;
-use crate::spec::{ClothSpec, DeformableSpec, ElasticSpec, RigidSpec, ShellSpec};
+use crate::spec::{ClothSpec, DeformableSpec, ElasticSpec, IgnitionSpec, RigidSpec, ShellSpec};
 use crate::{SceneError, SceneSpec, ShapeSpec, TriangleMesh, build_shape};
 use meltburn_fluid::MovingSolids;
 use meltburn_levelset::Grid;
@@ -1373,6 +1373,56 @@ fn push(body: &mut Deformable, forces: &[[f64; 3]], h: f64) {
     }
 }
 
+/// The vertices of a burning sheet of `mesh` that `ignition` lights, and
+/// when: those inside its shape, or the one nearest its point; at least one
+/// of them must be able to burn.
+fn ignition_vertices(
+    at: &str,
+    ignition: &IgnitionSpec,
+    mesh: &TriangleMesh,
+    meshes: &[TriangleMesh],
+    burning: &SheetBurning,
+) -> Result<(Vec<usize>, f64), SceneError> {
+    if !(ignition.time.is_finite() && ignition.time >= 0.0) {
+        return Err(SceneError::invalid(
+            format!("{at}.time"),
+            format!("must be a time of at least 0 s, got {}", ignition.time),
+        ));
+    }
+    let vertices: Vec<usize> = match (&ignition.shape, &ignition.point) {
+        (Some(shape), None) => {
+            let shape = build_shape::<3>(shape, meshes, &format!("{at}.shape"))?;
+            (0..mesh.vertices.len())
+                .filter(|&v| shape.contains(mesh.vertices[v]))
+                .collect()
+        }
+        (None, Some(point)) => {
+            let p = vector3(&format!("{at}.point"), point)?;
+            let distance = |v: &[f64; 3]| (0..3).map(|a| (v[a] - p[a]).powi(2)).sum::<f64>();
+            (0..mesh.vertices.len())
+                .min_by(|&a, &b| {
+                    distance(&mesh.vertices[a]).total_cmp(&distance(&mesh.vertices[b]))
+                })
+                .into_iter()
+                .collect()
+        }
+        _ => {
+            return Err(SceneError::invalid(
+                at,
+                "needs either a shape or a point where the sheet is lit",
+            ));
+        }
+    };
+    if !vertices.iter().any(|&v| burning.can_burn[v]) {
+        return Err(SceneError::invalid(
+            at,
+            "lights no vertex of the sheet that can burn (none lies in it, or all lie \
+             outside the prescore): move it onto the sheet's burnable part",
+        ));
+    }
+    Ok((vertices, ignition.time))
+}
+
 /// The most substeps a solid may take in one step of the world.
 pub const MAX_SUBSTEPS: usize = 100_000;
 
@@ -1638,7 +1688,14 @@ fn shell(
                     mesh.vertices.iter().map(|p| shape.contains(*p)).collect()
                 }
             };
-            Some(SheetBurning::new(law, can_burn, ambient))
+            let mut burning = SheetBurning::new(law, can_burn, ambient);
+            for (j, ignition) in burn.ignitions.iter().enumerate() {
+                let at = format!("{at}.ignitions[{j}]");
+                burning
+                    .ignitions
+                    .push(ignition_vertices(&at, ignition, mesh, meshes, &burning)?);
+            }
+            Some(burning)
         }
     };
     Ok(Elastic3 {

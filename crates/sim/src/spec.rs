@@ -135,6 +135,24 @@ pub struct BurnSpec {
     /// Only nodes inside this shape can burn (`None`: all of them).
     #[serde(default)]
     pub prescore: Option<ShapeSpec>,
+    /// Where and when the sheet is lit, whatever its temperature.
+    #[serde(default)]
+    pub ignitions: Vec<IgnitionSpec>,
+}
+
+/// Lights a burning sheet's vertices inside `shape`, or the one nearest
+/// `point`, at `time`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct IgnitionSpec {
+    /// The region whose vertices it lights.
+    #[serde(default)]
+    pub shape: Option<ShapeSpec>,
+    /// A point: it lights the vertex nearest it, m.
+    #[serde(default)]
+    pub point: Option<Vec<f64>>,
+    /// When, s.
+    pub time: f64,
 }
 
 fn two_way() -> String {
