@@ -19,10 +19,15 @@ from meltburn.solids import SolidView
 AMBIENT = 293.15  # the gas's default, K
 
 
-def _sheet_scene(burn: mb.Burn, hot: float | None = None, **scene: object) -> mb.Scene:
+# The fire a burning sheet feeds, kept cooler than any ignition temperature
+# here: what the sheet's own fire does is tested on its own below.
+TAME = mb.Fire(max_temperature=350.0)
+
+
+def _sheet_scene(burn: mb.Burn, hot: float | None = None) -> mb.Scene:
     """A sheet 0.6 m square held flat across the middle of a 1 m box of
     still air; the half of it with x < 0.5 in a region held at ``hot`` K."""
-    s = mb.Scene(lower=(0, 0, 0), upper=(1, 1, 1), resolution=16, **scene)
+    s = mb.Scene(lower=(0, 0, 0), upper=(1, 1, 1), resolution=16, fire=TAME)
     sheet = mb.shapes.sheet((0.5, 0.5, 0.5), (0.6, 0.6), 0.05)
     s.add_shell(sheet, pinned=mb.shapes.box((0, 0.4, 0), (1, 0.6, 1)), burn=burn)
     if hot is not None:
@@ -49,8 +54,9 @@ def test_every_node_in_hot_air_ignites_when_the_heat_equation_says():
     assert np.allclose(state["reaction"][heated], sim.time - lit)
     expected = 900.0 + (AMBIENT - 900.0) * math.exp(-2.0 * sim.time)
     assert np.allclose(state["temperature"][heated], expected, rtol=1e-6)
+    # The tame fire the lit half feeds warms the rest, never to 500 K.
     assert np.all(state["ignition_time"][~heated] == -1.0)
-    assert np.all(state["temperature"][~heated] == pytest.approx(AMBIENT))
+    assert np.all(state["temperature"][~heated] < 400.0)
     # Lit 0.79 s ago, with a burn time of 1 s: not burnt through yet.
     assert not state["burnt"].any()
 
@@ -133,7 +139,8 @@ def test_its_frames_carry_the_burning_as_vertex_attributes(tmp_path):
     scene_file = tmp_path / "scene.py"
     scene_file.write_text(
         "import meltburn as mb\n"
-        "scene = mb.Scene(lower=(0, 0, 0), upper=(1, 1, 1), resolution=12)\n"
+        "scene = mb.Scene(lower=(0, 0, 0), upper=(1, 1, 1), resolution=12,\n"
+        "                 fire=mb.Fire(max_temperature=350.0))\n"
         "sheet = mb.shapes.sheet((0.5, 0.5, 0.5), (0.6, 0.6), 0.1)\n"
         "scene.add_shell(sheet, pinned=mb.shapes.box((0, 0.4, 0), (1, 0.6, 1)),\n"
         "                burn=mb.Burn(ignition_temperature=400.0, heating=4.0, burn_time=0.05),\n"
@@ -234,3 +241,38 @@ def test_an_ignition_off_the_sheet_or_on_a_sheet_that_cannot_burn_is_refused():
         plain.add_ignition((0.5, 0.5, 0.5), shell=cloth)
     with pytest.raises(ValueError, match="ignition time"):
         scene.add_ignition((0.5, 0.5, 0.5), shell=scene.shells[0], time=-1.0)
+
+
+def test_a_sheet_lit_at_a_corner_feeds_its_own_fire_and_the_fire_spreads_over_it():
+    # Section VII: around its burning vertices the sheet makes fuel, with a
+    # divergence in the fire's projection; the flame heats the air, the air
+    # the vertices, and the fire spreads along the sheet by itself. The fuel
+    # made is the yield of the mass burnt.
+    scene = mb.Scene(lower=(0, 0, 0), upper=(1, 1, 1), resolution=16, walls={"y+": "open"})
+    sheet = mb.shapes.sheet((0.5, 0.5, 0.5), (0.6, 0.6), 0.04, normal="z")
+    body = scene.add_shell(
+        sheet,
+        pinned=mb.shapes.box((0, 0.75, 0), (1, 1, 1)),
+        burn=mb.Burn(ignition_temperature=400.0, heating=4.0, burn_time=1.0, fuel_yield=0.5),
+    )
+    corner = mb.shapes.box((0.15, 0.15, 0.4), (0.3, 0.3, 0.6))
+    scene.add_ignition(corner, shell=body)
+    sim = mb.Simulation(scene)
+    assert sim.burnt()["fuel_made"] == 0.0
+    lit_at_start = None
+    while sim.time < 0.5:
+        sim.step()
+        if lit_at_start is None:
+            lit_at_start = int((sim.solids[0].burning()["ignition_time"] >= 0).sum())
+    state = sim.solids[0].burning()
+    lit = state["ignition_time"] >= 0
+    assert lit.sum() > 3 * lit_at_start, (lit.sum(), lit_at_start)
+    # It spreads from the corner: the farther a vertex, the later it lit.
+    x = sim.solids[0].vertices()
+    away = np.hypot(x[:, 0] - 0.225, x[:, 1] - 0.225)
+    assert np.corrcoef(away[lit], state["ignition_time"][lit])[0, 1] > 0.8
+    assert sim.fuel_volume() > 0.0
+    report = sim.burnt()
+    assert report["burnt_mass"] > 0.0
+    assert report["fuel_made"] == pytest.approx(0.5 * report["burnt_mass"], rel=1e-12)
+    assert report["burnt_area"] == pytest.approx(report["burnt_mass"] / (300.0 * 5e-4), rel=1e-12)

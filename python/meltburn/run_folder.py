@@ -19,12 +19,15 @@ INDEX = "fields.pvd"
 OBSTACLES = "obstacles.ply"
 # The melting bookkeeping, a row per frame.
 MELT_REPORT = "melt.csv"
+# The burning bookkeeping, a row per frame.
+BURN_REPORT = "burn.csv"
 MADE_HERE = (
     "scene.json",
     INDEX,
     "smoke.pvd",
     OBSTACLES,
     MELT_REPORT,
+    BURN_REPORT,
     "preview.mp4",
     "preview.png",
 )

@@ -570,8 +570,10 @@ class Scene:
 
     @property
     def has_fire(self) -> bool:
-        """Whether the fluid burns (the scene has fuel, ignitions or fuel sources)."""
-        return bool(self.fuels or self.ignitions or self.fuel_sources)
+        """Whether the fluid burns (the scene has fuel, ignitions, fuel sources
+        or a burning shell)."""
+        burning = any(s.burn is not None for s in self.shells)
+        return bool(self.fuels or self.ignitions or self.fuel_sources or burning)
 
     def add_smoke_source(
         self,
@@ -792,8 +794,10 @@ class Scene:
         coordinate, ignition time and whether it is burnt through come with
         ``Simulation.solids`` and as vertex attributes of its frames."""
         coupling = _coupling(coupling)
-        if burn is not None and not isinstance(burn, Burn):
-            raise TypeError(f"a shell's burn is a meltburn.Burn, got {burn!r}")
+        if burn is not None:
+            if not isinstance(burn, Burn):
+                raise TypeError(f"a shell's burn is a meltburn.Burn, got {burn!r}")
+            self._no_fire_with_liquid()
         if not isinstance(surface, Surface):
             raise TypeError(
                 "a shell's surface is a meltburn.solids.Surface (mb.shapes.sheet or "

@@ -74,6 +74,7 @@ class Simulation:
             self._world.set_heat_field(scene.heat_field)
         self.last_step: _core.StepReport | None = None
         self._melt_rows: list[dict[str, float]] = []
+        self._burn_rows: list[dict[str, float]] = []
 
     @property
     def time(self) -> float:
@@ -174,6 +175,18 @@ class Simulation:
         (the liquid's volume less its volume at the start); None when nothing
         melts."""
         return self._world.melt_report()
+
+    def burnt(self) -> dict[str, float] | None:
+        """What the burning sheets have burnt so far: ``mass`` (theirs at the
+        start, kg), ``burnt_mass`` (kg), ``burnt_area`` (m^2) and ``fuel_made``
+        (kg of fuel gas, the mass burnt times the yield; the fire's projection
+        makes exactly this gas around the burning vertices). None when no
+        sheet burns."""
+        return self._world.burn_report()
+
+    def burn_report(self) -> list[dict[str, float]]:
+        """``burnt()`` at every frame ``run`` has written, as ``burn.csv``."""
+        return list(self._burn_rows)
 
     def melt_report(self) -> list[dict[str, float]]:
         """The melting bookkeeping at every frame ``run`` has written (and those
@@ -328,13 +341,31 @@ class Simulation:
 
     def _record_melt(self, root: Path | None, frame: int, fps: float) -> None:
         report = self.melted()
-        if report is None:
-            return
-        row = {"frame": float(frame), "time": frame_time(frame, fps), **report}
-        row["difference"] = report["liquid_gained"] - report["melted"]
-        self._melt_rows = [r for r in self._melt_rows if r["frame"] < frame] + [row]
-        if root is not None:
-            write_csv(root / run_folder.MELT_REPORT, self._melt_rows)
+        if report is not None:
+            row = {"frame": float(frame), "time": frame_time(frame, fps), **report}
+            row["difference"] = report["liquid_gained"] - report["melted"]
+            self._melt_rows = [r for r in self._melt_rows if r["frame"] < frame] + [row]
+            if root is not None:
+                write_csv(root / run_folder.MELT_REPORT, self._melt_rows)
+        burnt = self.burnt()
+        if burnt is not None:
+            row = {"frame": float(frame), "time": frame_time(frame, fps), **burnt}
+            self._burn_rows = [r for r in self._burn_rows if r["frame"] < frame] + [row]
+            if root is not None:
+                write_csv(root / run_folder.BURN_REPORT, self._burn_rows)
+
+    @staticmethod
+    def _rows_until(path: Path, frame: int) -> list[dict[str, float]]:
+        """The rows of a per-frame report up to ``frame`` (none if it cannot
+        be read: it starts again)."""
+        if not path.exists():
+            return []
+        try:
+            rows = read_csv(path)
+        except (ValueError, OSError) as error:
+            log.warning("%s cannot be read (%s): it starts again", path.name, error)
+            rows = []
+        return [r for r in rows if r.get("frame", math.inf) <= frame]
 
     def _resume(self, root: Path, fps: float) -> int:
         recorded = run_folder.recorded_fingerprint(root)
@@ -349,12 +380,8 @@ class Simulation:
             return 1
         frame, state = checkpoint.load(checkpoint.folder(root, frames[-1]), self._fingerprint, fps)
         self.set_state(state)
-        try:
-            rows = read_csv(root / run_folder.MELT_REPORT)
-        except (ValueError, OSError) as error:
-            log.warning("%s cannot be read (%s): it starts again", run_folder.MELT_REPORT, error)
-            rows = []
-        self._melt_rows = [r for r in rows if r.get("frame", math.inf) <= frame]
+        self._melt_rows = self._rows_until(root / run_folder.MELT_REPORT, frame)
+        self._burn_rows = self._rows_until(root / run_folder.BURN_REPORT, frame)
         log.info("resuming %s after frame %d (t = %.4f s)", root, frame, self.time)
         return frame + 1
 

@@ -448,6 +448,18 @@ impl World {
         }))
     }
 
+    /// What the burning sheets have burnt, or None when none burns.
+    fn burn_report(&self) -> Option<std::collections::BTreeMap<&'static str, f64>> {
+        dispatch!(&self.inner, w => w.burn_report().map(|r| {
+            std::collections::BTreeMap::from([
+                ("mass", r.mass),
+                ("burnt_mass", r.burnt_mass),
+                ("burnt_area", r.burnt_area),
+                ("fuel_made", r.fuel_made),
+            ])
+        }))
+    }
+
     /// The liquid's volume (area in 2D) with its droplets, or None for a gas.
     fn liquid_volume(&self) -> Option<f64> {
         dispatch!(&self.inner, w => w.liquid().map(|l| l.volume()))

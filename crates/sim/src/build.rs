@@ -208,7 +208,9 @@ pub(crate) fn fire<const D: usize>(
         other => other?,
     };
     let lit = fire.phi().as_slice().iter().any(|&phi| phi < 0.0);
-    if !lit && sources.is_empty() {
+    // A burning sheet makes its own fuel once it is alight.
+    let sheets_burn = spec.shells.iter().any(|s| s.burn.is_some());
+    if !lit && sources.is_empty() && !sheets_burn {
         return Err(SceneError::invalid(
             "fuels",
             format!(

@@ -143,6 +143,24 @@ impl BurnLaw {
     }
 }
 
+/// The fraction of a node's material burnt by reaction coordinate `y`, of a
+/// burn lasting `burn_time`: the integral of a trapezoid in `Y` that rises
+/// over the first quarter of the burn, holds, and falls over the last (the
+/// authors' code shapes its fuel source so, with breakpoints 0, 0.5, 1.5
+/// and 2 of a burn of 2), normalised to burn it all.
+pub fn burnt_fraction(y: f64, burn_time: f64) -> f64 {
+    let x = (y / burn_time).clamp(0.0, 1.0);
+    // The trapezoid's area is 3/4 of the burn.
+    let area = if x < 0.25 {
+        2.0 * x * x
+    } else if x <= 0.75 {
+        0.125 + (x - 0.25)
+    } else {
+        0.75 - 2.0 * (1.0 - x) * (1.0 - x)
+    };
+    area / 0.75
+}
+
 /// A burning sheet's nodes (one per vertex), under its law.
 #[derive(Clone, Debug, PartialEq)]
 pub(crate) struct SheetBurning {
@@ -189,6 +207,32 @@ impl SheetBurning {
                 }
             }
         }
+    }
+
+    /// The mass of the sheet burnt so far, kg, with `masses` its vertices'.
+    pub(crate) fn burnt_mass(&self, masses: &[f64]) -> f64 {
+        self.nodes
+            .iter()
+            .zip(masses)
+            .map(|(n, m)| m * burnt_fraction(n.reaction, self.law.burn_time))
+            .sum()
+    }
+
+    /// Per vertex, the mass it burns over the next `dt` seconds if it burns
+    /// on, kg (zero where it is not alight or already burnt through).
+    pub(crate) fn burning_over(&self, masses: &[f64], dt: f64) -> Vec<f64> {
+        let burn_time = self.law.burn_time;
+        self.nodes
+            .iter()
+            .zip(masses)
+            .map(|(n, m)| match n.ignited_at {
+                Some(_) => {
+                    m * (burnt_fraction(n.reaction + dt, burn_time)
+                        - burnt_fraction(n.reaction, burn_time))
+                }
+                None => 0.0,
+            })
+            .collect()
     }
 
     /// Per node `[temperature, Y, ignition time]`, the last `-1` before it
@@ -299,6 +343,34 @@ mod tests {
         assert!(!law.burnt(&node));
         law.advance(&mut node, 293.0, true, 3.5, 0.25);
         assert!(law.burnt(&node), "{node:?}");
+    }
+
+    /// The trapezoid's integral runs from nothing to everything, evenly in
+    /// its middle half, and is what a fine Riemann sum of the trapezoid gives.
+    #[test]
+    fn the_burnt_fraction_integrates_the_trapezoid() {
+        let t = 2.0;
+        assert_eq!(burnt_fraction(0.0, t), 0.0);
+        assert!((burnt_fraction(t, t) - 1.0).abs() < 1e-15);
+        assert!((burnt_fraction(t / 2.0, t) - 0.5).abs() < 1e-15);
+        let n = 100_000;
+        let h = t / f64::from(n);
+        let mut sum = 0.0;
+        for k in 0..n {
+            let x = (f64::from(k) + 0.5) * h / t;
+            let w = if x < 0.25 {
+                x / 0.25
+            } else if x <= 0.75 {
+                1.0
+            } else {
+                (1.0 - x) / 0.25
+            };
+            sum += w * h;
+            if k % 10_000 == 9_999 {
+                let y = f64::from(k + 1) * h;
+                assert!((sum / (0.75 * t) - burnt_fraction(y, t)).abs() < 1e-6);
+            }
+        }
     }
 
     #[test]

@@ -32,7 +32,9 @@ pub use melting::{MeltLaw, MeltReport};
 pub use parameters::{PARTS, check_parameters};
 pub use record::{StateVisitor, VELOCITY_KEYS};
 pub use shapes::{TriangleMesh, build_shape};
-pub use solids::{RigidState, SheetState, Solid, SolidKind, Solids, SolidsState, SolidsStep};
+pub use solids::{
+    BurnReport, RigidState, SheetState, Solid, SolidKind, Solids, SolidsState, SolidsStep,
+};
 pub use spec::{
     BurnSpec, ClothSpec, DeformableSpec, ElasticSpec, FireSpec, FuelSourceSpec, GasSpec, HeatSpec,
     LiquidSourceSpec, LiquidSpec, MeltSpec, RigidSpec, SceneSpec, ShapeSpec, ShellSpec,

@@ -149,6 +149,19 @@ pub struct SolidsState {
     pub burning: Vec<Vec<[f64; 3]>>,
 }
 
+/// What the burning sheets have burnt, over the whole run so far.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct BurnReport {
+    /// The burning sheets' mass at the start, kg.
+    pub mass: f64,
+    /// Their mass burnt, kg.
+    pub burnt_mass: f64,
+    /// The area it covered, m^2 (the mass burnt over the mass per area).
+    pub burnt_area: f64,
+    /// The fuel gas made from it, kg: the mass burnt times each sheet's yield.
+    pub fuel_made: f64,
+}
+
 /// What one step of the solids did.
 #[derive(Clone, Debug, PartialEq, Default)]
 pub struct SolidsStep {
@@ -657,6 +670,110 @@ impl Solids {
                 heat.held(x).or_else(|| air(x)).unwrap_or(heat.ambient())
             });
         }
+    }
+
+    /// The fuel the burning sheets make over the next `dt` seconds
+    /// (Losasso et al. 2006, section VII) on `grid`, as a band and a rate per
+    /// cell in the cells' flat order (`None`: nothing burns now): each
+    /// alight vertex's mass burnt over the step
+    /// ([`SheetBurning::burning_over`]) times its sheet's yield, as gas of
+    /// `fuel_density`, spread over the cells within `width` of it with
+    /// weights `width - distance`; the band is negative within `depth` of an
+    /// alight vertex (the cells that become fuel). The gas made is exactly
+    /// the yield of the mass burnt.
+    pub(crate) fn fuel_band(
+        &self,
+        grid: &Grid<3>,
+        dt: f64,
+        fuel_density: f64,
+        width: f64,
+        depth: f64,
+    ) -> Option<(Vec<f32>, Vec<f32>)> {
+        let cells = grid.cells();
+        let count = grid.cell_count();
+        let dx = grid.dx();
+        let volume = dx * dx * dx;
+        let mut distance = vec![f64::INFINITY; count];
+        let mut rate = vec![0.0f64; count];
+        let mut any = false;
+        let reach = width.max(depth);
+        let lower = grid.lower();
+        for sheet in &self.sheets {
+            let Some(burning) = &sheet.burning else {
+                continue;
+            };
+            let masses = sheet.body.masses();
+            let burnt = burning.burning_over(masses, dt);
+            for (x, &mass) in sheet.body.positions.iter().zip(&burnt) {
+                if mass <= 0.0 {
+                    continue;
+                }
+                any = true;
+                let range: [(usize, usize); 3] = std::array::from_fn(|a| {
+                    let from = ((x[a] - reach - lower[a]) / dx - 0.5).floor().max(0.0) as usize;
+                    let to = (((x[a] + reach - lower[a]) / dx - 0.5).ceil().max(0.0) as usize)
+                        .min(cells[a] - 1);
+                    (from, to)
+                });
+                let mut near: Vec<(usize, f64)> = Vec::new();
+                for i in range[0].0..=range[0].1 {
+                    for j in range[1].0..=range[1].1 {
+                        for k in range[2].0..=range[2].1 {
+                            let c = grid.cell_center([i, j, k]);
+                            let d = ((c[0] - x[0]).powi(2)
+                                + (c[1] - x[1]).powi(2)
+                                + (c[2] - x[2]).powi(2))
+                            .sqrt();
+                            let flat = (i * cells[1] + j) * cells[2] + k;
+                            distance[flat] = distance[flat].min(d);
+                            if d < width {
+                                near.push((flat, width - d));
+                            }
+                        }
+                    }
+                }
+                let total: f64 = near.iter().map(|(_, w)| w).sum();
+                if total > 0.0 {
+                    let gas = burning.law.fuel_yield * mass / fuel_density / dt;
+                    for (flat, w) in near {
+                        rate[flat] += gas * w / total / volume;
+                    }
+                }
+            }
+        }
+        // Cells beyond every alight vertex's reach lie as far as the domain
+        // is wide: outside the band, leaving the fuel's level set there as
+        // it is.
+        let far = (0..3)
+            .map(|a| (grid.upper()[a] - lower[a]).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        any.then(|| {
+            (
+                distance
+                    .iter()
+                    .map(|d| (d.min(far) - depth) as f32)
+                    .collect(),
+                rate.iter().map(|&r| r as f32).collect(),
+            )
+        })
+    }
+
+    /// What the burning sheets have burnt so far (`None`: none burns).
+    pub fn burn_report(&self) -> Option<BurnReport> {
+        self.any_burning().then(|| {
+            let mut report = BurnReport::default();
+            for s in &self.sheets {
+                if let Some(b) = &s.burning {
+                    let burnt = b.burnt_mass(s.body.masses());
+                    report.mass += s.body.masses().iter().sum::<f64>();
+                    report.burnt_mass += burnt;
+                    report.burnt_area += burnt / s.density;
+                    report.fuel_made += burnt * b.law.fuel_yield;
+                }
+            }
+            report
+        })
     }
 
     /// Whether any solid melts.
@@ -1708,4 +1825,98 @@ fn shell(
         density: s.material.density * s.material.thickness,
         melting: None,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)] // a failed unwrap is a failed test
+
+    use super::*;
+
+    /// A 0.4 m square sheet of 5 x 5 vertices across the middle of a unit
+    /// box of 8^3 cells, burning with a yield of one half.
+    fn burning_sheet() -> (Solids, Grid<3>) {
+        let spec = SceneSpec::from_json(
+            r#"{"lower": [0, 0, 0], "upper": [1, 1, 1], "resolution": [8, 8, 8],
+            "gravity": [0, -9.81, 0],
+            "walls": [["closed", "closed"], ["closed", "open"], ["closed", "closed"]],
+            "gas": {"ambient_temperature": 293.15, "thermal_expansion": null, "smoke_weight": 0.0,
+                    "vorticity": 0.1, "density": 1.2, "advection": "maccormack", "solver": "mgpcg",
+                    "tolerance": 1e-6, "max_iterations": 5000},
+            "cfl": 1.0, "max_time_step": 0.05,
+            "shells": [{"mesh": 0, "material": {"youngs_modulus": 5e6, "poisson_ratio": 0.3,
+                        "thickness": 5e-4, "density": 300.0, "bending_stiffness": null,
+                        "mass_damping": 0.1, "stiffness_damping": 0.0, "compression": 0.01},
+                        "pinned": [], "pinned_region": null, "velocity": [0, 0, 0],
+                        "self_collision": true, "max_step": 0.01, "newton_iterations": null,
+                        "name": "paper", "coupling": "two-way",
+                        "burn": {"ignition_temperature": 500.0, "heating": 2.0, "burn_time": 1.0,
+                                 "fuel_yield": 0.5}}]}"#,
+        )
+        .unwrap();
+        let n = 5;
+        let vertices: Vec<[f64; 3]> = (0..n * n)
+            .map(|v| [0.3 + 0.1 * (v % n) as f64, 0.5, 0.3 + 0.1 * (v / n) as f64])
+            .collect();
+        let mut triangles = Vec::new();
+        for i in 0..n - 1 {
+            for j in 0..n - 1 {
+                let v = j * n + i;
+                triangles.push([v, v + n, v + 1]);
+                triangles.push([v + 1, v + n, v + n + 1]);
+            }
+        }
+        let solids = Solids::new(
+            &spec,
+            &[TriangleMesh {
+                vertices,
+                triangles,
+            }],
+            [0.0; 3],
+        )
+        .unwrap()
+        .unwrap();
+        (solids, Grid::new([0.0; 3], [1.0; 3], [8; 3]).unwrap())
+    }
+
+    /// Section VII: the gas a burning sheet makes is linked to the material
+    /// that disappears. Over a step the band's divergence, integrated over
+    /// its cells, makes the fuel yield of the mass burnt in that step, as gas
+    /// of the fuel's density; and every cell that makes gas turns to fuel.
+    #[test]
+    fn the_fuel_band_makes_the_yield_of_the_mass_burnt() {
+        let (mut solids, grid) = burning_sheet();
+        assert!(solids.fuel_band(&grid, 0.01, 0.5, 0.1875, 0.1875).is_none());
+        let burning = solids.sheets[0].burning.as_mut().unwrap();
+        for (k, node) in burning.nodes.iter_mut().enumerate() {
+            if k % 3 != 0 {
+                node.ignited_at = Some(0.0);
+                node.reaction = 0.1 * k as f64 / 25.0;
+            }
+        }
+        let (dt, fuel_density) = (0.01, 0.5);
+        let (band, rate) = solids
+            .fuel_band(&grid, dt, fuel_density, 0.1875, 0.1875)
+            .unwrap();
+        let cell = grid.dx().powi(3);
+        let gas: f64 = rate.iter().map(|&r| f64::from(r) * cell * dt).sum();
+        let sheet = &solids.sheets[0];
+        let burning = sheet.burning.as_ref().unwrap();
+        let burnt: f64 = burning.burning_over(sheet.body.masses(), dt).iter().sum();
+        assert!(burnt > 0.0);
+        let made = 0.5 * burnt / fuel_density;
+        assert!((gas - made).abs() < 1e-6 * made, "{gas} against {made}");
+        assert!(
+            rate.iter().zip(&band).all(|(&r, &b)| r == 0.0 || b < 0.0),
+            "gas made outside the fuel"
+        );
+        // Burnt through from beginning to end, a node's mass is all burnt.
+        let total: f64 = sheet.body.masses().iter().sum();
+        let mut done = burning.clone();
+        for node in &mut done.nodes {
+            node.ignited_at = Some(0.0);
+            node.reaction = 2.0;
+        }
+        assert!((done.burnt_mass(sheet.body.masses()) - total).abs() < 1e-12 * total);
+    }
 }

@@ -81,9 +81,22 @@ pub struct World<const D: usize> {
     /// Whether the heat field the scene names has been given
     /// ([`World::set_heat_field`]).
     heat_field_given: bool,
+    /// The divergence band given through [`World::set_divergence_band`]; the
+    /// burning sheets' fuel is added to it each step.
+    given_band: Option<DivergenceBand<D>>,
     time: f64,
     steps: u64,
 }
+
+/// Half the width of the cube over which a burning sheet's vertex takes the
+/// mean of the air's temperature, in cells: wider than the fuel it makes.
+const AIR_SMOOTHING: f64 = 2.0;
+
+/// How far from a burning sheet's alight vertices its fuel's divergence
+/// reaches, in cells, and how deep the fuel it makes is (the authors' code:
+/// 1.5 and 1.5).
+const SHEET_FUEL_WIDTH: f64 = 1.5;
+const SHEET_FUEL_DEPTH: f64 = 1.5;
 
 /// A duration as it reads best: plainly from 1e-4 to 1e6, in exponent
 /// notation otherwise.
@@ -160,10 +173,12 @@ impl<const D: usize> World<D> {
         // Melting makes liquid: a melting scene's fluid is a liquid.
         let melting = spec.melts();
         let liquid_scene = !spec.liquids.is_empty() || !spec.liquid_sources.is_empty() || melting;
+        // A burning sheet makes fuel: its scene's fluid is a fire.
         let fire_scene = spec.fire.is_some()
             || !spec.fuels.is_empty()
             || !spec.ignitions.is_empty()
-            || !spec.fuel_sources.is_empty();
+            || !spec.fuel_sources.is_empty()
+            || spec.shells.iter().any(|s| s.burn.is_some());
         grid_fits(&grid, liquid_scene, fire_scene)?;
 
         let mut obstacles = Vec::with_capacity(spec.obstacles.len());
@@ -201,7 +216,8 @@ impl<const D: usize> World<D> {
                 return Err(SceneError::invalid(
                     "fuels",
                     "a scene cannot hold both liquid and fire yet: remove the liquids (and \
-                     melting solids, which make liquid) or the fuel",
+                     melting solids, which make liquid) or the fuel (and burning shells, \
+                     which make fuel)",
                 ));
             }
             (true, false) => {
@@ -304,6 +320,7 @@ impl<const D: usize> World<D> {
             fluid_idle,
             initial_liquid,
             heat_field_given: false,
+            given_band: None,
             time: 0.0,
             steps: 0,
         })
@@ -361,7 +378,11 @@ impl<const D: usize> World<D> {
         band: Option<DivergenceBand<D>>,
     ) -> Result<(), SceneError> {
         match &mut self.fluid {
-            Fluid::Fire(fire) => Ok(fire.set_divergence_band(band)?),
+            Fluid::Fire(fire) => {
+                fire.set_divergence_band(band.clone())?;
+                self.given_band = band;
+                Ok(())
+            }
             _ => Err(SceneError::invalid(
                 "divergence band",
                 "only a fire scene (one with fuel) has a divergence band",
@@ -488,6 +509,7 @@ impl<const D: usize> World<D> {
         };
         let solids = self.advance_solids(dt)?;
         self.solids_into_fluid(placement, dt)?;
+        self.burning_into_fire(dt)?;
         let mut projection = match self.moving_fluid() {
             Some(fluid) => {
                 fluid.advect_and_force(dt)?;
@@ -514,6 +536,60 @@ impl<const D: usize> World<D> {
         })
     }
 
+    /// Stage 1c: the fuel the burning sheets make over the step, a band of
+    /// divergence around their alight vertices in the fire's projection
+    /// (section VII; `Solids::fuel_band`), beside any band given. Built from
+    /// the state at the step's start, so a resumed run makes the same.
+    fn burning_into_fire(&mut self, dt: f64) -> Result<(), SceneError> {
+        let (Some(solids), Fluid::Fire(fire)) = (&self.solids, &mut self.fluid) else {
+            return Ok(());
+        };
+        if !solids.any_burning() || D != 3 {
+            return Ok(());
+        }
+        let dx = self.grid.dx();
+        let grid3 = Grid::<3>::new(
+            std::array::from_fn(|a| self.grid.lower()[a]),
+            std::array::from_fn(|a| self.grid.upper()[a]),
+            std::array::from_fn(|a| self.grid.cells()[a]),
+        )
+        .map_err(|e| SceneError::invalid("grid", e.to_string()))?;
+        let fuel_density = fire.parameters().fuel_density;
+        let made = solids.fuel_band(
+            &grid3,
+            dt,
+            fuel_density,
+            SHEET_FUEL_WIDTH * dx,
+            SHEET_FUEL_DEPTH * dx,
+        );
+        let band = match (made, &self.given_band) {
+            (None, given) => given.clone(),
+            (Some((band, rate)), given) => {
+                let shape = self.grid.cells();
+                let mut band = Array::from_vec(shape, band)
+                    .map_err(|e| SceneError::invalid("fuel band", e.to_string()))?;
+                let mut rate = Array::from_vec(shape, rate)
+                    .map_err(|e| SceneError::invalid("fuel band", e.to_string()))?;
+                if let Some(given) = given {
+                    for (((b, r), gb), gr) in band
+                        .as_mut_slice()
+                        .iter_mut()
+                        .zip(rate.as_mut_slice())
+                        .zip(given.band.as_slice())
+                        .zip(given.rate.as_slice())
+                    {
+                        if *gb < 0.0 {
+                            *r += *gr;
+                        }
+                        *b = b.min(*gb);
+                    }
+                }
+                Some(DivergenceBand { band, rate })
+            }
+        };
+        Ok(fire.set_divergence_band(band)?)
+    }
+
     /// Stage 4, phase change (DESIGN.md, "One time step"): the melting
     /// bodies melt, and what they release joins the liquid
     /// (`crate::melting`), before the liquid's particle correction.
@@ -523,10 +599,22 @@ impl<const D: usize> World<D> {
         {
             let air = self.fluid.air_temperature();
             let grid = &self.grid;
+            let reach = AIR_SMOOTHING * grid.dx();
+            // The mean over a cube around the node, 2 * AIR_SMOOTHING cells
+            // wide (the authors' code smooths the air's temperature): a burning
+            // vertex sits in the cold fuel it makes, and feels the flame
+            // around it.
             let sample = |x: [f64; 3]| {
                 air.map(|t| {
-                    let index = grid.index_coordinate(std::array::from_fn(|a| x[a]), [0.5; D]);
-                    f64::from(linear(t, index, [Boundary::Clamp; D]))
+                    let mut total = 0.0;
+                    for corner in 0..27 {
+                        let offset = [corner % 3, (corner / 3) % 3, corner / 9];
+                        let p: [f64; D] =
+                            std::array::from_fn(|a| x[a] + (offset[a] as f64 - 1.0) * reach);
+                        let index = grid.index_coordinate(p, [0.5; D]);
+                        total += f64::from(linear(t, index, [Boundary::Clamp; D]));
+                    }
+                    total / 27.0
                 })
             };
             solids.burn(self.time, dt, &sample);
@@ -610,6 +698,11 @@ impl<const D: usize> World<D> {
                 .or_else(|| liquid.temperature_at(p))
                 .unwrap_or(ambient) as f32
         }))
+    }
+
+    /// What the burning sheets have burnt (`None`: none burns).
+    pub fn burn_report(&self) -> Option<crate::BurnReport> {
+        self.solids.as_ref()?.burn_report()
     }
 
     /// What melting has done so far, with the liquid gained since the start
