@@ -19,8 +19,8 @@
 //! forward Euler step linearly to the same end), and burns for the rest of
 //! the step.
 
-use crate::SceneError;
 use crate::spec::BurnSpec;
+use crate::{SceneError, options};
 
 /// How a shell burns: the parameters of the module's model, checked.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -64,13 +64,7 @@ impl BurnLaw {
     /// (else the sheet would be on fire before anything lit it), a positive
     /// heating rate and burn time, and a fuel yield in (0, 1].
     pub fn parse(at: &str, spec: &BurnSpec, ambient: f64) -> Result<Self, SceneError> {
-        let path = |name: &str| {
-            if at.is_empty() {
-                name.to_string()
-            } else {
-                format!("{at}.{name}")
-            }
-        };
+        let path = |name: &str| options::path(at, name);
         let positive = |name: &str, value: f64, unit: &str| {
             if value.is_finite() && value > 0.0 {
                 Ok(value)

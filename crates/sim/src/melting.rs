@@ -44,13 +44,7 @@ impl MeltLaw {
     /// `deformables[0].melt`; empty for the law alone), checked: a rate, or
     /// a melting temperature with a coefficient, each finite and not negative.
     pub fn parse(at: &str, spec: &MeltSpec) -> Result<Self, SceneError> {
-        let path = |name: &str| {
-            if at.is_empty() {
-                name.to_string()
-            } else {
-                format!("{at}.{name}")
-            }
-        };
+        let path = |name: &str| options::path(at, name);
         let check = |name: &str, value: f64, what: &str| {
             if value.is_finite() && value >= 0.0 {
                 Ok(value)

@@ -171,7 +171,7 @@ pub(crate) fn newton_iterations(at: &str, value: Option<i64>) -> Result<Option<u
 
 /// `name` within the part at `at` (`deformables[0].spacing`), or `name`
 /// alone when no part is named (the Python call that sets it).
-fn path(at: &str, name: &str) -> String {
+pub(crate) fn path(at: &str, name: &str) -> String {
     if at.is_empty() {
         name.to_owned()
     } else {
