@@ -183,6 +183,10 @@ class ShellBody:
     name: str
     coupling: str = "two-way"
     burn: Burn | None = None
+    # The material-space lattice's square and refinement levels (None: the
+    # surface's own triangles, which never change).
+    spacing: float | None = None
+    levels: int = 0
 
 
 @dataclass(frozen=True)
@@ -197,6 +201,19 @@ class SmokeSource:
 
 
 COUPLINGS = ("two-way", "one-way", "none")
+
+
+def _sheet_space(shell: ShellBody) -> dict:
+    """The material space of a flat sheet meshed on a lattice."""
+    chart = shell.surface.chart
+    assert chart is not None and shell.spacing is not None
+    return {
+        "origin": list(chart.corner),
+        "axes": [list(a) for a in chart.axes],
+        "size": list(chart.size),
+        "spacing": shell.spacing,
+        "levels": shell.levels,
+    }
 
 
 def _no_burning_volume(what: str, burn: object) -> None:
@@ -765,6 +782,8 @@ class Scene:
         name: str | None = None,
         coupling: str = "two-way",
         burn: Burn | None = None,
+        spacing: float | None = None,
+        levels: int | None = None,
     ) -> ShellBody:
         """Adds a sheet of cloth, or a shell when its rest shape is curved, with the
         triangles of ``surface`` (``mb.shapes.sheet`` or ``mb.shapes.surface``);
@@ -792,8 +811,37 @@ class Scene:
         and moves it. ``burn`` (a ``meltburn.Burn``) makes it heat up in the
         air around it, ignite and burn: each vertex's temperature, reaction
         coordinate, ignition time and whether it is burnt through come with
-        ``Simulation.solids`` and as vertex attributes of its frames."""
+        ``Simulation.solids`` and as vertex attributes of its frames.
+
+        Given ``spacing`` or ``levels``, a flat sheet (``mb.shapes.sheet``) is
+        meshed in material space instead, like ``add_deformable``: a lattice
+        of squares of side ``spacing`` (default: the sheet's own spacing),
+        each cut into four triangles about its centre, red refined up to
+        ``levels`` times toward where it burns. Burning then takes its
+        material away: a vertex burnt through (its reaction coordinate past
+        ``burn_time``) leaves the sheet, the triangles there go, the sheet
+        tears, and what comes loose falls. The material that goes is the
+        fuel it makes, times the yield. It is held by a shape (``pinned``),
+        whose vertices stay held as the mesh refines."""
         coupling = _coupling(coupling)
+        lattice = spacing is not None or levels is not None
+        if lattice:
+            if not isinstance(surface, Surface) or surface.chart is None:
+                raise SceneError(
+                    "only a flat sheet (mb.shapes.sheet) is meshed in material space: "
+                    "leave spacing and levels out for another surface"
+                )
+            if spacing is None:
+                spacing = surface.chart.spacing
+            spacing = positive("shell spacing", spacing, " (metres)")
+            levels = 0 if levels is None else whole("levels", levels)
+            if not 0 <= levels <= 8:
+                raise ValueError(f"levels must be from 0 to 8, got {levels}")
+            if pinned is not None and not isinstance(pinned, Shape):
+                raise SceneError(
+                    "a sheet meshed in material space is held by a shape (pinned=shape), "
+                    "not by vertex indices: its vertices change as it burns"
+                )
         if burn is not None:
             if not isinstance(burn, Burn):
                 raise TypeError(f"a shell's burn is a meltburn.Burn, got {burn!r}")
@@ -838,6 +886,8 @@ class Scene:
             name,
             coupling,
             burn,
+            spacing if lattice else None,
+            int(levels or 0),
         )
         self.shells.append(body)
         return body
@@ -930,6 +980,7 @@ class Scene:
                 }
                 # Only burning sheets say so, as melting bodies do.
                 | ({} if s.burn is None else {"burn": self._burn_spec(k, s.burn, meshes)})
+                | ({} if s.spacing is None else {"material_space": _sheet_space(s)})
                 for k, s in enumerate(self.shells)
             ],
             "solid_obstacles": [as_collider(o) for o in self.obstacles],

@@ -22,7 +22,7 @@ import numpy as np
 import trimesh
 
 from ._validate import as_points, positive, vector
-from .solids import Surface
+from .solids import SheetChart, Surface
 
 # Mesh formats that are text only, read whatever the encoding of their comments.
 _TEXT_FORMATS = ("obj", "off")
@@ -431,7 +431,17 @@ def sheet(
                 triangles += [(p00, p10, p11), (p00, p11, p01)]
             else:
                 triangles += [(p00, p10, p01), (p10, p11, p01)]
-    return Surface(vertices, np.array(triangles, dtype=np.int64), "sheet")
+    u, v = (tuple(float(a == b) for b in range(3)) for a in across)
+    corner = middle.copy()
+    for a, length in zip(across, extent, strict=True):
+        corner[a] -= 0.5 * length
+    chart = SheetChart(
+        (float(corner[0]), float(corner[1]), float(corner[2])),
+        (u, v),  # type: ignore[arg-type]
+        (float(extent[0]), float(extent[1])),
+        step,
+    )
+    return Surface(vertices, np.array(triangles, dtype=np.int64), "sheet", chart)
 
 
 def surface(

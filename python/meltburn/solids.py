@@ -163,12 +163,29 @@ class Cloth:
 
 
 @dataclass(frozen=True)
+class SheetChart:
+    """Where a flat rectangular sheet's material plane rests: material point
+    ``(u, v)`` at ``corner + u * axes[0] + v * axes[1]``, for ``u`` up to
+    ``size[0]`` and ``v`` up to ``size[1]``; ``spacing`` is its triangles'."""
+
+    corner: tuple[float, float, float]
+    axes: tuple[tuple[float, float, float], tuple[float, float, float]]
+    size: tuple[float, float]
+    spacing: float
+
+
+@dataclass(frozen=True)
 class Surface:
     """A triangle mesh that need not be closed: the rest shape of a sheet."""
 
     vertices: np.ndarray = field(repr=False)
     triangles: np.ndarray = field(repr=False)
     name: str = "surface"
+    # A flat rectangle's place in space, for meshing it in material space:
+    # the corner where material point (0, 0) rests, its two unit axes, its
+    # width and depth along them and the spacing it was made with (None:
+    # not a flat rectangle).
+    chart: SheetChart | None = field(default=None, repr=False)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "vertices", as_points("surface vertices", self.vertices))

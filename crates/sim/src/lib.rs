@@ -20,6 +20,7 @@ mod options;
 mod parameters;
 mod record;
 mod shapes;
+mod sheet_material;
 mod solids;
 mod spec;
 mod world;

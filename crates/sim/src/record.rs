@@ -182,6 +182,11 @@ impl SolidsState {
         for (k, nodes) in self.burning.iter_mut().enumerate() {
             v.points3(&format!("burning_{k}"), nodes)?;
         }
+        // The material-space sheets' meshes, as burning has remeshed them.
+        for (k, space) in self.sheet_spaces.iter_mut().enumerate() {
+            v.bytes(&format!("sheet_mesh_{k}"), &mut space.mesh)?;
+            v.numbers(&format!("sheet_fuel_made_{k}"), &mut space.fuel_made)?;
+        }
         Ok(())
     }
 }

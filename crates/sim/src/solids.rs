@@ -16,14 +16,18 @@ use crate::burning::{BurnLaw, SheetBurning};
 use crate::coupling::{self, Coupling, FluidForces};
 use crate::melting::{self, Heat, MeltLaw, MeltReport, Melting, Released, RigidMelting};
 use crate::options;
-use crate::spec::{ClothSpec, DeformableSpec, ElasticSpec, IgnitionSpec, RigidSpec, ShellSpec};
+use crate::sheet_material::SheetMaterial;
+use crate::spec::{
+    ClothSpec, DeformableSpec, ElasticSpec, IgnitionSpec, RigidSpec, SheetSpaceSpec, ShellSpec,
+};
 use crate::{SceneError, SceneSpec, ShapeSpec, TriangleMesh, build_shape};
 use meltburn_fluid::MovingSolids;
 use meltburn_levelset::Grid;
 use meltburn_levelset::material::MaterialBody;
 use meltburn_levelset::shapes::{SignedDistance, TriangleMeshShape};
 use meltburn_solid::{
-    Cloth, Collider, Deformable, Elastic, RigidBody, RigidMaterial, RigidWorld, SolidError,
+    Cloth, Collider, Deformable, Elastic, RigidBody, RigidMaterial, RigidWorld, SheetChart,
+    SolidError,
 };
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use std::time::Instant;
@@ -147,6 +151,17 @@ pub struct SolidsState {
     /// temperature (K), reaction coordinate (s) and ignition time (s; -1
     /// before it ignites).
     pub burning: Vec<Vec<[f64; 3]>>,
+    /// The sheets meshed in material space, in scene order.
+    pub sheet_spaces: Vec<SheetSpaceState>,
+}
+
+/// A sheet's material space as it has burnt.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SheetSpaceState {
+    /// Its mesh with the level set, as bytes.
+    pub mesh: Vec<u8>,
+    /// The fuel gas it has made so far, kg.
+    pub fuel_made: [f64; 1],
 }
 
 /// What the burning sheets have burnt, over the whole run so far.
@@ -193,6 +208,9 @@ struct Elastic3 {
     melting: Option<Melting>,
     /// How a sheet burns, and each node's burning (`None`: it does not burn).
     burning: Option<SheetBurning>,
+    /// A sheet's material space, which burning erodes (`None`: its
+    /// triangles never change).
+    sheet: Option<Box<SheetMaterial>>,
 }
 
 impl Elastic3 {
@@ -658,9 +676,19 @@ impl Solids {
     /// each node in air at the temperature of the hottest heat region
     /// holding it, else the fluid's there (`air`, `None` where it carries
     /// none), else the ambient temperature.
-    pub(crate) fn burn(&mut self, t: f64, dt: f64, air: &dyn Fn([f64; 3]) -> Option<f64>) {
+    ///
+    /// A sheet in material space then erodes where its nodes have burnt
+    /// through, and remeshes toward its front (`crate::sheet_material`); the
+    /// fluid's forces for its next step are kept on the vertices that remain.
+    pub(crate) fn burn(
+        &mut self,
+        t: f64,
+        dt: f64,
+        air: &dyn Fn([f64; 3]) -> Option<f64>,
+    ) -> Result<(), SceneError> {
         let heat = &self.heat;
-        for sheet in &mut self.sheets {
+        let forces = self.forces.bodies.iter_mut().skip(self.volumes.len());
+        for (sheet, forces) in self.sheets.iter_mut().zip(forces) {
             let Some(burning) = &mut sheet.burning else {
                 continue;
             };
@@ -669,7 +697,19 @@ impl Solids {
                 let x = positions[i];
                 heat.held(x).or_else(|| air(x)).unwrap_or(heat.ambient())
             });
+            if let Some(material) = &mut sheet.sheet {
+                material
+                    .erode(&mut sheet.body, burning, t + dt)
+                    .map_err(|e| match e {
+                        SceneError::SolidSolver(m) => {
+                            SceneError::SolidSolver(format!("solid {:?}: {m}", sheet.name))
+                        }
+                        other => other,
+                    })?;
+                forces.resize(sheet.body.positions.len(), [0.0; 3]);
+            }
         }
+        Ok(())
     }
 
     /// The fuel the burning sheets make over the next `dt` seconds
@@ -682,7 +722,7 @@ impl Solids {
     /// alight vertex (the cells that become fuel). The gas made is exactly
     /// the yield of the mass burnt.
     pub(crate) fn fuel_band(
-        &self,
+        &mut self,
         grid: &Grid<3>,
         dt: f64,
         fuel_density: f64,
@@ -698,12 +738,18 @@ impl Solids {
         let mut any = false;
         let reach = width.max(depth);
         let lower = grid.lower();
-        for sheet in &self.sheets {
+        for sheet in &mut self.sheets {
             let Some(burning) = &sheet.burning else {
                 continue;
             };
-            let masses = sheet.body.masses();
-            let burnt = burning.burning_over(masses, dt);
+            let burnt = match &mut sheet.sheet {
+                Some(material) => {
+                    let burnt = material.burning_over(burning, sheet.density, dt);
+                    material.fuel_made += burning.law.fuel_yield * burnt.iter().sum::<f64>();
+                    burnt
+                }
+                None => burning.burning_over(sheet.body.masses(), dt),
+            };
             for (x, &mass) in sheet.body.positions.iter().zip(&burnt) {
                 if mass <= 0.0 {
                     continue;
@@ -764,12 +810,23 @@ impl Solids {
         self.any_burning().then(|| {
             let mut report = BurnReport::default();
             for s in &self.sheets {
-                if let Some(b) = &s.burning {
-                    let burnt = b.burnt_mass(s.body.masses());
-                    report.mass += s.body.masses().iter().sum::<f64>();
-                    report.burnt_mass += burnt;
-                    report.burnt_area += burnt / s.density;
-                    report.fuel_made += burnt * b.law.fuel_yield;
+                match (&s.burning, &s.sheet) {
+                    (Some(_), Some(material)) => {
+                        // What the erosion took from the sheet's mechanics.
+                        let mass: f64 = s.body.masses().iter().sum();
+                        report.mass += material.initial[0];
+                        report.burnt_mass += material.initial[0] - mass;
+                        report.burnt_area += material.initial[1] - material.area();
+                        report.fuel_made += material.fuel_made;
+                    }
+                    (Some(b), None) => {
+                        let burnt = b.burnt_mass(s.body.masses());
+                        report.mass += s.body.masses().iter().sum::<f64>();
+                        report.burnt_mass += burnt;
+                        report.burnt_area += burnt / s.density;
+                        report.fuel_made += burnt * b.law.fuel_yield;
+                    }
+                    (None, _) => {}
                 }
             }
             report
@@ -1225,7 +1282,14 @@ impl Solids {
                 burn_time: None,
             });
         }
-        out.extend(self.sheets.iter().map(|b| elastic(b, SolidKind::Shell)));
+        out.extend(self.sheets.iter().map(|b| {
+            let solid = elastic(b, SolidKind::Shell);
+            if b.sheet.is_some() {
+                used_vertices_only(solid)
+            } else {
+                solid
+            }
+        }));
         out
     }
 
@@ -1281,12 +1345,22 @@ impl Solids {
                 .iter()
                 .filter_map(|b| b.burning.as_ref().map(SheetBurning::rows))
                 .collect(),
+            sheet_spaces: self
+                .sheets
+                .iter()
+                .filter_map(|b| b.sheet.as_ref())
+                .map(|m| SheetSpaceState {
+                    mesh: m.mesh.snapshot(),
+                    fuel_made: [m.fuel_made],
+                })
+                .collect(),
         }
     }
 
     /// Continues from `state`, as [`Solids::state`] gave it for the same scene.
     pub fn set_state(&mut self, state: SolidsState) -> Result<(), SceneError> {
         self.restore_melting(&state.melting)?;
+        self.restore_sheet_spaces(&state.sheet_spaces)?;
         let bodies = self.volumes.len() + self.sheets.len();
         if state.bodies.len() != bodies || state.rigids.len() != self.rigid.bodies().len() {
             return Err(SceneError::invalid(
@@ -1374,6 +1448,17 @@ impl Solids {
         {
             b.set_rows(&format!("state.solids.burning[{k}]"), rows)?;
         }
+        // What a material-space sheet holds: the vertices in its pinned
+        // region that have not burnt through.
+        for sheet in &mut self.sheets {
+            if let Some(material) = &sheet.sheet {
+                for v in 0..sheet.body.positions.len() {
+                    sheet.body.unpin(v);
+                }
+                let ids: Vec<u32> = material.mesh.vertex_ids().collect();
+                material.pin_held(&mut sheet.body, &ids, sheet.burning.as_ref())?;
+            }
+        }
         self.forces = state.forces;
         let mut states = state.bodies.into_iter();
         for b in self.volumes.iter_mut().chain(self.sheets.iter_mut()) {
@@ -1397,6 +1482,54 @@ impl Solids {
 }
 
 impl Solids {
+    /// Restores each material-space sheet's mesh from `spaces` (in the order
+    /// of [`Solids::state`]) and rebuilds the sheet on it: its triangles,
+    /// masses, pins and the burning state's size (positions, velocities and
+    /// the nodes' burning are the state's to set).
+    fn restore_sheet_spaces(&mut self, spaces: &[SheetSpaceState]) -> Result<(), SceneError> {
+        let count = self.sheets.iter().filter(|s| s.sheet.is_some()).count();
+        if spaces.len() != count {
+            return Err(SceneError::invalid(
+                "state.solids.sheet_spaces",
+                format!(
+                    "holds {} sheets in material space; the scene has {count}",
+                    spaces.len()
+                ),
+            ));
+        }
+        let mut states = spaces.iter();
+        for sheet in &mut self.sheets {
+            let Some(material) = &mut sheet.sheet else {
+                continue;
+            };
+            let Some(state) = states.next() else { break };
+            let at = format!("state.solids.sheet_spaces ({:?})", sheet.name);
+            let fuel_made = state.fuel_made[0];
+            if !(fuel_made.is_finite() && fuel_made >= 0.0) {
+                return Err(SceneError::invalid(
+                    &at,
+                    format!("needs the fuel made so far, at least 0 kg, got {fuel_made}"),
+                ));
+            }
+            let lattice = material.mesh.lattice().clone();
+            material.mesh = meltburn_mesh::RedGreenMesh::from_snapshot(lattice, &state.mesh)
+                .map_err(|e| SceneError::invalid(&at, e.to_string()))?;
+            material.fuel_made = fuel_made;
+            sheet
+                .body
+                .rebuild_sheet_on(&material.mesh, &material.chart)
+                .map_err(|e| solid_error(&at, e))?;
+            if let Some(burning) = &mut sheet.burning {
+                let capacity = material.mesh.vertex_capacity();
+                burning
+                    .nodes
+                    .resize(capacity, crate::burning::NodeBurn::new(self.heat.ambient()));
+                burning.can_burn = (0..capacity as u32).map(|v| material.can_burn(v)).collect();
+            }
+        }
+        Ok(())
+    }
+
     /// Restores each melting body's material from `melting` (in the order of
     /// [`Solids::state`]) and rebuilds the body on its mesh: an elastic
     /// volume's elements and surface, a rigid body's surface, mass and
@@ -1488,6 +1621,40 @@ fn push(body: &mut Deformable, forces: &[[f64; 3]], h: f64) {
             }
         }
     }
+}
+
+/// `solid` over the vertices its triangles use, in id order: a sheet in
+/// material space keeps ids that remeshing freed or no material triangle
+/// uses, which are no part of it.
+fn used_vertices_only(mut solid: Solid) -> Solid {
+    let mut index = vec![u32::MAX; solid.vertices.len()];
+    for t in &solid.surface_triangles {
+        for &v in t {
+            index[v as usize] = 0;
+        }
+    }
+    let mut kept = Vec::new();
+    for (v, slot) in index.iter_mut().enumerate() {
+        if *slot == 0 {
+            *slot = kept.len() as u32;
+            kept.push(v);
+        }
+    }
+    let pick = |values: &[[f64; 3]]| -> Vec<[f64; 3]> {
+        if values.is_empty() {
+            Vec::new()
+        } else {
+            kept.iter().map(|&v| values[v]).collect()
+        }
+    };
+    solid.vertices = pick(&solid.vertices);
+    solid.velocities = pick(&solid.velocities);
+    solid.surface_vertices = pick(&solid.surface_vertices);
+    solid.burning = pick(&solid.burning);
+    for t in &mut solid.surface_triangles {
+        *t = t.map(|v| index[v as usize]);
+    }
+    solid
 }
 
 /// The vertices of a burning sheet of `mesh` that `ignition` lights, and
@@ -1657,6 +1824,7 @@ fn deformable(
     }
     Ok(Elastic3 {
         burning: None,
+        sheet: None,
         name: d.name.clone(),
         body,
         max_step: options::max_step(at, d.max_step)?,
@@ -1748,10 +1916,46 @@ fn shell(
     ambient: f64,
 ) -> Result<Elastic3, SceneError> {
     let material = cloth(at, &s.material)?;
-    let mesh = mesh_at(at, s.mesh, meshes)?;
-    let triangles = triangles_u32(at, mesh)?;
-    let mut body = Deformable::sheet(mesh.vertices.clone(), triangles, material)
-        .map_err(|e| solid_error(at, e))?;
+    let (mut body, mut sheet, rest) = match &s.material_space {
+        None => {
+            let mesh = mesh_at(at, s.mesh, meshes)?;
+            let triangles = triangles_u32(at, mesh)?;
+            let body = Deformable::sheet(mesh.vertices.clone(), triangles, material)
+                .map_err(|e| solid_error(at, e))?;
+            (body, None, mesh.clone())
+        }
+        Some(space) => {
+            let prescore = match s.burn.as_ref().and_then(|b| b.prescore.as_ref()) {
+                Some(shape) => Some(build_shape::<3>(
+                    shape,
+                    meshes,
+                    &format!("{at}.burn.prescore"),
+                )?),
+                None => None,
+            };
+            let mut sheet = sheet_space(at, space, prescore, ambient)?;
+            let body = Deformable::sheet_from_material(&sheet.mesh, &sheet.chart, material)
+                .map_err(|e| solid_error(at, e))?;
+            sheet.initial[0] = body.masses().iter().sum();
+            let rest = TriangleMesh {
+                vertices: sheet.rest_positions(),
+                triangles: body
+                    .triangles()
+                    .iter()
+                    .map(|t| t.map(|v| v as usize))
+                    .collect(),
+            };
+            if !s.pinned.is_empty() {
+                return Err(SceneError::invalid(
+                    format!("{at}.pinned"),
+                    "a sheet meshed in material space is held by a shape (pinned=shape), \
+                     not by vertex indices: its vertices change as it burns",
+                ));
+            }
+            (body, Some(Box::new(sheet)), rest)
+        }
+    };
+    let mesh = &rest;
     body.set_self_collision(s.self_collision);
     let iterations = options::newton_iterations(at, s.newton_iterations)?;
     body.set_newton_iterations(iterations)
@@ -1783,6 +1987,14 @@ fn shell(
             ));
         }
     }
+    if let (Some(sheet), Some(region)) = (&mut sheet, &s.pinned_region) {
+        // Held as it burns: the vertices refinement makes there too.
+        sheet.pinned = Some(build_shape::<3>(
+            region,
+            meshes,
+            &format!("{at}.pinned_region"),
+        )?);
+    }
     body.pin(&pinned)
         .map_err(|e| solid_error(&format!("{at}.pinned"), e))?;
     set_motion(
@@ -1798,9 +2010,12 @@ fn shell(
         Some(burn) => {
             let at = format!("{at}.burn");
             let law = BurnLaw::parse(&at, burn, ambient)?;
-            let can_burn = match &burn.prescore {
-                None => vec![true; mesh.vertices.len()],
-                Some(shape) => {
+            let can_burn = match (&burn.prescore, &sheet) {
+                (_, Some(sheet)) => (0..mesh.vertices.len() as u32)
+                    .map(|v| sheet.can_burn(v))
+                    .collect(),
+                (None, None) => vec![true; mesh.vertices.len()],
+                (Some(shape), None) => {
                     let shape = build_shape::<3>(shape, meshes, &format!("{at}.prescore"))?;
                     mesh.vertices.iter().map(|p| shape.contains(*p)).collect()
                 }
@@ -1817,6 +2032,7 @@ fn shell(
     };
     Ok(Elastic3 {
         burning,
+        sheet,
         name: s.name.clone(),
         body,
         max_step: options::max_step(at, s.max_step)?,
@@ -1825,6 +2041,49 @@ fn shell(
         density: s.material.density * s.material.thickness,
         melting: None,
     })
+}
+
+/// The material space `space` of the sheet at `at`, checked.
+fn sheet_space(
+    at: &str,
+    space: &SheetSpaceSpec,
+    prescore: Option<Box<dyn SignedDistance<3>>>,
+    ambient: f64,
+) -> Result<SheetMaterial, SceneError> {
+    let at = format!("{at}.material_space");
+    let origin = vector3(&format!("{at}.origin"), &space.origin)?;
+    let [u, v] = match space.axes.as_slice() {
+        [u, v] => [
+            vector3(&format!("{at}.axes[0]"), u)?,
+            vector3(&format!("{at}.axes[1]"), v)?,
+        ],
+        _ => {
+            return Err(SceneError::invalid(
+                format!("{at}.axes"),
+                format!("needs two axes, got {}", space.axes.len()),
+            ));
+        }
+    };
+    let chart = SheetChart::new(origin, [u, v]).map_err(|e| solid_error(&at, e))?;
+    let size: [f64; 2] = space.size.as_slice().try_into().map_err(|_| {
+        SceneError::invalid(
+            format!("{at}.size"),
+            format!(
+                "needs a width and a depth, got {} numbers",
+                space.size.len()
+            ),
+        )
+    })?;
+    let levels = u8::try_from(space.levels)
+        .ok()
+        .filter(|l| *l <= 8)
+        .ok_or_else(|| {
+            SceneError::invalid(
+                format!("{at}.levels"),
+                format!("must be from 0 to 8, got {}", space.levels),
+            )
+        })?;
+    SheetMaterial::new(&at, chart, size, space.spacing, levels, prescore, ambient)
 }
 
 #[cfg(test)]

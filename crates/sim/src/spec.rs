@@ -307,6 +307,28 @@ pub struct ShellSpec {
     /// How it burns (`None`: it does not).
     #[serde(default)]
     pub burn: Option<BurnSpec>,
+    /// Its material space (`None`: the sheet is `mesh`'s triangles, which
+    /// never change).
+    #[serde(default)]
+    pub material_space: Option<SheetSpaceSpec>,
+}
+
+/// A flat sheet meshed in material space: the rectangle `[0, w] x [0, d]`
+/// of its material plane, placed at rest by `x = origin + u axes[0] + v
+/// axes[1]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SheetSpaceSpec {
+    /// Where material point (0, 0) rests, m.
+    pub origin: Vec<f64>,
+    /// The material axes in space, orthonormal.
+    pub axes: Vec<Vec<f64>>,
+    /// Width and depth, m.
+    pub size: Vec<f64>,
+    /// The BCS lattice's square, m.
+    pub spacing: f64,
+    /// Red refinement levels toward the burning front.
+    pub levels: i64,
 }
 
 /// The fire's physics (Nguyen, Fedkiw and Jensen 2002).

@@ -541,7 +541,7 @@ impl<const D: usize> World<D> {
     /// (section VII; `Solids::fuel_band`), beside any band given. Built from
     /// the state at the step's start, so a resumed run makes the same.
     fn burning_into_fire(&mut self, dt: f64) -> Result<(), SceneError> {
-        let (Some(solids), Fluid::Fire(fire)) = (&self.solids, &mut self.fluid) else {
+        let (Some(solids), Fluid::Fire(fire)) = (&mut self.solids, &mut self.fluid) else {
             return Ok(());
         };
         if !solids.any_burning() || D != 3 {
@@ -617,7 +617,7 @@ impl<const D: usize> World<D> {
                     total / 27.0
                 })
             };
-            solids.burn(self.time, dt, &sample);
+            solids.burn(self.time, dt, &sample)?;
         }
         let (Some(solids), Some(liquid)) = (&mut self.solids, self.fluid.liquid_mut()) else {
             return Ok(());

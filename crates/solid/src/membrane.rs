@@ -112,11 +112,13 @@ impl Membrane {
     }
 
     /// Adds the lumped masses of a sheet of areal density `areal` (kg/m^2),
-    /// a third of each triangle's to its corners.
-    pub(crate) fn add_mass(&self, areal: f64, mass: &mut [f64]) {
-        for (t, a) in self.triangles.iter().zip(&self.rest_area) {
+    /// a third of each triangle's to its corners; `fill` is the fraction of
+    /// each triangle that holds material (empty: all of every triangle).
+    pub(crate) fn add_mass(&self, areal: f64, fill: &[f64], mass: &mut [f64]) {
+        for (e, (t, a)) in self.triangles.iter().zip(&self.rest_area).enumerate() {
+            let share = fill.get(e).copied().unwrap_or(1.0);
             for &k in t {
-                mass[k as usize] += areal * a / 3.0;
+                mass[k as usize] += areal * a * share / 3.0;
             }
         }
     }

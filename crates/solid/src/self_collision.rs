@@ -38,6 +38,9 @@ fn v3(p: [f64; 3]) -> Vector3<f64> {
 pub(crate) struct SelfCollision {
     triangles: Vec<[u32; 3]>,
     edges: Vec<[u32; 2]>,
+    /// The vertices the triangles use: a sheet in material space keeps
+    /// ids no triangle uses, which are no part of it.
+    vertices: Vec<u32>,
 }
 
 /// A collision between four points: vertices and weights with
@@ -381,15 +384,18 @@ impl SelfCollision {
             .collect();
         edges.sort_unstable();
         edges.dedup();
+        let mut vertices: Vec<u32> = triangles.iter().flatten().copied().collect();
+        vertices.sort_unstable();
+        vertices.dedup();
         Self {
             triangles: triangles.to_vec(),
             edges,
+            vertices,
         }
     }
 
     /// All collisions of the motion `start -> end`.
     fn detect(&self, start: &[[f64; 3]], end: &[[f64; 3]], delta: f64) -> Vec<Impact> {
-        let n = start.len();
         let bounds = |ids: &[u32]| {
             let mut lo = [f64::INFINITY; 3];
             let mut hi = [f64::NEG_INFINITY; 3];
@@ -427,7 +433,7 @@ impl SelfCollision {
         };
         // Each query's hits are put in order of the other primitive, so the
         // impulses are applied in an order that does not depend on the grid.
-        let vertex_hits = (0..n as u32).into_par_iter().flat_map_iter(|v| {
+        let vertex_hits = self.vertices.par_iter().flat_map_iter(|&v| {
             let vb = bounds(&[v]);
             let mut found = Vec::new();
             triangle_grid.for_each_meeting(&vb, |t| {
@@ -716,7 +722,9 @@ mod tests {
     /// A vertex thrown through a fixed triangle is stopped at it.
     #[test]
     fn a_vertex_does_not_pass_through_a_triangle() {
-        let sheet = SelfCollision::new(&[[1, 2, 3]]);
+        let mut sheet = SelfCollision::new(&[[1, 2, 3]]);
+        // Vertex 0 stands for a vertex of the sheet's other triangles.
+        sheet.vertices.insert(0, 0);
         let start = [
             [0.2, 0.5, 0.2],
             [0.0, 0.0, 0.0],

@@ -250,7 +250,7 @@ impl Deformable {
             Body::Sheet {
                 material, membrane, ..
             } => {
-                membrane.add_mass(material.areal_density(), &mut self.mass);
+                membrane.add_mass(material.areal_density(), &self.fill, &mut self.mass);
                 self.contact_mass.clone_from(&self.mass);
             }
         }
@@ -290,6 +290,56 @@ impl Deformable {
         }
         self.surface = surface;
         self.surface_faces = faces;
+        self.fill = fill;
+        self.compute_mass(rest);
+        self.pattern = None;
+        Ok(())
+    }
+
+    /// Replaces a sheet's triangles (after its material mesh changed), with
+    /// rest positions `rest` for every vertex id and `fill`, the fraction of
+    /// each triangle holding material, for the masses: the membrane, the
+    /// hinges and the self-collision (if on) are built afresh, every vertex
+    /// collides, and vertices no triangle uses carry no mass and stay out of
+    /// the solve.
+    pub(crate) fn set_triangles(
+        &mut self,
+        rest: &[[f64; 3]],
+        triangles: Vec<[u32; 3]>,
+        fill: Vec<f64>,
+    ) -> Result<(), SolidError> {
+        let Body::Sheet {
+            material,
+            membrane,
+            hinges,
+            self_collision,
+        } = &mut self.body
+        else {
+            return Err(SolidError::Parameter {
+                parameter: "triangles",
+                value: triangles.len() as f64,
+                requirement: "only a sheet is made of triangles",
+            });
+        };
+        check_indices(&triangles, rest.len())?;
+        *membrane = Membrane::new(
+            rest,
+            triangles,
+            material.lame(),
+            material.thickness,
+            material.compression,
+        )?;
+        *hinges = Hinges::new(
+            rest,
+            &membrane.triangles,
+            &membrane.rest_area,
+            material.rigidity(),
+        );
+        if self_collision.is_some() {
+            *self_collision = Some(SelfCollision::new(&membrane.triangles));
+        }
+        self.surface = (0..rest.len() as u32).map(SurfacePoint::vertex).collect();
+        self.surface_faces = membrane.triangles.clone();
         self.fill = fill;
         self.compute_mass(rest);
         self.pattern = None;
@@ -354,8 +404,8 @@ impl Deformable {
     }
 
     /// Releases vertex `v` from its pin.
-    pub(crate) fn unpin(&mut self, v: usize) {
-        if self.pinned[v] {
+    pub fn unpin(&mut self, v: usize) {
+        if self.is_pinned(v) {
             self.pinned[v] = false;
             self.targets.remove(&(v as u32));
             self.pattern = None;
@@ -444,6 +494,11 @@ impl Deformable {
     /// The pinned vertices.
     pub fn pinned(&self) -> Vec<usize> {
         (0..self.pinned.len()).filter(|&v| self.pinned[v]).collect()
+    }
+
+    /// Whether vertex `v` is held (pinned); false for a vertex that does not exist.
+    pub fn is_pinned(&self, v: usize) -> bool {
+        self.pinned.get(v).copied().unwrap_or(false)
     }
 
     /// Holds `vertices` where they are (their velocity is kept at zero).

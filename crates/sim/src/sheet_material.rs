@@ -1,0 +1,390 @@
+//! A burning sheet in material space (Losasso et al. 2006, sections III and
+//! VII): its flat rest shape, a rectangle `[0, w] x [0, d]` of the material
+//! plane, is meshed by the BCS lattice and placed in space by a chart
+//! (`meltburn_solid::SheetChart`). Its material level set is
+//!
+//! ```text
+//! phi = max(phi_outline, c min(Y - Y_full, Y_full)),   c = depth / Y_full,
+//! ```
+//!
+//! with `Y` each node's reaction coordinate (zero until it ignites) and
+//! `Y_full` the burn time: the paper's `phi = Y - Y_full`, scaled to a length
+//! so that an unburnt node sits `depth` inside the material. The sheet
+//! erodes where `phi > 0`: a triangle weighs the part of it where `phi` is
+//! negative and goes when none is left, so the sheet tears where the front
+//! has passed, and what the front leaves unattached falls. The mesh is red
+//! refined where the front nears (a triangle holding material whose burn
+//! level set comes within `band` of its own spacings of zero) and coarsened
+//! behind it; the outline alone refines nothing (it lies on lattice lines).
+//!
+//! The material the erosion removes becomes the fire's fuel: over each step
+//! each triangle loses `rho_A A (f_now - f_next)`, `f` the fraction of it
+//! where `phi < 0` at the reaction coordinates of the step's start and end,
+//! and a third of that is burnt at each of its corners. This is the mass the
+//! sheet's mechanics lose, so the fuel made is the yield of the mass that
+//! disappears.
+
+use crate::SceneError;
+use crate::burning::{NodeBurn, SheetBurning};
+use meltburn_levelset::shapes::SignedDistance;
+use meltburn_mesh::boundary::{is_material, negative_fraction};
+use meltburn_mesh::simplex::simplex_measure;
+use meltburn_mesh::{Candidate, Lattice, NewValues, RedGreenMesh};
+use meltburn_solid::{Deformable, SheetChart};
+
+/// Red refinement toward the front: triangles within this many of their
+/// own spacings of where the sheet erodes.
+pub(crate) const SHEET_BAND: f64 = 1.0;
+
+/// A sheet's material space.
+#[derive(Debug)]
+pub(crate) struct SheetMaterial {
+    pub(crate) mesh: RedGreenMesh<2>,
+    pub(crate) chart: SheetChart,
+    size: [f64; 2],
+    /// How far inside the material an unburnt node's burn level set puts
+    /// it, m (more than `SHEET_BAND` lattice squares: unburnt material is
+    /// never refined for its own sake).
+    depth: f64,
+    /// Its mass and area of material at the start.
+    pub(crate) initial: [f64; 2],
+    /// Fuel gas made so far, kg.
+    pub(crate) fuel_made: f64,
+    /// What can burn, for the vertices refinement makes (`None`: all).
+    prescore: Option<Box<dyn SignedDistance<3>>>,
+    /// The ambient temperature, K.
+    ambient: f64,
+    /// Vertices resting inside it are held (`None`: none is).
+    pub(crate) pinned: Option<Box<dyn SignedDistance<3>>>,
+}
+
+impl SheetMaterial {
+    /// The rectangle `size` (m) of the material plane from its origin,
+    /// meshed by a BCS lattice of squares of side `spacing`, refined up to
+    /// `levels` times toward the front, placed by `chart`.
+    pub(crate) fn new(
+        at: &str,
+        chart: SheetChart,
+        size: [f64; 2],
+        spacing: f64,
+        levels: u8,
+        prescore: Option<Box<dyn SignedDistance<3>>>,
+        ambient: f64,
+    ) -> Result<Self, SceneError> {
+        if !size.iter().all(|s| s.is_finite() && *s > 0.0) {
+            return Err(SceneError::invalid(
+                format!("{at}.size"),
+                format!("must be two positive lengths, got {size:?}"),
+            ));
+        }
+        if !(spacing.is_finite() && spacing > 0.0) {
+            return Err(SceneError::invalid(
+                format!("{at}.spacing"),
+                format!("must be a positive length, got {spacing}"),
+            ));
+        }
+        let cells = size.map(|s| (s / spacing - 1e-9).ceil().max(1.0) as usize);
+        if cells[0] * cells[1] > 4_000_000 {
+            return Err(SceneError::invalid(
+                format!("{at}.spacing"),
+                format!(
+                    "{spacing} m makes a lattice of {cells:?} squares, too many: raise the spacing"
+                ),
+            ));
+        }
+        let lattice = Lattice::new([0.0, 0.0], spacing, cells, levels)
+            .map_err(|e| SceneError::invalid(format!("{at}.levels"), e.to_string()))?;
+        let outline = |p: [f64; 2]| outline_distance(size, p);
+        let mesh = RedGreenMesh::new(lattice, &outline);
+        let mut sheet = Self {
+            mesh,
+            chart,
+            size,
+            depth: (SHEET_BAND + 1.0) * spacing,
+            initial: [0.0; 2],
+            fuel_made: 0.0,
+            prescore,
+            ambient,
+            pinned: None,
+        };
+        sheet.initial = [0.0, sheet.area()];
+        Ok(sheet)
+    }
+
+    /// Whether vertex `v` can burn (inside the prescore, if any).
+    pub(crate) fn can_burn(&self, v: u32) -> bool {
+        self.prescore
+            .as_ref()
+            .is_none_or(|shape| shape.contains(self.chart.place(self.mesh.position(v))))
+    }
+
+    /// The rest positions of every vertex id.
+    pub(crate) fn rest_positions(&self) -> Vec<[f64; 3]> {
+        (0..self.mesh.vertex_capacity() as u32)
+            .map(|v| self.chart.place(self.mesh.position(v)))
+            .collect()
+    }
+
+    /// The area of material, m^2: each triangle's times the fraction of it
+    /// where the level set is negative.
+    pub(crate) fn area(&self) -> f64 {
+        let phi = self.mesh.phi();
+        self.mesh
+            .elements()
+            .iter()
+            .filter(|s| is_material::<2>(phi, s))
+            .map(|s| self.triangle_area(s) * negative_fraction::<2>(&s.map(|v| value(phi, v))))
+            .sum()
+    }
+
+    fn triangle_area(&self, s: &[u32; 4]) -> f64 {
+        let c: [[f64; 2]; 4] = std::array::from_fn(|k| self.mesh.position(s[k.min(2)]));
+        simplex_measure::<2>(&c)
+    }
+
+    /// The level set at vertex `v` with reaction coordinate `reaction` (s).
+    fn phi(&self, v: u32, reaction: f64, burn_time: f64) -> f64 {
+        let outline = outline_distance(self.size, self.mesh.position(v));
+        // Held at `depth` once burnt through: the cut between a burnt node
+        // and one that cannot burn stays where it fell.
+        outline.max(self.depth * (reaction / burn_time - 1.0).min(1.0))
+    }
+
+    /// The mass each vertex's material loses over the next `dt` seconds as
+    /// the alight nodes' reaction advances (a third of each triangle's loss
+    /// to each corner), at areal density `areal` (kg/m^2).
+    pub(crate) fn burning_over(&self, burning: &SheetBurning, areal: f64, dt: f64) -> Vec<f64> {
+        let burn_time = burning.law.burn_time;
+        let phi = self.mesh.phi();
+        let later = |v: u32| {
+            let node = &burning.nodes[v as usize];
+            match node.ignited_at {
+                Some(_) => self.phi(v, node.reaction + dt, burn_time),
+                None => value(phi, v),
+            }
+        };
+        let mut out = vec![0.0; self.mesh.vertex_capacity()];
+        for s in self.mesh.elements() {
+            let alight = s[..3]
+                .iter()
+                .any(|&v| burning.nodes[v as usize].ignited_at.is_some());
+            if !(alight && is_material::<2>(phi, s)) {
+                continue;
+            }
+            let now = negative_fraction::<2>(&s.map(|v| value(phi, v)));
+            let next = negative_fraction::<2>(&s.map(later));
+            let lost = areal * self.triangle_area(s) * (now - next).max(0.0);
+            if lost > 0.0 {
+                for &v in &s[..3] {
+                    out[v as usize] += lost / 3.0;
+                }
+            }
+        }
+        out
+    }
+
+    /// Moves the level set to the nodes' reaction coordinates, refines and
+    /// coarsens the mesh toward the new front, gives the vertices it makes
+    /// the mean burning state of their edge (a vertex between an alight node
+    /// and one that has not ignited is alight, lit as long ago as its
+    /// reaction coordinate says, at `now`), and has `body` follow. Nothing
+    /// changes before any node ignites.
+    pub(crate) fn erode(
+        &mut self,
+        body: &mut Deformable,
+        burning: &mut SheetBurning,
+        now: f64,
+    ) -> Result<(), SceneError> {
+        if burning.nodes.iter().all(|n| n.ignited_at.is_none()) {
+            return Ok(());
+        }
+        self.set_phi(burning);
+        let (depth, size) = (self.depth, self.size);
+        let refine = move |c: &Candidate<2>| {
+            let phi = c.vertex_phi();
+            let holds = phi.iter().any(|&value| value < 0.0);
+            // A vertex near the front: its burn level set, not the outline,
+            // sets its value, and is within the band of zero.
+            let near_front = c.positions[..3].iter().zip(phi).any(|(&p, &value)| {
+                value > outline_distance(size, p)
+                    && value > -depth
+                    && value >= -SHEET_BAND * c.spacing
+            });
+            holds && near_front
+        };
+        let remesh = self.mesh.adapt(&refine, NewValues::Interpolated);
+        let capacity = self.mesh.vertex_capacity();
+        burning.nodes.resize(capacity, NodeBurn::new(self.ambient));
+        burning.can_burn.resize(capacity, false);
+        for &(v, [a, b]) in &remesh.born {
+            let (na, nb) = (burning.nodes[a as usize], burning.nodes[b as usize]);
+            let reaction = 0.5 * (na.reaction + nb.reaction);
+            burning.nodes[v as usize] = NodeBurn {
+                temperature: 0.5 * (na.temperature + nb.temperature),
+                reaction,
+                ignited_at: (na.ignited_at.is_some() || nb.ignited_at.is_some())
+                    .then_some(now - reaction),
+            };
+            burning.can_burn[v as usize] = self.can_burn(v);
+        }
+        self.set_phi(burning);
+        body.follow_sheet_remesh(&self.mesh, &self.chart, &remesh)
+            .map_err(|e| SceneError::SolidSolver(e.to_string()))?;
+        // A pin holds material: where that has burnt away, it lets go.
+        for v in self.mesh.vertex_ids() {
+            if burning.law.burnt(&burning.nodes[v as usize]) {
+                body.unpin(v as usize);
+            }
+        }
+        let born: Vec<u32> = remesh.born.iter().map(|&(v, _)| v).collect();
+        self.pin_held(body, &born, Some(burning))
+    }
+
+    /// Pins those of `vertices` that rest inside the pinned region and
+    /// still hold material.
+    pub(crate) fn pin_held(
+        &self,
+        body: &mut Deformable,
+        vertices: &[u32],
+        burning: Option<&SheetBurning>,
+    ) -> Result<(), SceneError> {
+        let Some(region) = &self.pinned else {
+            return Ok(());
+        };
+        let held: Vec<usize> = vertices
+            .iter()
+            .filter(|&&v| {
+                let burnt = burning.is_some_and(|b| b.law.burnt(&b.nodes[v as usize]));
+                !burnt && region.contains(self.chart.place(self.mesh.position(v)))
+            })
+            .map(|&v| v as usize)
+            .collect();
+        body.pin(&held)
+            .map_err(|e| SceneError::SolidSolver(e.to_string()))
+    }
+
+    fn set_phi(&mut self, burning: &SheetBurning) {
+        let burn_time = burning.law.burn_time;
+        let ids: Vec<u32> = self.mesh.vertex_ids().collect();
+        let values: Vec<(u32, f64)> = ids
+            .into_iter()
+            .map(|v| {
+                (
+                    v,
+                    self.phi(v, burning.nodes[v as usize].reaction, burn_time),
+                )
+            })
+            .collect();
+        let phi = self.mesh.phi_mut();
+        for (v, value) in values {
+            phi[v as usize] = value;
+        }
+    }
+}
+
+fn value(phi: &[f64], v: u32) -> f64 {
+    phi.get(v as usize).copied().unwrap_or(0.0)
+}
+
+/// The signed distance to the rectangle `[0, w] x [0, d]`, negative inside.
+fn outline_distance(size: [f64; 2], p: [f64; 2]) -> f64 {
+    let q: [f64; 2] = std::array::from_fn(|a| (p[a] - 0.5 * size[a]).abs() - 0.5 * size[a]);
+    let outside = q.iter().map(|c| c.max(0.0).powi(2)).sum::<f64>().sqrt();
+    outside + q[0].max(q[1]).min(0.0)
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)] // a failed unwrap is a failed test
+
+    use super::*;
+    use crate::burning::BurnLaw;
+    use meltburn_mesh::quality::{GREEN_ANGLE_RANGE_2D, angle_range, check_conforming};
+    use meltburn_solid::Cloth;
+
+    fn paper() -> Cloth {
+        Cloth {
+            youngs_modulus: 1e5,
+            poisson_ratio: 0.3,
+            thickness: 1e-3,
+            density: 300.0,
+            bending_stiffness: None,
+            mass_damping: 0.0,
+            stiffness_damping: 0.0,
+            compression: 0.01,
+        }
+    }
+
+    /// A flat sheet lit at its centre by a prescribed front, a disc of hot
+    /// air growing at speed `s`, instead of the air's own heating (the test
+    /// of Losasso et al. 2006's burning front in isolation): a node at
+    /// radius `r` ignites once the front passes (`r / s`, plus the heating's
+    /// delay `ln((T_hot - T_0) / (T_hot - T_ign)) / k`) and burns through
+    /// `burn_time` later, so the burnt region is a disc whose radius grows
+    /// at `s`. The mesh refines along the front and stays conforming, with
+    /// every angle within the red-green BCS bounds.
+    #[test]
+    fn a_prescribed_front_burns_a_disc_growing_at_its_speed() {
+        let (ambient, hot, speed) = (300.0, 2000.0, 0.2);
+        let law = BurnLaw {
+            ignition_temperature: 500.0,
+            heating: 50.0,
+            burn_time: 0.2,
+            fuel_yield: 1.0,
+        };
+        let chart = SheetChart::new([0.0; 3], [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]).unwrap();
+        let levels = 2;
+        let mut sheet =
+            SheetMaterial::new("sheet", chart, [1.0, 1.0], 0.05, levels, None, ambient).unwrap();
+        let mut body = Deformable::sheet_from_material(&sheet.mesh, &sheet.chart, paper()).unwrap();
+        let area = sheet.area();
+        assert!((area - 1.0).abs() < 1e-12, "{area}");
+        let capacity = sheet.mesh.vertex_capacity();
+        let mut burning = SheetBurning::new(law, vec![true; capacity], ambient);
+        let dt = 0.005;
+        let delay = ((hot - ambient) / (hot - law.ignition_temperature)).ln() / law.heating;
+        let mut radii = Vec::new();
+        for step in 0..400 {
+            let t = f64::from(step) * dt;
+            let rest = sheet.rest_positions();
+            let front = speed * t;
+            burning.advance(t, dt, |v| {
+                let x = rest[v];
+                let r = ((x[0] - 0.5).powi(2) + (x[1] - 0.5).powi(2)).sqrt();
+                if r < front { hot } else { ambient }
+            });
+            sheet.erode(&mut body, &mut burning, t + dt).unwrap();
+            let now = t + dt;
+            if (step + 1) % 100 == 0 {
+                let burnt = area - sheet.area();
+                let radius = (burnt / std::f64::consts::PI).sqrt();
+                let expected = speed * (now - delay - law.burn_time);
+                radii.push((now, radius, expected));
+                check_conforming(&sheet.mesh).unwrap();
+                let (lo, hi) = angle_range(&sheet.mesh);
+                let (min, max) = GREEN_ANGLE_RANGE_2D;
+                assert!(lo >= min - 1e-9 && hi <= max + 1e-9, "angles {lo}..{hi}");
+                let finest =
+                    (0..sheet.mesh.elements().len()).any(|e| sheet.mesh.element_level(e) == levels);
+                assert!(finest, "the front is refined to the finest level");
+                // The body follows: its masses are the material's.
+                let mass: f64 = body.masses().iter().sum();
+                let expected_mass = paper().areal_density() * sheet.area();
+                assert!((mass - expected_mass).abs() < 1e-9 * expected_mass);
+            }
+        }
+        // Radii of 0.06 to 0.36 m (measured: rates 0.2009, 0.2008, 0.2008 m/s,
+        // each radius within 5 mm, a step of the front, of the exact one).
+        for pair in radii.windows(2) {
+            let ((t0, r0, _), (t1, r1, _)) = (pair[0], pair[1]);
+            let rate = (r1 - r0) / (t1 - t0);
+            assert!(
+                (rate - speed).abs() < 0.05 * speed,
+                "rate {rate} at {radii:?}"
+            );
+        }
+        for &(_, radius, expected) in &radii {
+            assert!((radius - expected).abs() < 0.1 * 0.05, "{radii:?}");
+        }
+    }
+}

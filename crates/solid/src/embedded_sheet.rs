@@ -1,0 +1,230 @@
+//! Sheets on a material-space red-green triangle mesh (Losasso et al. 2006,
+//! sections III and VII): the BCS lattice of the sheet's flat rest shape,
+//! refined toward where it burns, is placed in space by a chart, and the
+//! triangles holding material are simulated as cloth.
+//!
+//! As for volumes ([`crate::embedded`]), vertex data are indexed by the
+//! mesh's own stable vertex ids; a vertex remeshing creates is the midpoint
+//! of a material edge and takes the mean position and velocity of its ends,
+//! exact for any affine motion of the edge. A triangle's mass is its
+//! material's alone, `rho_A A f` with `f` the fraction of it where the level
+//! set is negative, a third to each corner: a burnt triangle weighs nothing
+//! and goes, a half-burnt one weighs half.
+
+use crate::{Cloth, Deformable, SolidError};
+use meltburn_mesh::boundary::{material_elements, negative_fraction};
+use meltburn_mesh::{RedGreenMesh, Remesh};
+use nalgebra::Vector3;
+
+/// How a flat sheet's material plane sits in space at rest:
+/// `x = origin + u a_u + v a_v` for material point `(u, v)`, with `a_u` and
+/// `a_v` orthonormal, so lengths and areas are those of material space.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SheetChart {
+    origin: [f64; 3],
+    axes: [[f64; 3]; 2],
+}
+
+impl SheetChart {
+    /// The chart with material origin at `origin` and material axes `axes`
+    /// (orthonormal within 1e-9; refused otherwise).
+    pub fn new(origin: [f64; 3], axes: [[f64; 3]; 2]) -> Result<Self, SolidError> {
+        let [u, v] = axes.map(Vector3::from);
+        let orthonormal = (u.norm() - 1.0).abs() < 1e-9
+            && (v.norm() - 1.0).abs() < 1e-9
+            && u.dot(&v).abs() < 1e-9;
+        if !(orthonormal && origin.iter().all(|c| c.is_finite())) {
+            return Err(SolidError::Parameter {
+                parameter: "chart",
+                value: u.dot(&v),
+                requirement: "a sheet's material axes must be orthonormal and its origin finite \
+                              (value: the axes' dot product)",
+            });
+        }
+        Ok(Self { origin, axes })
+    }
+
+    /// The rest position of material point `p`.
+    pub fn place(&self, p: [f64; 2]) -> [f64; 3] {
+        std::array::from_fn(|d| self.origin[d] + p[0] * self.axes[0][d] + p[1] * self.axes[1][d])
+    }
+
+    /// The unit normal `a_u x a_v` the sheet's triangles face at rest.
+    pub fn normal(&self) -> [f64; 3] {
+        let [u, v] = self.axes.map(Vector3::from);
+        u.cross(&v).into()
+    }
+}
+
+fn rest_positions(mesh: &RedGreenMesh<2>, chart: &SheetChart) -> Vec<[f64; 3]> {
+    (0..mesh.vertex_capacity() as u32)
+        .map(|v| chart.place(mesh.position(v)))
+        .collect()
+}
+
+/// The triangles holding material (positively oriented in material space,
+/// so all facing the chart's normal) and the fraction of each that does.
+fn material_triangles(mesh: &RedGreenMesh<2>) -> (Vec<[u32; 3]>, Vec<f64>) {
+    let phi = mesh.phi();
+    material_elements::<2>(mesh)
+        .into_iter()
+        .map(|e| {
+            let s = mesh.elements()[e as usize];
+            (
+                [s[0], s[1], s[2]],
+                negative_fraction::<2>(&s.map(|v| phi.get(v as usize).copied().unwrap_or(0.0))),
+            )
+        })
+        .unzip()
+}
+
+impl Deformable {
+    /// The sheet of the material of `mesh` placed by `chart`, at rest.
+    pub fn sheet_from_material(
+        mesh: &RedGreenMesh<2>,
+        chart: &SheetChart,
+        material: Cloth,
+    ) -> Result<Self, SolidError> {
+        let rest = rest_positions(mesh, chart);
+        let (triangles, fill) = material_triangles(mesh);
+        if triangles.is_empty() {
+            return Err(SolidError::Parameter {
+                parameter: "sheet",
+                value: 0.0,
+                requirement: "a sheet's material space must hold material",
+            });
+        }
+        let mut body = Self::sheet(rest.clone(), triangles.clone(), material)?;
+        body.set_triangles(&rest, triangles, fill)?;
+        Ok(body)
+    }
+
+    /// Takes `mesh` as it now is (a burning sheet restored from a
+    /// checkpoint): one entry per vertex id, the triangles holding material
+    /// and their masses afresh. Positions and velocities are the caller's.
+    pub fn rebuild_sheet_on(
+        &mut self,
+        mesh: &RedGreenMesh<2>,
+        chart: &SheetChart,
+    ) -> Result<(), SolidError> {
+        self.resize(mesh.vertex_capacity());
+        let (triangles, fill) = material_triangles(mesh);
+        self.set_triangles(&rest_positions(mesh, chart), triangles, fill)
+    }
+
+    /// Follows a sheet's `mesh` after it changed by `remesh`, or after its
+    /// level set did (an empty `remesh`): new vertices take the mean
+    /// position and velocity of the edge they bisect, in creation order,
+    /// free (the caller pins what it holds). Freed vertices stop, unpinned. The
+    /// triangles holding material and their masses are taken afresh.
+    pub fn follow_sheet_remesh(
+        &mut self,
+        mesh: &RedGreenMesh<2>,
+        chart: &SheetChart,
+        remesh: &Remesh,
+    ) -> Result<(), SolidError> {
+        self.resize(mesh.vertex_capacity());
+        for &(v, [a, b]) in &remesh.born {
+            let (v, a, b) = (v as usize, a as usize, b as usize);
+            self.positions[v] =
+                std::array::from_fn(|d| 0.5 * (self.positions[a][d] + self.positions[b][d]));
+            self.velocities[v] =
+                std::array::from_fn(|d| 0.5 * (self.velocities[a][d] + self.velocities[b][d]));
+            self.unpin(v);
+        }
+        for &v in &remesh.freed {
+            self.velocities[v as usize] = [0.0; 3];
+            self.unpin(v as usize);
+        }
+        let (triangles, fill) = material_triangles(mesh);
+        self.set_triangles(&rest_positions(mesh, chart), triangles, fill)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)] // a failed unwrap is a failed test
+
+    use super::*;
+    use meltburn_mesh::{Lattice, NewValues};
+
+    fn paper() -> Cloth {
+        Cloth {
+            youngs_modulus: 1e6,
+            poisson_ratio: 0.3,
+            thickness: 1e-3,
+            density: 500.0,
+            bending_stiffness: None,
+            mass_damping: 0.0,
+            stiffness_damping: 0.0,
+            compression: 0.01,
+        }
+    }
+
+    /// A 0.4 x 0.2 m sheet in the plane z = 0.5, on a lattice of 0.1 m.
+    fn sheet(phi: &(dyn Fn([f64; 2]) -> f64 + Sync)) -> (RedGreenMesh<2>, SheetChart) {
+        let lattice = Lattice::new([0.0, 0.0], 0.1, [4, 2], 2).unwrap();
+        let mesh = RedGreenMesh::new(lattice, phi);
+        let chart = SheetChart::new([1.0, 2.0, 0.5], [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]).unwrap();
+        (mesh, chart)
+    }
+
+    #[test]
+    fn a_sheet_weighs_the_material_its_level_set_holds() {
+        // Everything left of u = 0.25 is material: the left quarter of the
+        // third column of squares is cut through its triangles.
+        let cut = |p: [f64; 2]| p[0] - 0.25;
+        let (mesh, chart) = sheet(&cut);
+        let body = Deformable::sheet_from_material(&mesh, &chart, paper()).unwrap();
+        let mass: f64 = body.masses().iter().sum();
+        let expected = 0.25 * 0.2 * paper().areal_density();
+        assert!(
+            (mass - expected).abs() < 1e-12 * expected,
+            "{mass} against {expected}"
+        );
+        // Rest positions are placed by the chart.
+        let v = mesh.vertex_at([0, 0]).unwrap() as usize;
+        assert_eq!(body.positions[v], [1.0, 2.0, 0.5]);
+        let normal = chart.normal();
+        for t in body.triangles() {
+            let [a, b, c] = t.map(|v| Vector3::from(body.positions[v as usize]));
+            assert!((b - a).cross(&(c - a)).dot(&Vector3::from(normal)) > 0.0);
+        }
+    }
+
+    #[test]
+    fn refining_a_moving_sheet_keeps_its_momentum_and_mass() {
+        let whole = |_: [f64; 2]| -1.0;
+        let (mut mesh, chart) = sheet(&whole);
+        let mut body = Deformable::sheet_from_material(&mesh, &chart, paper()).unwrap();
+        // A rigid motion: translation plus a spin about z.
+        for (x, v) in body.positions.iter().zip(body.velocities.iter_mut()) {
+            *v = [0.3 - 2.0 * (x[1] - 2.1), 2.0 * (x[0] - 1.2) - 0.1, 0.05];
+        }
+        let momentum = |b: &Deformable| -> Vector3<f64> {
+            b.masses()
+                .iter()
+                .zip(&b.velocities)
+                .map(|(m, v)| *m * Vector3::from(*v))
+                .sum()
+        };
+        let (before, mass) = (momentum(&body), body.masses().iter().sum::<f64>());
+        let refine = |c: &meltburn_mesh::Candidate<2>| c.positions[0][0] < 0.2;
+        let remesh = mesh.adapt(&refine, NewValues::Interpolated);
+        assert!(!remesh.born.is_empty());
+        body.follow_sheet_remesh(&mesh, &chart, &remesh).unwrap();
+        let after = momentum(&body);
+        assert!(
+            (after - before).norm() < 1e-12 * before.norm(),
+            "{before} -> {after}"
+        );
+        assert!((body.masses().iter().sum::<f64>() - mass).abs() < 1e-12 * mass);
+    }
+
+    #[test]
+    fn a_chart_must_be_orthonormal() {
+        assert!(SheetChart::new([0.0; 3], [[1.0, 0.0, 0.0], [0.5, 1.0, 0.0]]).is_err());
+        assert!(SheetChart::new([0.0; 3], [[2.0, 0.0, 0.0], [0.0, 1.0, 0.0]]).is_err());
+        assert!(SheetChart::new([f64::NAN, 0.0, 0.0], [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]).is_err());
+    }
+}
