@@ -5,6 +5,8 @@ burns free falls. The material that goes is the fuel the fire gets."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 import trimesh
@@ -153,3 +155,15 @@ def test_material_space_asks_for_a_flat_sheet_held_by_a_shape():
     curved = mb.shapes.surface((sheet.vertices, sheet.triangles))
     with pytest.raises(mb.SceneError, match="flat sheet"):
         scene.add_shell(curved, spacing=0.1)
+
+
+@pytest.mark.parametrize("example", ["falling_sheet", "prescored_sheet"])
+def test_the_paper_s_burning_examples_run_through_the_command_line(tmp_path, example):
+    # Figures 1 and 12 as a user runs them: the sheet, the fire, the burn report.
+    path = Path(__file__).parent.parent / "examples" / f"{example}.py"
+    assert main(["run", str(path), "--frames", "2", "--out", str(tmp_path)]) == 0
+    for name in ("frame_0002_solid_paper.ply", "frame_0002.vti", "burn.csv"):
+        assert (tmp_path / name).stat().st_size > 0, name
+    mesh = trimesh.load(tmp_path / "frame_0002_solid_paper.ply", process=False)
+    raw = mesh.metadata["_ply_raw"]["vertex"]["data"]
+    assert np.any(raw["ignition_time"] >= 0)

@@ -51,6 +51,7 @@ class StepReport:
     coupling_seconds: float
     state_seconds: float
     melt_seconds: float
+    burn_seconds: float
     solid_iterations: int
     solid_substeps: int
     solid_seconds: float

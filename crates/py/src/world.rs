@@ -70,6 +70,9 @@ pub struct StepReport {
     state_seconds: f64,
     /// Wall-clock seconds of melting (erosion, remeshing, released liquid).
     melt_seconds: f64,
+    /// Wall-clock seconds of burning (the sheets' fuel band, heat, reaction,
+    /// erosion and remeshing).
+    burn_seconds: f64,
     /// Newton iterations of the deformable solids and sheets.
     solid_iterations: usize,
     /// Steps the solids' solvers took.
@@ -102,6 +105,7 @@ impl From<WorldStep> for StepReport {
             coupling_seconds: step.coupling_seconds,
             state_seconds: step.state_seconds,
             melt_seconds: step.melt_seconds,
+            burn_seconds: step.burn_seconds,
         }
     }
 }

@@ -46,6 +46,9 @@ pub struct WorldStep {
     pub state_seconds: f64,
     /// Wall-clock seconds of melting: erosion, remeshing, releasing liquid.
     pub melt_seconds: f64,
+    /// Wall-clock seconds of burning: the sheets' fuel band, their nodes'
+    /// heat and reaction, and their erosion and remeshing.
+    pub burn_seconds: f64,
 }
 
 /// Everything that evolves: enough to continue exactly where the world was.
@@ -509,7 +512,9 @@ impl<const D: usize> World<D> {
         };
         let solids = self.advance_solids(dt)?;
         self.solids_into_fluid(placement, dt)?;
+        let band_started = Instant::now();
         self.burning_into_fire(dt)?;
+        let band_seconds = band_started.elapsed().as_secs_f64();
         let mut projection = match self.moving_fluid() {
             Some(fluid) => {
                 fluid.advect_and_force(dt)?;
@@ -518,8 +523,8 @@ impl<const D: usize> World<D> {
             None => None,
         };
         let melt_started = Instant::now();
-        self.phase_change(dt)?;
-        let melt_seconds = melt_started.elapsed().as_secs_f64();
+        let burn_seconds = self.phase_change(dt)?;
+        let melt_seconds = melt_started.elapsed().as_secs_f64() - burn_seconds;
         if let Some(liquid) = self.moving_fluid().and_then(Fluid::liquid_mut) {
             liquid.correct_and_reseed(dt);
         }
@@ -532,6 +537,7 @@ impl<const D: usize> World<D> {
         self.steps += 1;
         Ok(WorldStep {
             melt_seconds,
+            burn_seconds: band_seconds + burn_seconds,
             ..self.report(dt, solids, projection, started)
         })
     }
@@ -592,8 +598,11 @@ impl<const D: usize> World<D> {
 
     /// Stage 4, phase change (DESIGN.md, "One time step"): the melting
     /// bodies melt, and what they release joins the liquid
-    /// (`crate::melting`), before the liquid's particle correction.
-    fn phase_change(&mut self, dt: f64) -> Result<(), SceneError> {
+    /// (`crate::melting`), before the liquid's particle correction; the
+    /// burning sheets burn first. The seconds the burning took.
+    fn phase_change(&mut self, dt: f64) -> Result<f64, SceneError> {
+        let burn_started = Instant::now();
+        let mut burn_seconds = 0.0;
         if let Some(solids) = &mut self.solids
             && solids.any_burning()
         {
@@ -618,12 +627,13 @@ impl<const D: usize> World<D> {
                 })
             };
             solids.burn(self.time, dt, &sample)?;
+            burn_seconds = burn_started.elapsed().as_secs_f64();
         }
         let (Some(solids), Some(liquid)) = (&mut self.solids, self.fluid.liquid_mut()) else {
-            return Ok(());
+            return Ok(burn_seconds);
         };
         if !solids.any_melting() {
-            return Ok(());
+            return Ok(burn_seconds);
         }
         let hottest = liquid.temperature().map(|t| t.hottest());
         let sample = |x: [f64; 3]| liquid.temperature_at(std::array::from_fn(|a| x[a]));
@@ -633,7 +643,7 @@ impl<const D: usize> World<D> {
             let velocities = in_grid::<D>(&released.velocities);
             liquid.add_melt(&positions, &velocities, &released.radii, released.volume);
         }
-        Ok(())
+        Ok(burn_seconds)
     }
 
     /// Holds the cells at `values` (K, one per cell, in the cells' flat
@@ -810,6 +820,7 @@ impl<const D: usize> World<D> {
             seconds: started.elapsed().as_secs_f64(),
             state_seconds: 0.0,
             melt_seconds: 0.0,
+            burn_seconds: 0.0,
         }
     }
 
