@@ -387,4 +387,90 @@ mod tests {
             assert!((radius - expected).abs() < 0.1 * 0.05, "{radii:?}");
         }
     }
+
+    /// What erosion and remeshing do to a moving sheet's momentum: the
+    /// material that burns away takes its own momentum (its lost mass times
+    /// its velocity, a third at each corner of a triangle, as the masses are
+    /// lumped), and the remesh, new vertices at the means of their edges,
+    /// changes nothing else. Checked over a burn that erodes a strip of a
+    /// sheet translating and spinning, step by step.
+    #[test]
+    fn erosion_takes_the_momentum_of_what_burns_and_the_remesh_keeps_the_rest() {
+        let ambient = 300.0;
+        let law = BurnLaw {
+            ignition_temperature: 500.0,
+            heating: 50.0,
+            burn_time: 0.1,
+            fuel_yield: 1.0,
+        };
+        let chart = SheetChart::new([0.0; 3], [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]).unwrap();
+        let mut sheet =
+            SheetMaterial::new("sheet", chart, [0.6, 0.4], 0.05, 2, None, ambient).unwrap();
+        let mut body = Deformable::sheet_from_material(&sheet.mesh, &sheet.chart, paper()).unwrap();
+        let capacity = sheet.mesh.vertex_capacity();
+        let mut burning = SheetBurning::new(law, vec![true; capacity], ambient);
+        // A rigid motion: 0.3 m/s along x, 0.1 along z, spinning at 2 rad/s
+        // about the sheet's normal through (0.3, 0.2).
+        let motion = |x: [f64; 3]| [0.3 - 2.0 * (x[1] - 0.2), 2.0 * (x[0] - 0.3), 0.1];
+        let momentum = |b: &Deformable| -> [f64; 3] {
+            let mut p = [0.0; 3];
+            for (m, v) in b.masses().iter().zip(&b.velocities) {
+                for a in 0..3 {
+                    p[a] += m * v[a];
+                }
+            }
+            p
+        };
+        let dt = 0.01;
+        let (mut worst, mut worst_mass): (f64, f64) = (0.0, 0.0);
+        let mut lost_total = 0.0;
+        for step in 0..30 {
+            let t = f64::from(step) * dt;
+            for (x, v) in body.positions.iter().zip(body.velocities.iter_mut()) {
+                *v = motion(*x);
+            }
+            let rest = sheet.rest_positions();
+            // Hot air over the strip 0.2 < x < 0.3: it burns through and goes.
+            burning.advance(t, dt, |v| {
+                if (0.2..0.3).contains(&rest[v][0]) {
+                    2000.0
+                } else {
+                    ambient
+                }
+            });
+            let before = momentum(&body);
+            // What the level set's move to the new reaction coordinates
+            // takes, on the mesh as it was, at each vertex's velocity.
+            let lost = sheet.burning_over(&burning, paper().areal_density(), 0.0);
+            let mass_before: f64 = body.masses().iter().sum();
+            let mut gone = [0.0; 3];
+            for (m, v) in lost.iter().zip(&body.velocities) {
+                for a in 0..3 {
+                    gone[a] += m * v[a];
+                }
+            }
+            sheet.erode(&mut body, &mut burning, t + dt).unwrap();
+            let after = momentum(&body);
+            let mass_after: f64 = body.masses().iter().sum();
+            lost_total += mass_before - mass_after;
+            let lost_sum: f64 = lost.iter().sum();
+            worst_mass = worst_mass.max((mass_before - mass_after - lost_sum).abs() / mass_before);
+            let scale = mass_before * 0.3;
+            for a in 0..3 {
+                worst = worst.max((after[a] - (before[a] - gone[a])).abs() / scale);
+            }
+        }
+        assert!(
+            lost_total > 0.2 * paper().areal_density() * 0.1 * 0.4,
+            "{lost_total}"
+        );
+        // Measured: 4.8e-4 of the sheet's mass and momentum at worst in a
+        // step (remeshing moves the cut inside a triangle a little: the
+        // clamped level set is not linear in Y), 21% of it burnt.
+        assert!(
+            worst_mass < 1e-3,
+            "mass off by {worst_mass:e} of the sheet's"
+        );
+        assert!(worst < 1e-3, "momentum off by {worst:e} of the sheet's");
+    }
 }
