@@ -157,13 +157,15 @@ def test_material_space_asks_for_a_flat_sheet_held_by_a_shape():
         scene.add_shell(curved, spacing=0.1)
 
 
-@pytest.mark.parametrize("example", ["falling_sheet", "prescored_sheet"])
+@pytest.mark.parametrize("example", ["falling_sheet", "prescored_sheet", "draped_burning_cloth"])
 def test_the_paper_s_burning_examples_run_through_the_command_line(tmp_path, example):
     # Figures 1 and 12 as a user runs them: the sheet, the fire, the burn report.
     path = Path(__file__).parent.parent / "examples" / f"{example}.py"
-    assert main(["run", str(path), "--frames", "2", "--out", str(tmp_path)]) == 0
-    for name in ("frame_0002_solid_paper.ply", "frame_0002.vti", "burn.csv"):
-        assert (tmp_path / name).stat().st_size > 0, name
-    mesh = trimesh.load(tmp_path / "frame_0002_solid_paper.ply", process=False)
-    raw = mesh.metadata["_ply_raw"]["vertex"]["data"]
+    frames = 8 if example == "draped_burning_cloth" else 2  # lit 0.3 s in
+    assert main(["run", str(path), "--frames", str(frames), "--out", str(tmp_path)]) == 0
+    name = "cloth" if example == "draped_burning_cloth" else "paper"
+    ply = tmp_path / f"frame_{frames:04d}_solid_{name}.ply"
+    for written in (ply, tmp_path / f"frame_{frames:04d}.vti", tmp_path / "burn.csv"):
+        assert written.stat().st_size > 0, written
+    raw = trimesh.load(ply, process=False).metadata["_ply_raw"]["vertex"]["data"]
     assert np.any(raw["ignition_time"] >= 0)
