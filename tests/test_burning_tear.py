@@ -153,7 +153,7 @@ def test_material_space_asks_for_a_flat_sheet_held_by_a_shape():
     with pytest.raises(ValueError, match="spacing"):
         scene.add_shell(sheet, spacing=-0.1)
     curved = mb.shapes.surface((sheet.vertices, sheet.triangles))
-    with pytest.raises(mb.SceneError, match="flat sheet"):
+    with pytest.raises(mb.SceneError, match=r"mb\.shapes\.sheet"):
         scene.add_shell(curved, spacing=0.1)
 
 
@@ -169,3 +169,28 @@ def test_the_paper_s_burning_examples_run_through_the_command_line(tmp_path, exa
         assert written.stat().st_size > 0, written
     raw = trimesh.load(ply, process=False).metadata["_ply_raw"]["vertex"]["data"]
     assert np.any(raw["ignition_time"] >= 0)
+
+
+def test_a_bent_shell_in_material_space_rests_in_its_rest_shape():
+    # A sheet bent to a cylinder (an isometric chart from the material
+    # plane) is a shell: with no load, it stays as it was made, its bending
+    # at rest; it weighs its material area, and it burns and tears as a flat
+    # sheet does.
+    scene = mb.Scene(lower=(0, 0, 0), upper=(1, 1, 1), resolution=8, gravity=(0, 0, 0))
+    arch = mb.shapes.sheet((0.5, 0.7, 0.5), (0.6, 0.4), 0.05, radius=0.3)
+    burn = mb.Burn(ignition_temperature=400.0, heating=4.0, burn_time=0.1)
+    shell = scene.add_shell(arch, spacing=0.05, levels=1, burn=burn, coupling="none")
+    scene.add_ignition(mb.shapes.box((0, 0, 0), (0.35, 1, 1)), shell=shell, time=0.2)
+    sim = mb.Simulation(scene)
+    start = sim.solids[0].vertices().copy()
+    # On the cylinder of radius 0.3 about the axis x = 0.5, y = 0.4.
+    radial = np.hypot(start[:, 0] - 0.5, start[:, 1] - 0.4)
+    assert np.allclose(radial, 0.3, atol=1e-12)
+    assert sim.solids[0].mass() == pytest.approx(0.6 * 0.4 * 300.0 * 5e-4, rel=2e-3)
+    while sim.time < 0.2:
+        sim.step()
+    assert np.abs(sim.solids[0].vertices() - start).max() < 1e-9
+    while sim.time < 0.5:
+        sim.step()
+    assert sim.burnt()["burnt_area"] > 0.05
+    assert sim.solids[0].vertices()[:, 0].min() > 0.25

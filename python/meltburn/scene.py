@@ -204,7 +204,7 @@ COUPLINGS = ("two-way", "one-way", "none")
 
 
 def _sheet_space(shell: ShellBody) -> dict:
-    """The material space of a flat sheet meshed on a lattice."""
+    """The material space of a sheet of ``mb.shapes.sheet`` meshed on a lattice."""
     chart = shell.surface.chart
     assert chart is not None and shell.spacing is not None
     return {
@@ -213,6 +213,7 @@ def _sheet_space(shell: ShellBody) -> dict:
         "size": list(chart.size),
         "spacing": shell.spacing,
         "levels": shell.levels,
+        "radius": chart.radius,
     }
 
 
@@ -813,7 +814,8 @@ class Scene:
         coordinate, ignition time and whether it is burnt through come with
         ``Simulation.solids`` and as vertex attributes of its frames.
 
-        Given ``spacing`` or ``levels``, a flat sheet (``mb.shapes.sheet``) is
+        Given ``spacing`` or ``levels``, a sheet of ``mb.shapes.sheet`` (flat,
+        or bent to a cylinder by its ``radius``) is
         meshed in material space instead, like ``add_deformable``: a lattice
         of squares of side ``spacing`` (default: the sheet's own spacing),
         each cut into four triangles about its centre, red refined up to
@@ -828,7 +830,7 @@ class Scene:
         if lattice:
             if not isinstance(surface, Surface) or surface.chart is None:
                 raise SceneError(
-                    "only a flat sheet (mb.shapes.sheet) is meshed in material space: "
+                    "only a sheet of mb.shapes.sheet is meshed in material space: "
                     "leave spacing and levels out for another surface"
                 )
             if spacing is None:

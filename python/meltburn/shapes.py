@@ -400,12 +400,18 @@ def sheet(
     size: Sequence[float],
     spacing: float,
     normal: str | int = "y",
+    radius: float | None = None,
 ) -> Surface:
-    """A flat rectangular sheet of triangles (for ``Scene.add_shell``) centred on
+    """A rectangular sheet of triangles (for ``Scene.add_shell``) centred on
     ``center`` and facing along the axis ``normal``, ``size`` = (width, depth) along
     the other two axes in order (x then z for a sheet facing y), with vertices
     about ``spacing`` apart. The diagonals alternate from square to square, so the
     sheet bends alike in every direction.
+
+    With ``radius``, the sheet is a shell bent to a cylinder of that radius
+    about an axis along its depth, touching the flat sheet along its middle
+    and curving toward the cross product of its width and depth axes (down,
+    for a sheet facing y: an arch), its lengths those of the flat sheet.
     """
     middle = np.asarray(vector("sheet center", center, 3))
     extent = vector("sheet size", size)
@@ -435,11 +441,21 @@ def sheet(
     corner = middle.copy()
     for a, length in zip(across, extent, strict=True):
         corner[a] -= 0.5 * length
+    bend = None if radius is None else positive("sheet radius", radius, " (metres)")
+    if bend is not None:
+        # The chart x = corner + (c + R sin((u - c)/R)) a_u + R (1 - cos((u - c)/R)) n
+        # + v a_v with c the middle line, n = a_u x a_v.
+        off = vertices[:, across[0]] - middle[across[0]]
+        angle = off / bend
+        toward = np.cross(np.asarray(u), np.asarray(v))
+        vertices[:, across[0]] = middle[across[0]] + bend * np.sin(angle)
+        vertices += np.outer(bend * (1.0 - np.cos(angle)), toward)
     chart = SheetChart(
         (float(corner[0]), float(corner[1]), float(corner[2])),
         (u, v),  # type: ignore[arg-type]
         (float(extent[0]), float(extent[1])),
         step,
+        bend,
     )
     return Surface(vertices, np.array(triangles, dtype=np.int64), "sheet", chart)
 

@@ -164,14 +164,16 @@ class Cloth:
 
 @dataclass(frozen=True)
 class SheetChart:
-    """Where a flat rectangular sheet's material plane rests: material point
+    """Where a rectangular sheet's material plane rests: material point
     ``(u, v)`` at ``corner + u * axes[0] + v * axes[1]``, for ``u`` up to
-    ``size[0]`` and ``v`` up to ``size[1]``; ``spacing`` is its triangles'."""
+    ``size[0]`` and ``v`` up to ``size[1]``, bent to a cylinder of
+    ``radius`` about its middle line if given; ``spacing`` is its triangles'."""
 
     corner: tuple[float, float, float]
     axes: tuple[tuple[float, float, float], tuple[float, float, float]]
     size: tuple[float, float]
     spacing: float
+    radius: float | None = None
 
 
 @dataclass(frozen=True)

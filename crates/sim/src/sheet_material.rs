@@ -15,7 +15,9 @@
 //! has passed, and what the front leaves unattached falls. The mesh is red
 //! refined where the front nears (a triangle holding material whose burn
 //! level set comes within `band` of its own spacings of zero) and coarsened
-//! behind it; the outline alone refines nothing (it lies on lattice lines).
+//! behind it, and where the outline cuts through triangles (a rectangle
+//! whose sides are whole multiples of the spacing lies on lattice lines and
+//! cuts none).
 //!
 //! The material the erosion removes becomes the fire's fuel: over each step
 //! each triangle loses `rho_A A (f_now - f_next)`, `f` the fraction of it
@@ -95,7 +97,8 @@ impl SheetMaterial {
         let lattice = Lattice::new([0.0, 0.0], spacing, cells, levels)
             .map_err(|e| SceneError::invalid(format!("{at}.levels"), e.to_string()))?;
         let outline = |p: [f64; 2]| outline_distance(size, p);
-        let mesh = RedGreenMesh::new(lattice, &outline);
+        let mut mesh = RedGreenMesh::new(lattice, &outline);
+        mesh.adapt(&|c| cuts_outline(size, c), NewValues::Exact(&outline));
         let mut sheet = Self {
             mesh,
             chart,
@@ -210,7 +213,7 @@ impl SheetMaterial {
                     && value > -depth
                     && value >= -SHEET_BAND * c.spacing
             });
-            holds && near_front
+            holds && (near_front || cuts_outline(size, c))
         };
         let remesh = self.mesh.adapt(&refine, NewValues::Interpolated);
         let capacity = self.mesh.vertex_capacity();
@@ -280,6 +283,13 @@ impl SheetMaterial {
             phi[v as usize] = value;
         }
     }
+}
+
+/// Whether the outline of the rectangle `size` passes through the inside of
+/// triangle `c` (not only along its edges, as where it lies on lattice lines).
+fn cuts_outline(size: [f64; 2], c: &Candidate<2>) -> bool {
+    let outline: [f64; 3] = std::array::from_fn(|k| outline_distance(size, c.positions[k]));
+    outline.iter().any(|&d| d < 0.0) && outline.iter().any(|&d| d > 0.0)
 }
 
 fn value(phi: &[f64], v: u32) -> f64 {
@@ -472,5 +482,27 @@ mod tests {
             "mass off by {worst_mass:e} of the sheet's"
         );
         assert!(worst < 1e-3, "momentum off by {worst:e} of the sheet's");
+    }
+
+    /// A rectangle whose sides are not whole multiples of the lattice's
+    /// square: the mesh is refined where its outline cuts the triangles, and
+    /// the sheet weighs its area (straight sides are linear in the
+    /// triangles, so only the corners' rounding is off).
+    #[test]
+    fn a_sheet_off_the_lattice_is_refined_along_its_outline_and_weighs_its_area() {
+        let chart = SheetChart::new([0.0; 3], [[1.0, 0.0, 0.0], [0.0, 0.0, 1.0]]).unwrap();
+        let sheet = SheetMaterial::new("sheet", chart, [0.43, 0.27], 0.05, 2, None, 300.0).unwrap();
+        let exact = 0.43 * 0.27;
+        assert!(
+            (sheet.area() - exact).abs() < 1e-3 * exact,
+            "{}",
+            sheet.area()
+        );
+        let finest = (0..sheet.mesh.elements().len()).filter(|&e| sheet.mesh.element_level(e) == 2);
+        assert!(finest.count() > 0);
+        check_conforming(&sheet.mesh).unwrap();
+        let body = Deformable::sheet_from_material(&sheet.mesh, &sheet.chart, paper()).unwrap();
+        let mass: f64 = body.masses().iter().sum();
+        assert!((mass - paper().areal_density() * sheet.area()).abs() < 1e-12);
     }
 }

@@ -2064,7 +2064,7 @@ fn sheet_space(
             ));
         }
     };
-    let chart = SheetChart::new(origin, [u, v]).map_err(|e| solid_error(&at, e))?;
+    let mut chart = SheetChart::new(origin, [u, v]).map_err(|e| solid_error(&at, e))?;
     let size: [f64; 2] = space.size.as_slice().try_into().map_err(|_| {
         SceneError::invalid(
             format!("{at}.size"),
@@ -2074,6 +2074,11 @@ fn sheet_space(
             ),
         )
     })?;
+    if let Some(radius) = space.radius {
+        chart = chart
+            .bent(radius, 0.5 * size[0])
+            .map_err(|e| solid_error(&format!("{at}.radius"), e))?;
+    }
     let levels = u8::try_from(space.levels)
         .ok()
         .filter(|l| *l <= 8)

@@ -329,6 +329,11 @@ pub struct SheetSpaceSpec {
     pub spacing: f64,
     /// Red refinement levels toward the burning front.
     pub levels: i64,
+    /// Bent to a cylinder of this radius about an axis along `axes[1]`,
+    /// toward `axes[0] x axes[1]`, touching the plane along the sheet's
+    /// middle line `u = w / 2` (`None`: flat), m.
+    #[serde(default)]
+    pub radius: Option<f64>,
 }
 
 /// The fire's physics (Nguyen, Fedkiw and Jensen 2002).

@@ -16,13 +16,23 @@ use meltburn_mesh::boundary::{material_elements, negative_fraction};
 use meltburn_mesh::{RedGreenMesh, Remesh};
 use nalgebra::Vector3;
 
-/// How a flat sheet's material plane sits in space at rest:
-/// `x = origin + u a_u + v a_v` for material point `(u, v)`, with `a_u` and
-/// `a_v` orthonormal, so lengths and areas are those of material space.
+/// How a sheet's material plane sits in space at rest: flat,
+/// `x = origin + u a_u + v a_v` for material point `(u, v)`, or bent about
+/// an axis along `a_v` to a cylinder of radius `R` toward `n = a_u x a_v`,
+/// tangent to the plane along the line `u = c`,
+///
+/// ```text
+/// x = origin + (c + R sin((u - c) / R)) a_u + R (1 - cos((u - c) / R)) n + v a_v,
+/// ```
+///
+/// with `a_u` and `a_v` orthonormal. Either way the chart is an isometry:
+/// lengths and areas on the sheet are those of material space.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SheetChart {
     origin: [f64; 3],
     axes: [[f64; 3]; 2],
+    /// The bend's radius and the line `u = c` where it touches the plane.
+    bend: Option<(f64, f64)>,
 }
 
 impl SheetChart {
@@ -41,15 +51,46 @@ impl SheetChart {
                               (value: the axes' dot product)",
             });
         }
-        Ok(Self { origin, axes })
+        Ok(Self {
+            origin,
+            axes,
+            bend: None,
+        })
+    }
+
+    /// This chart bent to a cylinder of `radius` (m; positive and finite)
+    /// about an axis along `a_v`, touching the plane along `u = about`.
+    pub fn bent(self, radius: f64, about: f64) -> Result<Self, SolidError> {
+        if !(radius.is_finite() && radius > 0.0 && about.is_finite()) {
+            return Err(SolidError::Parameter {
+                parameter: "radius",
+                value: radius,
+                requirement: "a bent sheet's radius must be a positive length",
+            });
+        }
+        Ok(Self {
+            bend: Some((radius, about)),
+            ..self
+        })
     }
 
     /// The rest position of material point `p`.
     pub fn place(&self, p: [f64; 2]) -> [f64; 3] {
-        std::array::from_fn(|d| self.origin[d] + p[0] * self.axes[0][d] + p[1] * self.axes[1][d])
+        let (along, out) = match self.bend {
+            None => (p[0], 0.0),
+            Some((r, c)) => {
+                let angle = (p[0] - c) / r;
+                (c + r * angle.sin(), r * (1.0 - angle.cos()))
+            }
+        };
+        let n = self.normal();
+        std::array::from_fn(|d| {
+            self.origin[d] + along * self.axes[0][d] + out * n[d] + p[1] * self.axes[1][d]
+        })
     }
 
-    /// The unit normal `a_u x a_v` the sheet's triangles face at rest.
+    /// The unit normal `a_u x a_v` of the material plane (the sheet's at
+    /// `u = c`, where a bent sheet bends toward it).
     pub fn normal(&self) -> [f64; 3] {
         let [u, v] = self.axes.map(Vector3::from);
         u.cross(&v).into()
@@ -219,6 +260,26 @@ mod tests {
             "{before} -> {after}"
         );
         assert!((body.masses().iter().sum::<f64>() - mass).abs() < 1e-12 * mass);
+    }
+
+    #[test]
+    fn a_bent_chart_lays_the_sheet_on_its_cylinder_with_its_lengths() {
+        let flat = SheetChart::new([0.0, 1.0, 0.0], [[1.0, 0.0, 0.0], [0.0, 0.0, 1.0]]).unwrap();
+        let chart = flat.bent(0.5, 0.2).unwrap();
+        // Bent toward a_u x a_v = -y, about the axis x = 0.2, y = 0.5.
+        let axis = Vector3::new(0.2, 0.5, 0.0);
+        for k in 0..20 {
+            let p = [0.1 * f64::from(k), 0.05 * f64::from(k)];
+            let x = Vector3::from(chart.place(p));
+            let radial = Vector3::new(x[0], x[1], 0.0) - axis;
+            assert!((radial.norm() - 0.5).abs() < 1e-12);
+            assert!((x[2] - p[1]).abs() < 1e-15);
+        }
+        // Arc length along u is material length.
+        let (a, b) = (chart.place([0.3, 0.0]), chart.place([0.3 + 1e-6, 0.0]));
+        let step = (Vector3::from(b) - Vector3::from(a)).norm();
+        assert!((step - 1e-6).abs() < 1e-12, "{step}");
+        assert!(flat.bent(0.0, 0.0).is_err() && flat.bent(f64::NAN, 0.0).is_err());
     }
 
     #[test]
