@@ -152,6 +152,8 @@ def test_material_space_asks_for_a_flat_sheet_held_by_a_shape():
         scene.add_shell(sheet, levels=9)
     with pytest.raises(ValueError, match="spacing"):
         scene.add_shell(sheet, spacing=-0.1)
+    with pytest.raises(ValueError, match="wrap onto itself"):
+        mb.shapes.sheet((0.5, 0.5, 0.5), (0.6, 0.6), 0.1, radius=0.09)
     curved = mb.shapes.surface((sheet.vertices, sheet.triangles))
     with pytest.raises(mb.SceneError, match=r"mb\.shapes\.sheet"):
         scene.add_shell(curved, spacing=0.1)

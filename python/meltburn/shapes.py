@@ -13,6 +13,7 @@ previews (3D shapes only).
 from __future__ import annotations
 
 import io
+import math
 import os
 from abc import ABC, abstractmethod
 from collections.abc import Sequence
@@ -442,6 +443,11 @@ def sheet(
     for a, length in zip(across, extent, strict=True):
         corner[a] -= 0.5 * length
     bend = None if radius is None else positive("sheet radius", radius, " (metres)")
+    if bend is not None and extent[0] > 2.0 * math.pi * bend:
+        raise ValueError(
+            f"a sheet {extent[0]} m wide bent to a radius of {bend} m would wrap onto "
+            f"itself: give a radius of at least {extent[0] / (2.0 * math.pi):.4g} m"
+        )
     if bend is not None:
         # The chart x = corner + (c + R sin((u - c)/R)) a_u + R (1 - cos((u - c)/R)) n
         # + v a_v with c the middle line, n = a_u x a_v.

@@ -1,7 +1,7 @@
 //! A burning sheet in material space (Losasso et al. 2006, sections III and
-//! VII): its flat rest shape, a rectangle `[0, w] x [0, d]` of the material
-//! plane, is meshed by the BCS lattice and placed in space by a chart
-//! (`meltburn_solid::SheetChart`). Its material level set is
+//! VII): its rest shape, a rectangle `[0, w] x [0, d]` of the material
+//! plane, is meshed by the BCS lattice and placed in space by a chart, flat
+//! or bent (`meltburn_solid::SheetChart`). Its material level set is
 //!
 //! ```text
 //! phi = max(phi_outline, c min(Y - Y_full, Y_full)),   c = depth / Y_full,
@@ -159,12 +159,10 @@ impl SheetMaterial {
     pub(crate) fn burning_over(&self, burning: &SheetBurning, areal: f64, dt: f64) -> Vec<f64> {
         let burn_time = burning.law.burn_time;
         let phi = self.mesh.phi();
-        let later = |v: u32| {
-            let node = &burning.nodes[v as usize];
-            match node.ignited_at {
-                Some(_) => self.phi(v, node.reaction + dt, burn_time),
-                None => value(phi, v),
-            }
+        // (A triangle's fourth slot is unused, whatever it holds.)
+        let later = |v: u32| match burning.nodes.get(v as usize) {
+            Some(node) if node.ignited_at.is_some() => self.phi(v, node.reaction + dt, burn_time),
+            _ => value(phi, v),
         };
         let mut out = vec![0.0; self.mesh.vertex_capacity()];
         for s in self.mesh.elements() {

@@ -2075,6 +2075,16 @@ fn sheet_space(
         )
     })?;
     if let Some(radius) = space.radius {
+        if radius * 2.0 * std::f64::consts::PI < size[0] {
+            return Err(SceneError::invalid(
+                format!("{at}.radius"),
+                format!(
+                    "{radius} m would wrap a sheet {} m wide onto itself: give at least {:.4} m",
+                    size[0],
+                    size[0] / (2.0 * std::f64::consts::PI)
+                ),
+            ));
+        }
         chart = chart
             .bent(radius, 0.5 * size[0])
             .map_err(|e| solid_error(&format!("{at}.radius"), e))?;
