@@ -51,4 +51,5 @@ def build(cells: int = 24, spacing: float = 0.035) -> mb.Scene:
     return scene
 
 
-scene = build()
+params = mb.params(cells=24, spacing=0.035)
+scene = build(params.cells, params.spacing)

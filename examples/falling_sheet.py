@@ -13,8 +13,8 @@ the burning part orange and what is charred dark; the flame glows.
     meltburn run examples/falling_sheet.py --frames 48 --out out/falling_sheet
     meltburn preview out/falling_sheet
 
-``build(121, 0.006)`` is the paper's grid, 121 x 193 x 121, with about as
-many triangles as its 13K (``benches/burning.py``).
+``--set cells=121 --set spacing=0.012`` is the paper's grid, 121 x 193 x
+121, with about as many triangles as its 13K (``benches/burning.py``).
 """
 
 import meltburn as mb
@@ -53,4 +53,5 @@ def build(cells: int = 24, spacing: float = 0.04) -> mb.Scene:
     return scene
 
 
-scene = build()
+params = mb.params(cells=24, spacing=0.04)
+scene = build(params.cells, params.spacing)

@@ -7,7 +7,8 @@ inside burns free and falls out.
     meltburn run examples/prescored_sheet.py --frames 48 --out out/prescored_sheet
     meltburn preview out/prescored_sheet
 
-``build(121, 0.006)`` is the paper's grid, 121 x 193 x 85 (``benches/burning.py``).
+``--set cells=121 --set spacing=0.0073`` is the paper's grid, 121 x 193 x 85,
+with about its 37K triangles (``benches/burning.py``).
 """
 
 import meltburn as mb
@@ -47,4 +48,5 @@ def build(cells: int = 24, spacing: float = 0.035) -> mb.Scene:
     return scene
 
 
-scene = build()
+params = mb.params(cells=24, spacing=0.035)
+scene = build(params.cells, params.spacing)

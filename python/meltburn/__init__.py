@@ -16,6 +16,7 @@ from . import levelset, mesh, pressure, shapes
 from ._core import __version__
 from .errors import SceneError, SolverError
 from .levelset import ParticleLevelSet
+from .params import Params, params
 from .scene import Fire, Gas, Liquid, Scene
 from .simulation import RunSummary, Simulation
 from .solids import Burn, Cloth, Elastic, Melt, Rigid
@@ -28,6 +29,7 @@ __all__ = [
     "Gas",
     "Liquid",
     "Melt",
+    "Params",
     "ParticleLevelSet",
     "Rigid",
     "RunSummary",
@@ -38,6 +40,7 @@ __all__ = [
     "__version__",
     "levelset",
     "mesh",
+    "params",
     "pressure",
     "shapes",
 ]

@@ -9,27 +9,31 @@ import signal
 import sys
 import time
 import traceback
+from collections.abc import Mapping
 from pathlib import Path
 
 from ._core import __version__
 from .errors import SceneError, SolverError
+from .params import parse_sets, setting
 from .scene import Scene
 
 log = logging.getLogger("meltburn")
 
 
-def load_scene(path: Path) -> Scene:
+def load_scene(path: Path, given: Mapping[str, str] | None = None) -> Scene:
     """The scene defined by the Python file ``path``: its module-level ``scene``
-    (a ``meltburn.Scene``, or a function returning one)."""
+    (a ``meltburn.Scene``, or a function returning one), with the parameters
+    it declares (``mb.params``) set from ``given`` (``--set name=value``)."""
     if path.is_dir():
         raise SceneError(f"scene file {path} is a folder; give the scene's .py file")
     if not path.is_file():
         raise SceneError(f"scene file {path} does not exist")
     try:
-        namespace = runpy.run_path(str(path), run_name="__meltburn_scene__")
-        scene = namespace.get("scene")
-        if callable(scene):
-            scene = scene()
+        with setting(given or {}) as declared:
+            namespace = runpy.run_path(str(path), run_name="__meltburn_scene__")
+            scene = namespace.get("scene")
+            if callable(scene):
+                scene = scene()
     except SyntaxError as error:
         where = f"{error.filename or path}:{error.lineno}"
         raise SceneError(f"{where}: syntax error: {error.msg}") from None
@@ -43,6 +47,12 @@ def load_scene(path: Path) -> Scene:
             f"{path} must define `scene`, a meltburn.Scene (or a function returning one); "
             f"found {type(scene).__name__}"
         )
+    if given and not declared.calls:
+        raise SceneError(
+            f"--set {', '.join(given)}: {path} declares no parameters "
+            "(a scene declares them with params = mb.params(name=default, ...))"
+        )
+    scene.parameters = dict(declared.declared)
     return scene
 
 
@@ -57,7 +67,7 @@ def _where(error: BaseException, path: Path) -> str:
 def _run(args: argparse.Namespace) -> None:
     from .simulation import Simulation
 
-    scene = load_scene(Path(args.scene))
+    scene = load_scene(Path(args.scene), parse_sets(args.set))
     summary = Simulation(scene).run(
         frames=args.frames,
         fps=args.fps,
@@ -125,6 +135,13 @@ def parser() -> argparse.ArgumentParser:
     mode = run.add_mutually_exclusive_group()
     mode.add_argument("--resume", action="store_true", help="continue from the last checkpoint")
     mode.add_argument("--overwrite", action="store_true", help="replace an earlier run's output")
+    run.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="set a parameter the scene declares with mb.params (repeatable)",
+    )
     run.add_argument("--quiet", action="store_true", help="no progress bar")
     run.add_argument(
         "--vdb",

@@ -356,6 +356,9 @@ class Scene:
         self.max_steps_per_frame = whole("max_steps_per_frame", max_steps_per_frame)
         self.wall_friction = finite("wall_friction", wall_friction)
         self.coupling_correction = bool(coupling_correction)
+        # The scene file's parameters (``mb.params``) as ``meltburn run`` set
+        # them, for the run folder's scene.json.
+        self.parameters: dict[str, object] = {}
         check_options(
             "time_step",
             cfl=self.cfl,

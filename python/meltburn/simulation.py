@@ -284,6 +284,7 @@ class Simulation:
                     "fingerprint": self._fingerprint,
                     "fps": fps,
                     "frames": frames,
+                    "parameters": self.scene.parameters,
                     "scene": self.scene.spec()[0],
                 },
             )
