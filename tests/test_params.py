@@ -95,3 +95,28 @@ def test_a_malformed_set_is_refused(scene_file, tmp_path, item, capsys):
 def test_a_default_must_be_a_plain_value():
     with pytest.raises(TypeError, match="bool, int, float or string"):
         mb.params(shape=[1, 2])
+
+
+def test_parameters_may_be_declared_in_several_calls(tmp_path):
+    path = tmp_path / "two.py"
+    path.write_text(
+        "import meltburn as mb\n"
+        "grid = mb.params(cells=8)\n"
+        "heat = mb.params(temperature=400.0)\n"
+        "scene = mb.Scene(lower=(0, 0, 0), upper=(1, 1, 1), resolution=grid.cells)\n"
+    )
+    scene = load_scene(path, {"temperature": "450", "cells": "10"})
+    assert scene.parameters == {"cells": 10, "temperature": 450.0}
+    with pytest.raises(mb.SceneError, match="its parameters: cells, temperature"):
+        load_scene(path, {"speed": "1"})
+
+
+def test_parameters_copy_and_keep_their_own_names():
+    import copy
+    import pickle
+
+    p = mb.params(scale=0.5)
+    assert copy.deepcopy(p).scale == 0.5
+    assert pickle.loads(pickle.dumps(p)).scale == 0.5
+    with pytest.raises(ValueError, match="cannot be called 'values'"):
+        mb.params(values=1)

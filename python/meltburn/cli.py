@@ -14,7 +14,7 @@ from pathlib import Path
 
 from ._core import __version__
 from .errors import SceneError, SolverError
-from .params import parse_sets, setting
+from .params import parse_sets, setting, unknown
 from .scene import Scene
 
 log = logging.getLogger("meltburn")
@@ -52,6 +52,7 @@ def load_scene(path: Path, given: Mapping[str, str] | None = None) -> Scene:
             f"--set {', '.join(given)}: {path} declares no parameters "
             "(a scene declares them with params = mb.params(name=default, ...))"
         )
+    unknown(declared)
     scene.parameters = dict(declared.declared)
     return scene
 

@@ -18,6 +18,8 @@ from dataclasses import dataclass, field
 
 from .errors import SceneError
 
+# The names a parameter may not take: the parameters' own methods.
+RESERVED = ("get", "items", "keys", "values")
 TRUE = ("true", "yes", "on", "1")
 FALSE = ("false", "no", "off", "0")
 
@@ -42,6 +44,9 @@ class Params(Mapping[str, object]):
         self._values = dict(values)
 
     def __getattr__(self, name: str) -> object:
+        if name.startswith("_"):
+            # Python's own protocols (copying, pickling) ask for these.
+            raise AttributeError(name)
         try:
             return self._values[name]
         except KeyError:
@@ -94,6 +99,11 @@ def params(**defaults: object) -> Params:
     floats or strings) and returns their values: the defaults, with what
     ``meltburn run --set name=value`` gave."""
     for name, value in defaults.items():
+        if name in RESERVED or name.startswith("_"):
+            raise ValueError(
+                f"a parameter cannot be called {name!r}: the parameters' own methods "
+                f"({', '.join(RESERVED)}) and names starting with _ are taken"
+            )
         if not isinstance(value, bool | int | float | str):
             raise TypeError(
                 f"parameter {name}'s default must be a bool, int, float or string, "
@@ -103,17 +113,25 @@ def params(**defaults: object) -> Params:
             raise ValueError(f"parameter {name}'s default must be finite, got {value}")
     values: dict[str, object] = dict(defaults)
     if _active:
+        # Names no call declares are refused once the whole file has run
+        # (`unknown`): a scene may declare its parameters in several calls.
         setting = _active[-1]
         setting.calls += 1
         for name, text in setting.given.items():
-            if name not in defaults:
-                known = ", ".join(defaults) or "none"
-                raise SceneError(
-                    f"--set {name}: the scene has no parameter {name!r}; its parameters: {known}"
-                )
-            values[name] = _read(name, text, defaults[name])
+            if name in defaults:
+                values[name] = _read(name, text, defaults[name])
         setting.declared.update(values)
     return Params(values)
+
+
+def unknown(state: _Setting) -> None:
+    """Refuses what ``--set`` gave that the scene file did not declare."""
+    for name in state.given:
+        if name not in state.declared:
+            known = ", ".join(state.declared) or "none"
+            raise SceneError(
+                f"--set {name}: the scene has no parameter {name!r}; its parameters: {known}"
+            )
 
 
 @contextlib.contextmanager

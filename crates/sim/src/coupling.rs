@@ -193,15 +193,21 @@ pub(crate) const SHEET_READ_DISTANCE: f64 = 0.25;
 /// [`triangle_samples`] samples a volume's pressure. Where either side sees
 /// no fluid the sample presses nothing: only the difference across the
 /// sheet is a force (in a closed domain the pressure's level is arbitrary).
+/// A triangle's force is scaled by `fill`, the fraction of it holding
+/// material (empty: all of every triangle).
 pub(crate) fn sheet_forces(
     points: &[[f64; 3]],
     triangles: &[[u32; 3]],
+    fill: &[f64],
     spacing: f64,
     pressure_seen: &(impl Fn([f64; 3]) -> Option<f64> + ?Sized),
 ) -> Vec<[f64; 3]> {
     let mut forces = vec![[0.0; 3]; points.len()];
     let reach = SHEET_READ_DISTANCE * spacing;
-    for t in triangles {
+    for (e, t) in triangles.iter().enumerate() {
+        // Only the part of a triangle that holds material is pushed, as only
+        // it weighs (a sheet in material space, partly burnt).
+        let share = fill.get(e).copied().unwrap_or(1.0);
         let corners = t.map(|v| Vector3::from(points[v as usize]));
         let Some(normal) = (corners[1] - corners[0])
             .cross(&(corners[2] - corners[0]))
@@ -221,7 +227,7 @@ pub(crate) fn sheet_forces(
         triangle_samples(corners, spacing, &net, |_, w, f| {
             for (c, &v) in t.iter().enumerate() {
                 for a in 0..3 {
-                    forces[v as usize][a] += w[c] * f[a];
+                    forces[v as usize][a] += share * w[c] * f[a];
                 }
             }
         });
@@ -450,7 +456,7 @@ mod tests {
         // (0, 0, 0.4) x (0.4, 0, 0.4) points up: the normal is +y.
         let step = |x: [f64; 3]| Some(if x[1] > 0.5 { 10.0 } else { 3.0 });
         for spacing in [1.0, 0.05] {
-            let forces = sheet_forces(&points, &triangles, spacing, &step);
+            let forces = sheet_forces(&points, &triangles, &[], spacing, &step);
             let total: Vector3<f64> = forces.iter().map(|f| Vector3::from(*f)).sum();
             let expected = Vector3::new(0.0, -7.0 * 0.16, 0.0);
             assert!((total - expected).norm() < 1e-12, "{total}");
@@ -461,7 +467,7 @@ mod tests {
             assert!((sum - 1.0).abs() < 1e-12 && shares.iter().all(|&s| s > 0.1));
         }
         let one_sided = |x: [f64; 3]| (x[1] > 0.5).then_some(10.0);
-        let forces = sheet_forces(&points, &triangles, 0.1, &one_sided);
+        let forces = sheet_forces(&points, &triangles, &[], 0.1, &one_sided);
         assert!(forces.iter().flatten().all(|&f| f == 0.0));
     }
 }

@@ -23,8 +23,9 @@
 //! each triangle loses `rho_A A (f_now - f_next)`, `f` the fraction of it
 //! where `phi < 0` at the reaction coordinates of the step's start and end,
 //! and a third of that is burnt at each of its corners. This is the mass the
-//! sheet's mechanics lose, so the fuel made is the yield of the mass that
-//! disappears.
+//! sheet's mechanics lose over the step, forecast at its start: the fuel
+//! made is the yield of the mass that disappears, but for the vertices that
+//! ignite inside a step (measured within 1% in the paper's scenes).
 
 use crate::SceneError;
 use crate::burning::{NodeBurn, SheetBurning};
@@ -58,6 +59,10 @@ pub(crate) struct SheetMaterial {
     ambient: f64,
     /// Vertices resting inside it are held (`None`: none is).
     pub(crate) pinned: Option<Box<dyn SignedDistance<3>>>,
+    /// Each of the sheet's ignitions (in `SheetBurning::ignitions`' order):
+    /// the region whose vertices it lights, or `None` for a point, which
+    /// lights one lattice vertex.
+    pub(crate) ignitions: Vec<Option<Box<dyn SignedDistance<3>>>>,
 }
 
 impl SheetMaterial {
@@ -85,8 +90,9 @@ impl SheetMaterial {
                 format!("must be a positive length, got {spacing}"),
             ));
         }
-        let cells = size.map(|s| (s / spacing - 1e-9).ceil().max(1.0) as usize);
-        if cells[0] * cells[1] > 4_000_000 {
+        let squares = size.map(|s| (s / spacing - 1e-9).ceil().max(1.0));
+        if squares[0] * squares[1] > 4e6 {
+            let cells = squares.map(|c| c as u64);
             return Err(SceneError::invalid(
                 format!("{at}.spacing"),
                 format!(
@@ -94,6 +100,7 @@ impl SheetMaterial {
                 ),
             ));
         }
+        let cells = squares.map(|c| c as usize);
         let lattice = Lattice::new([0.0, 0.0], spacing, cells, levels)
             .map_err(|e| SceneError::invalid(format!("{at}.levels"), e.to_string()))?;
         let outline = |p: [f64; 2]| outline_distance(size, p);
@@ -109,9 +116,41 @@ impl SheetMaterial {
             prescore,
             ambient,
             pinned: None,
+            ignitions: Vec::new(),
         };
         sheet.initial = [0.0, sheet.area()];
         Ok(sheet)
+    }
+
+    /// The level-0 lattice vertex resting nearest `x` (no remesh frees it),
+    /// as a one-vertex ignition list.
+    pub(crate) fn nearest_lattice_vertex(&self, x: &[f64; 3]) -> Vec<usize> {
+        let side = self.mesh.lattice().side(0);
+        let distance = |v: u32| {
+            let p = self.chart.place(self.mesh.position(v));
+            (0..3).map(|a| (p[a] - x[a]).powi(2)).sum::<f64>()
+        };
+        self.mesh
+            .vertex_ids()
+            .filter(|&v| self.mesh.lattice_point(v).iter().all(|c| c % side == 0))
+            .min_by(|&a, &b| distance(a).total_cmp(&distance(b)))
+            .map(|v| v as usize)
+            .into_iter()
+            .collect()
+    }
+
+    /// Each region ignition's vertices: those now resting inside it.
+    pub(crate) fn place_ignitions(&self, burning: &mut SheetBurning) {
+        for (place, (vertices, _)) in self.ignitions.iter().zip(&mut burning.ignitions) {
+            if let Some(shape) = place {
+                *vertices = self
+                    .mesh
+                    .vertex_ids()
+                    .filter(|&v| shape.contains(self.chart.place(self.mesh.position(v))))
+                    .map(|v| v as usize)
+                    .collect();
+            }
+        }
     }
 
     /// Whether vertex `v` can burn (inside the prescore, if any).
@@ -219,14 +258,24 @@ impl SheetMaterial {
         burning.can_burn.resize(capacity, false);
         for &(v, [a, b]) in &remesh.born {
             let (na, nb) = (burning.nodes[a as usize], burning.nodes[b as usize]);
-            let reaction = 0.5 * (na.reaction + nb.reaction);
+            let can_burn = self.can_burn(v);
+            let alight = can_burn && (na.ignited_at.is_some() || nb.ignited_at.is_some());
+            // Outside the prescore a vertex never burns, whatever its edge's
+            // ends do.
+            let reaction = if alight {
+                0.5 * (na.reaction + nb.reaction)
+            } else {
+                0.0
+            };
             burning.nodes[v as usize] = NodeBurn {
                 temperature: 0.5 * (na.temperature + nb.temperature),
                 reaction,
-                ignited_at: (na.ignited_at.is_some() || nb.ignited_at.is_some())
-                    .then_some(now - reaction),
+                ignited_at: alight.then_some(now - reaction),
             };
-            burning.can_burn[v as usize] = self.can_burn(v);
+            burning.can_burn[v as usize] = can_burn;
+        }
+        if !remesh.born.is_empty() || !remesh.freed.is_empty() {
+            self.place_ignitions(burning);
         }
         self.set_phi(burning);
         body.follow_sheet_remesh(&self.mesh, &self.chart, &remesh)
@@ -502,5 +551,56 @@ mod tests {
         let body = Deformable::sheet_from_material(&sheet.mesh, &sheet.chart, paper()).unwrap();
         let mass: f64 = body.masses().iter().sum();
         assert!((mass - paper().areal_density() * sheet.area()).abs() < 1e-12);
+    }
+
+    /// Fire stops at the prescore (the paper's Figure 12): however the mesh
+    /// refines along the front, nothing outside it burns, and the vertices
+    /// refinement makes there never ignite.
+    #[test]
+    fn the_front_stops_at_the_prescore_however_the_mesh_refines() {
+        use meltburn_levelset::shapes::Cuboid;
+        let ambient = 300.0;
+        let law = BurnLaw {
+            ignition_temperature: 500.0,
+            heating: 50.0,
+            burn_time: 0.05,
+            fuel_yield: 1.0,
+        };
+        let chart = SheetChart::new([0.0; 3], [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]).unwrap();
+        // Only the left part, x < 0.33 (off the lattice lines), can burn.
+        let prescore = Cuboid::new([-1.0, -1.0, -1.0], [0.33, 2.0, 1.0]).unwrap();
+        let mut sheet = SheetMaterial::new(
+            "sheet",
+            chart,
+            [1.0, 0.5],
+            0.1,
+            3,
+            Some(Box::new(prescore)),
+            ambient,
+        )
+        .unwrap();
+        let mut body = Deformable::sheet_from_material(&sheet.mesh, &sheet.chart, paper()).unwrap();
+        let capacity = sheet.mesh.vertex_capacity();
+        let can_burn = (0..capacity as u32).map(|v| sheet.can_burn(v)).collect();
+        let mut burning = SheetBurning::new(law, can_burn, ambient);
+        for step in 0..60 {
+            let t = f64::from(step) * 0.01;
+            // Hot air everywhere.
+            burning.advance(t, 0.01, |_| 2000.0);
+            sheet.erode(&mut body, &mut burning, t + 0.01).unwrap();
+        }
+        for v in sheet.mesh.vertex_ids() {
+            let x = sheet.chart.place(sheet.mesh.position(v));
+            let node = &burning.nodes[v as usize];
+            if x[0] > 0.33 {
+                assert!(
+                    node.ignited_at.is_none() && node.reaction == 0.0,
+                    "{x:?} {node:?}"
+                );
+            }
+        }
+        // What burnt is the prescored strip, to the finest spacing.
+        let lost = 0.5 - sheet.area();
+        assert!((lost - 0.33 * 0.5).abs() < 0.5 * 0.1 / 8.0, "{lost}");
     }
 }

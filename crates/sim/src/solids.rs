@@ -678,8 +678,9 @@ impl Solids {
     /// none), else the ambient temperature.
     ///
     /// A sheet in material space then erodes where its nodes have burnt
-    /// through, and remeshes toward its front (`crate::sheet_material`); the
-    /// fluid's forces for its next step are kept on the vertices that remain.
+    /// through, and remeshes toward its front (`crate::sheet_material`); its
+    /// fluid forces are sized to the new vertices (the coupled solve later
+    /// in the step gives them all afresh).
     pub(crate) fn burn(
         &mut self,
         t: f64,
@@ -1182,6 +1183,7 @@ impl Solids {
                     *target = coupling::sheet_forces(
                         &sheet.body.positions,
                         sheet.body.triangles(),
+                        sheet.body.fill(),
                         spacing,
                         pressure,
                     );
@@ -1525,6 +1527,7 @@ impl Solids {
                     .nodes
                     .resize(capacity, crate::burning::NodeBurn::new(self.heat.ambient()));
                 burning.can_burn = (0..capacity as u32).map(|v| material.can_burn(v)).collect();
+                material.place_ignitions(burning);
             }
         }
         Ok(())
@@ -2023,9 +2026,24 @@ fn shell(
             let mut burning = SheetBurning::new(law, can_burn, ambient);
             for (j, ignition) in burn.ignitions.iter().enumerate() {
                 let at = format!("{at}.ignitions[{j}]");
-                burning
-                    .ignitions
-                    .push(ignition_vertices(&at, ignition, mesh, meshes, &burning)?);
+                let (mut vertices, time) =
+                    ignition_vertices(&at, ignition, mesh, meshes, &burning)?;
+                if let Some(sheet) = &mut sheet {
+                    // Remeshing makes and frees vertices: a region keeps
+                    // lighting the ones inside it, a point the lattice
+                    // vertex nearest it (which no remesh frees).
+                    let place = match &ignition.shape {
+                        Some(shape) => {
+                            Some(build_shape::<3>(shape, meshes, &format!("{at}.shape"))?)
+                        }
+                        None => None,
+                    };
+                    if place.is_none() {
+                        vertices = sheet.nearest_lattice_vertex(&mesh.vertices[vertices[0]]);
+                    }
+                    sheet.ignitions.push(place);
+                }
+                burning.ignitions.push((vertices, time));
             }
             Some(burning)
         }

@@ -486,6 +486,12 @@ impl Deformable {
         }
     }
 
+    /// The fraction of each element (tetrahedron or triangle) that holds
+    /// material, in their order (empty: all of every element).
+    pub fn fill(&self) -> &[f64] {
+        &self.fill
+    }
+
     /// Lumped vertex masses, kg.
     pub fn masses(&self) -> &[f64] {
         &self.mass
