@@ -32,7 +32,7 @@ use crate::burning::{NodeBurn, SheetBurning};
 use meltburn_levelset::shapes::SignedDistance;
 use meltburn_mesh::boundary::{is_material, negative_fraction};
 use meltburn_mesh::simplex::simplex_measure;
-use meltburn_mesh::{Candidate, Lattice, NewValues, RedGreenMesh};
+use meltburn_mesh::{Candidate, Lattice, NewValues, RedGreenMesh, Remesh};
 use meltburn_solid::{Deformable, SheetChart};
 
 /// Red refinement toward the front: triangles within this many of their
@@ -149,6 +149,30 @@ impl SheetMaterial {
                     .filter(|&v| shape.contains(self.chart.place(self.mesh.position(v))))
                     .map(|v| v as usize)
                     .collect();
+            }
+        }
+    }
+
+    /// Each region ignition after `remesh`: the vertices it freed leave it,
+    /// those it made inside the region join it (the same set as
+    /// [`Self::place_ignitions`] finds afresh).
+    fn follow_ignitions(&self, burning: &mut SheetBurning, remesh: &Remesh) {
+        if self.ignitions.iter().all(Option::is_none) {
+            return;
+        }
+        let freed: std::collections::HashSet<u32> = remesh.freed.iter().copied().collect();
+        for (place, (vertices, _)) in self.ignitions.iter().zip(&mut burning.ignitions) {
+            if let Some(shape) = place {
+                vertices.retain(|&v| !freed.contains(&(v as u32)));
+                vertices.extend(
+                    remesh
+                        .born
+                        .iter()
+                        .map(|&(v, _)| v)
+                        .filter(|v| !freed.contains(v))
+                        .filter(|&v| shape.contains(self.chart.place(self.mesh.position(v))))
+                        .map(|v| v as usize),
+                );
             }
         }
     }
@@ -274,9 +298,7 @@ impl SheetMaterial {
             };
             burning.can_burn[v as usize] = can_burn;
         }
-        if !remesh.born.is_empty() || !remesh.freed.is_empty() {
-            self.place_ignitions(burning);
-        }
+        self.follow_ignitions(burning, &remesh);
         self.set_phi(burning);
         body.follow_sheet_remesh(&self.mesh, &self.chart, &remesh)
             .map_err(|e| SceneError::SolidSolver(e.to_string()))?;

@@ -30,6 +30,7 @@ use meltburn_solid::{
     SolidError,
 };
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use std::borrow::Cow;
 use std::time::Instant;
 
 /// What kind of solid a [`Solid`] is.
@@ -1925,7 +1926,7 @@ fn shell(
             let triangles = triangles_u32(at, mesh)?;
             let body = Deformable::sheet(mesh.vertices.clone(), triangles, material)
                 .map_err(|e| solid_error(at, e))?;
-            (body, None, mesh.clone())
+            (body, None, Cow::Borrowed(mesh))
         }
         Some(space) => {
             let prescore = match s.burn.as_ref().and_then(|b| b.prescore.as_ref()) {
@@ -1955,7 +1956,7 @@ fn shell(
                      not by vertex indices: its vertices change as it burns",
                 ));
             }
-            (body, Some(Box::new(sheet)), rest)
+            (body, Some(Box::new(sheet)), Cow::Owned(rest))
         }
     };
     let mesh = &rest;

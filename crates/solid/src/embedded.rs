@@ -81,16 +81,12 @@ impl Deformable {
         )
     }
 
-    /// Follows `mesh` after it changed by `remesh`: new vertices take the mean
-    /// position and velocity of the edge they bisect (in creation order, so new
-    /// ends come first), and the elements holding material are taken afresh.
-    /// Everything already simulated at vertices that remain is kept.
-    pub fn follow_remesh(
-        &mut self,
-        mesh: &RedGreenMesh<3>,
-        remesh: &Remesh,
-    ) -> Result<(), SolidError> {
-        self.resize(mesh.vertex_capacity());
+    /// Sizes the per-vertex arrays to `count` ids and follows `remesh`: each
+    /// new vertex, in creation order (so new ends come first), takes the mean
+    /// position and velocity of the edge it bisects, free; each freed vertex
+    /// stops, unpinned.
+    pub(crate) fn follow_vertices(&mut self, count: usize, remesh: &Remesh) {
+        self.resize(count);
         for &(v, [a, b]) in &remesh.born {
             let (v, a, b) = (v as usize, a as usize, b as usize);
             self.positions[v] =
@@ -103,6 +99,18 @@ impl Deformable {
             self.velocities[v as usize] = [0.0; 3];
             self.unpin(v as usize);
         }
+    }
+
+    /// Follows `mesh` after it changed by `remesh`: new vertices take the mean
+    /// position and velocity of the edge they bisect (in creation order, so new
+    /// ends come first), and the elements holding material are taken afresh.
+    /// Everything already simulated at vertices that remain is kept.
+    pub fn follow_remesh(
+        &mut self,
+        mesh: &RedGreenMesh<3>,
+        remesh: &Remesh,
+    ) -> Result<(), SolidError> {
+        self.follow_vertices(mesh.vertex_capacity(), remesh);
         self.set_elements(
             &rest_positions(mesh),
             simulated_elements_and_fill(mesh),

@@ -164,19 +164,7 @@ impl Deformable {
         chart: &SheetChart,
         remesh: &Remesh,
     ) -> Result<(), SolidError> {
-        self.resize(mesh.vertex_capacity());
-        for &(v, [a, b]) in &remesh.born {
-            let (v, a, b) = (v as usize, a as usize, b as usize);
-            self.positions[v] =
-                std::array::from_fn(|d| 0.5 * (self.positions[a][d] + self.positions[b][d]));
-            self.velocities[v] =
-                std::array::from_fn(|d| 0.5 * (self.velocities[a][d] + self.velocities[b][d]));
-            self.unpin(v);
-        }
-        for &v in &remesh.freed {
-            self.velocities[v as usize] = [0.0; 3];
-            self.unpin(v as usize);
-        }
+        self.follow_vertices(mesh.vertex_capacity(), remesh);
         let (triangles, fill) = material_triangles(mesh);
         self.set_triangles(&rest_positions(mesh, chart), triangles, fill)
     }
