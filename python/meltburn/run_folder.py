@@ -21,6 +21,8 @@ OBSTACLES = "obstacles.ply"
 MELT_REPORT = "melt.csv"
 # The burning bookkeeping, a row per frame.
 BURN_REPORT = "burn.csv"
+# A row per frame: steps taken and the fastest fluid and solid.
+STATS = "stats.csv"
 MADE_HERE = (
     "scene.json",
     INDEX,
@@ -28,12 +30,14 @@ MADE_HERE = (
     OBSTACLES,
     MELT_REPORT,
     BURN_REPORT,
+    STATS,
     "preview.mp4",
     "preview.png",
 )
 # What output.atomic_path and checkpoint.save stage under before renaming.
 TEMPORARY = re.compile(
-    r"^\.(frame_\d{4,}|scene\.json|fields\.pvd|smoke\.pvd|obstacles\.ply|preview)[^/]*\.[A-Za-z0-9_]+$"
+    r"^\.(frame_\d{4,}|scene\.json|fields\.pvd|smoke\.pvd|obstacles\.ply|preview"
+    r"|melt\.csv|burn\.csv|stats\.csv)[^/]*\.[A-Za-z0-9_]+$"
 )
 
 

@@ -54,6 +54,20 @@ class RunSummary:
     seconds: float
 
 
+def _centred_velocity(fields: dict, dimension: int) -> list[np.ndarray]:
+    """The MAC faces' velocity averaged to the cell centres, a component per axis."""
+    components = [fields[f"velocity_{axis}"] for axis in "xyz"[:dimension]]
+    return [
+        0.5 * (np.take(u, range(u.shape[a] - 1), axis=a) + np.take(u, range(1, u.shape[a]), axis=a))
+        for a, u in enumerate(components)
+    ]
+
+
+def _squared_speed(fields: dict, dimension: int) -> np.ndarray:
+    """|u|^2 at the cell centres, in f64."""
+    return sum(np.square(c, dtype=np.float64) for c in _centred_velocity(fields, dimension))
+
+
 class Simulation:
     """A scene being simulated.
 
@@ -75,6 +89,7 @@ class Simulation:
         self.last_step: _core.StepReport | None = None
         self._melt_rows: list[dict[str, float]] = []
         self._burn_rows: list[dict[str, float]] = []
+        self._stat_rows: list[dict[str, float]] = []
 
     @property
     def time(self) -> float:
@@ -245,7 +260,8 @@ class Simulation:
         matched to the body by NAME, and empty once it has melted away) and
         for elastic volumes
         ``frame_NNNN_solid_NAME.vtu`` (the tetrahedra, with velocities),
-        the ParaView index ``fields.pvd``, ``scene.json`` and a checkpoint in
+        the ParaView index ``fields.pvd``, ``scene.json``, ``stats.csv`` (a row
+        per frame: see ``frame_stats``) and a checkpoint in
         ``checkpoint/``; and ``frame_NNNN.vdb`` (density and temperature, and
         for fire ``flame`` and the ``fuel`` level set, for Blender and Houdini)
         when ``vdb`` is True, or by default when OpenVDB's writer is installed
@@ -317,9 +333,11 @@ class Simulation:
                     if report.solid_substeps:
                         status["newton"] = report.solid_iterations
                     bar.set_postfix(status, refresh=False)
+                fields = self._world.fields() if self.fluid_active else None
                 self._record_melt(root, frame, fps)
+                self._record_stats(root, frame, fps, fields)
                 if root is not None:
-                    self._write_frame(root, frame, fps, vdb_writer)
+                    self._write_frame(root, frame, fps, vdb_writer, fields)
                     checkpoint.save(root, frame, self.state(), self._fingerprint, fps)
                 bar.update(1)
         except KeyboardInterrupt:
@@ -355,6 +373,34 @@ class Simulation:
             if root is not None:
                 write_csv(root / run_folder.BURN_REPORT, self._burn_rows)
 
+    def frame_stats(self) -> list[dict[str, float]]:
+        """A row per frame ``run`` has simulated: ``frame``, ``time`` (s),
+        ``steps`` (taken since the start), ``max_fluid_speed`` (the fastest
+        cell-centred fluid velocity, m/s; 0 without a fluid) and
+        ``max_solid_speed`` (the fastest solid vertex, m/s). ``run(out=...)``
+        writes the same rows to ``stats.csv``."""
+        return list(self._stat_rows)
+
+    def _record_stats(self, root: Path | None, frame: int, fps: float, fields: dict | None) -> None:
+        fluid = 0.0
+        if fields is not None:
+            fluid = float(np.sqrt(np.max(_squared_speed(fields, self.scene.dimension))))
+        solid = 0.0
+        for view in self.solids:
+            velocities = view.velocities()
+            if len(velocities):
+                solid = max(solid, float(np.sqrt(np.max(np.sum(velocities**2, axis=1)))))
+        row = {
+            "frame": float(frame),
+            "time": frame_time(frame, fps),
+            "steps": float(self.steps),
+            "max_fluid_speed": fluid,
+            "max_solid_speed": solid,
+        }
+        self._stat_rows = [r for r in self._stat_rows if r["frame"] < frame] + [row]
+        if root is not None:
+            write_csv(root / run_folder.STATS, self._stat_rows)
+
     @staticmethod
     def _rows_until(path: Path, frame: int) -> list[dict[str, float]]:
         """The rows of a per-frame report up to ``frame`` (none if it cannot
@@ -383,6 +429,7 @@ class Simulation:
         self.set_state(state)
         self._melt_rows = self._rows_until(root / run_folder.MELT_REPORT, frame)
         self._burn_rows = self._rows_until(root / run_folder.BURN_REPORT, frame)
+        self._stat_rows = self._rows_until(root / run_folder.STATS, frame)
         log.info("resuming %s after frame %d (t = %.4f s)", root, frame, self.time)
         return frame + 1
 
@@ -411,6 +458,7 @@ class Simulation:
         frame: int,
         fps: float,
         vdb_writer: VdbWriter | None,
+        fields: dict | None,
     ) -> None:
         name = f"frame_{frame:04d}"
         for solid in self.solids:
@@ -422,16 +470,10 @@ class Simulation:
                     solid.elements(),
                     {"velocity": solid.velocities()},
                 )
-        if not self.fluid_active:
+        if fields is None:
             return
-        fields = self._world.fields()
         dimension = self.scene.dimension
-        components = [fields[f"velocity_{axis}"] for axis in "xyz"[:dimension]]
-        centred = [
-            0.5
-            * (np.take(u, range(u.shape[a] - 1), axis=a) + np.take(u, range(1, u.shape[a]), axis=a))
-            for a, u in enumerate(components)
-        ]
+        centred = _centred_velocity(fields, dimension)
         while len(centred) < 3:
             centred.append(np.zeros_like(centred[0]))
         liquid = "liquid_phi" in fields
