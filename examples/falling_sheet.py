@@ -20,9 +20,9 @@ the burning part orange and what is charred dark; the flame glows.
 import meltburn as mb
 
 
-def build(cells: int = 24, spacing: float = 0.04) -> mb.Scene:
+def build(cells: int = 24, spacing: float = 0.04, flame_speed: float = 0.5) -> mb.Scene:
     """The scene on a grid ``cells`` wide, its sheet on a lattice of
-    ``spacing`` (m)."""
+    ``spacing`` (m), the fuel it gives off burning at ``flame_speed`` (m/s)."""
     # 1 m wide and deep and about 1.6 m high (the paper's proportions), open
     # above for the hot products to leave.
     high = round(cells * 193 / 121)
@@ -31,6 +31,7 @@ def build(cells: int = 24, spacing: float = 0.04) -> mb.Scene:
         upper=(1, high / cells, 1),
         resolution=(cells, high, cells),
         walls={"y+": "open"},
+        fire=mb.Fire(flame_speed=flame_speed),
     )
     # 0.6 m wide and 0.8 m high, facing z, held at its four corners.
     sheet = mb.shapes.sheet((0.5, 0.75, 0.5), (0.6, 0.8), spacing, normal="z")
@@ -53,5 +54,5 @@ def build(cells: int = 24, spacing: float = 0.04) -> mb.Scene:
     return scene
 
 
-params = mb.params(cells=24, spacing=0.04)
-scene = build(params.cells, params.spacing)
+params = mb.params(cells=24, spacing=0.04, flame_speed=0.5)
+scene = build(params.cells, params.spacing, params.flame_speed)

@@ -1,68 +1,23 @@
-"""The ``meltburn`` command: run scenes, the demo, and previews."""
+"""The ``meltburn`` command: run scenes and wedges, the demo, and previews."""
 
 from __future__ import annotations
 
 import argparse
 import logging
-import runpy
 import signal
 import sys
 import time
-import traceback
-from collections.abc import Mapping
 from pathlib import Path
 
 from ._core import __version__
 from .errors import SceneError, SolverError
-from .params import parse_sets, setting, unknown
-from .scene import Scene
+from .lifeline import bind_to_parent
+from .params import parse_sets
+from .scene_file import load_scene
+
+__all__ = ["load_scene", "main", "parser"]
 
 log = logging.getLogger("meltburn")
-
-
-def load_scene(path: Path, given: Mapping[str, str] | None = None) -> Scene:
-    """The scene defined by the Python file ``path``: its module-level ``scene``
-    (a ``meltburn.Scene``, or a function returning one), with the parameters
-    it declares (``mb.params``) set from ``given`` (``--set name=value``)."""
-    if path.is_dir():
-        raise SceneError(f"scene file {path} is a folder; give the scene's .py file")
-    if not path.is_file():
-        raise SceneError(f"scene file {path} does not exist")
-    try:
-        with setting(given or {}) as declared:
-            namespace = runpy.run_path(str(path), run_name="__meltburn_scene__")
-            scene = namespace.get("scene")
-            if callable(scene):
-                scene = scene()
-    except SyntaxError as error:
-        where = f"{error.filename or path}:{error.lineno}"
-        raise SceneError(f"{where}: syntax error: {error.msg}") from None
-    except (ValueError, TypeError) as error:
-        # meltburn's own refusals name the value already.
-        raise SceneError(f"{_where(error, path)}: {error}") from None
-    except Exception as error:
-        raise SceneError(f"{_where(error, path)}: {type(error).__name__}: {error}") from None
-    if not isinstance(scene, Scene):
-        raise SceneError(
-            f"{path} must define `scene`, a meltburn.Scene (or a function returning one); "
-            f"found {type(scene).__name__}"
-        )
-    if given and not declared.calls:
-        raise SceneError(
-            f"--set {', '.join(given)}: {path} declares no parameters "
-            "(a scene declares them with params = mb.params(name=default, ...))"
-        )
-    unknown(declared)
-    scene.parameters = dict(declared.declared)
-    return scene
-
-
-def _where(error: BaseException, path: Path) -> str:
-    """``file:line`` of the innermost line of the scene file ``path`` that
-    ``error`` passed through (the file itself where none did)."""
-    frames = traceback.extract_tb(error.__traceback__)
-    mine = [f for f in frames if Path(f.filename).resolve() == path.resolve()]
-    return f"{path}:{mine[-1].lineno}" if mine else str(path)
 
 
 def _run(args: argparse.Namespace) -> None:
@@ -88,10 +43,50 @@ def _run(args: argparse.Namespace) -> None:
     )
 
 
+def _wedge(args: argparse.Namespace) -> int:
+    from .wedge import run_wedge
+    from .wedge.summary import format_table
+
+    result = run_wedge(
+        args.scene,
+        args.vary,
+        frames=args.frames,
+        out=args.out,
+        fps=args.fps,
+        zipped=args.zip,
+        sets=args.set,
+        resume=args.resume,
+        overwrite=args.overwrite,
+        jobs=args.jobs,
+        threads=args.threads,
+        ray_address=args.ray,
+        progress=not args.quiet,
+        vdb=args.vdb,
+    )
+    print(format_table(result.rows))
+    log.info("wrote %s", result.summary)
+    if result.unfinished:
+        log.error(
+            "%d of %d variants did not finish: %s (see %s/logs/; --resume runs them again)",
+            len(result.unfinished),
+            len(result.rows),
+            ", ".join(result.unfinished),
+            result.out,
+        )
+        return 1
+    return 0
+
+
 def _preview(args: argparse.Namespace) -> None:
     from .preview import preview
+    from .wedge.contact_sheet import contact_sheet
+    from .wedge.folder import is_wedge
 
     started = time.perf_counter()
+    if is_wedge(Path(args.dir)):
+        sheet = contact_sheet(Path(args.dir), width=args.width)
+        log.info("wrote %s in %.1f s", sheet, time.perf_counter() - started)
+        return
     written = preview(args.dir, width=args.width, fps=args.fps)
     log.info(
         "wrote %s, %s and %s/ in %.1f s",
@@ -152,6 +147,66 @@ def parser() -> argparse.ArgumentParser:
     )
     run.set_defaults(handler=_run)
 
+    wedge = commands.add_parser(
+        "wedge",
+        help="run a scene over ranges of its parameters, a run folder per variant",
+        description="Runs the variants of a scene (the product of the --vary ranges, or with "
+        "--zip the ranges side by side), each an ordinary run in OUT/VARIANT, and writes "
+        "OUT/summary.csv.",
+    )
+    wedge.add_argument("scene", help="a Python file defining `scene` and its mb.params")
+    wedge.add_argument(
+        "--vary",
+        action="append",
+        default=[],
+        required=True,
+        metavar="NAME=VALUES",
+        help="a parameter's values: a,b,c or start:stop[:step] in whole numbers (repeatable)",
+    )
+    wedge.add_argument("--zip", action="store_true", help="take the ranges side by side")
+    wedge.add_argument("--frames", type=int, required=True, help="last frame to simulate")
+    wedge.add_argument("--out", required=True, help="the wedge's output folder")
+    wedge.add_argument("--fps", type=float, default=24.0, help="frames per second (24)")
+    wedge_mode = wedge.add_mutually_exclusive_group()
+    wedge_mode.add_argument(
+        "--resume", action="store_true", help="continue every variant that has not finished"
+    )
+    wedge_mode.add_argument("--overwrite", action="store_true", help="replace an earlier wedge")
+    wedge.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="set a parameter for every variant (repeatable)",
+    )
+    wedge.add_argument(
+        "--jobs",
+        type=int,
+        default=None,
+        help="variants at once (default: as cores and memory allow)",
+    )
+    wedge.add_argument(
+        "--threads",
+        type=int,
+        default=None,
+        help="threads per variant (default: the cores shared out here, 1 on Ray)",
+    )
+    wedge.add_argument(
+        "--ray",
+        default=None,
+        metavar="ADDRESS",
+        help="run on the Ray cluster at HOST:PORT, ray://HOST:PORT or auto "
+        "(OUT must be on storage every node sees)",
+    )
+    wedge.add_argument("--quiet", action="store_true", help="no progress bar")
+    wedge.add_argument(
+        "--vdb",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="write OpenVDB volumes too (default: when OpenVDB's writer is installed)",
+    )
+    wedge.set_defaults(handler=_wedge)
+
     demo = commands.add_parser("demo", help="run the smoke plume demo and preview it")
     demo.add_argument("--out", default="out/demo", help="output folder (out/demo)")
     demo.add_argument("--frames", type=int, default=48, help="frames at 24 fps (48)")
@@ -160,8 +215,10 @@ def parser() -> argparse.ArgumentParser:
     demo.add_argument("--quiet", action="store_true", help="no progress bar")
     demo.set_defaults(handler=_demo)
 
-    view = commands.add_parser("preview", help="render a run's frames to PNG and MP4")
-    view.add_argument("dir", help="a run's output folder")
+    view = commands.add_parser(
+        "preview", help="render a run's frames to PNG and MP4, or a wedge's contact sheet"
+    )
+    view.add_argument("dir", help="a run's output folder, or a wedge's")
     view.add_argument("--width", type=int, default=640, help="image width in pixels (640)")
     view.add_argument("--fps", type=float, default=None, help="movie frame rate (the run's)")
     view.set_defaults(handler=_preview)
@@ -179,11 +236,12 @@ def _terminate(signum: int, frame: object) -> None:
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``meltburn`` command; returns the exit status."""
+    bind_to_parent()
     args = parser().parse_args(argv)
     logging.basicConfig(level=logging.INFO, format="meltburn: %(message)s")
     previous = signal.signal(signal.SIGTERM, _terminate)
     try:
-        args.handler(args)
+        status = args.handler(args)
     except Terminated:
         print("meltburn: terminated", file=sys.stderr)
         return 143
@@ -196,9 +254,14 @@ def main(argv: list[str] | None = None) -> int:
     except (SceneError, ValueError, TypeError) as error:
         print(f"meltburn: error: {error}", file=sys.stderr)
         return 2
+    except OSError as error:
+        # A folder or file that cannot be read or written.
+        where = f"{error.filename}: " if error.filename else ""
+        print(f"meltburn: error: {where}{error.strerror or error}", file=sys.stderr)
+        return 2
     finally:
         signal.signal(signal.SIGTERM, previous)
-    return 0
+    return status if isinstance(status, int) else 0
 
 
 if __name__ == "__main__":
