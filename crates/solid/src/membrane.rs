@@ -37,6 +37,7 @@
 
 use crate::SolidError;
 use crate::elements::{ElementSet, Gradient, Local, NONE, Stencil};
+use crate::tetrahedra::LEAST_FILL;
 use nalgebra::{Matrix2, Matrix3x2, Vector2, Vector3};
 
 fn vector(p: [f64; 3]) -> Vector3<f64> {
@@ -113,12 +114,25 @@ impl Membrane {
 
     /// Adds the lumped masses of a sheet of areal density `areal` (kg/m^2),
     /// a third of each triangle's to its corners; `fill` is the fraction of
-    /// each triangle that holds material (empty: all of every triangle).
+    /// each triangle that holds material (empty: all of every triangle). The
+    /// total is the material's, `areal sum fill_e A_e`; as for a volume
+    /// ([`crate::tetrahedra::Tetrahedra::add_mass`]), each triangle spreads
+    /// at least [`LEAST_FILL`] of its own mass before the total is scaled to
+    /// that, so no corner of a sliver a burning front leaves is nearly
+    /// massless beside its full stiffness (which made the Newton matrix lose
+    /// its positive pivots).
     pub(crate) fn add_mass(&self, areal: f64, fill: &[f64], mass: &mut [f64]) {
+        let fill_of = |e: usize| fill.get(e).copied().unwrap_or(1.0);
+        let material: f64 = (0..self.triangles.len())
+            .map(|e| fill_of(e) * self.rest_area[e])
+            .sum();
+        let spread: f64 = (0..self.triangles.len())
+            .map(|e| fill_of(e).max(LEAST_FILL) * self.rest_area[e])
+            .sum();
+        let scale = if spread > 0.0 { material / spread } else { 0.0 };
         for (e, (t, a)) in self.triangles.iter().zip(&self.rest_area).enumerate() {
-            let share = fill.get(e).copied().unwrap_or(1.0);
             for &k in t {
-                mass[k as usize] += areal * a * share / 3.0;
+                mass[k as usize] += areal * scale * fill_of(e).max(LEAST_FILL) * a / 3.0;
             }
         }
     }
@@ -371,6 +385,40 @@ impl Membrane {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A sheet's lumped mass is its material's, `areal sum fill_e A_e`,
+    /// whatever the fill; a corner held only by a sliver of material still
+    /// gets at least a tenth of a full triangle's share, scaled.
+    #[test]
+    fn a_sliver_corner_keeps_mass_and_the_total_is_the_materials() {
+        // Two unit right triangles sharing an edge; the second holds 1e-6 of
+        // its area in material.
+        let rest = [
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [1.0, 1.0, 0.0],
+        ];
+        let membrane =
+            Membrane::new(&rest, vec![[0, 1, 2], [1, 3, 2]], (1.0, 1.0), 1e-3, 0.0).unwrap();
+        let (areal, fill) = (2.0, [1.0, 1e-6]);
+        let mut mass = [0.0; 4];
+        membrane.add_mass(areal, &fill, &mut mass);
+        let total: f64 = mass.iter().sum();
+        let material = areal * 0.5 * (1.0 + 1e-6);
+        assert!(
+            (total - material).abs() < 1e-12 * material,
+            "{total} vs {material}"
+        );
+        // The corner only the sliver holds: a tenth of a full corner's third,
+        // scaled by material / spread = (1 + 1e-6) / 1.1.
+        let expected = areal * 0.5 / 3.0 * LEAST_FILL * (1.0 + 1e-6) / (1.0 + LEAST_FILL);
+        assert!(
+            (mass[3] - expected).abs() < 1e-12,
+            "{} vs {expected}",
+            mass[3]
+        );
+    }
 
     /// The closed-form eigenpairs satisfy `m u = l u` for diagonal,
     /// repeated, and rotated matrices, largest first, orthonormal.

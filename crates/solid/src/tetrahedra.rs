@@ -26,7 +26,7 @@ pub(crate) struct Tetrahedra {
 
 /// The least fraction of its own mass an element spreads to its vertices
 /// (see [`Tetrahedra::add_mass`]).
-const LEAST_FILL: f64 = 0.1;
+pub(crate) const LEAST_FILL: f64 = 0.1;
 
 impl Tetrahedra {
     /// The elements at rest positions `rest`; refuses elements of (nearly) no
