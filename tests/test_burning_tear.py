@@ -196,3 +196,20 @@ def test_a_bent_shell_in_material_space_rests_in_its_rest_shape():
         sim.step()
     assert sim.burnt()["burnt_area"] > 0.05
     assert sim.solids[0].vertices()[:, 0].min() > 0.25
+
+
+@pytest.mark.validate
+def test_figure_1_burns_and_falls_to_frame_36_at_three_flame_speeds(tmp_path):
+    """The falling sheet of Figure 1 as the README's wedge runs it: every
+    variant reaches frame 36 (1.5 s), through the crumpling that once made
+    its Newton matrix lose its single-precision pivots (flame speed 0.8, at
+    frame 27) and its implicit solve fail to converge."""
+    from meltburn.wedge import run_wedge
+
+    scene = Path(__file__).resolve().parents[1] / "examples" / "falling_sheet.py"
+    result = run_wedge(
+        scene, ["flame_speed=0.3,0.5,0.8"], frames=36, out=tmp_path, progress=False, vdb=False
+    )
+    assert result.unfinished == [], result.rows
+    for row in result.rows:
+        assert row["area_burnt"] > 0.25, row

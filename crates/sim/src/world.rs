@@ -125,6 +125,11 @@ fn in_grid<const D: usize>(points: &[[f64; 3]]) -> Vec<[f64; D]> {
 /// cost, and the flow would be meaningless.
 pub const MAX_CFL_MULTIPLE: f64 = 100.0;
 
+/// How much shorter than planned [`World::step_toward`] may make a step
+/// whose solid solve failed (halving it each time) before the failure is
+/// the frame's.
+const SOLID_RETRY_DIVISOR: f64 = 16.0;
+
 /// Refuses a grid whose fluid would not fit in memory. The bytes per cell
 /// are the peak resident size of a run's first steps, measured from 48^3 to
 /// 96^3 (gas 385, liquid 400 with its particles, fire 610), rounded up.
@@ -827,6 +832,8 @@ impl<const D: usize> World<D> {
     /// One stable step toward `target` time that never passes it: when the
     /// remaining time is under two stable steps it is split in halves (so no
     /// sliver of a step is left), and the last step lands on `target` exactly.
+    /// A step whose solid solve fails is undone and taken again at half the
+    /// length, down to a sixteenth, before the error is returned.
     pub fn step_toward(&mut self, target: f64) -> Result<WorldStep, SceneError> {
         let remaining = target - self.time;
         if remaining.is_nan() || remaining <= 0.0 {
@@ -865,8 +872,21 @@ impl<const D: usize> World<D> {
             stable
         };
         // `dt` is at most the stable step, so `step`'s checks would pass.
-        let mut report = self.transaction(dt)?;
-        if dt == remaining {
+        // Where a solid's implicit solve fails, the step (undone by the
+        // transaction) is tried again shorter: the inertia `M / h^2` then
+        // weighs more in its Newton matrix, which a crumpling sheet's
+        // wrinkled elements had made too ill-conditioned to converge.
+        let mut tried = dt;
+        let mut report = loop {
+            match self.transaction(tried) {
+                Ok(report) => break report,
+                Err(SceneError::SolidSolver(_)) if tried > dt / SOLID_RETRY_DIVISOR => {
+                    tried *= 0.5;
+                }
+                Err(error) => return Err(error),
+            }
+        };
+        if tried == remaining {
             self.time = target;
             report.time = target;
         }

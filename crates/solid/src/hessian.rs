@@ -398,7 +398,7 @@ impl Factor {
             Some(sparsified) => {
                 let preconditioner = sparsified.values(&values);
                 Ok(Self::Preconditioner {
-                    l: factorise_numeric(pattern, &sparsified.lower, &preconditioner)?,
+                    l: preconditioner_factor(pattern, &sparsified.lower, &preconditioner)?,
                     hessian: values,
                 })
             }
@@ -682,6 +682,40 @@ impl Precision for f32 {
     fn round(v: f64) -> Self {
         v as f32
     }
+}
+
+/// The single-precision factor of the preconditioner `P` with values
+/// `values` in `lower`, or, where rounding to single precision loses its
+/// positive pivots (a Hessian whose entries span more than single
+/// precision's 1e7, such as a crumpling sheet's nearly equal principal
+/// stretches give), of `P + mu diag(P)` for the least `mu` of 1e-6, 1e-5,
+/// ..., 1e-2 that keeps them. A shift of a few single-precision roundings
+/// of each pivot restores definiteness (Higham, "Accuracy and Stability of
+/// Numerical Algorithms", 2002, section 10.1) and barely changes `P`: the
+/// conjugate gradients, which multiply by `H` itself, correct the rest.
+fn preconditioner_factor(
+    pattern: &Pattern,
+    lower: &Lower,
+    values: &[f64],
+) -> Result<Vec<f32>, SolidError> {
+    let mut failure = match factorise_numeric::<f32>(pattern, lower, values) {
+        Ok(l) => return Ok(l),
+        Err(e) => e,
+    };
+    let mut shifted = values.to_vec();
+    for k in 0..5 {
+        let mu = 10f64.powi(-6 + k);
+        for j in 0..lower.col_ptr.len() - 1 {
+            // Each column's first entry is its diagonal.
+            let d = lower.col_ptr[j];
+            shifted[d] = values[d] + mu * values[d].abs();
+        }
+        match factorise_numeric::<f32>(pattern, lower, &shifted) {
+            Ok(l) => return Ok(l),
+            Err(e) => failure = e,
+        }
+    }
+    Err(failure)
 }
 
 /// The numeric Cholesky factor, in precision `T`, of the matrix with
@@ -1012,6 +1046,63 @@ mod tests {
         let answer = DVector::from_vec(factor.respond(&pattern, &b));
         let relative = relative_energy_error(&h, &answer, &exact);
         assert!(relative < 1e-4, "relative error of the answer {relative}");
+    }
+
+    /// A positive definite matrix whose entries span more than single
+    /// precision (a stiff rank-one coupling of two unknowns beside unit
+    /// ones) loses its positive pivots rounded to `f32`; the shifted
+    /// preconditioner keeps them, and the conjugate gradients with `H`
+    /// itself still solve `H x = b`.
+    #[test]
+    fn a_preconditioner_beyond_single_precision_is_shifted_until_definite() {
+        let rest = vec![[0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+        let material = crate::Elastic {
+            youngs_modulus: 100.0,
+            poisson_ratio: 0.3,
+            density: 1.0,
+            mass_damping: 0.0,
+            stiffness_damping: 0.0,
+        };
+        let tets =
+            crate::tetrahedra::Tetrahedra::new(&rest, vec![[0, 1, 2, 3]], &material).expect("tet");
+        let sets: [&dyn ElementSet; 1] = [&tets];
+        let pattern = Pattern::new(&[true; 4], &sets).expect("pattern");
+        let mut values = vec![0.0; pattern.value_count()];
+        for d in 0..12 {
+            values[pattern.slot(d, d).expect("diagonal")] = 1.0;
+        }
+        // [[1 + k, k], [k, 1 + k]] on the first two unknowns: eigenvalues 1
+        // and 1 + 2k, with k = 1e12 beyond f32's 24 bits.
+        let k = 1e12;
+        values[pattern.slot(0, 0).expect("slot")] += k;
+        values[pattern.slot(1, 1).expect("slot")] += k;
+        values[pattern
+            .slot(1, 0)
+            .or_else(|| pattern.slot(0, 1))
+            .expect("slot")] = k;
+        assert!(factorise_numeric::<f32>(&pattern, &pattern.lower, &values).is_err());
+        let l = preconditioner_factor(&pattern, &pattern.lower, &values).expect("shifted");
+        let b: Vec<f64> = (0..12).map(|i| 1.0 + i as f64).collect();
+        let x = conjugate_gradients(&pattern, &values, &l, &b)
+            .unwrap_or_else(|_| panic!("the conjugate gradients broke down"));
+        // It stops where the residual's P^-1 norm is RELATIVE_RESIDUAL of
+        // the right-hand side's, and its answer is a descent direction of
+        // the quadratic model (what a Newton step needs).
+        let mut hx = vec![0.0; 12];
+        pattern.multiply(&values, &x, &mut hx, &mut [0.0; 12]);
+        let r: Vec<f64> = b.iter().zip(&hx).map(|(b, h)| b - h).collect();
+        let p_norm = |v: &[f64]| {
+            let mut z = vec![0.0; 12];
+            let mut scratch = Scratch::new(&pattern);
+            solve_in_single(&pattern, &l, v, &mut z, &mut [0.0f32; 12], &mut scratch);
+            v.iter().zip(&z).map(|(a, b)| a * b).sum::<f64>().sqrt()
+        };
+        assert!(p_norm(&r) <= 1.01 * RELATIVE_RESIDUAL * p_norm(&b));
+        assert!(x.iter().zip(&b).map(|(x, b)| x * b).sum::<f64>() > 0.0);
+        // Away from the stiff pair it is the exact answer.
+        for i in 2..12 {
+            assert!((x[i] - b[i]).abs() < 1e-2 * b[i], "{} vs {}", x[i], b[i]);
+        }
     }
 
     #[test]
