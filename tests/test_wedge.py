@@ -388,10 +388,10 @@ def test_contact_sheet_labels_every_variant(tmp_path, capsys):
     assert code == 1  # the x=5.0 variants fail
     assert main(["preview", str(out), "--width", "160"]) == 0
     sheet = np.asarray(Image.open(out / "contact_sheet.png"))
-    # Two columns of 160-pixel stills, two rows; the failed variants' tiles
-    # hold no still (only the background and their text).
-    assert sheet.shape[1] == 2 * (160 + 8) + 8
-    assert sheet.shape[0] > 2 * 160
+    # Four 160-pixel stills in a row; the failed variants' tiles hold no
+    # still (only the background and their text).
+    assert sheet.shape[1] == 4 * (160 + 8) + 8
+    assert sheet.shape[0] > 160
     left, right = sheet[8 : 8 + 100, 8 : 8 + 160], sheet[8 : 8 + 100, 176 : 176 + 160]
     assert left.std() > 5 and right.std() < left.std()
 

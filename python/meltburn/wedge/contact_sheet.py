@@ -57,7 +57,9 @@ def contact_sheet(root: Path, width: int = 640, columns: int | None = None) -> P
     size = max(12, width // 32)
     font = _font(size)
     label_height = 2 * size + 3 * GAP
-    columns = columns or max(1, min(len(variants), math.ceil(math.sqrt(len(variants)))))
+    # Up to four side by side; more in a square-ish grid.
+    count = len(variants)
+    columns = columns or (count if count <= 4 else math.ceil(math.sqrt(count)))
     rows = math.ceil(len(variants) / columns)
     sheet = Image.new(
         "RGB",
