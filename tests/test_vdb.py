@@ -10,6 +10,7 @@ import pytest
 
 import meltburn as mb
 from conftest import small_scene
+from meltburn.output import read_vti
 from meltburn.vdb import openvdb_python
 
 needs_openvdb = pytest.mark.skipif(
@@ -21,7 +22,10 @@ needs_openvdb = pytest.mark.skipif(
 READ_BACK = """
 import sys, numpy as np, pyopenvdb as vdb
 for grid in vdb.readAll(sys.argv[1])[0]:
-    values = np.full(tuple(int(n) for n in sys.argv[2:5]), grid.background, np.float32)
+    shape = tuple(int(n) for n in sys.argv[2:5])
+    vector = isinstance(grid, vdb.Vec3SGrid)
+    values = np.zeros(shape + (3,) if vector else shape, np.float32)
+    values[...] = grid.background
     grid.copyToArray(values, ijk=(0, 0, 0))
     np.save(sys.argv[5] + "_" + grid.name + ".npy", values)
     print(grid.name, *grid.transform.indexToWorld((0, 0, 0)))
@@ -51,7 +55,11 @@ def test_vdb_frames_round_trip_through_openvdb(tmp_path):
     origins = {
         line.split()[0]: [float(v) for v in line.split()[1:]] for line in result.stdout.splitlines()
     }
-    assert set(origins) == {"density", "temperature"}
+    assert set(origins) == {"density", "temperature", "velocity"}
+    # The velocity grid is the frame's cell-centred velocity, for motion blur.
+    arrays, _, _ = read_vti(tmp_path / "frame_0002.vti")
+    fields = {**fields, "velocity": arrays["velocity"]}
+    assert np.abs(fields["velocity"]).max() > 0.01
     for name, origin in origins.items():
         # Voxel (0, 0, 0) sits at the centre of cell (0, 0, 0).
         assert origin == pytest.approx([dx / 2] * 3)
@@ -70,6 +78,7 @@ def test_vdb_print_lists_the_grids(tmp_path):
         check=True,
     ).stdout
     assert "Name: density" in listing and "Name: temperature" in listing
+    assert "Name: velocity" in listing and "vec3s" in listing
     assert "Background value: 293.15" in listing
 
 

@@ -32,6 +32,7 @@ def _run(args: argparse.Namespace) -> None:
         overwrite=args.overwrite,
         progress=not args.quiet,
         vdb=args.vdb,
+        usd=args.usd,
     )
     log.info(
         "wrote frames %d-%d to %s (%d steps, %.1f s)",
@@ -97,6 +98,23 @@ def _preview(args: argparse.Namespace) -> None:
     )
 
 
+def _usd(args: argparse.Namespace) -> int:
+    from .usd import check, write_stage
+
+    started = time.perf_counter()
+    path = write_stage(Path(args.dir))
+    errors = check(path)
+    for error in errors:
+        print(f"meltburn: {path}: {error}", file=sys.stderr)
+    log.info(
+        "wrote %s in %.1f s (%s)",
+        path,
+        time.perf_counter() - started,
+        f"{len(errors)} validation errors" if errors else "USD's validators pass",
+    )
+    return 2 if errors else 0
+
+
 def _demo(args: argparse.Namespace) -> None:
     from .demo import plume_scene
     from .preview import preview
@@ -144,6 +162,13 @@ def parser() -> argparse.ArgumentParser:
         action=argparse.BooleanOptionalAction,
         default=None,
         help="write OpenVDB volumes too (default: when OpenVDB's writer is installed)",
+    )
+    run.add_argument(
+        "--usd",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="write run.usdc, a USD stage of every frame, at the end (default: when usd-core "
+        "is installed)",
     )
     run.set_defaults(handler=_run)
 
@@ -222,6 +247,12 @@ def parser() -> argparse.ArgumentParser:
     view.add_argument("--width", type=int, default=640, help="image width in pixels (640)")
     view.add_argument("--fps", type=float, default=None, help="movie frame rate (the run's)")
     view.set_defaults(handler=_preview)
+
+    stage = commands.add_parser(
+        "usd", help="write a run's USD stage (run.usdc) for Blender, Houdini and usdview"
+    )
+    stage.add_argument("dir", help="a run's output folder")
+    stage.set_defaults(handler=_usd)
     return main
 
 

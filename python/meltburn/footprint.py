@@ -19,8 +19,9 @@ import math
 from .scene import Scene
 
 MIB = 1 << 20
-# Peak resident memory of a run of almost nothing (measured: 88 to 116 MiB).
-FIXED = 120 * MIB
+# Peak resident memory of a run of almost nothing: 88 to 116 MiB, and 80
+# MiB more for writing its USD stage at the end (usd-core).
+FIXED = 200 * MIB
 # Bytes per grid cell, by fluid (measured at 16^3 to 64^3: 467, 671, 855).
 PER_CELL = {"gas": 500, "fire": 700, "liquid": 900}
 # Bytes per tetrahedron of an elastic volume (Newton's Hessian and its

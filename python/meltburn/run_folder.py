@@ -31,13 +31,14 @@ MADE_HERE = (
     MELT_REPORT,
     BURN_REPORT,
     STATS,
+    "run.usdc",
     "preview.mp4",
     "preview.png",
 )
 # What output.atomic_path and checkpoint.save stage under before renaming.
 TEMPORARY = re.compile(
     r"^\.(frame_\d{4,}|scene\.json|fields\.pvd|smoke\.pvd|obstacles\.ply|preview"
-    r"|melt\.csv|burn\.csv|stats\.csv)[^/]*\.[A-Za-z0-9_]+$"
+    r"|melt\.csv|burn\.csv|stats\.csv|run\.usdc)[^/]*\.[A-Za-z0-9_]+$"
 )
 
 

@@ -15,6 +15,7 @@ import trimesh
 from tqdm import tqdm
 
 from . import _core, checkpoint, run_folder
+from . import usd as usd_stage
 from .errors import SceneError
 from .output import (
     read_csv,
@@ -244,6 +245,7 @@ class Simulation:
         overwrite: bool = False,
         progress: bool = True,
         vdb: bool | None = None,
+        usd: bool | None = None,
     ) -> RunSummary:
         """Simulates up to frame ``frames`` at ``fps`` frames per second.
 
@@ -265,7 +267,10 @@ class Simulation:
         ``checkpoint/``; and ``frame_NNNN.vdb`` (density and temperature, and
         for fire ``flame`` and the ``fuel`` level set, for Blender and Houdini)
         when ``vdb`` is True, or by default when OpenVDB's writer is installed
-        (see ``meltburn.vdb``). A folder holding another run is refused unless
+        (see ``meltburn.vdb``); at the end, ``run.usdc``, one USD stage of
+        every frame in the folder (see ``meltburn.usd``), when ``usd`` is True
+        or by default when ``usd-core`` is installed. A folder holding another
+        run is refused unless
         ``resume`` (continue from its last checkpoint, giving the same frames as an
         uninterrupted run) or ``overwrite``. A scene of solids in still air
         writes no volumes. Ctrl-C stops between steps; what was
@@ -350,6 +355,9 @@ class Simulation:
             if vdb_writer is not None:
                 vdb_writer.close()
         bar.close()
+        if root is not None and (usd or (usd is None and usd_stage.available())):
+            # One stage of every frame in the folder, a resumed run's included.
+            usd_stage.write_stage(root)
         return RunSummary(
             out=root,
             first_frame=first,
@@ -510,6 +518,8 @@ class Simulation:
                     band = 5.0 * self.scene.dx
                     grids["flame"] = (cells["flame"], 0.0, "fog volume")
                     grids["fuel"] = (np.clip(cells["fuel_phi"], -band, band), band, "level set")
+            # The cell-centred velocity, for motion blur.
+            grids["velocity"] = (cells["velocity"], (0.0, 0.0, 0.0), "velocity")
             vdb_writer.write(root / f"{name}.vdb", grids, self.scene.lower, self.scene.dx)
         if liquid and dimension == 3:
             write_mesh(root / f"{name}_liquid.ply", self.liquid_surface())

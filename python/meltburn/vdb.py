@@ -11,7 +11,8 @@ at a time.
 Each cell of the grid becomes one voxel, its centre at the cell centre: voxel
 ``(i, j, k)`` is at ``lower + (i + 1/2, j + 1/2, k + 1/2) dx``. Density is a fog
 volume with background 0; temperature (K) has the ambient temperature as its
-background, so only voxels that differ from it are stored.
+background, so only voxels that differ from it are stored. ``velocity`` (m/s,
+at the cell centres) is a vector grid, for renderers' motion blur.
 """
 
 from __future__ import annotations
@@ -45,9 +46,14 @@ for line in sys.stdin:
         with np.load(request["arrays"]) as data:
             classes = {"fog volume": vdb.GridClass.FOG_VOLUME, "level set": vdb.GridClass.LEVEL_SET}
             for name, background, kind in request["grids"]:
-                grid = vdb.FloatGrid(float(background))
                 values = np.ascontiguousarray(data[name], np.float32)
-                grid.copyFromArray(values, ijk=(0, 0, 0), tolerance=0.0)
+                if values.ndim == 4:
+                    grid = vdb.Vec3SGrid(tuple(float(b) for b in background))
+                    exact = (0.0, 0.0, 0.0)
+                else:
+                    grid = vdb.FloatGrid(float(background))
+                    exact = 0.0
+                grid.copyFromArray(values, ijk=(0, 0, 0), tolerance=exact)
                 grid.name = name
                 grid.transform = vdb.createLinearTransform(matrix)
                 if kind in classes:
@@ -121,13 +127,14 @@ class VdbWriter:
     def write(
         self,
         path: Path,
-        grids: dict[str, tuple[np.ndarray, float, str]],
+        grids: dict[str, tuple[np.ndarray, float | tuple[float, float, float], str]],
         lower: tuple[float, ...],
         dx: float,
     ) -> None:
         """Writes ``{name: (cells [i, j, k], background, class)}`` to ``path``
         atomically; the class is ``"fog volume"``, ``"level set"`` or anything else
-        (unknown)."""
+        (unknown). Cells of shape ``(nx, ny, nz, 3)`` make a vector grid, its
+        background a triple."""
         arrays = self._scratch / "frame.npz"
         np.savez(arrays, **{name: values for name, (values, _, _) in grids.items()})
         with atomic_path(path, suffix=".vdb") as temporary:
