@@ -131,3 +131,46 @@ def test_the_usd_command_and_its_refusals(tmp_path, capsys, monkeypatch):
     monkeypatch.setitem(sys.modules, "pxr.Usd", None)
     with pytest.raises(SceneError, match="pip install usd-core"):
         write_stage(run)
+
+
+def test_a_frame_without_a_file_is_empty_and_hidden_never_held_over(tmp_path):
+    """Every part has a sample at every frame: where a frame lacks its file
+    the part is empty and invisible, and a volume's file is blocked, so no
+    importer shows another frame's geometry there."""
+    mb.Simulation(_melting_ball()).run(frames=3, fps=12, out=tmp_path, progress=False, usd=False)
+    (tmp_path / "frame_0002_droplets.ply").unlink()
+    (tmp_path / "frame_0002_solid_ball.ply").unlink()
+    for frame in (1, 3):  # the volume's files are referenced, not read
+        (tmp_path / f"frame_{frame:04d}.vdb").write_bytes(b"")
+    (tmp_path / "frame_0002.vdb").unlink(missing_ok=True)
+    stage = Usd.Stage.Open(str(write_stage(tmp_path)))
+    for path in ("/Run/Solids/ball", "/Run/Droplets"):
+        part = UsdGeom.PointBased(stage.GetPrimAtPath(path))
+        imageable = UsdGeom.Imageable(part.GetPrim())
+        assert [imageable.ComputeVisibility(t) for t in (1, 2, 3)] == [
+            UsdGeom.Tokens.inherited,
+            UsdGeom.Tokens.invisible,
+            UsdGeom.Tokens.inherited,
+        ]
+        assert len(part.GetPointsAttr().Get(2)) == 0
+        for attribute in (part.GetPointsAttr(), part.GetExtentAttr()):
+            assert _samples(attribute) == [1.0, 2.0, 3.0]
+        for t in (1, 3):
+            points = np.asarray(part.GetPointsAttr().Get(t))
+            if not len(points):
+                continue
+            extent = np.asarray(part.GetExtentAttr().Get(t))
+            assert np.all(extent[0] <= points.min(axis=0) + 1e-6)
+            assert np.all(extent[1] >= points.max(axis=0) - 1e-6)
+    ball = UsdGeom.Mesh(stage.GetPrimAtPath("/Run/Solids/ball"))
+    for attribute in (ball.GetFaceVertexCountsAttr(), ball.GetFaceVertexIndicesAttr()):
+        assert _samples(attribute) == [1.0, 2.0, 3.0]
+    volume = UsdVol.Volume(stage.GetPrimAtPath("/Run/Volume"))
+    assert set(volume.GetFieldPaths()) == {"surface", "velocity"}
+    surface = UsdVol.OpenVDBAsset(stage.GetPrimAtPath(volume.GetFieldPaths()["surface"]))
+    assert surface.GetFieldClassAttr().Get() == "levelSet"
+    assert surface.GetFilePathAttr().Get(1).path == "./frame_0001.vdb"
+    assert surface.GetFilePathAttr().Get(2) is None
+    velocity = UsdVol.OpenVDBAsset(stage.GetPrimAtPath(volume.GetFieldPaths()["velocity"]))
+    assert velocity.GetFieldDataTypeAttr().Get() == "float3"
+    assert velocity.GetVectorDataRoleHintAttr().Get() == "Vector"

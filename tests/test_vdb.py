@@ -58,7 +58,8 @@ def test_vdb_frames_round_trip_through_openvdb(tmp_path):
     assert set(origins) == {"density", "temperature", "velocity"}
     # The velocity grid is the frame's cell-centred velocity, for motion blur.
     arrays, _, _ = read_vti(tmp_path / "frame_0002.vti")
-    fields = {**fields, "velocity": arrays["velocity"]}
+    seen = (fields["density"] > 1e-4)[..., None]
+    fields = {**fields, "velocity": np.where(seen, arrays["velocity"], np.float32(0.0))}
     assert np.abs(fields["velocity"]).max() > 0.01
     for name, origin in origins.items():
         # Voxel (0, 0, 0) sits at the centre of cell (0, 0, 0).

@@ -34,6 +34,9 @@ from .vdb import VdbWriter, openvdb_python
 
 log = logging.getLogger("meltburn")
 
+# Smoke thinner than this is not drawn: the VDB velocity grid leaves it out.
+VISIBLE_DENSITY = 1e-4
+
 
 def fingerprint(spec_json: str, meshes: list[MeshData]) -> str:
     """A hash of everything that determines a run: the scene and its meshes."""
@@ -279,6 +282,11 @@ class Simulation:
         if isinstance(frames, bool) or not isinstance(frames, int) or frames < 1:
             raise ValueError(f"frames must be a positive integer, got {frames!r}")
         fps = check_fps(fps)
+        if usd and not usd_stage.available():
+            raise SceneError(
+                "a USD stage was asked for, but Pixar's USD Python module is not installed: "
+                "pip install usd-core"
+            )
         if out is not None and not isinstance(out, str | Path):
             raise TypeError(f"out must be a folder's path (str or Path), got {out!r}")
         if isinstance(out, str) and not out.strip():
@@ -355,9 +363,8 @@ class Simulation:
             if vdb_writer is not None:
                 vdb_writer.close()
         bar.close()
-        if root is not None and (usd or (usd is None and usd_stage.available())):
-            # One stage of every frame in the folder, a resumed run's included.
-            usd_stage.write_stage(root)
+        if root is not None:
+            self._write_stage(root, usd)
         return RunSummary(
             out=root,
             first_frame=first,
@@ -365,6 +372,22 @@ class Simulation:
             steps=self.steps - steps_before,
             seconds=wallclock.perf_counter() - started,
         )
+
+    @staticmethod
+    def _write_stage(root: Path, usd: bool | None) -> None:
+        """The run's USD stage: of every frame in the folder (a resumed run's
+        included); none, and no stale one, where ``usd`` is False. A stage
+        asked for by default that cannot be written is a warning, not the
+        run's failure."""
+        if usd is False or (usd is None and not usd_stage.available()):
+            (root / usd_stage.STAGE).unlink(missing_ok=True)
+            return
+        try:
+            usd_stage.write_stage(root)
+        except Exception as error:  # USD raises its own Tf.ErrorException
+            if usd:
+                raise
+            log.warning("the run's USD stage was not written: %s", error)
 
     def _record_melt(self, root: Path | None, frame: int, fps: float) -> None:
         report = self.melted()
@@ -518,8 +541,17 @@ class Simulation:
                     band = 5.0 * self.scene.dx
                     grids["flame"] = (cells["flame"], 0.0, "fog volume")
                     grids["fuel"] = (np.clip(cells["fuel_phi"], -band, band), band, "level set")
-            # The cell-centred velocity, for motion blur.
-            grids["velocity"] = (cells["velocity"], (0.0, 0.0, 0.0), "velocity")
+            # The cell-centred velocity, for motion blur, where there is
+            # something to see move (elsewhere the background keeps the
+            # grid sparse).
+            if liquid:
+                seen = cells["liquid_phi"] < 5.0 * self.scene.dx
+            else:
+                seen = cells["density"] > VISIBLE_DENSITY
+                if fire:
+                    seen |= cells["flame"] > 0.0
+            moving = np.where(seen[..., None], cells["velocity"], np.float32(0.0))
+            grids["velocity"] = (moving.astype(np.float32), (0.0, 0.0, 0.0), "velocity")
             vdb_writer.write(root / f"{name}.vdb", grids, self.scene.lower, self.scene.dx)
         if liquid and dimension == 3:
             write_mesh(root / f"{name}_liquid.ply", self.liquid_surface())

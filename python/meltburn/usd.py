@@ -80,6 +80,7 @@ def _parts(root: Path) -> dict[tuple[str, str], dict[int, Path]]:
 def _mesh_data(path: Path) -> tuple[np.ndarray, np.ndarray, dict[str, np.ndarray]]:
     """Vertices, triangles and the per-vertex attributes of a PLY mesh."""
     import trimesh
+    from pxr import Tf
 
     mesh = trimesh.load(path, force="mesh", process=False)
     vertices = np.asarray(mesh.vertices, dtype=np.float64).reshape(-1, 3)
@@ -89,8 +90,20 @@ def _mesh_data(path: Path) -> tuple[np.ndarray, np.ndarray, dict[str, np.ndarray
     if raw is not None and raw.dtype.names is not None:
         for name in raw.dtype.names:
             if name not in ("x", "y", "z") and len(raw[name]) == len(vertices):
-                attributes[name] = np.asarray(raw[name], dtype=np.float32)
+                attributes[Tf.MakeValidIdentifier(name)] = np.asarray(raw[name], np.float32)
     return vertices, triangles, attributes
+
+
+# Each grid's USD field data type and class ("" for none).
+GRID_KINDS = {
+    "density": ("float", "fogVolume"),
+    "temperature": ("float", ""),
+    "flame": ("float", "fogVolume"),
+    "fuel": ("float", "levelSet"),
+    "surface": ("float", "levelSet"),
+    # Cell-centred, not staggered.
+    "velocity": ("float3", ""),
+}
 
 
 def _grid_names(recorded: dict) -> list[str]:
@@ -144,77 +157,116 @@ def write_stage(root: str | Path) -> Path:
         mesh.CreateDoubleSidedAttr(double_sided)
         return mesh
 
-    def sample_mesh(mesh: object, file: Path, time: float | None) -> None:
-        vertices, triangles, attributes = _mesh_data(file)
+    empty_extent = Vt.Vec3fArray([Gf.Vec3f(0.0), Gf.Vec3f(0.0)])
+    # The per-vertex primvars written so far, per mesh.
+    written_primvars: dict[str, set[str]] = {}
+
+    def visible(prim: object, shown: bool, frame: int) -> None:
+        token = UsdGeom.Tokens.inherited if shown else UsdGeom.Tokens.invisible
+        prim.GetVisibilityAttr().Set(token, Usd.TimeCode(frame))  # type: ignore[attr-defined]
+
+    def sample_mesh(mesh: object, file: Path | None, time: float | None) -> None:
+        """One sample of every attribute of ``mesh``, from ``file`` (None: an
+        empty mesh), so that no sample is held over from another frame."""
+        if file is None:
+            vertices, triangles = np.zeros((0, 3)), np.zeros((0, 3), np.int64)
+            attributes: dict[str, np.ndarray] = {}
+        else:
+            vertices, triangles, attributes = _mesh_data(file)
         at = Usd.TimeCode.Default() if time is None else Usd.TimeCode(time)
         points = Vt.Vec3fArray.FromNumpy(vertices.astype(np.float32))
         mesh.GetPointsAttr().Set(points, at)
-        mesh.GetFaceVertexCountsAttr().Set(Vt.IntArray([3] * len(triangles)), at)
-        mesh.GetFaceVertexIndicesAttr().Set(Vt.IntArray(triangles.ravel().tolist()), at)
-        mesh.GetExtentAttr().Set(UsdGeom.PointBased.ComputeExtent(points), at)
+        counts = np.full(len(triangles), 3, dtype=np.int32)
+        mesh.GetFaceVertexCountsAttr().Set(Vt.IntArray.FromNumpy(counts), at)
+        indices = triangles.astype(np.int32).ravel()
+        mesh.GetFaceVertexIndicesAttr().Set(Vt.IntArray.FromNumpy(indices), at)
+        extent = UsdGeom.PointBased.ComputeExtent(points) if len(points) else empty_extent
+        mesh.GetExtentAttr().Set(extent, at)
         primvars = UsdGeom.PrimvarsAPI(mesh)
+        made = written_primvars.setdefault(str(mesh.GetPath()), set())
+        for name in made - set(attributes):
+            # One the frame's file lacks is empty, not the last frame's.
+            primvars.GetPrimvar(name).Set(Vt.FloatArray(), at)
+        made.update(attributes)
         for name, values in attributes.items():
             primvar = primvars.CreatePrimvar(
-                Tf.MakeValidIdentifier(name),
-                Sdf.ValueTypeNames.FloatArray,
-                UsdGeom.Tokens.vertex,
+                name, Sdf.ValueTypeNames.FloatArray, UsdGeom.Tokens.vertex
             )
             primvar.Set(Vt.FloatArray.FromNumpy(values), at)
 
-    if any(kind == "solid" for kind, _ in parts):
+    def sample_points(points: object, file: Path | None, frame: int) -> None:
+        at = Usd.TimeCode(frame)
+        positions, attributes = (np.zeros((0, 3)), {}) if file is None else read_points(file)
+        xyz = Vt.Vec3fArray.FromNumpy(np.asarray(positions, dtype=np.float32).reshape(-1, 3))
+        points.GetPointsAttr().Set(xyz, at)
+        radii = attributes.get("pscale")
+        widths = Vt.FloatArray.FromNumpy(
+            2.0 * np.asarray(radii if radii is not None else np.zeros(len(xyz)), np.float32)
+        )
+        points.GetWidthsAttr().Set(widths, at)
+        velocity = [attributes.get(f"v{a}") for a in "xyz"]
+        if all(v is not None for v in velocity):
+            stacked = np.stack(velocity, axis=1).astype(np.float32)
+        else:
+            stacked = np.zeros((len(xyz), 3), np.float32)
+        points.GetVelocitiesAttr().Set(Vt.Vec3fArray.FromNumpy(stacked), at)
+        extent = UsdGeom.Points.ComputeExtent(xyz, widths) if len(xyz) else empty_extent
+        points.GetExtentAttr().Set(extent, at)
+
+    names: dict[str, str] = {}
+    for kind, name in parts:
+        if kind == "solid":
+            valid = Tf.MakeValidIdentifier(name)
+            if valid in names:
+                raise SceneError(
+                    f"{root}: solids {names[valid]!r} and {name!r} would share the USD prim "
+                    f"{valid}; give them names that differ in letters or digits"
+                )
+            names[valid] = name
+    if names:
         UsdGeom.Scope.Define(stage, f"{ROOT}/Solids")
     obstacles = root / OBSTACLES
     if obstacles.is_file():
         sample_mesh(mesh_prim(f"{ROOT}/Obstacles", False), obstacles, None)
     for (kind, name), files in sorted(parts.items()):
-        if kind == "solid":
-            path = f"{ROOT}/Solids/{Tf.MakeValidIdentifier(name)}"
-            mesh = mesh_prim(path, True)
+        if kind in ("solid", "liquid"):
+            where = f"{ROOT}/Solids/{Tf.MakeValidIdentifier(name)}" if name else f"{ROOT}/Liquid"
+            mesh = mesh_prim(where, kind == "solid")
             for frame in frames:
-                if frame in files:
-                    sample_mesh(mesh, files[frame], frame)
-                mesh.GetVisibilityAttr().Set(
-                    UsdGeom.Tokens.inherited if frame in files else UsdGeom.Tokens.invisible,
-                    Usd.TimeCode(frame),
-                )
-        elif kind == "liquid":
-            mesh = mesh_prim(f"{ROOT}/Liquid", False)
-            for frame, file in sorted(files.items()):
-                sample_mesh(mesh, file, frame)
+                sample_mesh(mesh, files.get(frame), frame)
+                visible(mesh, frame in files, frame)
         elif kind in ("droplets", "melt"):
             label = "Droplets" if kind == "droplets" else "ReleasedLiquid"
             points = UsdGeom.Points.Define(stage, f"{ROOT}/{label}")
-            for frame, file in sorted(files.items()):
-                positions, attributes = read_points(file)
-                at = Usd.TimeCode(frame)
-                xyz = Vt.Vec3fArray.FromNumpy(
-                    np.asarray(positions, dtype=np.float32).reshape(-1, 3)
-                )
-                points.GetPointsAttr().Set(xyz, at)
-                radii = np.asarray(attributes.get("pscale", np.zeros(len(xyz))), np.float32)
-                points.GetWidthsAttr().Set(Vt.FloatArray.FromNumpy(2.0 * radii), at)
-                velocity = [attributes.get(f"v{a}") for a in "xyz"]
-                if all(v is not None for v in velocity):
-                    stacked = np.stack(velocity, axis=1).astype(np.float32)
-                    points.GetVelocitiesAttr().Set(Vt.Vec3fArray.FromNumpy(stacked), at)
-                if len(xyz):
-                    extent = UsdGeom.Points.ComputeExtent(xyz, points.GetWidthsAttr().Get(at))
-                else:
-                    extent = Vt.Vec3fArray([Gf.Vec3f(0.0), Gf.Vec3f(0.0)])
-                points.GetExtentAttr().Set(extent, at)
+            for frame in frames:
+                sample_points(points, files.get(frame), frame)
+                visible(points, frame in files, frame)
         elif kind == "volume":
             label = "Fire" if recorded.get("scene", {}).get("fire") is not None else "Volume"
             volume = UsdVol.Volume.Define(stage, f"{ROOT}/{label}")
             for grid in _grid_names(recorded):
                 field = UsdVol.OpenVDBAsset.Define(stage, f"{volume.GetPath()}/{grid}")
                 field.CreateFieldNameAttr(grid)
+                data_type, grid_class = GRID_KINDS.get(grid, ("float", "fogVolume"))
+                field.CreateFieldDataTypeAttr(data_type)
+                if grid_class:
+                    field.CreateFieldClassAttr(grid_class)
+                if data_type == "float3":
+                    field.CreateVectorDataRoleHintAttr("Vector")
                 file_path = field.CreateFilePathAttr()
-                for frame, file in sorted(files.items()):
-                    file_path.Set(Sdf.AssetPath(f"./{file.name}"), Usd.TimeCode(frame))
+                for frame in frames:
+                    at = Usd.TimeCode(frame)
+                    if frame in files:
+                        file_path.Set(Sdf.AssetPath(f"./{files[frame].name}"), at)
+                    else:
+                        file_path.Set(Sdf.ValueBlock(), at)
                 volume.CreateFieldRelationship(grid, field.GetPath())
+            for frame in frames:
+                visible(volume, frame in files, frame)
     path = root / STAGE
     with atomic_path(path, suffix=".usdc") as temporary:
-        stage.GetRootLayer().Export(str(temporary))
+        if not stage.GetRootLayer().Export(str(temporary)):
+            raise SceneError(f"USD could not write {path}")
     return path
 
 

@@ -12,7 +12,8 @@ Each cell of the grid becomes one voxel, its centre at the cell centre: voxel
 ``(i, j, k)`` is at ``lower + (i + 1/2, j + 1/2, k + 1/2) dx``. Density is a fog
 volume with background 0; temperature (K) has the ambient temperature as its
 background, so only voxels that differ from it are stored. ``velocity`` (m/s,
-at the cell centres) is a vector grid, for renderers' motion blur.
+at the cell centres) is a vector grid, for renderers' motion blur, stored where
+there is smoke, flame or liquid to see move.
 """
 
 from __future__ import annotations
