@@ -1,4 +1,4 @@
-"""The ``meltburn`` command: run scenes and wedges, the demo, and previews."""
+"""The ``meltburn`` command: run scenes and wedges, the demo, previews and USD stages."""
 
 from __future__ import annotations
 
