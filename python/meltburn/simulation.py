@@ -67,11 +67,6 @@ def _centred_velocity(fields: dict, dimension: int) -> list[np.ndarray]:
     ]
 
 
-def _squared_speed(fields: dict, dimension: int) -> np.ndarray:
-    """|u|^2 at the cell centres, in f64."""
-    return sum(np.square(c, dtype=np.float64) for c in _centred_velocity(fields, dimension))
-
-
 class Simulation:
     """A scene being simulated.
 
@@ -347,10 +342,12 @@ class Simulation:
                         status["newton"] = report.solid_iterations
                     bar.set_postfix(status, refresh=False)
                 fields = self._world.fields() if self.fluid_active else None
+                dimension = self.scene.dimension
+                centred = None if fields is None else _centred_velocity(fields, dimension)
                 self._record_melt(root, frame, fps)
-                self._record_stats(root, frame, fps, fields)
+                self._record_stats(root, frame, fps, centred)
                 if root is not None:
-                    self._write_frame(root, frame, fps, vdb_writer, fields)
+                    self._write_frame(root, frame, fps, vdb_writer, fields, centred)
                     checkpoint.save(root, frame, self.state(), self._fingerprint, fps)
                 bar.update(1)
         except KeyboardInterrupt:
@@ -412,10 +409,13 @@ class Simulation:
         writes the same rows to ``stats.csv``."""
         return list(self._stat_rows)
 
-    def _record_stats(self, root: Path | None, frame: int, fps: float, fields: dict | None) -> None:
+    def _record_stats(
+        self, root: Path | None, frame: int, fps: float, centred: list[np.ndarray] | None
+    ) -> None:
         fluid = 0.0
-        if fields is not None:
-            fluid = float(np.sqrt(np.max(_squared_speed(fields, self.scene.dimension))))
+        if centred is not None:
+            squared = sum(np.square(c, dtype=np.float64) for c in centred)
+            fluid = float(np.sqrt(np.max(squared)))
         solid = 0.0
         for view in self.solids:
             velocities = view.velocities()
@@ -490,6 +490,7 @@ class Simulation:
         fps: float,
         vdb_writer: VdbWriter | None,
         fields: dict | None,
+        centred: list[np.ndarray] | None,
     ) -> None:
         name = f"frame_{frame:04d}"
         for solid in self.solids:
@@ -501,10 +502,10 @@ class Simulation:
                     solid.elements(),
                     {"velocity": solid.velocities()},
                 )
-        if fields is None:
+        if fields is None or centred is None:
             return
         dimension = self.scene.dimension
-        centred = _centred_velocity(fields, dimension)
+        centred = list(centred)
         while len(centred) < 3:
             centred.append(np.zeros_like(centred[0]))
         liquid = "liquid_phi" in fields

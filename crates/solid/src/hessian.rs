@@ -1048,13 +1048,8 @@ mod tests {
         assert!(relative < 1e-4, "relative error of the answer {relative}");
     }
 
-    /// A positive definite matrix whose entries span more than single
-    /// precision (a stiff rank-one coupling of two unknowns beside unit
-    /// ones) loses its positive pivots rounded to `f32`; the shifted
-    /// preconditioner keeps them, and the conjugate gradients with `H`
-    /// itself still solve `H x = b`.
-    #[test]
-    fn a_preconditioner_beyond_single_precision_is_shifted_until_definite() {
+    /// The pattern of one tetrahedron's four free vertices.
+    fn one_tetrahedron() -> Pattern {
         let rest = vec![[0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
         let material = crate::Elastic {
             youngs_modulus: 100.0,
@@ -1066,7 +1061,17 @@ mod tests {
         let tets =
             crate::tetrahedra::Tetrahedra::new(&rest, vec![[0, 1, 2, 3]], &material).expect("tet");
         let sets: [&dyn ElementSet; 1] = [&tets];
-        let pattern = Pattern::new(&[true; 4], &sets).expect("pattern");
+        Pattern::new(&[true; 4], &sets).expect("pattern")
+    }
+
+    /// A positive definite matrix whose entries span more than single
+    /// precision (a stiff rank-one coupling of two unknowns beside unit
+    /// ones) loses its positive pivots rounded to `f32`; the shifted
+    /// preconditioner keeps them, and the conjugate gradients with `H`
+    /// itself still solve `H x = b`.
+    #[test]
+    fn a_preconditioner_beyond_single_precision_is_shifted_until_definite() {
+        let pattern = one_tetrahedron();
         let mut values = vec![0.0; pattern.value_count()];
         for d in 0..12 {
             values[pattern.slot(d, d).expect("diagonal")] = 1.0;
@@ -1107,18 +1112,7 @@ mod tests {
 
     #[test]
     fn a_volumes_hessian_is_factored_exactly() {
-        let rest = vec![[0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
-        let material = crate::Elastic {
-            youngs_modulus: 100.0,
-            poisson_ratio: 0.3,
-            density: 1.0,
-            mass_damping: 0.0,
-            stiffness_damping: 0.0,
-        };
-        let tets =
-            crate::tetrahedra::Tetrahedra::new(&rest, vec![[0, 1, 2, 3]], &material).expect("tet");
-        let sets: [&dyn ElementSet; 1] = [&tets];
-        let pattern = Pattern::new(&[true; 4], &sets).expect("pattern");
+        let pattern = one_tetrahedron();
         assert!(pattern.sparsified.is_none());
         let mut values = vec![0.0; pattern.value_count()];
         for d in 0..12 {

@@ -37,7 +37,7 @@
 
 use crate::SolidError;
 use crate::elements::{ElementSet, Gradient, Local, NONE, Stencil};
-use crate::tetrahedra::LEAST_FILL;
+use crate::tetrahedra::lumped_shares;
 use nalgebra::{Matrix2, Matrix3x2, Vector2, Vector3};
 
 fn vector(p: [f64; 3]) -> Vector3<f64> {
@@ -117,22 +117,15 @@ impl Membrane {
     /// each triangle that holds material (empty: all of every triangle). The
     /// total is the material's, `areal sum fill_e A_e`; as for a volume
     /// ([`crate::tetrahedra::Tetrahedra::add_mass`]), each triangle spreads
-    /// at least [`LEAST_FILL`] of its own mass before the total is scaled to
+    /// at least [`crate::tetrahedra::LEAST_FILL`] of its own mass before the total is scaled to
     /// that, so no corner of a sliver a burning front leaves is nearly
     /// massless beside its full stiffness (which made the Newton matrix lose
     /// its positive pivots).
     pub(crate) fn add_mass(&self, areal: f64, fill: &[f64], mass: &mut [f64]) {
-        let fill_of = |e: usize| fill.get(e).copied().unwrap_or(1.0);
-        let material: f64 = (0..self.triangles.len())
-            .map(|e| fill_of(e) * self.rest_area[e])
-            .sum();
-        let spread: f64 = (0..self.triangles.len())
-            .map(|e| fill_of(e).max(LEAST_FILL) * self.rest_area[e])
-            .sum();
-        let scale = if spread > 0.0 { material / spread } else { 0.0 };
-        for (e, (t, a)) in self.triangles.iter().zip(&self.rest_area).enumerate() {
+        let shares = lumped_shares(fill, &self.rest_area);
+        for (t, share) in self.triangles.iter().zip(shares) {
             for &k in t {
-                mass[k as usize] += areal * scale * fill_of(e).max(LEAST_FILL) * a / 3.0;
+                mass[k as usize] += areal * share / 3.0;
             }
         }
     }
@@ -412,7 +405,8 @@ mod tests {
         );
         // The corner only the sliver holds: a tenth of a full corner's third,
         // scaled by material / spread = (1 + 1e-6) / 1.1.
-        let expected = areal * 0.5 / 3.0 * LEAST_FILL * (1.0 + 1e-6) / (1.0 + LEAST_FILL);
+        let expected = areal * 0.5 / 3.0 * crate::tetrahedra::LEAST_FILL * (1.0 + 1e-6)
+            / (1.0 + crate::tetrahedra::LEAST_FILL);
         assert!(
             (mass[3] - expected).abs() < 1e-12,
             "{} vs {expected}",

@@ -28,6 +28,25 @@ pub(crate) struct Tetrahedra {
 /// (see [`Tetrahedra::add_mass`]).
 pub(crate) const LEAST_FILL: f64 = 0.1;
 
+/// Each element's share of the material, to spread over its vertices:
+/// `scale max(fill_e, LEAST_FILL) size_e`, with `scale` making the total the
+/// material's, `sum fill_e size_e` (`fill` empty: every element full).
+pub(crate) fn lumped_shares(fill: &[f64], sizes: &[f64]) -> Vec<f64> {
+    let fill_of = |e: usize| fill.get(e).copied().unwrap_or(1.0);
+    let material: f64 = sizes.iter().enumerate().map(|(e, v)| fill_of(e) * v).sum();
+    let spread: f64 = sizes
+        .iter()
+        .enumerate()
+        .map(|(e, v)| fill_of(e).max(LEAST_FILL) * v)
+        .sum();
+    let scale = if spread > 0.0 { material / spread } else { 0.0 };
+    sizes
+        .iter()
+        .enumerate()
+        .map(|(e, v)| scale * fill_of(e).max(LEAST_FILL) * v)
+        .collect()
+}
+
 impl Tetrahedra {
     /// The elements at rest positions `rest`; refuses elements of (nearly) no
     /// or negative volume.
@@ -77,17 +96,10 @@ impl Tetrahedra {
     /// [`LEAST_FILL`] of its own mass before the total is scaled to that, so
     /// no vertex of a sliver of material is left nearly massless.
     pub(crate) fn add_mass(&self, density: f64, fill: &[f64], mass: &mut [f64]) {
-        let fill_of = |e: usize| fill.get(e).copied().unwrap_or(1.0);
-        let material: f64 = (0..self.elements.len())
-            .map(|e| fill_of(e) * self.rest_volume[e])
-            .sum();
-        let spread: f64 = (0..self.elements.len())
-            .map(|e| fill_of(e).max(LEAST_FILL) * self.rest_volume[e])
-            .sum();
-        let scale = if spread > 0.0 { material / spread } else { 0.0 };
-        for (e, (s, v)) in self.elements.iter().zip(&self.rest_volume).enumerate() {
+        let shares = lumped_shares(fill, &self.rest_volume);
+        for (s, share) in self.elements.iter().zip(shares) {
             for &k in s {
-                mass[k as usize] += density * scale * fill_of(e).max(LEAST_FILL) * v / 4.0;
+                mass[k as usize] += density * share / 4.0;
             }
         }
     }
