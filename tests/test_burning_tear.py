@@ -19,10 +19,12 @@ HEIGHT = 0.4  # the sheet's, m
 BOTTOM = 0.9  # its lower edge, m
 
 
-def _held_at_its_corners(burn_edges: bool = True, levels: int = 1) -> tuple[mb.Scene, object]:
+def _held_at_its_corners(
+    burn_edges: bool = True, levels: int = 1, top_lit: float = 0.0
+) -> tuple[mb.Scene, object]:
     """A 0.4 m square sheet standing in a fire scene, held at its four
-    corners; its top and bottom edges (corners and all) are lit at the start
-    and are all that can burn."""
+    corners; its bottom edge (corners and all) is lit at the start and its
+    top edge at ``top_lit`` (s), and they are all that can burn."""
     scene = mb.Scene(lower=(0, 0, 0), upper=(1.0, 1.5, 0.5), resolution=(16, 24, 8))
     sheet = mb.shapes.sheet((0.5, BOTTOM + HEIGHT / 2, 0.25), (HEIGHT, HEIGHT), 0.04, normal="z")
 
@@ -50,22 +52,30 @@ def _held_at_its_corners(burn_edges: bool = True, levels: int = 1) -> tuple[mb.S
         name="paper",
     )
     if burn_edges:
-        for edge in edges:
-            scene.add_ignition(edge, shell=shell)
+        for edge, time in zip(edges, (0.0, top_lit), strict=True):
+            scene.add_ignition(edge, shell=shell, time=time)
     return scene, shell
 
 
-def test_a_sheet_held_at_its_corners_falls_once_its_edges_burn_through():
-    # Figure 1 of the paper: held at its four corners, the sheet falls when
-    # the material joining it to them has burnt away. Its lowest point drops
-    # by more than its height within 1 s (free fall covers 0.4 m in 0.29 s).
-    scene, _ = _held_at_its_corners()
+def test_a_sheet_held_at_its_corners_falls_once_its_top_edge_burns_through():
+    # Figure 1 of the paper: held at its four corners, the sheet burns from
+    # below and hangs from its top corners; when its top edge burns through,
+    # it falls. Its lowest point drops by more than its height within 1 s of
+    # the top edge catching fire (free fall covers 0.4 m in 0.29 s).
+    top_lit = 0.3
+    scene, _ = _held_at_its_corners(top_lit=top_lit)
     sim = mb.Simulation(scene)
     start = sim.solids[0]
     triangles = len(start.surface().faces)
     assert start.vertices()[:, 1].min() == pytest.approx(BOTTOM)
     lowest = BOTTOM
-    while sim.time < 1.0 and lowest > BOTTOM - HEIGHT - 0.05:
+    while sim.time < top_lit:
+        sim.step()
+    # The bottom edge has burnt away; the top corners hold the rest.
+    assert sim.burnt()["burnt_area"] > 0.3 * HEIGHT * 0.07
+    held = sim.solids[0].vertices()[:, 1].min()
+    assert held > BOTTOM - 0.05, held
+    while sim.time < top_lit + 1.0 and lowest > BOTTOM - HEIGHT - 0.05:
         sim.step()
         lowest = sim.solids[0].vertices()[:, 1].min()
     assert lowest < BOTTOM - HEIGHT, (sim.time, lowest)
@@ -84,7 +94,10 @@ def test_a_sheet_held_at_its_corners_falls_once_its_edges_burn_through():
     assert report["mass"] - sheet.mass() == pytest.approx(report["burnt_mass"], rel=1e-9)
     assert report["burnt_mass"] > 0.1 * report["mass"]
     assert report["fuel_made"] == pytest.approx(0.5 * report["burnt_mass"], rel=0.05)
-    assert report["burnt_area"] == pytest.approx(report["burnt_mass"] / (300.0 * 5e-4), rel=1e-6)
+    # Burning thins the sheet before its area goes: the mass lost is more
+    # than the area lost weighed, and less than what is alight weighed.
+    areal = 300.0 * 5e-4
+    assert report["burnt_mass"] > areal * report["burnt_area"]
 
 
 def test_a_sheet_that_does_not_burn_through_stays_held():
@@ -180,9 +193,11 @@ def test_a_bent_shell_in_material_space_rests_in_its_rest_shape():
     # sheet does.
     scene = mb.Scene(lower=(0, 0, 0), upper=(1, 1, 1), resolution=8, gravity=(0, 0, 0))
     arch = mb.shapes.sheet((0.5, 0.7, 0.5), (0.6, 0.4), 0.05, radius=0.3)
-    burn = mb.Burn(ignition_temperature=400.0, heating=4.0, burn_time=0.1)
+    # Only its left end can burn (its own flame would light the rest).
+    left = mb.shapes.box((0, 0, 0), (0.35, 1, 1))
+    burn = mb.Burn(ignition_temperature=400.0, heating=4.0, burn_time=0.1, prescore=left)
     shell = scene.add_shell(arch, spacing=0.05, levels=1, burn=burn, coupling="none")
-    scene.add_ignition(mb.shapes.box((0, 0, 0), (0.35, 1, 1)), shell=shell, time=0.2)
+    scene.add_ignition(left, shell=shell, time=0.2)
     sim = mb.Simulation(scene)
     start = sim.solids[0].vertices().copy()
     # On the cylinder of radius 0.3 about the axis x = 0.5, y = 0.4.

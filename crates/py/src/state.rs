@@ -95,6 +95,14 @@ impl<const D: usize> StateVisitor<D> for DictWriter<'_, D> {
             .set_item(key, PyArray1::from_vec(self.py, std::mem::take(values)))
     }
 
+    fn reals(&mut self, key: &str, values: &mut Vec<f64>) -> PyResult<()> {
+        if self.grid_only {
+            return Ok(());
+        }
+        self.dict
+            .set_item(key, PyArray1::from_vec(self.py, std::mem::take(values)))
+    }
+
     fn numbers(&mut self, key: &str, values: &mut [f64]) -> PyResult<()> {
         if self.grid_only {
             return Ok(());
@@ -199,6 +207,11 @@ impl<const D: usize> StateVisitor<D> for DictReader<'_, '_, D> {
     }
 
     fn signs(&mut self, key: &str, values: &mut Vec<i8>) -> PyResult<()> {
+        *values = flat(&self.item(key)?, key)?;
+        Ok(())
+    }
+
+    fn reals(&mut self, key: &str, values: &mut Vec<f64>) -> PyResult<()> {
         *values = flat(&self.item(key)?, key)?;
         Ok(())
     }

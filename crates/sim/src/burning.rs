@@ -155,6 +155,24 @@ pub fn burnt_fraction(y: f64, burn_time: f64) -> f64 {
     area / 0.75
 }
 
+/// The share of a node's material left as char once its burn has run its
+/// course, until the erosion takes it with the node: a burning sheet in
+/// material space thins as it burns (cellulose leaves a few to a few tens
+/// of percent of its mass as char, depending on how it is heated), and is
+/// never so light that its stiffness outweighs its inertia by more than
+/// five times what it does unburnt.
+pub const CHAR_LEFT: f64 = 0.2;
+
+/// How much a node's material thins, relative to unburnt, as its reaction
+/// coordinate goes from `from` to `to` in a burn lasting `burn_time`:
+/// `(1 - CHAR_LEFT) (burnt_fraction(to) - burnt_fraction(from))`, so the
+/// mass a sheet loses while it burns follows the trapezoid of the authors'
+/// fuel source, and what is left, the char, goes with the erosion at
+/// `Y = burn_time`.
+pub fn thinning(from: f64, to: f64, burn_time: f64) -> f64 {
+    (1.0 - CHAR_LEFT) * (burnt_fraction(to, burn_time) - burnt_fraction(from, burn_time))
+}
+
 /// A burning sheet's nodes (one per vertex), under its law.
 #[derive(Clone, Debug, PartialEq)]
 pub(crate) struct SheetBurning {

@@ -48,6 +48,9 @@ pub trait StateVisitor<const D: usize> {
     /// Signs, one per item of a list.
     fn signs(&mut self, key: &str, values: &mut Vec<i8>) -> Result<(), Self::Error>;
 
+    /// Real numbers, one per item of a list.
+    fn reals(&mut self, key: &str, values: &mut Vec<f64>) -> Result<(), Self::Error>;
+
     /// A fixed number of real numbers.
     fn numbers(&mut self, key: &str, values: &mut [f64]) -> Result<(), Self::Error>;
 
@@ -186,6 +189,7 @@ impl SolidsState {
         for (k, space) in self.sheet_spaces.iter_mut().enumerate() {
             v.bytes(&format!("sheet_mesh_{k}"), &mut space.mesh)?;
             v.numbers(&format!("sheet_fuel_made_{k}"), &mut space.fuel_made)?;
+            v.reals(&format!("sheet_density_{k}"), &mut space.density)?;
         }
         Ok(())
     }

@@ -19,16 +19,24 @@
 //! whose sides are whole multiples of the spacing lies on lattice lines and
 //! cuts none).
 //!
-//! The material the erosion removes becomes the fire's fuel: over each step
-//! each triangle loses `rho_A A (f_now - f_next)`, `f` the fraction of it
-//! where `phi < 0` at the reaction coordinates of the step's start and end,
-//! and a third of that is burnt at each of its corners. This is the mass the
-//! sheet's mechanics lose over the step, forecast at its start: the fuel
-//! made is the yield of the mass that disappears, but for the vertices that
-//! ignite inside a step (measured within 1% in the paper's scenes).
+//! The material thins as it burns: a node's areal density is `rho_A s`,
+//! with `s` falling from 1 by `(1 - CHAR_LEFT) burnt_fraction(Y)`
+//! ([`crate::burning::thinning`]) over the burn, along the trapezoid of the
+//! authors' fuel source, to the char, which the erosion takes. A vertex
+//! refinement makes takes the mean `s` of its edge, so a remesh keeps the
+//! mass (`s` is state, advanced with `Y`). A triangle weighs `rho_A A f s_bar`, `f` the fraction of it where
+//! `phi < 0` and `s_bar` its corners' mean `s`. What it loses over a step,
+//! `rho_A A (f s_bar (now) - f s_bar (next))` at the reaction coordinates
+//! of the step's start and end, becomes the fire's fuel, a third at each of
+//! its corners: gas comes from the burning part of the sheet (`Y` between
+//! 0 and `burn_time`) while it burns, and from the front where it burns
+//! through. This is the mass the sheet's mechanics lose over the step,
+//! forecast at its start: the fuel made is the yield of the mass that
+//! disappears, but for the vertices that ignite inside a step (measured
+//! within 1% in the paper's scenes).
 
 use crate::SceneError;
-use crate::burning::{NodeBurn, SheetBurning};
+use crate::burning::{NodeBurn, SheetBurning, thinning};
 use meltburn_levelset::shapes::SignedDistance;
 use meltburn_mesh::boundary::{is_material, negative_fraction};
 use meltburn_mesh::simplex::simplex_measure;
@@ -51,6 +59,9 @@ pub(crate) struct SheetMaterial {
     depth: f64,
     /// Its mass and area of material at the start.
     pub(crate) initial: [f64; 2],
+    /// Per vertex id, its material's areal density relative to unburnt
+    /// (empty or short: 1).
+    pub(crate) density: Vec<f64>,
     /// Fuel gas made so far, kg.
     pub(crate) fuel_made: f64,
     /// What can burn, for the vertices refinement makes (`None`: all).
@@ -112,6 +123,7 @@ impl SheetMaterial {
             size,
             depth: (SHEET_BAND + 1.0) * spacing,
             initial: [0.0; 2],
+            density: Vec::new(),
             fuel_made: 0.0,
             prescore,
             ambient,
@@ -203,6 +215,34 @@ impl SheetMaterial {
             .sum()
     }
 
+    #[cfg(test)]
+    /// The mass of material at areal density `areal` (kg/m^2, unburnt), kg:
+    /// each triangle's area times the fraction of it where the level set is
+    /// negative times its corners' mean density.
+    pub(crate) fn mass(&self, areal: f64) -> f64 {
+        let phi = self.mesh.phi();
+        self.mesh
+            .elements()
+            .iter()
+            .filter(|s| is_material::<2>(phi, s))
+            .map(|s| {
+                areal
+                    * self.triangle_area(s)
+                    * negative_fraction::<2>(&s.map(|v| value(phi, v)))
+                    * self.mean_density(s, |v| self.density_at(v))
+            })
+            .sum()
+    }
+
+    fn density_at(&self, v: u32) -> f64 {
+        self.density.get(v as usize).copied().unwrap_or(1.0)
+    }
+
+    /// The mean over triangle `s`'s corners of `density`.
+    fn mean_density(&self, s: &[u32; 4], density: impl Fn(u32) -> f64) -> f64 {
+        s[..3].iter().map(|&v| density(v)).sum::<f64>() / 3.0
+    }
+
     fn triangle_area(&self, s: &[u32; 4]) -> f64 {
         let c: [[f64; 2]; 4] = std::array::from_fn(|k| self.mesh.position(s[k.min(2)]));
         simplex_measure::<2>(&c)
@@ -218,14 +258,26 @@ impl SheetMaterial {
 
     /// The mass each vertex's material loses over the next `dt` seconds as
     /// the alight nodes' reaction advances (a third of each triangle's loss
-    /// to each corner), at areal density `areal` (kg/m^2).
+    /// to each corner), at areal density `areal` (kg/m^2, unburnt).
     pub(crate) fn burning_over(&self, burning: &SheetBurning, areal: f64, dt: f64) -> Vec<f64> {
         let burn_time = burning.law.burn_time;
         let phi = self.mesh.phi();
+        let alight = |v: u32| {
+            burning
+                .nodes
+                .get(v as usize)
+                .filter(|node| node.ignited_at.is_some())
+        };
         // (A triangle's fourth slot is unused, whatever it holds.)
-        let later = |v: u32| match burning.nodes.get(v as usize) {
-            Some(node) if node.ignited_at.is_some() => self.phi(v, node.reaction + dt, burn_time),
-            _ => value(phi, v),
+        let later = |v: u32| match alight(v) {
+            Some(node) => self.phi(v, node.reaction + dt, burn_time),
+            None => value(phi, v),
+        };
+        let density_later = |v: u32| match alight(v) {
+            Some(node) => {
+                self.density_at(v) - thinning(node.reaction, node.reaction + dt, burn_time)
+            }
+            None => self.density_at(v),
         };
         let mut out = vec![0.0; self.mesh.vertex_capacity()];
         for s in self.mesh.elements() {
@@ -235,8 +287,9 @@ impl SheetMaterial {
             if !(alight && is_material::<2>(phi, s)) {
                 continue;
             }
-            let now = negative_fraction::<2>(&s.map(|v| value(phi, v)));
-            let next = negative_fraction::<2>(&s.map(later));
+            let now = negative_fraction::<2>(&s.map(|v| value(phi, v)))
+                * self.mean_density(s, |v| self.density_at(v));
+            let next = negative_fraction::<2>(&s.map(later)) * self.mean_density(s, density_later);
             let lost = areal * self.triangle_area(s) * (now - next).max(0.0);
             if lost > 0.0 {
                 for &v in &s[..3] {
@@ -247,7 +300,9 @@ impl SheetMaterial {
         out
     }
 
-    /// Moves the level set to the nodes' reaction coordinates, refines and
+    /// Moves the level set to the nodes' reaction coordinates, after they
+    /// advanced over a step of `dt` seconds (thinning the material as they
+    /// did), refines and
     /// coarsens the mesh toward the new front, gives the vertices it makes
     /// the mean burning state of their edge (a vertex between an alight node
     /// and one that has not ignited is alight, lit as long ago as its
@@ -258,10 +313,12 @@ impl SheetMaterial {
         body: &mut Deformable,
         burning: &mut SheetBurning,
         now: f64,
+        dt: f64,
     ) -> Result<(), SceneError> {
         if burning.nodes.iter().all(|n| n.ignited_at.is_none()) {
             return Ok(());
         }
+        self.thin(burning, dt);
         self.set_phi(burning);
         let (depth, size) = (self.depth, self.size);
         let refine = move |c: &Candidate<2>| {
@@ -279,6 +336,7 @@ impl SheetMaterial {
         let remesh = self.mesh.adapt(&refine, NewValues::Interpolated);
         let capacity = self.mesh.vertex_capacity();
         burning.nodes.resize(capacity, NodeBurn::new(self.ambient));
+        self.density.resize(capacity, 1.0);
         burning.can_burn.resize(capacity, false);
         for &(v, [a, b]) in &remesh.born {
             let (na, nb) = (burning.nodes[a as usize], burning.nodes[b as usize]);
@@ -297,10 +355,12 @@ impl SheetMaterial {
                 ignited_at: alight.then_some(now - reaction),
             };
             burning.can_burn[v as usize] = can_burn;
+            let mean = 0.5 * (self.density_at(a) + self.density_at(b));
+            self.density[v as usize] = mean;
         }
         self.follow_ignitions(burning, &remesh);
         self.set_phi(burning);
-        body.follow_sheet_remesh(&self.mesh, &self.chart, &remesh)
+        body.follow_sheet_remesh(&self.mesh, &self.chart, &remesh, &self.density)
             .map_err(|e| SceneError::SolidSolver(e.to_string()))?;
         // A pin holds material: where that has burnt away, it lets go.
         for v in self.mesh.vertex_ids() {
@@ -335,6 +395,21 @@ impl SheetMaterial {
             .map_err(|e| SceneError::SolidSolver(e.to_string()))
     }
 
+    /// Thins each alight node's material by what its reaction did over the
+    /// last `dt` seconds (from `max(Y - dt, 0)`: a node lit inside the step
+    /// started from nothing).
+    fn thin(&mut self, burning: &SheetBurning, dt: f64) {
+        let burn_time = burning.law.burn_time;
+        self.density.resize(burning.nodes.len(), 1.0);
+        for (density, node) in self.density.iter_mut().zip(&burning.nodes) {
+            if node.ignited_at.is_some() {
+                let y = node.reaction;
+                *density -= thinning((y - dt).max(0.0), y, burn_time);
+            }
+        }
+    }
+
+    /// The level set at the nodes' reaction coordinates.
     fn set_phi(&mut self, burning: &SheetBurning) {
         let burn_time = burning.law.burn_time;
         let ids: Vec<u32> = self.mesh.vertex_ids().collect();
@@ -432,7 +507,7 @@ mod tests {
                 let r = ((x[0] - 0.5).powi(2) + (x[1] - 0.5).powi(2)).sqrt();
                 if r < front { hot } else { ambient }
             });
-            sheet.erode(&mut body, &mut burning, t + dt).unwrap();
+            sheet.erode(&mut body, &mut burning, t + dt, dt).unwrap();
             let now = t + dt;
             if (step + 1) % 100 == 0 {
                 let burnt = area - sheet.area();
@@ -446,9 +521,11 @@ mod tests {
                 let finest =
                     (0..sheet.mesh.elements().len()).any(|e| sheet.mesh.element_level(e) == levels);
                 assert!(finest, "the front is refined to the finest level");
-                // The body follows: its masses are the material's.
+                // The body follows: its masses are the material's, thinned
+                // where it burns.
                 let mass: f64 = body.masses().iter().sum();
-                let expected_mass = paper().areal_density() * sheet.area();
+                let expected_mass = sheet.mass(paper().areal_density());
+                assert!(expected_mass < paper().areal_density() * sheet.area());
                 assert!((mass - expected_mass).abs() < 1e-9 * expected_mass);
             }
         }
@@ -467,8 +544,63 @@ mod tests {
         }
     }
 
+    /// A sheet lit all over at once loses its mass as its reaction runs
+    /// (the authors' trapezoid in `Y`, integrated: `burnt_fraction`), before
+    /// any of its area goes, down to the char; at `Y = burn_time` the char
+    /// and the area go together. The forecasts the fuel is made from add up
+    /// to the mass lost, and the body weighs what is left.
+    #[test]
+    fn a_burning_sheet_thins_as_it_burns_and_its_char_goes_with_it() {
+        use crate::burning::{CHAR_LEFT, burnt_fraction};
+        let ambient = 300.0;
+        let law = BurnLaw {
+            ignition_temperature: 500.0,
+            heating: 50.0,
+            burn_time: 0.2,
+            fuel_yield: 1.0,
+        };
+        let chart = SheetChart::new([0.0; 3], [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]).unwrap();
+        let mut sheet =
+            SheetMaterial::new("sheet", chart, [0.4, 0.4], 0.05, 1, None, ambient).unwrap();
+        let mut body = Deformable::sheet_from_material(&sheet.mesh, &sheet.chart, paper()).unwrap();
+        let areal = paper().areal_density();
+        let (mass, area) = (areal * sheet.area(), sheet.area());
+        let capacity = sheet.mesh.vertex_capacity();
+        let mut burning = SheetBurning::new(law, vec![true; capacity], ambient);
+        for node in &mut burning.nodes {
+            node.ignited_at = Some(0.0);
+        }
+        let dt = 0.01;
+        let mut forecast = 0.0;
+        for step in 0..25 {
+            let t = f64::from(step) * dt;
+            forecast += sheet.burning_over(&burning, areal, dt).iter().sum::<f64>();
+            burning.advance(t, dt, |_| ambient);
+            sheet.erode(&mut body, &mut burning, t + dt, dt).unwrap();
+            let left: f64 = body.masses().iter().sum();
+            let y = t + dt;
+            if y < law.burn_time - 1e-9 {
+                // Thinning alone: every node at the same Y.
+                let expected = mass * (1.0 - (1.0 - CHAR_LEFT) * burnt_fraction(y, law.burn_time));
+                assert!(
+                    (left - expected).abs() < 1e-9 * mass,
+                    "{y}: {left} {expected}"
+                );
+                assert!(
+                    (sheet.area() - area).abs() < 1e-12,
+                    "no area goes before Y_full"
+                );
+                // Every step's loss was forecast.
+                assert!((mass - left - forecast).abs() < 1e-9 * mass);
+            }
+        }
+        assert!(sheet.area() < 1e-12 && body.masses().iter().sum::<f64>() < 1e-12);
+        assert!((forecast - mass).abs() < 1e-9 * mass, "{forecast} {mass}");
+    }
+
     /// What erosion and remeshing do to a moving sheet's momentum: the
-    /// material that burns away takes its own momentum (its lost mass times
+    /// material that burns away (thinning as it chars, then the char where
+    /// the front passes) takes its own momentum (its lost mass times
     /// its velocity, a third at each corner of a triangle, as the masses are
     /// lumped), and the remesh, new vertices at the means of their edges,
     /// changes nothing else. Checked over a burn that erodes a strip of a
@@ -509,6 +641,11 @@ mod tests {
                 *v = motion(*x);
             }
             let rest = sheet.rest_positions();
+            let before = momentum(&body);
+            // What the reaction over the step will take (the forecast the
+            // fire's fuel is made from), on the mesh as it is, at each
+            // vertex's velocity; nothing is lit before the first step.
+            let lost = sheet.burning_over(&burning, paper().areal_density(), dt);
             // Hot air over the strip 0.2 < x < 0.3: it burns through and goes.
             burning.advance(t, dt, |v| {
                 if (0.2..0.3).contains(&rest[v][0]) {
@@ -517,10 +654,6 @@ mod tests {
                     ambient
                 }
             });
-            let before = momentum(&body);
-            // What the level set's move to the new reaction coordinates
-            // takes, on the mesh as it was, at each vertex's velocity.
-            let lost = sheet.burning_over(&burning, paper().areal_density(), 0.0);
             let mass_before: f64 = body.masses().iter().sum();
             let mut gone = [0.0; 3];
             for (m, v) in lost.iter().zip(&body.velocities) {
@@ -528,10 +661,15 @@ mod tests {
                     gone[a] += m * v[a];
                 }
             }
-            sheet.erode(&mut body, &mut burning, t + dt).unwrap();
+            sheet.erode(&mut body, &mut burning, t + dt, dt).unwrap();
             let after = momentum(&body);
             let mass_after: f64 = body.masses().iter().sum();
             lost_total += mass_before - mass_after;
+            if step == 0 {
+                // The strip lights inside the first step: a forecast does not
+                // see what a node burns in the step it ignites.
+                continue;
+            }
             let lost_sum: f64 = lost.iter().sum();
             worst_mass = worst_mass.max((mass_before - mass_after - lost_sum).abs() / mass_before);
             let scale = mass_before * 0.3;
@@ -543,9 +681,9 @@ mod tests {
             lost_total > 0.2 * paper().areal_density() * 0.1 * 0.4,
             "{lost_total}"
         );
-        // Measured: 4.8e-4 of the sheet's mass and momentum at worst in a
+        // Measured: 3.3e-4 of the sheet's mass and momentum at worst in a
         // step (remeshing moves the cut inside a triangle a little: the
-        // clamped level set is not linear in Y), 21% of it burnt.
+        // clamped level set is not linear in Y), 22% of it burnt.
         assert!(
             worst_mass < 1e-3,
             "mass off by {worst_mass:e} of the sheet's"
@@ -609,7 +747,9 @@ mod tests {
             let t = f64::from(step) * 0.01;
             // Hot air everywhere.
             burning.advance(t, 0.01, |_| 2000.0);
-            sheet.erode(&mut body, &mut burning, t + 0.01).unwrap();
+            sheet
+                .erode(&mut body, &mut burning, t + 0.01, 0.01)
+                .unwrap();
         }
         for v in sheet.mesh.vertex_ids() {
             let x = sheet.chart.place(sheet.mesh.position(v));

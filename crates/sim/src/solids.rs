@@ -163,6 +163,9 @@ pub struct SheetSpaceState {
     pub mesh: Vec<u8>,
     /// The fuel gas it has made so far, kg.
     pub fuel_made: [f64; 1],
+    /// Per vertex id, its material's areal density relative to unburnt
+    /// (empty: all unburnt).
+    pub density: Vec<f64>,
 }
 
 /// What the burning sheets have burnt, over the whole run so far.
@@ -701,7 +704,7 @@ impl Solids {
             });
             if let Some(material) = &mut sheet.sheet {
                 material
-                    .erode(&mut sheet.body, burning, t + dt)
+                    .erode(&mut sheet.body, burning, t + dt, dt)
                     .map_err(|e| match e {
                         SceneError::SolidSolver(m) => {
                             SceneError::SolidSolver(format!("solid {:?}: {m}", sheet.name))
@@ -1355,6 +1358,7 @@ impl Solids {
                 .map(|m| SheetSpaceState {
                     mesh: m.mesh.snapshot(),
                     fuel_made: [m.fuel_made],
+                    density: m.density.clone(),
                 })
                 .collect(),
         }
@@ -1517,10 +1521,23 @@ impl Solids {
             let lattice = material.mesh.lattice().clone();
             material.mesh = meltburn_mesh::RedGreenMesh::from_snapshot(lattice, &state.mesh)
                 .map_err(|e| SceneError::invalid(&at, e.to_string()))?;
+            let capacity = material.mesh.vertex_capacity();
+            let thinned = |d: &f64| d.is_finite() && *d > 0.0 && *d <= 1.0;
+            if state.density.len() > capacity || !state.density.iter().all(thinned) {
+                return Err(SceneError::invalid(
+                    &at,
+                    format!(
+                        "needs at most {capacity} material densities, each in (0, 1] \
+                         (relative to unburnt), got {}",
+                        state.density.len()
+                    ),
+                ));
+            }
             material.fuel_made = fuel_made;
+            material.density.clone_from(&state.density);
             sheet
                 .body
-                .rebuild_sheet_on(&material.mesh, &material.chart)
+                .rebuild_sheet_on(&material.mesh, &material.chart, &material.density)
                 .map_err(|e| solid_error(&at, e))?;
             if let Some(burning) = &mut sheet.burning {
                 let capacity = material.mesh.vertex_capacity();

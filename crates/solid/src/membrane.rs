@@ -114,15 +114,21 @@ impl Membrane {
 
     /// Adds the lumped masses of a sheet of areal density `areal` (kg/m^2),
     /// a third of each triangle's to its corners; `fill` is the fraction of
-    /// each triangle that holds material (empty: all of every triangle). The
-    /// total is the material's, `areal sum fill_e A_e`; as for a volume
+    /// each triangle that holds material (empty: all of every triangle) and
+    /// `density` how dense its material is relative to `areal` (empty: 1).
+    /// The total is the material's, `areal sum s_e fill_e A_e`; as for a volume
     /// ([`crate::tetrahedra::Tetrahedra::add_mass`]), each triangle spreads
     /// at least [`crate::tetrahedra::LEAST_FILL`] of its own mass before the total is scaled to
     /// that, so no corner of a sliver a burning front leaves is nearly
     /// massless beside its full stiffness (which made the Newton matrix lose
     /// its positive pivots).
-    pub(crate) fn add_mass(&self, areal: f64, fill: &[f64], mass: &mut [f64]) {
-        let shares = lumped_shares(fill, &self.rest_area);
+    pub(crate) fn add_mass(&self, areal: f64, fill: &[f64], density: &[f64], mass: &mut [f64]) {
+        // A thinned triangle weighs less, and spreads its least share of what
+        // it weighs: the floor is for slivers, not for char.
+        let weights: Vec<f64> = (0..self.rest_area.len())
+            .map(|e| self.rest_area[e] * density.get(e).copied().unwrap_or(1.0))
+            .collect();
+        let shares = lumped_shares(fill, &weights);
         for (t, share) in self.triangles.iter().zip(shares) {
             for &k in t {
                 mass[k as usize] += areal * share / 3.0;
@@ -396,7 +402,7 @@ mod tests {
             Membrane::new(&rest, vec![[0, 1, 2], [1, 3, 2]], (1.0, 1.0), 1e-3, 0.0).unwrap();
         let (areal, fill) = (2.0, [1.0, 1e-6]);
         let mut mass = [0.0; 4];
-        membrane.add_mass(areal, &fill, &mut mass);
+        membrane.add_mass(areal, &fill, &[], &mut mass);
         let total: f64 = mass.iter().sum();
         let material = areal * 0.5 * (1.0 + 1e-6);
         assert!(

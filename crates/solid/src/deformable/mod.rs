@@ -67,6 +67,9 @@ pub struct Deformable {
     /// The fraction of each element that holds material (empty: all of
     /// every element), for the masses.
     fill: Vec<f64>,
+    /// Each element's material density relative to the body's (empty: 1
+    /// everywhere): a burning sheet thins as it chars.
+    density_scale: Vec<f64>,
     /// What the body's contacts gave each collider since they were set.
     reactions: Vec<Reaction>,
     thickness: f64,
@@ -153,6 +156,7 @@ impl Deformable {
             surface_faces,
             colliders: Vec::new(),
             fill: Vec::new(),
+            density_scale: Vec::new(),
             reactions: Vec::new(),
             thickness: 0.0,
             pattern: None,
@@ -250,7 +254,12 @@ impl Deformable {
             Body::Sheet {
                 material, membrane, ..
             } => {
-                membrane.add_mass(material.areal_density(), &self.fill, &mut self.mass);
+                membrane.add_mass(
+                    material.areal_density(),
+                    &self.fill,
+                    &self.density_scale,
+                    &mut self.mass,
+                );
                 self.contact_mass.clone_from(&self.mass);
             }
         }
@@ -297,8 +306,9 @@ impl Deformable {
     }
 
     /// Replaces a sheet's triangles (after its material mesh changed), with
-    /// rest positions `rest` for every vertex id and `fill`, the fraction of
-    /// each triangle holding material, for the masses: the membrane, the
+    /// rest positions `rest` for every vertex id, `fill`, the fraction of
+    /// each triangle holding material, and `density_scale`, its material's
+    /// areal density relative to the cloth's (empty: 1), for the masses: the membrane, the
     /// hinges and the self-collision (if on) are built afresh, every vertex
     /// collides, and vertices no triangle uses carry no mass and stay out of
     /// the solve.
@@ -307,6 +317,7 @@ impl Deformable {
         rest: &[[f64; 3]],
         triangles: Vec<[u32; 3]>,
         fill: Vec<f64>,
+        density_scale: Vec<f64>,
     ) -> Result<(), SolidError> {
         let Body::Sheet {
             material,
@@ -341,6 +352,7 @@ impl Deformable {
         self.surface = (0..rest.len() as u32).map(SurfacePoint::vertex).collect();
         self.surface_faces = membrane.triangles.clone();
         self.fill = fill;
+        self.density_scale = density_scale;
         self.compute_mass(rest);
         self.pattern = None;
         Ok(())
