@@ -171,6 +171,8 @@ def test_its_frames_carry_the_burning_as_vertex_attributes(tmp_path):
         (lambda: mb.Burn(burn_time=float("nan")), ValueError, "burn_time"),
         (lambda: mb.Burn(fuel_yield=0.0), ValueError, "fuel_yield"),
         (lambda: mb.Burn(fuel_yield=1.5), ValueError, "fuel_yield"),
+        (lambda: mb.Burn(char_fraction=0.0), ValueError, "char_fraction"),
+        (lambda: mb.Burn(char_fraction=1.2), ValueError, "char_fraction"),
         (lambda: mb.Burn(ignition_temperature=-10.0), ValueError, "ignition_temperature"),
         (lambda: mb.Burn(prescore="a box"), TypeError, "prescore"),
     ],

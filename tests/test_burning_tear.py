@@ -20,11 +20,12 @@ BOTTOM = 0.9  # its lower edge, m
 
 
 def _held_at_its_corners(
-    burn_edges: bool = True, levels: int = 1, top_lit: float = 0.0
+    burn_edges: bool = True, levels: int = 1, top_lit: float = 0.0, char_fraction: float = 1.0
 ) -> tuple[mb.Scene, object]:
     """A 0.4 m square sheet standing in a fire scene, held at its four
     corners; its bottom edge (corners and all) is lit at the start and its
-    top edge at ``top_lit`` (s), and they are all that can burn."""
+    top edge at ``top_lit`` (s), and they are all that can burn, leaving
+    ``char_fraction`` of their mass until they burn through."""
     scene = mb.Scene(lower=(0, 0, 0), upper=(1.0, 1.5, 0.5), resolution=(16, 24, 8))
     sheet = mb.shapes.sheet((0.5, BOTTOM + HEIGHT / 2, 0.25), (HEIGHT, HEIGHT), 0.04, normal="z")
 
@@ -42,6 +43,7 @@ def _held_at_its_corners(
         burn_time=0.1,
         fuel_yield=0.5,
         prescore=mb.shapes.union(*edges),
+        char_fraction=char_fraction,
     )
     shell = scene.add_shell(
         sheet,
@@ -57,13 +59,14 @@ def _held_at_its_corners(
     return scene, shell
 
 
-def test_a_sheet_held_at_its_corners_falls_once_its_top_edge_burns_through():
+@pytest.mark.parametrize("char_fraction", [1.0, 0.2])
+def test_a_sheet_held_at_its_corners_falls_once_its_top_edge_burns_through(char_fraction):
     # Figure 1 of the paper: held at its four corners, the sheet burns from
     # below and hangs from its top corners; when its top edge burns through,
     # it falls. Its lowest point drops by more than its height within 1 s of
     # the top edge catching fire (free fall covers 0.4 m in 0.29 s).
     top_lit = 0.3
-    scene, _ = _held_at_its_corners(top_lit=top_lit)
+    scene, _ = _held_at_its_corners(top_lit=top_lit, char_fraction=char_fraction)
     sim = mb.Simulation(scene)
     start = sim.solids[0]
     triangles = len(start.surface().faces)
@@ -94,10 +97,15 @@ def test_a_sheet_held_at_its_corners_falls_once_its_top_edge_burns_through():
     assert report["mass"] - sheet.mass() == pytest.approx(report["burnt_mass"], rel=1e-9)
     assert report["burnt_mass"] > 0.1 * report["mass"]
     assert report["fuel_made"] == pytest.approx(0.5 * report["burnt_mass"], rel=0.05)
-    # Burning thins the sheet before its area goes: the mass lost is more
-    # than the area lost weighed, and less than what is alight weighed.
     areal = 300.0 * 5e-4
-    assert report["burnt_mass"] > areal * report["burnt_area"]
+    if char_fraction == 1.0:
+        # The material keeps its mass until it burns through: the mass lost
+        # is the area lost, weighed.
+        assert report["burnt_mass"] == pytest.approx(areal * report["burnt_area"], rel=1e-6)
+    else:
+        # Burning thins the sheet before its area goes: the mass lost is
+        # more than the area lost weighed.
+        assert report["burnt_mass"] > areal * report["burnt_area"]
 
 
 def test_a_sheet_that_does_not_burn_through_stays_held():
@@ -112,12 +120,13 @@ def test_a_sheet_that_does_not_burn_through_stays_held():
 
 
 def test_a_burning_sheet_in_material_space_resumes_exactly():
-    scene, _ = _held_at_its_corners()
+    # Thinning as it burns: the density per vertex is part of the state.
+    scene, _ = _held_at_its_corners(char_fraction=0.2)
     first = mb.Simulation(scene)
     for _ in range(5):
         first.step(1.0 / 96.0)
     state = first.state()
-    second = mb.Simulation(_held_at_its_corners()[0])
+    second = mb.Simulation(_held_at_its_corners(char_fraction=0.2)[0])
     second.set_state(state)
     for sim in (first, second):
         for _ in range(8):

@@ -80,6 +80,18 @@ class Burn:
     gas made per mass of sheet burnt. Only nodes inside ``prescore`` (a
     shape), where given, can burn.
 
+    ``char_fraction`` (in (0, 1]) is the share of its mass the material
+    keeps as char until it burns through, for a sheet meshed in material
+    space (``add_shell(spacing=...)``). At 1, the default and the paper's
+    model, a node keeps its mass until it burns through and its fuel comes
+    out where the sheet erodes. Below 1 the sheet thins as it burns, along
+    the trapezoid in the reaction coordinate of the authors' fuel source,
+    and gives that mass as fuel while it burns (cellulose leaves a few to a
+    few tens of percent as char): flames then rise from the whole burning
+    region. Char much lighter than the air beside it is flung about by the
+    gas (its forces are one step behind the fluid); a sheet held in a strong
+    fire, such as the falling sheet of Figure 1, keeps the default.
+
     The air's temperature at a node is that of the hottest heat region
     holding it (``Scene.add_heat``: a hot shape lights what it touches),
     else the gas's or the fire's there, else the ambient temperature.
@@ -90,6 +102,7 @@ class Burn:
     burn_time: float = 1.5
     fuel_yield: float = 1.0
     prescore: Shape | None = None
+    char_fraction: float = 1.0
 
     def __post_init__(self) -> None:
         from .shapes import Shape  # shapes build on this module's Surface
@@ -100,7 +113,13 @@ class Burn:
             )
         numbers = {
             name: finite(f"Burn {name}", getattr(self, name))
-            for name in ("ignition_temperature", "heating", "burn_time", "fuel_yield")
+            for name in (
+                "ignition_temperature",
+                "heating",
+                "burn_time",
+                "fuel_yield",
+                "char_fraction",
+            )
         }
         for name, value in numbers.items():
             if isinstance(getattr(self, name), bool):
@@ -114,6 +133,7 @@ class Burn:
             "heating": self.heating,
             "burn_time": self.burn_time,
             "fuel_yield": self.fuel_yield,
+            "char_fraction": self.char_fraction,
             "prescore": None if self.prescore is None else self.prescore.spec(meshes),
         }
 

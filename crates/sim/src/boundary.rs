@@ -97,19 +97,18 @@ impl<'a> Coverage<'a> {
     /// from `before` to `after`: it closes the faces whose segment between
     /// cell centres its triangles cross at the end of the step, and those
     /// faces take the motion of the sheet's material where they cross it.
-    /// Coupled two ways with `(mass per area, velocity per vertex)`, it is
-    /// in the coupled solve a layer of the faces' cell of fluid carrying its
-    /// mass (`crate::coupling`).
+    /// Coupled two ways (`coupled`), it is in the coupled solve a layer of
+    /// the faces' cell of fluid carrying its mass (`crate::coupling`).
     pub(crate) fn add_sheet(
         &mut self,
         triangles: &[[u32; 3]],
         before: &[[f64; 3]],
         after: &[[f64; 3]],
         dt: f64,
-        coupled: Option<(f64, &[[f64; 3]])>,
+        coupled: Option<SheetInertia<'_>>,
     ) {
         let at = |points: &[[f64; 3]], v: u32| points.get(v as usize).copied();
-        for t in triangles {
+        for (e, t) in triangles.iter().enumerate() {
             let (Some(a), Some(b)) = (
                 t.map(|v| at(after, v))
                     .into_iter()
@@ -124,13 +123,15 @@ impl<'a> Coverage<'a> {
             self.sheet_motion.push(std::array::from_fn(|c| {
                 (Vector3::from(a[c]) - Vector3::from(b[c])) / dt
             }));
-            self.sheet_coupling.push(coupled.map(|(mass, velocity)| {
+            self.sheet_coupling.push(coupled.as_ref().map(|inertia| {
                 let v = |c: usize| {
-                    velocity
+                    inertia
+                        .velocity
                         .get(t[c] as usize)
                         .map_or(Vector3::zeros(), |v| Vector3::from(*v))
                 };
-                (mass, [v(0), v(1), v(2)])
+                let share = inertia.shares.get(e).copied().unwrap_or(1.0);
+                (inertia.areal_density * share, [v(0), v(1), v(2)])
             }));
         }
     }
@@ -524,6 +525,20 @@ fn on_grid<T, const D: usize>(grid: &Grid<D>, faces: [Array<T, 3>; 3]) -> Option
     faces.try_into().ok()
 }
 
+/// What a sheet coupled two ways brings to the coupled solve
+/// ([`Coverage::add_sheet`]).
+pub(crate) struct SheetInertia<'a> {
+    /// Its cloth's mass per area, kg/m^2.
+    pub(crate) areal_density: f64,
+    /// Each triangle's share of that mass (empty: every triangle whole): a
+    /// burning triangle thinned to a share of its mass is as light here as
+    /// in its own step, or the fluid's force, sized to move the whole,
+    /// throws the char about.
+    pub(crate) shares: &'a [f64],
+    /// Its velocity per vertex, m/s.
+    pub(crate) velocity: &'a [[f64; 3]],
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -587,7 +602,8 @@ mod tests {
     /// A square sheet across the middle of a box, moving up at 0.5 m/s:
     /// every y face whose segment it crosses is closed, at the sheet's
     /// velocity, and, coupled two ways, carries the layer of fluid and
-    /// sheet, `rho + sigma / dx`, at the velocity it is given.
+    /// sheet, `rho + s sigma / dx`, at the velocity it is given (`s` the
+    /// share of its mass burning has left it).
     #[test]
     fn a_sheet_closes_the_faces_it_crosses_at_its_velocity() {
         let grid = Grid::new([0.0; 3], [1.0; 3], [10; 3]).unwrap();
@@ -605,7 +621,11 @@ mod tests {
             &before,
             &after,
             0.01,
-            Some((0.15, &coupled)),
+            Some(SheetInertia {
+                areal_density: 0.15,
+                shares: &[0.2, 0.2],
+                velocity: &coupled,
+            }),
         );
         let moving = coverage
             .into_moving_solids(&grid, [0.0, -9.81, 0.0], 1.2)
@@ -617,7 +637,8 @@ mod tests {
                 // Between the centres at y = 0.45 and 0.55.
                 assert!(sheets.closed[1][[i, 5, k]]);
                 assert!((moving.velocity.component(1)[[i, 5, k]] - 0.5).abs() < 1e-6);
-                assert!((coupled.density[1][[i, 5, k]] - (1.2 + 0.15 / 0.1)).abs() < 1e-5);
+                // Thinned to a fifth by burning, a fifth as heavy.
+                assert!((coupled.density[1][[i, 5, k]] - (1.2 + 0.2 * 0.15 / 0.1)).abs() < 1e-5);
                 assert!((coupled.velocity.component(1)[[i, 5, k]] - 0.4).abs() < 1e-6);
                 assert!(!sheets.closed[1][[i, 4, k]] && !sheets.closed[1][[i, 6, k]]);
             }

@@ -33,6 +33,11 @@ pub struct BurnLaw {
     pub burn_time: f64,
     /// The mass of fuel gas made per mass of sheet burnt, in (0, 1].
     pub fuel_yield: f64,
+    /// The share of a node's mass left as char once its burn has run its
+    /// course, in (0, 1], until the erosion takes it with the node
+    /// ([`BurnLaw::thinning`]). 1: the material keeps its mass until it
+    /// burns through, as in the paper.
+    pub char_fraction: f64,
 }
 
 /// One node's burning.
@@ -62,7 +67,8 @@ impl BurnLaw {
     /// `shells[0].burn`; empty for the law alone), checked against the
     /// scene's `ambient` temperature, K: an ignition temperature above it
     /// (else the sheet would be on fire before anything lit it), a positive
-    /// heating rate and burn time, and a fuel yield in (0, 1].
+    /// heating rate and burn time, and a fuel yield and a char fraction in
+    /// (0, 1].
     pub fn parse(at: &str, spec: &BurnSpec, ambient: f64) -> Result<Self, SceneError> {
         let path = |name: &str| options::path(at, name);
         let positive = |name: &str, value: f64, unit: &str| {
@@ -89,20 +95,32 @@ impl BurnLaw {
         }
         let heating = positive("heating", spec.heating, "1/s")?;
         let burn_time = positive("burn_time", spec.burn_time, "seconds")?;
-        let fuel_yield = spec.fuel_yield;
-        if !(fuel_yield.is_finite() && fuel_yield > 0.0 && fuel_yield <= 1.0) {
-            return Err(SceneError::invalid(
-                path("fuel_yield"),
-                format!(
-                    "must be in (0, 1], the fuel made per mass of sheet burnt, got {fuel_yield}"
-                ),
-            ));
-        }
+        let fraction = |name: &str, value: f64, meaning: &str| {
+            if value.is_finite() && value > 0.0 && value <= 1.0 {
+                Ok(value)
+            } else {
+                Err(SceneError::invalid(
+                    path(name),
+                    format!("must be in (0, 1], {meaning}, got {value}"),
+                ))
+            }
+        };
+        let fuel_yield = fraction(
+            "fuel_yield",
+            spec.fuel_yield,
+            "the fuel made per mass of sheet burnt",
+        )?;
+        let char_fraction = fraction(
+            "char_fraction",
+            spec.char_fraction,
+            "the share of its mass a burnt node keeps as char until it burns through",
+        )?;
         Ok(Self {
             ignition_temperature,
             heating,
             burn_time,
             fuel_yield,
+            char_fraction,
         })
     }
 
@@ -131,6 +149,18 @@ impl BurnLaw {
         }
     }
 
+    /// How much a node's material thins, relative to unburnt, as its
+    /// reaction coordinate goes from `from` to `to`: `(1 - char_fraction)
+    /// (burnt_fraction(to) - burnt_fraction(from))`, so the mass a sheet
+    /// in material space loses while it burns follows the trapezoid of the
+    /// authors' fuel source (cellulose leaves a few to a few tens of percent
+    /// of its mass as char, depending on how it is heated), and what is
+    /// left, the char, goes with the erosion at `Y = burn_time`.
+    pub fn thinning(&self, from: f64, to: f64) -> f64 {
+        (1.0 - self.char_fraction)
+            * (burnt_fraction(to, self.burn_time) - burnt_fraction(from, self.burn_time))
+    }
+
     /// Whether the material at `node` is gone: `phi = Y - burn_time > 0`.
     pub fn burnt(&self, node: &NodeBurn) -> bool {
         node.reaction > self.burn_time
@@ -153,24 +183,6 @@ pub fn burnt_fraction(y: f64, burn_time: f64) -> f64 {
         0.75 - 2.0 * (1.0 - x) * (1.0 - x)
     };
     area / 0.75
-}
-
-/// The share of a node's material left as char once its burn has run its
-/// course, until the erosion takes it with the node: a burning sheet in
-/// material space thins as it burns (cellulose leaves a few to a few tens
-/// of percent of its mass as char, depending on how it is heated), and is
-/// never so light that its stiffness outweighs its inertia by more than
-/// five times what it does unburnt.
-pub const CHAR_LEFT: f64 = 0.2;
-
-/// How much a node's material thins, relative to unburnt, as its reaction
-/// coordinate goes from `from` to `to` in a burn lasting `burn_time`:
-/// `(1 - CHAR_LEFT) (burnt_fraction(to) - burnt_fraction(from))`, so the
-/// mass a sheet loses while it burns follows the trapezoid of the authors'
-/// fuel source, and what is left, the char, goes with the erosion at
-/// `Y = burn_time`.
-pub fn thinning(from: f64, to: f64, burn_time: f64) -> f64 {
-    (1.0 - CHAR_LEFT) * (burnt_fraction(to, burn_time) - burnt_fraction(from, burn_time))
 }
 
 /// A burning sheet's nodes (one per vertex), under its law.
@@ -298,6 +310,7 @@ mod tests {
             heating: 2.0,
             burn_time: 1.5,
             fuel_yield: 1.0,
+            char_fraction: 1.0,
         }
     }
 
@@ -392,6 +405,7 @@ mod tests {
             heating: 2.0,
             burn_time: 1.5,
             fuel_yield: 0.5,
+            char_fraction: 0.2,
             prescore: None,
             ignitions: Vec::new(),
         };
@@ -431,6 +445,20 @@ mod tests {
                     ..good.clone()
                 },
                 "fuel_yield",
+            ),
+            (
+                BurnSpec {
+                    char_fraction: 0.0,
+                    ..good.clone()
+                },
+                "char_fraction",
+            ),
+            (
+                BurnSpec {
+                    char_fraction: f64::INFINITY,
+                    ..good.clone()
+                },
+                "char_fraction",
             ),
         ];
         for (spec, name) in cases {

@@ -19,24 +19,26 @@
 //! whose sides are whole multiples of the spacing lies on lattice lines and
 //! cuts none).
 //!
-//! The material thins as it burns: a node's areal density is `rho_A s`,
-//! with `s` falling from 1 by `(1 - CHAR_LEFT) burnt_fraction(Y)`
-//! ([`crate::burning::thinning`]) over the burn, along the trapezoid of the
-//! authors' fuel source, to the char, which the erosion takes. A vertex
-//! refinement makes takes the mean `s` of its edge, so a remesh keeps the
-//! mass (`s` is state, advanced with `Y`). A triangle weighs `rho_A A f s_bar`, `f` the fraction of it where
-//! `phi < 0` and `s_bar` its corners' mean `s`. What it loses over a step,
-//! `rho_A A (f s_bar (now) - f s_bar (next))` at the reaction coordinates
-//! of the step's start and end, becomes the fire's fuel, a third at each of
-//! its corners: gas comes from the burning part of the sheet (`Y` between
-//! 0 and `burn_time`) while it burns, and from the front where it burns
-//! through. This is the mass the sheet's mechanics lose over the step,
-//! forecast at its start: the fuel made is the yield of the mass that
-//! disappears, but for the vertices that ignite inside a step (measured
-//! within 1% in the paper's scenes).
+//! The material may thin as it burns: a node's areal density is `rho_A s`,
+//! with `s` falling from 1 by `(1 - char_fraction) burnt_fraction(Y)`
+//! ([`crate::burning::BurnLaw::thinning`]) over the burn, along the
+//! trapezoid of the authors' fuel source, to the char, which the erosion
+//! takes (`char_fraction = 1`, the default and the paper's model: the
+//! material keeps its mass until it burns through). A vertex refinement
+//! makes takes the mean `s` of its edge, so a remesh keeps the mass (`s` is
+//! state, advanced with `Y`). A triangle weighs `rho_A A f s_bar`, `f` the
+//! fraction of it where `phi < 0` and `s_bar` its corners' mean `s`, and is
+//! as much less stiff. What it loses over a step, `rho_A A (f s_bar (now) -
+//! f s_bar (next))` at the reaction coordinates of the step's start and
+//! end, becomes the fire's fuel, a third at each of its corners: gas comes
+//! from the burning part of the sheet (`Y` between 0 and `burn_time`) while
+//! it thins, and from the front where it burns through. This is the mass
+//! the sheet's mechanics lose over the step, forecast at its start: the
+//! fuel made is the yield of the mass that disappears, but for the vertices
+//! that ignite inside a step.
 
 use crate::SceneError;
-use crate::burning::{NodeBurn, SheetBurning, thinning};
+use crate::burning::{NodeBurn, SheetBurning};
 use meltburn_levelset::shapes::SignedDistance;
 use meltburn_mesh::boundary::{is_material, negative_fraction};
 use meltburn_mesh::simplex::simplex_measure;
@@ -275,7 +277,7 @@ impl SheetMaterial {
         };
         let density_later = |v: u32| match alight(v) {
             Some(node) => {
-                self.density_at(v) - thinning(node.reaction, node.reaction + dt, burn_time)
+                self.density_at(v) - burning.law.thinning(node.reaction, node.reaction + dt)
             }
             None => self.density_at(v),
         };
@@ -399,12 +401,11 @@ impl SheetMaterial {
     /// last `dt` seconds (from `max(Y - dt, 0)`: a node lit inside the step
     /// started from nothing).
     fn thin(&mut self, burning: &SheetBurning, dt: f64) {
-        let burn_time = burning.law.burn_time;
         self.density.resize(burning.nodes.len(), 1.0);
         for (density, node) in self.density.iter_mut().zip(&burning.nodes) {
             if node.ignited_at.is_some() {
                 let y = node.reaction;
-                *density -= thinning((y - dt).max(0.0), y, burn_time);
+                *density -= burning.law.thinning((y - dt).max(0.0), y);
             }
         }
     }
@@ -485,6 +486,7 @@ mod tests {
             heating: 50.0,
             burn_time: 0.2,
             fuel_yield: 1.0,
+            char_fraction: 0.2,
         };
         let chart = SheetChart::new([0.0; 3], [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]).unwrap();
         let levels = 2;
@@ -544,20 +546,22 @@ mod tests {
         }
     }
 
-    /// A sheet lit all over at once loses its mass as its reaction runs
-    /// (the authors' trapezoid in `Y`, integrated: `burnt_fraction`), before
-    /// any of its area goes, down to the char; at `Y = burn_time` the char
-    /// and the area go together. The forecasts the fuel is made from add up
+    /// A sheet lit all over at once, of a material that keeps a fifth of
+    /// its mass as char, loses its mass as its reaction runs (the authors'
+    /// trapezoid in `Y`, integrated: `burnt_fraction`), before any of its
+    /// area goes, down to the char; at `Y = burn_time` the char and the
+    /// area go together. The forecasts the fuel is made from add up
     /// to the mass lost, and the body weighs what is left.
     #[test]
     fn a_burning_sheet_thins_as_it_burns_and_its_char_goes_with_it() {
-        use crate::burning::{CHAR_LEFT, burnt_fraction};
+        use crate::burning::burnt_fraction;
         let ambient = 300.0;
         let law = BurnLaw {
             ignition_temperature: 500.0,
             heating: 50.0,
             burn_time: 0.2,
             fuel_yield: 1.0,
+            char_fraction: 0.2,
         };
         let chart = SheetChart::new([0.0; 3], [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]).unwrap();
         let mut sheet =
@@ -581,7 +585,8 @@ mod tests {
             let y = t + dt;
             if y < law.burn_time - 1e-9 {
                 // Thinning alone: every node at the same Y.
-                let expected = mass * (1.0 - (1.0 - CHAR_LEFT) * burnt_fraction(y, law.burn_time));
+                let expected =
+                    mass * (1.0 - (1.0 - law.char_fraction) * burnt_fraction(y, law.burn_time));
                 assert!(
                     (left - expected).abs() < 1e-9 * mass,
                     "{y}: {left} {expected}"
@@ -599,8 +604,8 @@ mod tests {
     }
 
     /// What erosion and remeshing do to a moving sheet's momentum: the
-    /// material that burns away (thinning as it chars, then the char where
-    /// the front passes) takes its own momentum (its lost mass times
+    /// material that burns away (thinning as it chars, down to a fifth of
+    /// its mass, then the char where the front passes) takes its own momentum (its lost mass times
     /// its velocity, a third at each corner of a triangle, as the masses are
     /// lumped), and the remesh, new vertices at the means of their edges,
     /// changes nothing else. Checked over a burn that erodes a strip of a
@@ -613,6 +618,7 @@ mod tests {
             heating: 50.0,
             burn_time: 0.1,
             fuel_yield: 1.0,
+            char_fraction: 0.2,
         };
         let chart = SheetChart::new([0.0; 3], [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]).unwrap();
         let mut sheet =
@@ -725,6 +731,7 @@ mod tests {
             heating: 50.0,
             burn_time: 0.05,
             fuel_yield: 1.0,
+            char_fraction: 1.0,
         };
         let chart = SheetChart::new([0.0; 3], [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]).unwrap();
         // Only the left part, x < 0.33 (off the lattice lines), can burn.

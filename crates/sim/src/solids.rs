@@ -11,7 +11,7 @@
 //! Newton's third law, and its next step carries the change: a staggered
 //! coupling, one step behind, like the fluid's forces on the solids.
 
-use crate::boundary::{Coverage, RigidCoupling};
+use crate::boundary::{Coverage, RigidCoupling, SheetInertia};
 use crate::burning::{BurnLaw, SheetBurning};
 use crate::coupling::{self, Coupling, FluidForces};
 use crate::melting::{self, Heat, MeltLaw, MeltReport, Melting, Released, RigidMelting};
@@ -1096,7 +1096,11 @@ impl Solids {
                 before,
                 &sheet.body.positions,
                 dt,
-                coupled.as_deref().map(|c| (sheet.density, c)),
+                coupled.as_deref().map(|velocity| SheetInertia {
+                    areal_density: sheet.density,
+                    shares: sheet.body.density_scale(),
+                    velocity,
+                }),
             );
         }
         coverage.into_moving_solids(grid, self.gravity, fluid_density)

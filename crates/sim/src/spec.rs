@@ -132,6 +132,10 @@ pub struct BurnSpec {
     pub burn_time: f64,
     /// Fuel gas made per mass of sheet burnt, in (0, 1].
     pub fuel_yield: f64,
+    /// The share of its mass a burnt node keeps as char until it burns
+    /// through, in (0, 1] (1: none is lost before).
+    #[serde(default = "whole")]
+    pub char_fraction: f64,
     /// Only nodes inside this shape can burn (`None`: all of them).
     #[serde(default)]
     pub prescore: Option<ShapeSpec>,
@@ -394,6 +398,10 @@ pub struct LiquidSpec {
 
 fn on() -> bool {
     true
+}
+
+fn whole() -> f64 {
+    1.0
 }
 
 /// A region kept full of liquid.

@@ -96,13 +96,18 @@ fn angle_and_gradient(h: &[u32; 4], x: &[[f64; 3]]) -> (f64, [Vector3<f64>; 4]) 
 impl Hinges {
     /// The hinges of `triangles` (consistently oriented) at rest positions
     /// `rest`, with flexural rigidity `rigidity` (N m); `areas` are the rest
-    /// triangle areas.
+    /// triangle areas and `thickness` the fraction of the cloth's thickness
+    /// each keeps (empty: all whole), which scales a hinge by the mean of its
+    /// two triangles' as [`crate::membrane::Membrane::thin`] scales the
+    /// stretching.
     pub(crate) fn new(
         rest: &[[f64; 3]],
         triangles: &[[u32; 3]],
         areas: &[f64],
+        thickness: &[f64],
         rigidity: f64,
     ) -> Self {
+        let kept = |t: usize| thickness.get(t).copied().unwrap_or(1.0);
         let mut by_edge: HashMap<(u32, u32), (usize, u32)> = HashMap::new();
         let mut hinges = Vec::new();
         let mut stiffness = Vec::new();
@@ -120,7 +125,10 @@ impl Hinges {
                             .map(|d| (rest[b as usize][d] - rest[a as usize][d]).powi(2))
                             .sum::<f64>();
                         hinges.push(hinge);
-                        stiffness.push(0.5 * rigidity * e2 / (areas[t] + areas[other]));
+                        stiffness.push(
+                            0.25 * (kept(t) + kept(other)) * rigidity * e2
+                                / (areas[t] + areas[other]),
+                        );
                         rest_angle.push(angle_and_gradient(&hinge, rest).0);
                     }
                     None => {
@@ -234,7 +242,7 @@ mod tests {
             .map(|_| a * a * 3f64.sqrt() / 4.0)
             .collect();
         let rigidity = 2.0e-3;
-        let hinges = Hinges::new(&rest, &triangles, &areas, rigidity);
+        let hinges = Hinges::new(&rest, &triangles, &areas, &[], rigidity);
         let radius = 0.25;
         let bent: Vec<[f64; 3]> = rest
             .iter()
@@ -278,7 +286,7 @@ mod tests {
                 0.5 * (b - a).cross(&(c - a)).norm()
             })
             .collect();
-        let hinges = Hinges::new(&rest, &triangles, &areas, 1e-3);
+        let hinges = Hinges::new(&rest, &triangles, &areas, &[], 1e-3);
         let bent: Vec<[f64; 3]> = rest
             .iter()
             .map(|p| [p[0], 0.3 * (7.0 * p[0]).sin() * p[2], p[2]])

@@ -801,7 +801,7 @@ mod tests {
             }
         }
         let membrane = Membrane::new(&rest, triangles, (1.9e6, 1.6e6), 5e-4, 0.01).expect("sheet");
-        let hinges = Hinges::new(&rest, &membrane.triangles, &membrane.rest_area, 5.7e-5);
+        let hinges = Hinges::new(&rest, &membrane.triangles, &membrane.rest_area, &[], 5.7e-5);
         let x = rest
             .iter()
             .map(|p| {

@@ -58,6 +58,10 @@ pub(crate) struct Membrane {
     pub(crate) triangles: Vec<[u32; 3]>,
     rest_inverse: Vec<Matrix2<f64>>,
     pub(crate) rest_area: Vec<f64>,
+    /// Each triangle's rest area times the fraction of the cloth's thickness
+    /// its material keeps (see [`Membrane::thin`]): what its energy is
+    /// integrated over.
+    stiff_area: Vec<f64>,
 }
 
 /// The rest edge matrix of triangle `t` in a frame of its own plane, and its area.
@@ -109,7 +113,19 @@ impl Membrane {
                 .map(|f| f.0.try_inverse().unwrap_or_else(Matrix2::zeros))
                 .collect(),
             rest_area: frames.iter().map(|f| f.1).collect(),
+            stiff_area: frames.iter().map(|f| f.1).collect(),
         })
+    }
+
+    /// Thins each triangle to `thickness[e]` of the cloth's thickness (empty:
+    /// all whole): a burning sheet's char stretches as easily as it weighs
+    /// little, `mu h s`, `lambda h s`, so its stiffness keeps the proportion
+    /// to its mass the whole cloth has, and with it how well the implicit
+    /// step's Newton matrix is conditioned.
+    pub(crate) fn thin(&mut self, thickness: &[f64]) {
+        for (e, (stiff, rest)) in self.stiff_area.iter_mut().zip(&self.rest_area).enumerate() {
+            *stiff = rest * thickness.get(e).copied().unwrap_or(1.0);
+        }
     }
 
     /// Adds the lumped masses of a sheet of areal density `areal` (kg/m^2),
@@ -256,7 +272,7 @@ impl ElementSet for Membrane {
         let relaxation = self.relaxation(&self.deformation(e, x));
         let full = self.full_energy(&relaxation.strain);
         let relaxed = relaxation.energy(full, self.modulus);
-        self.rest_area[e] * (relaxed + self.compression * (full - relaxed))
+        self.stiff_area[e] * (relaxed + self.compression * (full - relaxed))
     }
 
     fn gradient(&self, e: usize, x: &[[f64; 3]]) -> Gradient {
@@ -284,7 +300,7 @@ impl Membrane {
     fn gradient_at(&self, e: usize, f: &Matrix3x2<f64>, relaxation: &Relaxation) -> Gradient {
         let relaxed = relaxation.stress(self.modulus);
         let stress = relaxed + self.compression * (relaxation.stress - relaxed);
-        let h = self.rest_area[e] * f * stress * self.rest_inverse[e].transpose();
+        let h = self.stiff_area[e] * f * stress * self.rest_inverse[e].transpose();
         let mut g = [[0.0; 3]; 4];
         for a in 0..3 {
             for k in 1..3 {
@@ -340,7 +356,7 @@ impl Membrane {
         let gg: [[f64; 3]; 3] = std::array::from_fn(|j| std::array::from_fn(|i| g[j].dot(&g[i])));
         let gsg: [[f64; 3]; 3] =
             std::array::from_fn(|j| std::array::from_fn(|i| g[j].dot(&(geometric * g[i]))));
-        let full = self.rest_area[e] * full_weight;
+        let full = self.stiff_area[e] * full_weight;
         let (mu, lambda) = (self.mu * full, self.lambda * full);
         let mut k = [[0.0; 12]; 12];
         for j in 0..3 {
@@ -359,7 +375,7 @@ impl Membrane {
         }
         if let Regime::Wrinkled { e1, gap, u, v } = relaxation.regime {
             // W_r = Y (c1 - 1)^2 / 8: phi' = Y e1 / 2, phi'' = Y / 4.
-            let relaxed = self.rest_area[e] * relaxed_weight;
+            let relaxed = self.stiff_area[e] * relaxed_weight;
             let (slope, curvature) = (0.5 * self.modulus * e1, 0.25 * self.modulus);
             let (ug, vg) = (g.map(|gi| u.dot(&gi)), g.map(|gi| v.dot(&gi)));
             let (uf, vf) = (rows.map(|fa| u.dot(&fa)), rows.map(|fa| v.dot(&fa)));
@@ -418,6 +434,37 @@ mod tests {
             "{} vs {expected}",
             mass[3]
         );
+    }
+
+    /// A triangle thinned to a fifth of the cloth weighs a fifth as much
+    /// and takes a fifth of the stretching energy, force and Hessian at any
+    /// deformation: char keeps the whole cloth's ratio of stiffness to mass.
+    #[test]
+    fn a_thinned_triangle_is_as_much_less_stiff_as_it_is_lighter() {
+        let rest = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
+        let whole = Membrane::new(&rest, vec![[0, 1, 2]], (2.0, 1.0), 1e-3, 0.1).unwrap();
+        let mut thin = whole.clone();
+        thin.thin(&[0.2]);
+        let (mut m_whole, mut m_thin) = ([0.0; 3], [0.0; 3]);
+        whole.add_mass(1.0, &[], &[], &mut m_whole);
+        thin.add_mass(1.0, &[], &[0.2], &mut m_thin);
+        // Stretched along x, compressed along y: taut and wrinkled parts.
+        let x = [[0.0, 0.0, 0.0], [1.3, 0.1, 0.0], [0.05, 0.8, 0.2]];
+        assert!(whole.energy(0, &x) > 0.0);
+        assert!((thin.energy(0, &x) - 0.2 * whole.energy(0, &x)).abs() < 1e-15);
+        let (g_whole, k_whole) = whole.gradient_and_hessian(0, &x, true);
+        let (g_thin, k_thin) = thin.gradient_and_hessian(0, &x, true);
+        for v in 0..3 {
+            assert!((m_thin[v] - 0.2 * m_whole[v]).abs() < 1e-15);
+            for a in 0..3 {
+                assert!((g_thin[v][a] - 0.2 * g_whole[v][a]).abs() < 1e-15);
+            }
+        }
+        for (r_thin, r_whole) in k_thin.iter().zip(&k_whole) {
+            for (t, w) in r_thin.iter().zip(r_whole) {
+                assert!((t - 0.2 * w).abs() < 1e-12 * (1.0 + w.abs()));
+            }
+        }
     }
 
     /// The closed-form eigenpairs satisfy `m u = l u` for diagonal,

@@ -39,7 +39,7 @@ enum Body {
     },
     Sheet {
         material: Cloth,
-        membrane: Membrane,
+        membrane: Box<Membrane>,
         hinges: Hinges,
         /// `None`: the sheet passes through itself.
         self_collision: Option<SelfCollision>,
@@ -211,6 +211,7 @@ impl Deformable {
             &rest,
             &membrane.triangles,
             &membrane.rest_area,
+            &[],
             material.rigidity(),
         );
         let self_collision = Some(SelfCollision::new(&membrane.triangles));
@@ -220,7 +221,7 @@ impl Deformable {
             rest,
             Body::Sheet {
                 material,
-                membrane,
+                membrane: Box::new(membrane),
                 hinges,
                 self_collision,
             },
@@ -308,7 +309,9 @@ impl Deformable {
     /// Replaces a sheet's triangles (after its material mesh changed), with
     /// rest positions `rest` for every vertex id, `fill`, the fraction of
     /// each triangle holding material, and `density_scale`, its material's
-    /// areal density relative to the cloth's (empty: 1), for the masses: the membrane, the
+    /// areal density relative to the cloth's (empty: 1), for the masses and
+    /// the stiffness (a thinned triangle is as much less stiff as it is
+    /// lighter, [`Membrane::thin`]): the membrane, the
     /// hinges and the self-collision (if on) are built afresh, every vertex
     /// collides, and vertices no triangle uses carry no mass and stay out of
     /// the solve.
@@ -333,17 +336,19 @@ impl Deformable {
             });
         };
         check_indices(&triangles, rest.len())?;
-        *membrane = Membrane::new(
+        **membrane = Membrane::new(
             rest,
             triangles,
             material.lame(),
             material.thickness,
             material.compression,
         )?;
+        membrane.thin(&density_scale);
         *hinges = Hinges::new(
             rest,
             &membrane.triangles,
             &membrane.rest_area,
+            &density_scale,
             material.rigidity(),
         );
         if self_collision.is_some() {
@@ -504,6 +509,12 @@ impl Deformable {
         &self.fill
     }
 
+    /// How dense each triangle of a sheet is relative to the cloth, in
+    /// their order (empty: every one as the cloth; a burning sheet thins).
+    pub fn density_scale(&self) -> &[f64] {
+        &self.density_scale
+    }
+
     /// Lumped vertex masses, kg.
     pub fn masses(&self) -> &[f64] {
         &self.mass
@@ -606,7 +617,7 @@ impl Deformable {
             Body::Volume { tetrahedra, .. } => vec![tetrahedra],
             Body::Sheet {
                 membrane, hinges, ..
-            } => vec![membrane, hinges],
+            } => vec![membrane.as_ref(), hinges],
         }
     }
 
