@@ -457,6 +457,23 @@ mod tests {
     use meltburn_mesh::quality::{GREEN_ANGLE_RANGE_2D, angle_range, check_conforming};
     use meltburn_solid::Cloth;
 
+    /// A law that lights at 500 K and heats fast, burning through in
+    /// `burn_time` seconds to `char_fraction` of its mass.
+    fn quick_law(burn_time: f64, char_fraction: f64) -> BurnLaw {
+        BurnLaw {
+            ignition_temperature: 500.0,
+            heating: 50.0,
+            burn_time,
+            fuel_yield: 1.0,
+            char_fraction,
+        }
+    }
+
+    /// The material plane placed as the world's x-y plane.
+    fn flat_chart() -> SheetChart {
+        SheetChart::new([0.0; 3], [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]).unwrap()
+    }
+
     fn paper() -> Cloth {
         Cloth {
             youngs_modulus: 1e5,
@@ -481,14 +498,8 @@ mod tests {
     #[test]
     fn a_prescribed_front_burns_a_disc_growing_at_its_speed() {
         let (ambient, hot, speed) = (300.0, 2000.0, 0.2);
-        let law = BurnLaw {
-            ignition_temperature: 500.0,
-            heating: 50.0,
-            burn_time: 0.2,
-            fuel_yield: 1.0,
-            char_fraction: 0.2,
-        };
-        let chart = SheetChart::new([0.0; 3], [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]).unwrap();
+        let law = quick_law(0.2, 0.2);
+        let chart = flat_chart();
         let levels = 2;
         let mut sheet =
             SheetMaterial::new("sheet", chart, [1.0, 1.0], 0.05, levels, None, ambient).unwrap();
@@ -556,14 +567,8 @@ mod tests {
     fn a_burning_sheet_thins_as_it_burns_and_its_char_goes_with_it() {
         use crate::burning::burnt_fraction;
         let ambient = 300.0;
-        let law = BurnLaw {
-            ignition_temperature: 500.0,
-            heating: 50.0,
-            burn_time: 0.2,
-            fuel_yield: 1.0,
-            char_fraction: 0.2,
-        };
-        let chart = SheetChart::new([0.0; 3], [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]).unwrap();
+        let law = quick_law(0.2, 0.2);
+        let chart = flat_chart();
         let mut sheet =
             SheetMaterial::new("sheet", chart, [0.4, 0.4], 0.05, 1, None, ambient).unwrap();
         let mut body = Deformable::sheet_from_material(&sheet.mesh, &sheet.chart, paper()).unwrap();
@@ -613,14 +618,8 @@ mod tests {
     #[test]
     fn erosion_takes_the_momentum_of_what_burns_and_the_remesh_keeps_the_rest() {
         let ambient = 300.0;
-        let law = BurnLaw {
-            ignition_temperature: 500.0,
-            heating: 50.0,
-            burn_time: 0.1,
-            fuel_yield: 1.0,
-            char_fraction: 0.2,
-        };
-        let chart = SheetChart::new([0.0; 3], [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]).unwrap();
+        let law = quick_law(0.1, 0.2);
+        let chart = flat_chart();
         let mut sheet =
             SheetMaterial::new("sheet", chart, [0.6, 0.4], 0.05, 2, None, ambient).unwrap();
         let mut body = Deformable::sheet_from_material(&sheet.mesh, &sheet.chart, paper()).unwrap();
@@ -726,14 +725,8 @@ mod tests {
     fn the_front_stops_at_the_prescore_however_the_mesh_refines() {
         use meltburn_levelset::shapes::Cuboid;
         let ambient = 300.0;
-        let law = BurnLaw {
-            ignition_temperature: 500.0,
-            heating: 50.0,
-            burn_time: 0.05,
-            fuel_yield: 1.0,
-            char_fraction: 1.0,
-        };
-        let chart = SheetChart::new([0.0; 3], [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]).unwrap();
+        let law = quick_law(0.05, 1.0);
+        let chart = flat_chart();
         // Only the left part, x < 0.33 (off the lattice lines), can burn.
         let prescore = Cuboid::new([-1.0, -1.0, -1.0], [0.33, 2.0, 1.0]).unwrap();
         let mut sheet = SheetMaterial::new(

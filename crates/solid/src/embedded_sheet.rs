@@ -11,8 +11,9 @@
 //! triangle's mass is its material's alone, `s rho_A A f` with `f` the
 //! fraction of it where the level set is negative and `s` how dense that
 //! material still is (the mean of its corners' densities relative to the
-//! cloth's: a burning sheet thins as it chars), a third to each corner: a
-//! burnt triangle weighs nothing and goes, a half-burnt one weighs half.
+//! cloth's: a sheet burning to a char lighter than itself thins), a third
+//! to each corner: a burnt triangle weighs nothing and goes, a half-burnt
+//! one weighs half.
 
 use crate::{Cloth, Deformable, SolidError};
 use meltburn_mesh::boundary::{material_elements, negative_fraction};
