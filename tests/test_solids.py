@@ -83,10 +83,12 @@ def test_a_soft_torus_thrown_onto_the_floor_lands():
     assert sim.solids[0].volume() == pytest.approx(rest_volume, rel=0.1)
 
 
-def test_an_elastic_ball_hitting_a_free_box_conserves_momentum():
+@pytest.mark.parametrize("friction", [0.0, 0.5, 1.0])
+def test_an_elastic_ball_hitting_a_free_box_conserves_momentum(friction):
     """Newton's third law across the solid coupling: without gravity, an
     elastic ball thrown at a rigid box at rest pushes it away, and what the
-    box gains the ball loses, so the total momentum stays m v."""
+    box gains the ball loses, so the total momentum stays m v, with friction
+    or without."""
     scene = mb.Scene(
         lower=(-0.5, 0, -0.5), upper=(1, 1, 0.5), resolution=(6, 4, 4), gravity=(0, 0, 0)
     )
@@ -96,7 +98,9 @@ def test_an_elastic_ball_hitting_a_free_box_conserves_momentum():
         spacing=0.03,
         velocity=(1, 0, 0),
     )
-    scene.add_rigid(mb.shapes.box((0, 0.4, -0.1), (0.2, 0.6, 0.1)), mb.Rigid(density=500))
+    scene.add_rigid(
+        mb.shapes.box((0, 0.4, -0.1), (0.2, 0.6, 0.1)), mb.Rigid(density=500, friction=friction)
+    )
     sim = mb.Simulation(scene)
     ball, box = sim.solids
     before = ball.momentum()
@@ -105,7 +109,10 @@ def test_an_elastic_ball_hitting_a_free_box_conserves_momentum():
         sim.step(1 / 48)
     ball, box = sim.solids
     after = ball.momentum() + box.momentum()
-    assert np.abs(after - before).max() < 0.005 * before[0]
+    # Measured: 2e-4 of m v at friction 1, 1e-10 below (1.6% at 0.5 before
+    # the friction's answer through the step's Hessian gave the box its
+    # share of the penalty's change).
+    assert np.abs(after - before).max() < 1e-3 * before[0]
     # The box took most of the ball's momentum: it moves off faster than the
     # ball follows (an inelastic impact would leave them at one speed).
     box_speed = box.momentum()[0] / box.mass()
@@ -309,19 +316,17 @@ def test_a_ball_rebounds_to_e_squared_of_its_drop_height_at_the_default_step(res
     assert peak == pytest.approx(restitution**2 * drop, rel=0.005)
 
 
-def cantilever_sag(per_thickness: int, offset: float) -> tuple[float, float]:
+def cantilever_sag(per_thickness: float) -> tuple[float, float]:
     """A 1 m cantilever, 0.1 x 0.1 m, E = 1e8 Pa, nu = 0, clamped (pinned) over
-    its first 0.1 m, sagging under its own weight to rest: its tip's sag and
-    Euler-Bernoulli's q L^4 / (8 E I) (Timoshenko and Gere, Mechanics of
-    Materials). ``offset`` shifts the beam off the lattice, by that fraction of
-    an element, so that elements straddle its faces."""
+    its first 0.1 m, sagging under its own weight to rest: the mean sag of
+    its tip's face and Euler-Bernoulli's q L^4 / (8 E I) (Timoshenko and Gere,
+    Mechanics of Materials). Its lattice starts at the beam's lower corner:
+    where ``per_thickness`` is not a whole number, elements straddle its top,
+    far side and tip."""
     rho, g, youngs, length, h = 1000.0, 9.81, 1e8, 1.0, 0.1
     scene = mb.Scene(lower=(-0.3, -0.4, -0.3), upper=(1.3, 0.4, 0.3), resolution=(16, 8, 6))
-    shift = offset * h / per_thickness
     scene.add_deformable(
-        mb.shapes.box(
-            (-0.1, -h / 2 + shift, -h / 2 + shift), (length, h / 2 + shift, h / 2 + shift)
-        ),
+        mb.shapes.box((-0.1, -h / 2, -h / 2), (length, h / 2, h / 2)),
         mb.Elastic(youngs_modulus=youngs, poisson_ratio=0.0, density=rho, mass_damping=2.0),
         spacing=h / per_thickness,
         pinned=mb.shapes.box((-0.2, -1, -1), (0.0, 1, 1)),
@@ -329,25 +334,28 @@ def cantilever_sag(per_thickness: int, offset: float) -> tuple[float, float]:
     )
     sim = mb.Simulation(scene)
     start = sim.solids[0].vertices()
-    tip = start[:, 0] > length - 0.6 * h / per_thickness
+    face = np.asarray(sim.solids[0].surface().vertices)
+    tip = face[:, 0] > length - 1e-6
     clamped = start[:, 0] < 0.0
-    for _ in range(48):
+    for _ in range(24):
         sim.step(1 / 24)
     end = sim.solids[0].vertices()
     assert np.abs(end[clamped] - start[clamped]).max() < 1e-12
-    sag = -(end[tip, 1] - start[tip, 1]).mean()
+    sag = -(np.asarray(sim.solids[0].surface().vertices)[tip, 1] - face[tip, 1]).mean()
     euler_bernoulli = rho * g * h * h * length**4 / (8 * youngs * h**4 / 12)
     return sag, euler_bernoulli
 
 
-def test_a_pinned_cantilever_sags_toward_euler_bernoulli_from_below():
-    aligned_2, exact = cantilever_sag(2, 0.0)
-    aligned_4, _ = cantilever_sag(4, 0.0)
-    # Refining moves the sag toward the beam theory's, from below: linear
-    # tetrahedra are stiff in bending (measured 0.25 and 0.39 of it here, 0.54
-    # at 8 elements through the thickness; off the lattice, where elements
-    # straddle the faces with their whole stiffness, 0.16, 0.31 and 0.38).
-    assert 0 < aligned_2 < aligned_4 < exact
+def test_a_pinned_cantilever_converges_to_euler_bernoulli():
+    # Each element's energy is weighted by the material it holds, as its
+    # mass is. Measured, the sag over Euler-Bernoulli's at 2, 4 and 8
+    # elements through the thickness: 0.82, 0.90, 0.995 (with every element's
+    # whole stiffness: 0.52, 0.50, 0.85); off the lattice at 7.5, 0.999 (0.86).
+    ratios = [sag / exact for sag, exact in map(cantilever_sag, (2, 4, 8))]
+    assert ratios[0] < ratios[1] < ratios[2]
+    assert ratios[2] == pytest.approx(1.0, abs=0.1)
+    off_lattice, exact = cantilever_sag(7.5)
+    assert off_lattice / exact == pytest.approx(1.0, abs=0.1)
 
 
 def test_a_pinned_region_off_the_body_is_refused():

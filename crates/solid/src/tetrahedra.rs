@@ -3,6 +3,13 @@
 //! Per element, with rest edge matrix `Dm = [X1 - X0, X2 - X0, X3 - X0]` and
 //! rest volume `V = det(Dm) / 6`: `F = Ds Dm^-1`, energy `V psi(F)`, nodal
 //! forces `[f1 f2 f3] = -V P(F) Dm^-T`, `f0 = -(f1 + f2 + f3)`.
+//!
+//! An element that a body's embedded surface cuts holds material in only a
+//! part `phi_e` of it: its energy is `max(phi_e, LEAST_FILL) V psi(F)`, as
+//! its mass is, so that the elements around a body's surface add no
+//! stiffness of their own: the finite cell method (Parvizian, Düster and
+//! Rank 2007) integrates the energy over the material in the same way,
+//! keeping a small share of the stiffness outside it.
 
 use crate::SolidError;
 use crate::corotated::CorotatedState;
@@ -22,6 +29,10 @@ pub(crate) struct Tetrahedra {
     pub(crate) elements: Vec<[u32; 4]>,
     rest_inverse: Vec<Matrix3<f64>>,
     pub(crate) rest_volume: Vec<f64>,
+    /// The volume each element's energy is weighted by: its rest volume
+    /// times the share of it that holds material, at least [`LEAST_FILL`]
+    /// ([`Tetrahedra::embed`]), m^3.
+    stiff_volume: Vec<f64>,
 }
 
 /// The least fraction of its own mass an element spreads to its vertices
@@ -85,8 +96,27 @@ impl Tetrahedra {
             lambda,
             elements,
             rest_inverse,
+            stiff_volume: volumes.clone(),
             rest_volume: volumes,
         })
+    }
+
+    /// Weighs each element's energy by `max(fill_e, LEAST_FILL)`, the share
+    /// of it that holds material (`fill` empty: every element full). With
+    /// its whole stiffness, an element the surface cuts stiffened a
+    /// cantilever under its own weight to half of Euler-Bernoulli's sag at
+    /// four elements through its thickness; the floor is the one the
+    /// masses take, so that an element mostly outside the material keeps
+    /// the material's ratio of stiffness to mass.
+    pub(crate) fn embed(&mut self, fill: &[f64]) {
+        for (e, (stiff, rest)) in self
+            .stiff_volume
+            .iter_mut()
+            .zip(&self.rest_volume)
+            .enumerate()
+        {
+            *stiff = rest * fill.get(e).copied().unwrap_or(1.0).max(LEAST_FILL);
+        }
     }
 
     /// Adds the lumped masses of the elements at `density`, each a quarter
@@ -165,7 +195,7 @@ impl ElementSet for Tetrahedra {
 
     fn energy(&self, e: usize, x: &[[f64; 3]]) -> f64 {
         let f = self.deformation(e, x);
-        self.rest_volume[e] * CorotatedState::new(&f, self.mu, self.lambda).energy()
+        self.stiff_volume[e] * CorotatedState::new(&f, self.mu, self.lambda).energy()
     }
 
     fn gradient(&self, e: usize, x: &[[f64; 3]]) -> Gradient {
@@ -189,7 +219,7 @@ impl ElementSet for Tetrahedra {
 
 impl Tetrahedra {
     fn state_gradient(&self, e: usize, state: &CorotatedState) -> Gradient {
-        let h = self.rest_volume[e] * state.stress() * self.rest_inverse[e].transpose();
+        let h = self.stiff_volume[e] * state.stress() * self.rest_inverse[e].transpose();
         let mut g = [[0.0; 3]; 4];
         for a in 0..3 {
             for k in 1..4 {
@@ -203,7 +233,7 @@ impl Tetrahedra {
     fn state_hessian(&self, e: usize, state: &CorotatedState, exact: bool) -> Local {
         let stiffness = state.stiffness(exact);
         let dm_inv = self.rest_inverse[e];
-        let volume = self.rest_volume[e];
+        let volume = self.stiff_volume[e];
         let mut k = [[0.0; 12]; 12];
         for node in 0..4 {
             for axis in 0..3 {
@@ -229,5 +259,51 @@ impl Tetrahedra {
             }
         }
         k
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// An element holding a share `phi` of material has `max(phi,
+    /// LEAST_FILL)` of a full element's energy, forces and stiffness at any
+    /// deformation; a full one is unchanged.
+    #[test]
+    fn a_cut_element_is_as_stiff_as_the_material_it_holds() {
+        let rest = [
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [0.0, 0.0, 1.0],
+        ];
+        let material = Elastic {
+            youngs_modulus: 1e5,
+            poisson_ratio: 0.3,
+            density: 1000.0,
+            mass_damping: 0.0,
+            stiffness_damping: 0.0,
+        };
+        let whole = Tetrahedra::new(&rest, vec![[0, 1, 2, 3]], &material).unwrap();
+        let x = [
+            [0.1, 0.0, -0.05],
+            [1.2, 0.1, 0.0],
+            [0.0, 0.7, 0.3],
+            [0.2, 0.1, 1.1],
+        ];
+        for (fill, weight) in [(1.0, 1.0), (0.35, 0.35), (0.02, LEAST_FILL)] {
+            let mut cut = whole.clone();
+            cut.embed(&[fill]);
+            assert!(whole.energy(0, &x) > 0.0);
+            assert!((cut.energy(0, &x) - weight * whole.energy(0, &x)).abs() < 1e-9);
+            let (g_whole, k_whole) = whole.gradient_and_hessian(0, &x, true);
+            let (g_cut, k_cut) = cut.gradient_and_hessian(0, &x, true);
+            for (c, w) in g_cut.iter().flatten().zip(g_whole.iter().flatten()) {
+                assert!((c - weight * w).abs() < 1e-9 * (1.0 + w.abs()));
+            }
+            for (c, w) in k_cut.iter().flatten().zip(k_whole.iter().flatten()) {
+                assert!((c - weight * w).abs() < 1e-9 * (1.0 + w.abs()));
+            }
+        }
     }
 }

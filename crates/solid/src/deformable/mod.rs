@@ -297,6 +297,7 @@ impl Deformable {
         } = &mut self.body
         {
             *tetrahedra = Tetrahedra::new(rest, elements, material)?;
+            tetrahedra.embed(&fill);
         }
         self.surface = surface;
         self.surface_faces = faces;

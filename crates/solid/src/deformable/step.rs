@@ -10,6 +10,7 @@ use crate::contact::{ContactPair, Contacts, Reaction, push_out};
 use crate::elements::ElementSet;
 use crate::friction::FrictionPass;
 use crate::hessian::{Factor, Pattern};
+use nalgebra::Vector3;
 
 /// Rounds of friction impulses after each solve, at most.
 const FRICTION_ROUNDS: usize = 4;
@@ -29,6 +30,17 @@ const TIGHT_TOLERANCE: f64 = 1e-5;
 /// Rounds of self-collision impulses answered through a step's Hessian, at
 /// most.
 const ELASTIC_COLLISION_ROUNDS: usize = 4;
+
+/// Each collider's share of the penalty's reactions `reactions` (by the
+/// size of its impulse), summing to 1 where any pushes.
+fn penalty_shares(reactions: &[Reaction]) -> Vec<f64> {
+    let sizes: Vec<f64> = reactions.iter().map(|r| r.impulse.norm()).collect();
+    let total: f64 = sizes.iter().sum();
+    sizes
+        .iter()
+        .map(|s| if total > 0.0 { s / total } else { 0.0 })
+        .collect()
+}
 
 impl Deformable {
     /// Advances one backward Euler step of `dt` seconds under `gravity`, with
@@ -110,12 +122,12 @@ impl Deformable {
     /// last round found the motion to `x` free of collisions.
     fn answer_self_collisions(
         &self,
-        problem: &Problem<'_>,
+        (problem, shares): (&Problem<'_>, &[f64]),
         pattern: &Pattern,
         factor: &mut Option<Factor>,
         Increment { h, start, .. }: Increment<'_>,
         inverse_mass: &[f64],
-        x: &mut [[f64; 3]],
+        (x, reactions): (&mut [[f64; 3]], &mut [Reaction]),
     ) -> Result<bool, SolidError> {
         let Body::Sheet {
             self_collision: Some(self_collision),
@@ -145,6 +157,8 @@ impl Deformable {
                 })
                 .collect();
             let dx = problem.respond(x, pattern, factor, &forces)?;
+            let impulses: Vec<[f64; 3]> = forces.iter().map(|f| f.map(|c| c * h)).collect();
+            self.react_to_response(start, &dx, &impulses, h, shares, reactions);
             for (p, d) in x.iter_mut().zip(&dx) {
                 for a in 0..3 {
                     p[a] += d[a];
@@ -152,6 +166,42 @@ impl Deformable {
             }
         }
         Ok(false)
+    }
+
+    /// Gives the colliders back what moving the step's end by `dx`, the
+    /// answer through the step's Hessian to the per-vertex `impulses` (N s),
+    /// gave the body beyond those impulses: the Hessian holds the contacts'
+    /// penalty stiffness, so the move also changes the penalty's push, by
+    /// what the body's momentum shows (`sum m dx / h`, and its angular
+    /// momentum `sum m s x dx / h` about the origin for start positions `s`)
+    /// less the impulses'. Each collider takes its `shares` of it, as it
+    /// took of the penalty's reaction. Without this a ball thrown at a free
+    /// box with friction 0.5 gave the box 1.6% less momentum than it lost.
+    /// A pinned body leaves it to its pins, which hold part of it.
+    fn react_to_response(
+        &self,
+        start: &[[f64; 3]],
+        dx: &[[f64; 3]],
+        impulses: &[[f64; 3]],
+        h: f64,
+        shares: &[f64],
+        reactions: &mut [Reaction],
+    ) {
+        if self.pinned.iter().any(|&p| p) {
+            return;
+        }
+        let mut momentum = Vector3::zeros();
+        let mut moment = Vector3::zeros();
+        for i in 0..dx.len() {
+            let s = Vector3::from(start[i]);
+            let gained = self.mass[i] * Vector3::from(dx[i]) / h - Vector3::from(impulses[i]);
+            momentum += gained;
+            moment += s.cross(&gained);
+        }
+        for (reaction, &share) in reactions.iter_mut().zip(shares) {
+            reaction.impulse -= share * momentum;
+            reaction.moment -= share * moment;
+        }
     }
 
     /// The implicit step (`dynamic`) or the equilibrium from the current
@@ -223,6 +273,7 @@ impl Deformable {
         let mut reactions = vec![Reaction::default(); self.colliders.len()];
         if let (Ok(_), Some(increment @ Increment { h, start, .. })) = (&report, dynamic) {
             contacts.react(&x, h, &mut reactions);
+            let shares = penalty_shares(&reactions);
             let inverse_mass = self.inverse_masses();
             let friction = FrictionPass {
                 points: &self.surface,
@@ -252,6 +303,7 @@ impl Deformable {
                 }
                 let forces: Vec<[f64; 3]> = impulses.iter().map(|j| j.map(|c| c / h)).collect();
                 let dx = problem.respond(&x, pattern, &mut factor, &forces)?;
+                self.react_to_response(start, &dx, &impulses, h, &shares, &mut reactions);
                 for i in 0..x.len() {
                     for a in 0..3 {
                         x[i][a] += dx[i][a];
@@ -261,12 +313,12 @@ impl Deformable {
             }
             friction.react(&touches, &x, &mut reactions);
             checked = self.answer_self_collisions(
-                &problem,
+                (&problem, &shares),
                 pattern,
                 &mut factor,
                 increment,
                 &inverse_mass,
-                &mut x,
+                (&mut x, &mut reactions),
             )?;
             // A body whose steps are solved to their tolerance is held out
             // by its penalty: where a hard impact presses points deeper
