@@ -89,6 +89,40 @@ def test_a_fire_preview_glows_in_blackbody_colours(tmp_path):
     assert ((image[..., 0] > 180) & (image[..., 0] - image[..., 2] > 80)).any()
 
 
+def test_fire_glows_only_where_it_is_hot():
+    # Planck's law (as Nguyen, Fedkiw and Jensen 2002 light their fire): gas at
+    # 1200 K glows 3e-4 as bright as at the fire's 2000 K, so a column of it
+    # beside the flame stays nearly as dark as the background (measured: 6
+    # levels of 255 redder, the flame 176); a stop less exposure darkens the
+    # flame.
+    n = 16
+    temperature = np.full((n, n, n), 293.0, dtype=np.float32)
+    temperature[2:7, 2:14, 6:10] = 2000.0
+    temperature[9:14, 2:14, 6:10] = 1200.0
+    empty = np.zeros((n, n, n), dtype=np.float32)
+
+    def image(exposure: float) -> np.ndarray:
+        return mb._core.render_volume(
+            empty,
+            [0.0, 0.0, 0.0],
+            1.0 / n,
+            [0.5, 0.5, 3.0],
+            [0.5, 0.5, 0.5],
+            64,
+            64,
+            flame=(temperature, None),
+            flame_temperature=2000.0,
+            exposure=exposure,
+        ).astype(int)
+
+    seen = image(0.0)
+    darker = image(-1.0)
+    hot, cool, background = seen[32, 22], seen[32, 40], seen[32, 4]
+    assert hot[0] - background[0] > 150 and hot[0] > hot[2] + 60
+    assert np.abs(cool - background).max() <= 10
+    assert (darker[32, 22] < hot).all()
+
+
 def test_resume_of_a_fire_run_repeats_it(tmp_path):
     whole, resumed = tmp_path / "whole", tmp_path / "resumed"
     mb.Simulation(burner()).run(frames=4, out=whole, progress=False)

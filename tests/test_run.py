@@ -259,7 +259,13 @@ def test_the_command_tells_its_version():
 
 @pytest.mark.parametrize(
     ("option", "value", "named"),
-    [("--fps", "0", "fps"), ("--fps", "nan", "fps"), ("--width", "-64", "width")],
+    [
+        ("--fps", "0", "fps"),
+        ("--fps", "nan", "fps"),
+        ("--width", "-64", "width"),
+        ("--exposure", "nan", "exposure"),
+        ("--exposure", "12", "exposure"),
+    ],
 )
 def test_a_preview_with_an_impossible_size_or_rate_is_refused(tmp_path, option, value, named):
     result = meltburn_command("preview", str(tmp_path), option, value)

@@ -126,12 +126,14 @@ def render_volume(
     obstacle_distance: npt.NDArray[np.float32] | None = None,
     liquid_distance: npt.NDArray[np.float32] | None = None,
     droplets: tuple[npt.NDArray[np.float64], npt.NDArray[np.float32]] | None = None,
-    flame: tuple[npt.NDArray[np.float32], npt.NDArray[np.float32], npt.NDArray[np.float32] | None]
-    | None = None,
+    flame: tuple[npt.NDArray[np.float32], npt.NDArray[np.float32] | None] | None = None,
     surfaces: list[tuple[npt.NDArray[np.float64], npt.NDArray[np.int64], list[float]]] = ...,
     vertical_fov: float = 35.0,
     extinction: float = 15.0,
     to_light: list[float] = ...,
+    flame_temperature: float = 2000.0,
+    exposure: float = 0.0,
+    smoke_albedo: float = 0.85,
 ) -> npt.NDArray[np.uint8]: ...
 def project(
     velocity: list[npt.NDArray[np.float32]],

@@ -88,7 +88,7 @@ def _preview(args: argparse.Namespace) -> None:
         sheet = contact_sheet(Path(args.dir), width=args.width)
         log.info("wrote %s in %.1f s", sheet, time.perf_counter() - started)
         return
-    written = preview(args.dir, width=args.width, fps=args.fps)
+    written = preview(args.dir, width=args.width, fps=args.fps, exposure=args.exposure)
     log.info(
         "wrote %s, %s and %s/ in %.1f s",
         written["png"],
@@ -246,6 +246,12 @@ def parser() -> argparse.ArgumentParser:
     view.add_argument("dir", help="a run's output folder, or a wedge's")
     view.add_argument("--width", type=int, default=640, help="image width in pixels (640)")
     view.add_argument("--fps", type=float, default=None, help="movie frame rate (the run's)")
+    view.add_argument(
+        "--exposure",
+        type=float,
+        default=0.0,
+        help="brighten (or, below 0, darken) the images by this many stops (0)",
+    )
     view.set_defaults(handler=_preview)
 
     stage = commands.add_parser(

@@ -19,6 +19,11 @@ from .output import atomic_path, read_points, read_pvd, read_vti
 from .run_folder import FRAME_FILE, INDEX, OBSTACLES
 
 VIEW_DIRECTION = np.array([0.45, 0.3, 1.0])
+# The share of the light it stops that smoke scatters: pale smoke, and the soot
+# of a fire, whose fresh particles scatter a fifth to a third of it at 550 nm
+# (Bond and Bergstrom 2006, "Light absorption by carbonaceous particles").
+SMOKE_ALBEDO = 0.85
+SOOT_ALBEDO = 0.25
 FIELD_OF_VIEW = 35.0
 
 
@@ -143,12 +148,15 @@ def camera_for(lower: np.ndarray, upper: np.ndarray, width: int) -> tuple[dict, 
     return camera, height
 
 
-def render_frame(root: Path, frame: int, width: int = 640) -> np.ndarray:
+def render_frame(root: Path, frame: int, width: int = 640, exposure: float = 0.0) -> np.ndarray:
     """The preview image (height, width, 3) uint8 of frame ``frame`` of the run in
-    ``root``: smoke (and a fire's glow, in the colour of a blackbody at the gas's
-    temperature, with its blue core), or a liquid's surface with its droplets
-    (from ``frame_NNNN_droplets.ply``), and the solids' surfaces
-    (``frame_NNNN_solid_*.ply``)."""
+    ``root``: smoke (and a fire's glow, with its blue core: gas glows in the
+    colour of a blackbody at its temperature and as brightly, against the
+    fire's ``max_temperature``, as Planck's law says, so that products glow
+    where they are hot and go dark as they cool), or a liquid's surface with
+    its droplets (from ``frame_NNNN_droplets.ply``), and the solids' surfaces
+    (``frame_NNNN_solid_*.ply``). ``exposure`` brightens (in stops: 1 doubles
+    the light) or darkens the image."""
     volume = root / f"frame_{frame:04d}.vti"
     surfaces = _surfaces(root, frame)
     if volume.is_file():
@@ -187,7 +195,6 @@ def render_frame(root: Path, frame: int, width: int = 640) -> np.ndarray:
     if "flame" in arrays:
         flame = (
             np.ascontiguousarray(arrays["temperature"], dtype=np.float32),
-            np.ascontiguousarray(arrays["flame"], dtype=np.float32),
             np.ascontiguousarray(arrays["fuel_phi"], dtype=np.float32)
             if "fuel_phi" in arrays
             else None,
@@ -206,6 +213,9 @@ def render_frame(root: Path, frame: int, width: int = 640) -> np.ndarray:
         flame=flame,
         surfaces=surfaces,
         vertical_fov=camera["vertical_fov"],
+        flame_temperature=_recorded_flame_temperature(root),
+        smoke_albedo=SMOKE_ALBEDO if flame is None else SOOT_ALBEDO,
+        exposure=exposure,
     )
 
 
@@ -239,15 +249,24 @@ def write_mp4(path: Path, images: list[np.ndarray], fps: float) -> None:
             writer.close()
 
 
-def preview(root: str | Path, width: int = 640, fps: float | None = None) -> dict[str, Path]:
+def preview(
+    root: str | Path, width: int = 640, fps: float | None = None, exposure: float = 0.0
+) -> dict[str, Path]:
     """Renders every frame of the run in ``root`` to ``root/preview/frame_NNNN.png``,
     the last one also to ``root/preview.png``, and all to ``root/preview.mp4``.
 
     ``fps`` defaults to the run's frame rate (24 if it is not recorded).
     ``width`` is 16 to 8192 pixels, ``fps`` more than 0 and at most 1000.
+    ``exposure`` (stops, from -10 to 10) brightens or darkens every frame alike.
     """
     if isinstance(width, bool) or not isinstance(width, int) or not 16 <= width <= 8192:
         raise ValueError(f"width must be a whole number of pixels from 16 to 8192, got {width!r}")
+    if (
+        isinstance(exposure, bool)
+        or not isinstance(exposure, int | float)
+        or not -10 <= exposure <= 10
+    ):
+        raise ValueError(f"exposure must be a number of stops from -10 to 10, got {exposure!r}")
     if fps is not None and not (isinstance(fps, int | float) and 0 < fps <= 1000):
         raise ValueError(f"fps must be a frame rate above 0 and at most 1000, got {fps!r}")
     root = Path(root)
@@ -257,12 +276,24 @@ def preview(root: str | Path, width: int = 640, fps: float | None = None) -> dic
     folder = root / "preview"
     images = []
     for frame in frames:
-        image = render_frame(root, frame, width)
+        image = render_frame(root, frame, width, float(exposure))
         write_png(folder / f"frame_{frame:04d}.png", image)
         images.append(image)
     write_png(root / "preview.png", images[-1])
     write_mp4(root / "preview.mp4", images, fps)
     return {"png": root / "preview.png", "mp4": root / "preview.mp4", "frames": folder}
+
+
+def _recorded_flame_temperature(root: Path) -> float:
+    """The temperature that glows brightest: the fire's ``max_temperature``
+    as the run recorded it (2000 K where it did not)."""
+    import json
+
+    try:
+        scene = json.loads((root / "scene.json").read_text(encoding="utf-8"))["scene"]
+        return float(scene["fire"]["max_temperature"])
+    except (OSError, ValueError, KeyError, TypeError):
+        return 2000.0
 
 
 def _recorded_fps(root: Path) -> float:

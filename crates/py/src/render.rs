@@ -7,12 +7,8 @@ use numpy::{PyArray1, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods}
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
-/// A fire's `(temperature, emission, fuel level set or None)` from Python.
-type FlameArrays<'py> = (
-    Bound<'py, PyAny>,
-    Bound<'py, PyAny>,
-    Option<Bound<'py, PyAny>>,
-);
+/// A fire's `(temperature, fuel level set or None)` from Python.
+type FlameArrays<'py> = (Bound<'py, PyAny>, Option<Bound<'py, PyAny>>);
 
 fn triple(name: &str, v: Vec<f64>) -> PyResult<[f64; 3]> {
     <[f64; 3]>::try_from(v.as_slice()).map_err(|_| {
@@ -22,11 +18,14 @@ fn triple(name: &str, v: Vec<f64>) -> PyResult<[f64; 3]> {
 
 /// Renders smoke `density` (and obstacles given by their signed distance
 /// `obstacle_distance`, a liquid by its level set, droplets, and a fire's glow
-/// given as `(temperature, emission, fuel level set or None)`) on the grid with lower corner `lower` and cell size `dx`,
-/// seen from `eye` looking at `target`, as an sRGB image of shape
-/// (height, width, 3), uint8.
+/// given as `(temperature, fuel level set or None)`, as bright as a
+/// blackbody at its temperature against one at `flame_temperature`, K) on
+/// the grid with lower corner `lower` and cell size `dx`, seen from `eye`
+/// looking at `target`, as an sRGB image of shape (height, width, 3), uint8,
+/// its radiance scaled by `2^exposure` before the tone map; smoke scatters
+/// `smoke_albedo` of the light it stops.
 #[pyfunction]
-#[pyo3(signature = (density, lower, dx, eye, target, width, height, obstacle_distance = None, liquid_distance = None, droplets = None, flame = None, surfaces = Vec::new(), vertical_fov = 35.0, extinction = 15.0, to_light = vec![-0.5, 1.0, 0.6]))]
+#[pyo3(signature = (density, lower, dx, eye, target, width, height, obstacle_distance = None, liquid_distance = None, droplets = None, flame = None, surfaces = Vec::new(), vertical_fov = 35.0, extinction = 15.0, to_light = vec![-0.5, 1.0, 0.6], flame_temperature = 2000.0, exposure = 0.0, smoke_albedo = 0.85))]
 #[allow(clippy::too_many_arguments)]
 pub fn render_volume<'py>(
     py: Python<'py>,
@@ -49,6 +48,9 @@ pub fn render_volume<'py>(
     vertical_fov: f64,
     extinction: f64,
     to_light: Vec<f64>,
+    flame_temperature: f64,
+    exposure: f64,
+    smoke_albedo: f64,
 ) -> PyResult<Bound<'py, numpy::PyArrayDyn<u8>>> {
     let view: PyReadonlyArrayDyn<'_, f32> = density
         .extract()
@@ -82,10 +84,9 @@ pub fn render_volume<'py>(
         meltburn_render::splat_spheres(field, &grid, &centres, &radii, 0.6 * dx);
     }
     let flame = flame
-        .map(|(temperature, emission, fuel)| {
+        .map(|(temperature, fuel)| {
             Ok::<_, PyErr>((
                 from_numpy::<f32, 3>(&temperature, "flame temperature", shape)?,
-                from_numpy::<f32, 3>(&emission, "flame emission", shape)?,
                 fuel.map(|f| from_numpy::<f32, 3>(&f, "fuel level set", shape))
                     .transpose()?,
             ))
@@ -108,6 +109,21 @@ pub fn render_volume<'py>(
             "extinction must be zero or positive, got {extinction}"
         )));
     }
+    if !(flame_temperature.is_finite() && flame_temperature > 0.0) {
+        return Err(PyValueError::new_err(format!(
+            "flame_temperature must be a positive temperature in kelvin, got {flame_temperature}"
+        )));
+    }
+    if !(0.0..=1.0).contains(&smoke_albedo) {
+        return Err(PyValueError::new_err(format!(
+            "smoke_albedo must be from 0 to 1 (the share of light smoke scatters), got {smoke_albedo}"
+        )));
+    }
+    if !exposure.is_finite() {
+        return Err(PyValueError::new_err(format!(
+            "exposure must be a finite number of stops, got {exposure}"
+        )));
+    }
     let camera = Camera {
         eye: triple("eye", eye)?.into(),
         target: triple("target", target)?.into(),
@@ -119,6 +135,7 @@ pub fn render_volume<'py>(
     let lighting = Lighting {
         to_light: triple("to_light", to_light)?.into(),
         extinction,
+        albedo: [smoke_albedo; 3],
         ..Lighting::default()
     };
     let bytes = py.detach(|| {
@@ -129,9 +146,9 @@ pub fn render_volume<'py>(
                 density: &density,
                 solid: solid.as_ref(),
                 liquid: liquid.as_ref(),
-                flame: flame.as_ref().map(|(temperature, emission, fuel)| Flame {
+                flame: flame.as_ref().map(|(temperature, fuel)| Flame {
                     temperature,
-                    emission,
+                    brightest: flame_temperature,
                     fuel: fuel.as_ref(),
                 }),
                 surfaces: (!meshes.is_empty()).then_some(&meshes),
@@ -139,7 +156,7 @@ pub fn render_volume<'py>(
             &camera,
             &lighting,
         )
-        .to_srgb8()
+        .to_srgb8(exposure)
     });
     PyArray1::from_vec(py, bytes).reshape(vec![height, width, 3])
 }

@@ -103,7 +103,25 @@ impl BlackbodyRamp {
         }
     }
 
-    /// The unit-luminance colour at `temperature` (K), clamped to the ramp.
+    /// The glow of a blackbody from `lowest` to `highest` kelvin in
+    /// `entries` steps, in linear sRGB, with luminance relative to a
+    /// blackbody at `brightest` kelvin: `Y(T) / Y(brightest)` times the
+    /// unit-luminance colour. Visible luminance climbs far faster than
+    /// `T^4`: gas at 1200 K glows 3e-4 as bright as at 2000 K, at 1600 K
+    /// 0.046 (Nguyen, Fedkiw and Jensen 2002, section 5, light their fire
+    /// by Planck's law in the same way).
+    pub fn glowing(lowest: f64, highest: f64, entries: usize, brightest: f64) -> Self {
+        let mut ramp = Self::new(lowest, highest, entries);
+        let reference = xyz(brightest)[1];
+        for (i, color) in ramp.colors.iter_mut().enumerate() {
+            let luminance = xyz(lowest + ramp.step * i as f64)[1] / reference;
+            *color = color.map(|c| c * luminance);
+        }
+        ramp
+    }
+
+    /// The colour at `temperature` (K), clamped to the ramp: of unit
+    /// luminance, or relative to the brightest ([`BlackbodyRamp::glowing`]).
     pub fn at(&self, temperature: f64) -> [f64; 3] {
         let last = self.colors.len() - 1;
         let x = ((temperature - self.lowest) / self.step).clamp(0.0, last as f64);
@@ -175,5 +193,28 @@ mod tests {
             assert!((looked_up[c] - exact[c]).abs() < 1e-2 * exact[c].max(0.05));
         }
         assert_eq!(ramp.at(1.0), ramp.at(600.0));
+    }
+
+    /// A glowing ramp is the colour ramp scaled by the ratio of Planck's
+    /// visible luminance to the brightest temperature's: 1 there, and
+    /// between Wien's approximation of that ratio at one wavelength,
+    /// `exp(c2 / (lambda T_b) - c2 / (lambda T))`, at 555 nm (the eye's
+    /// peak) and at 650 nm (the red the eye still sees, where a flame's
+    /// light is).
+    #[test]
+    fn cooler_gas_glows_as_much_less_as_a_blackbody_does() {
+        let colors = BlackbodyRamp::new(600.0, 4000.0, 341);
+        let glowing = BlackbodyRamp::glowing(600.0, 4000.0, 341, 2000.0);
+        let luminance = |c: [f64; 3]| 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2];
+        assert!((luminance(glowing.at(2000.0)) - luminance(colors.at(2000.0))).abs() < 1e-9);
+        let ratio = |t: f64| luminance(glowing.at(t)) / luminance(colors.at(t));
+        // The second radiation constant c2 = h c / k.
+        let c2 = PLANCK * LIGHT_SPEED / BOLTZMANN;
+        let wien = |t: f64, lambda: f64| (c2 / (lambda * 2000.0) - c2 / (lambda * t)).exp();
+        for t in [1200.0, 1600.0] {
+            let r = ratio(t);
+            assert!(wien(t, 555e-9) < r && r < wien(t, 650e-9), "{t} K: {r}");
+        }
+        assert!(ratio(1200.0) < 1e-3);
     }
 }

@@ -27,14 +27,17 @@ pub struct Volume<'a> {
     pub surfaces: Option<&'a Surfaces>,
 }
 
-/// What a fire emits: hot gas glowing with the colour of a blackbody at its
-/// temperature, and the thin blue core where fuel burns.
+/// What a fire emits: hot gas glowing as a blackbody at its temperature, in
+/// its colour and as much less bright than the hottest gas as Planck's law
+/// says ([`BlackbodyRamp::glowing`]), and the thin blue core where fuel
+/// burns.
 #[derive(Clone, Copy, Debug)]
 pub struct Flame<'a> {
-    /// Temperature per cell, K: the colour.
+    /// Temperature per cell, K: the colour and the brightness.
     pub temperature: &'a Array<f32, 3>,
-    /// Emission per cell in `[0, 1]`: the brightness.
-    pub emission: &'a Array<f32, 3>,
+    /// The temperature that glows with [`Lighting::flame_radiance`] (the
+    /// fire's hottest, where its products leave the flame front), K.
+    pub brightest: f64,
     /// The fuel's level set per cell (negative in fuel), m: the blue core glows
     /// within a cell of its zero.
     pub fuel: Option<&'a Array<f32, 3>>,
@@ -63,8 +66,9 @@ pub struct Lighting {
     /// Diffuse reflectance of the floor (the domain's bottom face), the two
     /// colours of its checks, linear RGB.
     pub floor: [[f64; 3]; 2],
-    /// Radiance a metre of gas at full emission adds along a ray, in units of
-    /// luminance; the colour is the blackbody's at its temperature.
+    /// Radiance a metre of gas at the flame's brightest temperature adds
+    /// along a ray, in units of luminance; cooler gas adds as much less as a
+    /// blackbody's luminance is, in the blackbody's colour.
     pub flame_radiance: f64,
     /// Radiance a metre of the blue core adds along a ray, linear RGB.
     pub core_radiance: [f64; 3],
@@ -100,9 +104,12 @@ pub struct Image {
 }
 
 impl Image {
-    /// 8-bit sRGB, three bytes a pixel, after a Reinhard tone map.
-    pub fn to_srgb8(&self) -> Vec<u8> {
+    /// 8-bit sRGB, three bytes a pixel, after a Reinhard tone map of the
+    /// radiance times `2^exposure` (`exposure` in stops: 1 doubles it).
+    pub fn to_srgb8(&self, exposure: f64) -> Vec<u8> {
+        let gain = exposure.exp2() as f32;
         let encode = |linear: f32| -> u8 {
+            let linear = gain * linear;
             let v = linear / (1.0 + linear);
             let s = if v <= 0.003_130_8 {
                 12.92 * v
@@ -138,6 +145,10 @@ fn clip(
     (near < far).then_some((near, far))
 }
 
+/// The flame's colours: from 600 K (which glows 1e-12 as bright as 2000 K)
+/// to 4000 K, in 256 steps.
+const FLAME_RAMP: (f64, f64, usize) = (600.0, 4000.0, 256);
+
 struct Sampler<'a> {
     volume: Volume<'a>,
     shadow: Array<f32, 3>,
@@ -156,12 +167,9 @@ impl Sampler<'_> {
             return [0.0; 3];
         };
         let mut glow = [0.0; 3];
-        let e = self.at(flame.emission, p);
-        if e > 0.0 {
-            let color = self.ramp.at(self.at(flame.temperature, p));
-            for c in 0..3 {
-                glow[c] += lighting.flame_radiance * e * color[c];
-            }
+        let color = self.ramp.at(self.at(flame.temperature, p));
+        for c in 0..3 {
+            glow[c] += lighting.flame_radiance * color[c];
         }
         if let Some(fuel) = flame.fuel {
             let dx = self.volume.grid.dx();
@@ -276,7 +284,9 @@ pub fn render(volume: Volume<'_>, camera: &Camera, lighting: &Lighting) -> Image
             lighting.extinction,
             to_light,
         ),
-        ramp: BlackbodyRamp::default(),
+        ramp: volume.flame.map_or_else(BlackbodyRamp::default, |f| {
+            BlackbodyRamp::glowing(FLAME_RAMP.0, FLAME_RAMP.1, FLAME_RAMP.2, f.brightest)
+        }),
     };
     let lower = grid.lower();
     let upper = grid.upper();
@@ -491,7 +501,8 @@ mod tests {
     #[test]
     fn a_flame_adds_its_blackbody_glow_along_the_ray() {
         // Emission without absorption: the radiance added is the integral of the
-        // glow along the ray, here a unit of emission over the cube's 1 m.
+        // glow along the ray, here gas at the brightest temperature over the
+        // cube's 1 m; gas at 1200 K adds 3e-4 of that.
         let grid = Grid::new([0.0; 3], [1.0; 3], [16; 3]).unwrap();
         let lighting = Lighting {
             ambient: [0.0; 3],
@@ -501,25 +512,27 @@ mod tests {
             ..Lighting::default()
         };
         let density = Array::new(grid.cells(), 0.0f32);
-        let temperature = Array::new(grid.cells(), 1500.0f32);
-        let emission = Array::new(grid.cells(), 1.0f32);
-        let image = render(
-            Volume {
-                grid: &grid,
-                density: &density,
-                solid: None,
-                liquid: None,
-                flame: Some(Flame {
-                    temperature: &temperature,
-                    emission: &emission,
-                    fuel: None,
-                }),
-                surfaces: None,
-            },
-            &camera(8, 8),
-            &lighting,
-        );
-        let centre = image.pixels[4 * 8 + 4].map(f64::from);
+        let glow = |kelvin: f32| {
+            let temperature = Array::new(grid.cells(), kelvin);
+            let image = render(
+                Volume {
+                    grid: &grid,
+                    density: &density,
+                    solid: None,
+                    liquid: None,
+                    flame: Some(Flame {
+                        temperature: &temperature,
+                        brightest: 1500.0,
+                        fuel: None,
+                    }),
+                    surfaces: None,
+                },
+                &camera(8, 8),
+                &lighting,
+            );
+            image.pixels[4 * 8 + 4].map(f64::from)
+        };
+        let centre = glow(1500.0);
         let expected = crate::blackbody::chromaticity(1500.0).map(|c| 2.0 * c);
         for c in 0..3 {
             assert!(
@@ -528,5 +541,10 @@ mod tests {
             );
         }
         assert!(centre[0] > centre[1] && centre[1] > centre[2]);
+        let cool = glow(900.0);
+        let planck = crate::blackbody::xyz(900.0)[1] / crate::blackbody::xyz(1500.0)[1];
+        assert!(planck < 1e-3);
+        let luminance = |c: [f64; 3]| 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2];
+        assert!((luminance(cool) / luminance(centre) / planck - 1.0).abs() < 0.05);
     }
 }
