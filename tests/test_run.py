@@ -251,6 +251,41 @@ def test_preview_renders_png_frames_and_an_mp4(tmp_path):
     assert image.max() > image[0, 0].max() + 60
 
 
+def test_a_preview_looks_from_the_scene_s_camera(tmp_path):
+    framed, chosen = tmp_path / "framed", tmp_path / "chosen"
+    mb.Simulation(small_scene()).run(frames=1, out=framed, progress=False)
+    scene = small_scene()
+    # From straight ahead and low, half as high as wide.
+    scene.set_camera(eye=(0.25, 0.1, 2.0), target=(0.25, 0.3, 0.25), vertical_fov=30, aspect=0.5)
+    mb.Simulation(scene).run(frames=1, out=chosen, progress=False)
+    recorded = json.loads((chosen / "scene.json").read_text())["camera"]
+    assert recorded["eye"] == [0.25, 0.1, 2.0] and recorded["aspect"] == 0.5
+    from meltburn.preview import render_frame
+
+    default = render_frame(framed, 1, width=256)
+    looked = render_frame(chosen, 1, width=256)
+    assert looked.shape == (128, 256, 3) and default.shape != looked.shape
+    # The camera changes no physics: both runs wrote the same volume.
+    a, _, _ = read_vti(framed / "frame_0001.vti")
+    b, _, _ = read_vti(chosen / "frame_0001.vti")
+    np.testing.assert_array_equal(a["density"], b["density"])
+
+
+@pytest.mark.parametrize(
+    ("camera", "named"),
+    [
+        ({"eye": (0, 1, 0), "target": (0, 1, 0)}, "must differ"),
+        ({"eye": (0, 2, 0), "target": (0, 0, 0)}, "straight up or down"),
+        ({"eye": (0, 1, 2), "target": (0, 0, 0), "vertical_fov": 200}, "vertical_fov"),
+        ({"eye": (0, 1, 2), "target": (0, 0, 0), "aspect": 0}, "aspect"),
+        ({"eye": (0, float("nan"), 2), "target": (0, 0, 0)}, "camera eye"),
+    ],
+)
+def test_an_impossible_camera_is_refused(camera, named):
+    with pytest.raises(ValueError, match=named):
+        small_scene().set_camera(**camera)
+
+
 def test_the_command_tells_its_version():
     result = meltburn_command("--version")
     assert result.returncode == 0, result.stderr

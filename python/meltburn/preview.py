@@ -3,8 +3,9 @@ and an MP4.
 
 Frames are ray marched by the compiled core (emission-absorption with single
 scattering of a directional light and shadows through smoke and obstacles; see
-``meltburn-render``). The camera looks at the domain from the front, a little
-to the right and above, framing the whole box.
+``meltburn-render``). The camera is the scene's (``Scene.set_camera``), or else
+looks at the domain from the front, a little to the right and above, framing
+the whole box.
 """
 
 from __future__ import annotations
@@ -179,6 +180,11 @@ def render_frame(root: Path, frame: int, width: int = 640, exposure: float = 0.0
     lower = np.array(origin, dtype=float)
     upper = lower + dx * np.array(density.shape)
     camera, height = camera_for(lower, upper, width)
+    chosen = _recorded_camera(root)
+    if chosen is not None:
+        if chosen.get("aspect") is not None:
+            height = int(np.clip(round(width * float(chosen["aspect"]) / 16) * 16, 16, 16 * 512))
+        camera = {k: chosen[k] for k in ("eye", "target", "vertical_fov")}
     distance = arrays.get("obstacle_distance")
     if distance is not None:
         distance = np.ascontiguousarray(distance, dtype=np.float32)
@@ -282,6 +288,18 @@ def preview(
     write_png(root / "preview.png", images[-1])
     write_mp4(root / "preview.mp4", images, fps)
     return {"png": root / "preview.png", "mp4": root / "preview.mp4", "frames": folder}
+
+
+def _recorded_camera(root: Path) -> dict | None:
+    """The camera the scene set (``Scene.set_camera``), as the run recorded
+    it, or None."""
+    import json
+
+    try:
+        camera = json.loads((root / "scene.json").read_text(encoding="utf-8")).get("camera")
+    except (OSError, ValueError, AttributeError):
+        return None
+    return camera if isinstance(camera, dict) else None
 
 
 def _recorded_flame_temperature(root: Path) -> float:

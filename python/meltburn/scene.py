@@ -359,6 +359,8 @@ class Scene:
         # The scene file's parameters (``mb.params``) as ``meltburn run`` set
         # them, for the run folder's scene.json.
         self.parameters: dict[str, object] = {}
+        # Where previews look from (``set_camera``); None frames the domain.
+        self.camera: dict[str, object] | None = None
         check_options(
             "time_step",
             cfl=self.cfl,
@@ -520,6 +522,46 @@ class Scene:
         field = values.astype(np.float32)
         self.heat_field = field if self.heat_field is None else np.maximum(self.heat_field, field)
         return values
+
+    def set_camera(
+        self,
+        eye: Sequence[float],
+        target: Sequence[float],
+        vertical_fov: float = 35.0,
+        aspect: float | None = None,
+    ) -> None:
+        """Where ``meltburn preview`` looks from: a camera at ``eye`` looking at
+        ``target`` (m, y up), with ``vertical_fov`` degrees across the image's
+        height and images ``aspect`` times as high as wide (by default, the
+        domain's shape as the default framing sees it).
+        It changes no physics: a run resumed with another camera is the same
+        run. Without it, previews frame the whole domain from the front, a
+        little to the right and above."""
+        if self.dimension != 3:
+            raise ValueError("a camera looks at a 3D scene; this one is 2D")
+        eye_at = vector("camera eye", eye, 3)
+        target_at = vector("camera target", target, 3)
+        if math.dist(eye_at, target_at) < 1e-9:
+            raise ValueError(f"the camera's eye and target must differ: both are at {eye_at}")
+        sight = np.subtract(target_at, eye_at)
+        if np.linalg.norm(np.cross(sight, [0.0, 1.0, 0.0])) < 1e-6 * np.linalg.norm(sight):
+            raise ValueError(
+                "the camera looks straight up or down, so which way is up in its images "
+                "is undefined: move the eye or the target sideways a little"
+            )
+        fov = finite("camera vertical_fov", vertical_fov)
+        if not 1.0 <= fov <= 170.0:
+            raise ValueError(f"camera vertical_fov must be from 1 to 170 degrees, got {fov}")
+        if aspect is not None and not 0.1 <= finite("camera aspect", aspect) <= 10.0:
+            raise ValueError(
+                f"camera aspect (height over width) must be from 0.1 to 10, got {aspect}"
+            )
+        self.camera = {
+            "eye": list(eye_at),
+            "target": list(target_at),
+            "vertical_fov": fov,
+            "aspect": None if aspect is None else float(aspect),
+        }
 
     def add_fuel(self, shape: Shape) -> Shape:
         """Fills ``shape`` with gaseous fuel at the start; returns it. Its surface

@@ -309,6 +309,7 @@ class Simulation:
                     "fps": fps,
                     "frames": frames,
                     "parameters": self.scene.parameters,
+                    "camera": self.scene.camera,
                     "scene": self.scene.spec()[0],
                 },
             )
