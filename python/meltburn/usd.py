@@ -263,11 +263,46 @@ def write_stage(root: str | Path) -> Path:
                 volume.CreateFieldRelationship(grid, field.GetPath())
             for frame in frames:
                 visible(volume, frame in files, frame)
+    if isinstance(recorded.get("camera"), dict):
+        _define_camera(stage, recorded["camera"], recorded.get("scene", {}))
     path = root / STAGE
     with atomic_path(path, suffix=".usdc") as temporary:
         if not stage.GetRootLayer().Export(str(temporary)):
             raise SceneError(f"USD could not write {path}")
     return path
+
+
+def _define_camera(stage: object, camera: dict, scene: dict) -> None:
+    """The scene's camera (``Scene.set_camera``) as ``/Run/Camera``: at its eye,
+    looking down its local -z at the target with y up, its vertical field of
+    view from a 24-unit vertical aperture and the focal length that gives it,
+    its horizontal aperture from the image's aspect (the previews': the
+    default framing's where the scene gave none)."""
+    from pxr import Gf, UsdGeom
+
+    eye = np.array(camera["eye"], dtype=float)
+    forward = np.array(camera["target"], dtype=float) - eye
+    forward /= np.linalg.norm(forward)
+    right = np.cross(forward, [0.0, 1.0, 0.0])
+    right /= np.linalg.norm(right)
+    up = np.cross(right, forward)
+    aspect = camera.get("aspect")
+    if aspect is None:
+        from .preview import camera_for
+
+        lower = np.array(scene.get("lower", [0, 0, 0]), dtype=float)
+        upper = np.array(scene.get("upper", [1, 1, 1]), dtype=float)
+        width = 640
+        aspect = camera_for(lower, upper, width)[1] / width
+    prim = UsdGeom.Camera.Define(stage, f"{ROOT}/Camera")
+    rows = [*right, 0.0, *up, 0.0, *(-forward), 0.0, *eye, 1.0]
+    prim.AddTransformOp().Set(Gf.Matrix4d(*[float(v) for v in rows]))
+    vertical = 24.0
+    half = np.radians(float(camera["vertical_fov"])) / 2
+    prim.CreateVerticalApertureAttr(vertical)
+    prim.CreateHorizontalApertureAttr(vertical / float(aspect))
+    prim.CreateFocalLengthAttr(float(vertical / (2 * np.tan(half))))
+    prim.CreateProjectionAttr(UsdGeom.Tokens.perspective)
 
 
 def check(path: str | Path) -> list[str]:

@@ -173,9 +173,9 @@ impl Deformable {
     /// gave the body beyond those impulses: the Hessian holds the contacts'
     /// penalty stiffness, so the move also changes the penalty's push, by
     /// what the body's momentum shows (`sum m dx / h`, and its angular
-    /// momentum `sum m s x dx / h` about the origin for start positions `s`)
-    /// less the impulses'. Each collider takes its `shares` of it, as it
-    /// took of the penalty's reaction. Without this a ball thrown at a free
+    /// momentum `sum m s.cross(dx) / h` about the origin, `s` the start
+    /// positions) less the impulses'. Each collider takes its `shares` of
+    /// it, as it took of the penalty's reaction. Without this a ball thrown at a free
     /// box with friction 0.5 gave the box 1.6% less momentum than it lost.
     /// A pinned body leaves it to its pins, which hold part of it.
     fn react_to_response(
