@@ -265,6 +265,12 @@ def test_a_preview_looks_from_the_scene_s_camera(tmp_path):
     default = render_frame(framed, 1, width=256)
     looked = render_frame(chosen, 1, width=256)
     assert looked.shape == (128, 256, 3) and default.shape != looked.shape
+    # From another eye, the same frame looks different.
+    elsewhere = tmp_path / "elsewhere"
+    scene.set_camera(eye=(1.5, 0.6, 1.5), target=(0.25, 0.3, 0.25), vertical_fov=30, aspect=0.5)
+    mb.Simulation(scene).run(frames=1, out=elsewhere, progress=False)
+    moved = np.abs(render_frame(elsewhere, 1, width=256).astype(int) - looked).max(axis=2)
+    assert (moved > 20).mean() > 0.01
     # The camera changes no physics: both runs wrote the same volume.
     a, _, _ = read_vti(framed / "frame_0001.vti")
     b, _, _ = read_vti(chosen / "frame_0001.vti")

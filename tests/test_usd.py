@@ -79,7 +79,6 @@ def test_a_melting_run_is_one_stage_of_every_frame(tmp_path):
     assert len(released.GetVelocitiesAttr().Get(4)) == len(positions)
 
 
-@pytest.mark.skipif(openvdb_python() is None, reason="OpenVDB's Python module is not installed")
 def test_the_scene_s_camera_is_on_the_stage(tmp_path):
     scene = small_scene()
     eye, target = np.array([1.2, 0.6, 1.5]), np.array([0.25, 0.3, 0.25])
@@ -95,8 +94,11 @@ def test_the_scene_s_camera_is_on_the_stage(tmp_path):
     seen = np.array(transform.TransformDir(pxr.Gf.Vec3d(0, 0, -1)))
     assert np.allclose(seen / np.linalg.norm(seen), (target - eye) / np.linalg.norm(target - eye))
     assert np.array(transform.TransformDir(pxr.Gf.Vec3d(0, 1, 0)))[1] > 0
+    near, far = camera.clippingRange.min, camera.clippingRange.max
+    assert near <= 0.01 and far >= 1e3
 
 
+@pytest.mark.skipif(openvdb_python() is None, reason="OpenVDB's Python module is not installed")
 def test_smoke_is_a_volume_of_the_frames_openvdb_grids(tmp_path):
     mb.Simulation(small_scene()).run(frames=2, out=tmp_path, progress=False, vdb=True)
     stage = Usd.Stage.Open(str(tmp_path / STAGE))

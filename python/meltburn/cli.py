@@ -85,7 +85,7 @@ def _preview(args: argparse.Namespace) -> None:
 
     started = time.perf_counter()
     if is_wedge(Path(args.dir)):
-        sheet = contact_sheet(Path(args.dir), width=args.width)
+        sheet = contact_sheet(Path(args.dir), width=args.width, exposure=args.exposure)
         log.info("wrote %s in %.1f s", sheet, time.perf_counter() - started)
         return
     written = preview(args.dir, width=args.width, fps=args.fps, exposure=args.exposure)

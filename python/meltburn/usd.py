@@ -276,8 +276,8 @@ def _define_camera(stage: object, camera: dict, scene: dict) -> None:
     """The scene's camera (``Scene.set_camera``) as ``/Run/Camera``: at its eye,
     looking down its local -z at the target with y up, its vertical field of
     view from a 24-unit vertical aperture and the focal length that gives it,
-    its horizontal aperture from the image's aspect (the previews': the
-    default framing's where the scene gave none)."""
+    its horizontal aperture from the image's aspect (the scene's, or the
+    default framing's at 640 pixels across), seeing from 1 cm to 10 km."""
     from pxr import Gf, UsdGeom
 
     eye = np.array(camera["eye"], dtype=float)
@@ -303,6 +303,7 @@ def _define_camera(stage: object, camera: dict, scene: dict) -> None:
     prim.CreateHorizontalApertureAttr(vertical / float(aspect))
     prim.CreateFocalLengthAttr(float(vertical / (2 * np.tan(half))))
     prim.CreateProjectionAttr(UsdGeom.Tokens.perspective)
+    prim.CreateClippingRangeAttr(Gf.Vec2f(0.01, 1e4))
 
 
 def check(path: str | Path) -> list[str]:

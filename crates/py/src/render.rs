@@ -119,9 +119,9 @@ pub fn render_volume<'py>(
             "smoke_albedo must be from 0 to 1 (the share of light smoke scatters), got {smoke_albedo}"
         )));
     }
-    if !exposure.is_finite() {
+    if !(-10.0..=10.0).contains(&exposure) {
         return Err(PyValueError::new_err(format!(
-            "exposure must be a finite number of stops, got {exposure}"
+            "exposure must be a number of stops from -10 to 10, got {exposure}"
         )));
     }
     let camera = Camera {

@@ -120,6 +120,11 @@ impl BlackbodyRamp {
         ramp
     }
 
+    /// The lowest temperature tabulated, K.
+    pub fn lowest(&self) -> f64 {
+        self.lowest
+    }
+
     /// The colour at `temperature` (K), clamped to the ramp: of unit
     /// luminance, or relative to the brightest ([`BlackbodyRamp::glowing`]).
     pub fn at(&self, temperature: f64) -> [f64; 3] {

@@ -14,8 +14,9 @@
 //! smoke and obstacles, precomputed per cell ([`shadow`]). Obstacles are opaque
 //! surfaces at the half level of their occupancy, shaded with Lambert's law and
 //! the same shadows. A fire adds emission, `sum_k T_k E_k ds`, with `E` the
-//! colour of a blackbody at the gas's temperature ([`blackbody`]) scaled by its
-//! emission, and a blue glow at the fuel's surface. Solids' surfaces are
+//! glow of a blackbody at the gas's temperature ([`blackbody`]), its colour
+//! and its luminance relative to one at the fire's brightest temperature,
+//! and a blue glow at the fuel's surface. Solids' surfaces are
 //! triangle meshes, ray traced exactly ([`Surfaces`]) and shaded the same way,
 //! with hard shadows on each other and the floor. These are previews for a person to look at, not a
 //! production renderer: a proper render goes through Blender or Houdini with the

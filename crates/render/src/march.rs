@@ -146,7 +146,8 @@ fn clip(
 }
 
 /// The flame's colours: from 600 K (which glows 1e-12 as bright as 2000 K)
-/// to 4000 K, in 256 steps.
+/// to 4000 K, in 256 steps, widened to take in a fire's brightest
+/// temperature (down to half of it, up to it).
 const FLAME_RAMP: (f64, f64, usize) = (600.0, 4000.0, 256);
 
 struct Sampler<'a> {
@@ -167,9 +168,14 @@ impl Sampler<'_> {
             return [0.0; 3];
         };
         let mut glow = [0.0; 3];
-        let color = self.ramp.at(self.at(flame.temperature, p));
-        for c in 0..3 {
-            glow[c] += lighting.flame_radiance * color[c];
+        // Below the ramp the gas is too cool to glow at all (600 K glows
+        // 1e-12 as bright as 2000 K).
+        let temperature = self.at(flame.temperature, p);
+        if temperature >= self.ramp.lowest() {
+            let color = self.ramp.at(temperature);
+            for c in 0..3 {
+                glow[c] += lighting.flame_radiance * color[c];
+            }
         }
         if let Some(fuel) = flame.fuel {
             let dx = self.volume.grid.dx();
@@ -285,7 +291,13 @@ pub fn render(volume: Volume<'_>, camera: &Camera, lighting: &Lighting) -> Image
             to_light,
         ),
         ramp: volume.flame.map_or_else(BlackbodyRamp::default, |f| {
-            BlackbodyRamp::glowing(FLAME_RAMP.0, FLAME_RAMP.1, FLAME_RAMP.2, f.brightest)
+            let (lowest, highest, entries) = FLAME_RAMP;
+            BlackbodyRamp::glowing(
+                lowest.min(0.5 * f.brightest),
+                highest.max(f.brightest),
+                entries,
+                f.brightest,
+            )
         }),
     };
     let lower = grid.lower();

@@ -105,9 +105,9 @@ impl Tetrahedra {
     /// of it that holds material (`fill` empty: every element full). With
     /// its whole stiffness, an element the surface cuts stiffened a
     /// cantilever under its own weight to half of Euler-Bernoulli's sag at
-    /// four elements through its thickness; the floor is the one the
-    /// masses take, so that an element mostly outside the material keeps
-    /// the material's ratio of stiffness to mass.
+    /// four elements through its thickness. The floor is the one the
+    /// masses take, so that no element mostly outside the material is
+    /// left far softer than it is light.
     pub(crate) fn embed(&mut self, fill: &[f64]) {
         for (e, (stiff, rest)) in self
             .stiff_volume

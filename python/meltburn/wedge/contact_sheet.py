@@ -26,11 +26,14 @@ def _font(size: int) -> object:
         return ImageFont.load_default()
 
 
-def contact_sheet(root: Path, width: int = 640, columns: int | None = None) -> Path:
+def contact_sheet(
+    root: Path, width: int = 640, columns: int | None = None, exposure: float = 0.0
+) -> Path:
     """Renders the last frame of each variant of the wedge in ``root`` at
-    ``width`` pixels, labels it with the variant's parameters and writes
-    them in a grid to ``root/contact_sheet.png``. A variant without frames
-    gets a tile that says why."""
+    ``width`` pixels (``exposure`` stops brighter, as ``preview``), labels it
+    with the variant's parameters and writes them in a grid to
+    ``root/contact_sheet.png``. A variant without frames gets a tile that
+    says why."""
     from PIL import Image, ImageDraw
 
     from ..preview import frame_numbers, render_frame, write_png
@@ -52,7 +55,7 @@ def contact_sheet(root: Path, width: int = 640, columns: int | None = None) -> P
         except SceneError:
             stills.append(None)
             continue
-        stills.append(render_frame(folder, frames[-1], width))
+        stills.append(render_frame(folder, frames[-1], width, exposure))
     height = max((s.shape[0] for s in stills if s is not None), default=round(width * 0.75))
     size = max(12, width // 32)
     font = _font(size)

@@ -158,7 +158,7 @@ impl Deformable {
                 .collect();
             let dx = problem.respond(x, pattern, factor, &forces)?;
             let impulses: Vec<[f64; 3]> = forces.iter().map(|f| f.map(|c| c * h)).collect();
-            self.react_to_response(start, &dx, &impulses, h, shares, reactions);
+            self.react_to_response((start, x), &dx, &impulses, h, shares, reactions);
             for (p, d) in x.iter_mut().zip(&dx) {
                 for a in 0..3 {
                     p[a] += d[a];
@@ -174,13 +174,14 @@ impl Deformable {
     /// penalty stiffness, so the move also changes the penalty's push, by
     /// what the body's momentum shows (`sum m dx / h`, and its angular
     /// momentum `sum m s.cross(dx) / h` about the origin, `s` the start
-    /// positions) less the impulses'. Each collider takes its `shares` of
-    /// it, as it took of the penalty's reaction. Without this a ball thrown at a free
+    /// positions) less the impulses' (their moments taken where the body is,
+    /// `x`, as the friction's reaction takes them). Each collider takes its
+    /// `shares` of it, as it took of the penalty's reaction. Without this a ball thrown at a free
     /// box with friction 0.5 gave the box 1.6% less momentum than it lost.
     /// A pinned body leaves it to its pins, which hold part of it.
     fn react_to_response(
         &self,
-        start: &[[f64; 3]],
+        (start, x): (&[[f64; 3]], &[[f64; 3]]),
         dx: &[[f64; 3]],
         impulses: &[[f64; 3]],
         h: f64,
@@ -193,10 +194,10 @@ impl Deformable {
         let mut momentum = Vector3::zeros();
         let mut moment = Vector3::zeros();
         for i in 0..dx.len() {
-            let s = Vector3::from(start[i]);
-            let gained = self.mass[i] * Vector3::from(dx[i]) / h - Vector3::from(impulses[i]);
-            momentum += gained;
-            moment += s.cross(&gained);
+            let moved = self.mass[i] * Vector3::from(dx[i]) / h;
+            let impulse = Vector3::from(impulses[i]);
+            momentum += moved - impulse;
+            moment += Vector3::from(start[i]).cross(&moved) - Vector3::from(x[i]).cross(&impulse);
         }
         for (reaction, &share) in reactions.iter_mut().zip(shares) {
             reaction.impulse -= share * momentum;
@@ -303,7 +304,7 @@ impl Deformable {
                 }
                 let forces: Vec<[f64; 3]> = impulses.iter().map(|j| j.map(|c| c / h)).collect();
                 let dx = problem.respond(&x, pattern, &mut factor, &forces)?;
-                self.react_to_response(start, &dx, &impulses, h, &shares, &mut reactions);
+                self.react_to_response((start, &x), &dx, &impulses, h, &shares, &mut reactions);
                 for i in 0..x.len() {
                     for a in 0..3 {
                         x[i][a] += dx[i][a];
