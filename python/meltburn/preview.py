@@ -17,7 +17,7 @@ import numpy as np
 from . import _core
 from .errors import SceneError
 from .output import atomic_path, read_points, read_pvd, read_vti
-from .run_folder import FRAME_FILE, INDEX, OBSTACLES
+from .run_folder import FRAME_FILE, INDEX, OBSTACLES, recorded_run
 
 VIEW_DIRECTION = np.array([0.45, 0.3, 1.0])
 # The share of the light it stops that smoke scatters: pale smoke, and the soot
@@ -109,13 +109,11 @@ def _surfaces(root: Path, frame: int) -> list[tuple[np.ndarray, np.ndarray, list
     return out
 
 
-def _recorded_domain(root: Path) -> tuple[np.ndarray, np.ndarray]:
-    import json
-
+def _recorded_domain(root: Path, recorded: dict) -> tuple[np.ndarray, np.ndarray]:
     try:
-        scene = json.loads((root / "scene.json").read_text(encoding="utf-8"))["scene"]
+        scene = recorded["scene"]
         return np.array(scene["lower"], dtype=float), np.array(scene["upper"], dtype=float)
-    except (OSError, ValueError, KeyError, TypeError) as error:
+    except (ValueError, KeyError, TypeError) as error:
         raise SceneError(
             f"{root}: frames without volumes need the run's scene.json for the domain ({error})"
         ) from None
@@ -160,12 +158,13 @@ def render_frame(root: Path, frame: int, width: int = 640, exposure: float = 0.0
     the light) or darkens the image."""
     volume = root / f"frame_{frame:04d}.vti"
     surfaces = _surfaces(root, frame)
+    recorded = recorded_run(root)
     if volume.is_file():
         arrays, origin, dx = read_vti(volume)
     else:
         # Solids in still air: an empty volume over the domain, for the floor
         # and the framing.
-        lower, upper = _recorded_domain(root)
+        lower, upper = _recorded_domain(root, recorded)
         dx = float((upper - lower).max()) / 64
         shape = tuple(max(1, int(np.ceil(n))) for n in (upper - lower) / dx)
         arrays, origin = {"density": np.zeros(shape, dtype=np.float32)}, tuple(lower)
@@ -180,7 +179,7 @@ def render_frame(root: Path, frame: int, width: int = 640, exposure: float = 0.0
     lower = np.array(origin, dtype=float)
     upper = lower + dx * np.array(density.shape)
     camera, height = camera_for(lower, upper, width)
-    chosen = _recorded_camera(root)
+    chosen = _recorded_camera(recorded)
     if chosen is not None:
         if chosen.get("aspect") is not None:
             height = int(np.clip(round(width * float(chosen["aspect"]) / 16) * 16, 16, 16 * 512))
@@ -219,7 +218,7 @@ def render_frame(root: Path, frame: int, width: int = 640, exposure: float = 0.0
         flame=flame,
         surfaces=surfaces,
         vertical_fov=camera["vertical_fov"],
-        flame_temperature=_recorded_flame_temperature(root),
+        flame_temperature=_recorded_flame_temperature(recorded),
         smoke_albedo=SMOKE_ALBEDO if flame is None else SOOT_ALBEDO,
         exposure=exposure,
     )
@@ -290,36 +289,26 @@ def preview(
     return {"png": root / "preview.png", "mp4": root / "preview.mp4", "frames": folder}
 
 
-def _recorded_camera(root: Path) -> dict | None:
+def _recorded_camera(recorded: dict) -> dict | None:
     """The camera the scene set (``Scene.set_camera``), as the run recorded
     it, or None."""
-    import json
-
-    try:
-        camera = json.loads((root / "scene.json").read_text(encoding="utf-8")).get("camera")
-    except (OSError, ValueError, AttributeError):
-        return None
+    camera = recorded.get("camera")
     return camera if isinstance(camera, dict) else None
 
 
-def _recorded_flame_temperature(root: Path) -> float:
+def _recorded_flame_temperature(recorded: dict) -> float:
     """The temperature that glows brightest: the fire's ``max_temperature``
     as the run recorded it (2000 K where it did not)."""
-    import json
-
     try:
-        scene = json.loads((root / "scene.json").read_text(encoding="utf-8"))["scene"]
-        return float(scene["fire"]["max_temperature"])
-    except (OSError, ValueError, KeyError, TypeError):
+        return float(recorded["scene"]["fire"]["max_temperature"])
+    except (ValueError, KeyError, TypeError):
         return 2000.0
 
 
 def _recorded_fps(root: Path) -> float:
-    import json
-
     try:
-        return float(json.loads((root / "scene.json").read_text(encoding="utf-8"))["fps"])
-    except (OSError, ValueError, KeyError, TypeError):
+        return float(recorded_run(root)["fps"])
+    except (ValueError, KeyError, TypeError):
         pvd = next((p for p in (root / INDEX, root / "smoke.pvd") if p.is_file()), None)
         if pvd is not None:
             times = [t for t, _ in read_pvd(pvd)]

@@ -102,9 +102,16 @@ def prepare(root: Path, resume: bool, overwrite: bool) -> None:
         shutil.rmtree(root / "preview", ignore_errors=True)
 
 
+def recorded_run(root: Path) -> dict:
+    """What the run in ``root`` recorded in its ``scene.json`` (empty where it
+    holds none that reads)."""
+    try:
+        recorded = json.loads((root / "scene.json").read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return {}
+    return recorded if isinstance(recorded, dict) else {}
+
+
 def recorded_fingerprint(root: Path) -> str | None:
     """The scene fingerprint recorded by the run in ``root``, if any."""
-    try:
-        return json.loads((root / "scene.json").read_text(encoding="utf-8")).get("fingerprint")
-    except (OSError, ValueError, AttributeError):
-        return None
+    return recorded_run(root).get("fingerprint")
