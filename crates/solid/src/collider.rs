@@ -4,17 +4,20 @@
 //! only here.
 
 use crate::SolidError;
-use crate::winding::winding_number;
+use crate::winding::WindingTree;
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use parry3d_f64::math::Vector;
 use parry3d_f64::query::Ray;
 use parry3d_f64::shape::{SharedShape, TriMeshFlags};
+use std::sync::Arc;
 
 /// A rigid collision object: its shape in its own frame, where that frame is
 /// and how it moves, and the friction it offers.
 #[derive(Clone)]
 pub struct Collider {
     shape: SharedShape,
+    /// A triangle mesh's winding tree, which decides its inside.
+    winding: Option<Arc<WindingTree>>,
     /// The shape's frame in the world.
     pub pose: Isometry3<f64>,
     /// Velocity of the frame's origin, m/s.
@@ -70,6 +73,7 @@ impl Collider {
     fn at(shape: SharedShape, pose: Isometry3<f64>) -> Self {
         Self {
             shape,
+            winding: None,
             pose,
             velocity: Vector3::zeros(),
             angular_velocity: Vector3::zeros(),
@@ -137,7 +141,12 @@ impl Collider {
             TriMeshFlags::ORIENTED | TriMeshFlags::MERGE_DUPLICATE_VERTICES,
         )
         .map_err(|e| SolidError::Collision(e.to_string()))?;
-        Ok(Self::at(shape, pose))
+        let corner = |v: u32| Vector3::from(vertices[v as usize]);
+        let winding = WindingTree::new(triangles.iter().map(|t| t.map(corner)).collect());
+        Ok(Self {
+            winding: Some(Arc::new(winding)),
+            ..Self::at(shape, pose)
+        })
     }
 
     /// With friction coefficient `mu`.
@@ -196,16 +205,10 @@ impl Collider {
     /// body's embedded surface, and put points there inside from as far as
     /// the body is wide.
     fn winds_around(&self, q: Vector) -> bool {
-        let Some(mesh) = self.shape.as_trimesh() else {
-            return true;
-        };
-        let vertices = mesh.vertices();
-        let corner = |v: u32| {
-            let x = vertices[v as usize];
-            Vector3::new(x.x, x.y, x.z)
-        };
-        let triangles = mesh.indices().iter().map(|t| t.map(corner));
-        winding_number(triangles, &Vector3::new(q.x, q.y, q.z)) > 0.5
+        match &self.winding {
+            Some(tree) => tree.winding_number(&Vector3::new(q.x, q.y, q.z)) > 0.5,
+            None => true,
+        }
     }
 
     /// The outward normal at a point on the surface (local frame), from the
@@ -275,6 +278,7 @@ impl Collider {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::winding::winding_number;
 
     /// The unit box with its corner `c` = (1, 1, 1) doubled by `c'`, a hair
     /// away, and two triangles of no area between them: what an embedded
