@@ -336,6 +336,20 @@ impl RigidWorld {
                 continue;
             }
             let touching = ALLOWED_PENETRATION * self.sizes[i];
+            // Bodies whose bounding spheres (about their centres of mass,
+            // which the step's rotation keeps) are apart now by more than
+            // the touching distance and at the step's end by anything hold
+            // none of this body's samples, then or ahead: no point of it
+            // need be tested against them.
+            let near: Vec<bool> = (0..self.bodies.len())
+                .map(|j| {
+                    let reach = self.sizes[i] + self.sizes[j];
+                    let apart_now = (now[i].translation.vector - now[j].translation.vector).norm();
+                    let apart_ahead =
+                        (predicted[i].translation.vector - predicted[j].translation.vector).norm();
+                    apart_now <= reach + touching || apart_ahead <= reach
+                })
+                .collect();
             // The separating axis against each convex body, when this one is
             // convex too, found once per pair.
             let mut pair_axes: Vec<Option<Option<Separation>>> = vec![None; self.bodies.len()];
@@ -379,7 +393,7 @@ impl RigidWorld {
                     let Some(shape) = &self.shapes[j] else {
                         continue;
                     };
-                    if j == i || self.retired[j] {
+                    if j == i || self.retired[j] || !near[j] {
                         continue;
                     }
                     let (gap, normal) = shape.signed_distance(
