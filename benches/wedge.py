@@ -23,6 +23,7 @@ from meltburn.cli import load_scene
 from meltburn.footprint import estimate_memory
 
 ROOT = Path(__file__).resolve().parent.parent
+PAPER = ROOT / "examples" / "paper"
 
 GRID = """
 import meltburn as mb
@@ -97,9 +98,13 @@ def memory() -> None:
             ("liquid 64^3", work / "grid.py", ["n=64", "kind=liquid"]),
             ("elastic ball, 0.04 m", work / "ball.py", ["spacing=0.04"]),
             ("elastic ball, 0.03 m", work / "ball.py", ["spacing=0.03"]),
-            ("falling sheet (Fig. 1), 24 cells", ROOT / "examples/falling_sheet.py", []),
-            ("melting torus", ROOT / "examples/melting_torus.py", []),
-            ("ice cubes", ROOT / "examples/ice_cubes.py", []),
+            (
+                "falling sheet (Fig. 1), 24 cells",
+                PAPER / "figure01_falling_sheet.py",
+                ["scale=0.2"],
+            ),
+            ("melting torus, 64 x 32 x 32", PAPER / "figure07_melting_torus.py", ["scale=0.26"]),
+            ("ice cubes, 40^3", PAPER / "figure13_ice_cubes.py", ["scale=0.4"]),
         ]
         print(f"| scene | peak MiB | estimate MiB | estimate / peak |  ({platform.node()})")
         print("|---|---|---|---|")
@@ -112,12 +117,12 @@ def memory() -> None:
 
 
 def sharing() -> None:
-    scene = ROOT / "examples/falling_sheet.py"
+    scene = PAPER / "figure01_falling_sheet.py"
     vary = ["--vary", "flame_speed=0.3,0.5,0.8,1.2"]
     with tempfile.TemporaryDirectory() as folder:
         for jobs, threads in ((1, 2), (2, 1)):
             out = Path(folder) / f"jobs{jobs}"
-            more = ["--threads", str(threads), "--frames", "12", "--set", "cells=24"]
+            more = ["--threads", str(threads), "--frames", "12", "--set", "scale=0.2"]
             started = time.perf_counter()
             subprocess.run(
                 [*WEDGE, str(scene), *vary, "--out", str(out), *QUIET, "--jobs", str(jobs), *more],

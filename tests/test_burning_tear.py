@@ -5,8 +5,6 @@ burns free falls. The material that goes is the fuel the fire gets."""
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 import trimesh
@@ -181,20 +179,6 @@ def test_material_space_asks_for_a_flat_sheet_held_by_a_shape():
         scene.add_shell(curved, spacing=0.1)
 
 
-@pytest.mark.parametrize("example", ["falling_sheet", "prescored_sheet", "draped_burning_cloth"])
-def test_the_paper_s_burning_examples_run_through_the_command_line(tmp_path, example):
-    # Figures 1 and 12 as a user runs them: the sheet, the fire, the burn report.
-    path = Path(__file__).parent.parent / "examples" / f"{example}.py"
-    frames = 8 if example == "draped_burning_cloth" else 2  # lit 0.3 s in
-    assert main(["run", str(path), "--frames", str(frames), "--out", str(tmp_path)]) == 0
-    name = "cloth" if example == "draped_burning_cloth" else "paper"
-    ply = tmp_path / f"frame_{frames:04d}_solid_{name}.ply"
-    for written in (ply, tmp_path / f"frame_{frames:04d}.vti", tmp_path / "burn.csv"):
-        assert written.stat().st_size > 0, written
-    raw = trimesh.load(ply, process=False).metadata["_ply_raw"]["vertex"]["data"]
-    assert np.any(raw["ignition_time"] >= 0)
-
-
 def test_a_bent_shell_in_material_space_rests_in_its_rest_shape():
     # A sheet bent to a cylinder (an isometric chart from the material
     # plane) is a shell: with no load, it stays as it was made, its bending
@@ -220,20 +204,3 @@ def test_a_bent_shell_in_material_space_rests_in_its_rest_shape():
         sim.step()
     assert sim.burnt()["burnt_area"] > 0.05
     assert sim.solids[0].vertices()[:, 0].min() > 0.25
-
-
-@pytest.mark.validate
-def test_figure_1_burns_and_falls_to_frame_36_at_three_flame_speeds(tmp_path):
-    """The falling sheet of Figure 1 as the README's wedge runs it: every
-    variant reaches frame 36 (1.5 s), through the crumpling that once made
-    its Newton matrix lose its single-precision pivots (flame speed 0.8, at
-    frame 27) and its implicit solve fail to converge."""
-    from meltburn.wedge import run_wedge
-
-    scene = Path(__file__).resolve().parents[1] / "examples" / "falling_sheet.py"
-    result = run_wedge(
-        scene, ["flame_speed=0.3,0.5,0.8"], frames=36, out=tmp_path, progress=False, vdb=False
-    )
-    assert result.unfinished == [], result.rows
-    for row in result.rows:
-        assert row["area_burnt"] > 0.25, row

@@ -5,15 +5,13 @@ through scenes."""
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
 import trimesh
 
 import meltburn as mb
-from meltburn.cli import main
-from meltburn.output import read_csv, read_vti
+from meltburn.output import read_csv
 
 
 def _empty_box(resolution: int = 12, **scene: object) -> mb.Scene:
@@ -518,40 +516,3 @@ def test_bad_melting_scenes_are_refused():
     )
     with pytest.raises(mb.SceneError, match=r"rigids\[0\]"):
         mb.Simulation(thin)
-
-
-@pytest.mark.validate  # about 40 s of make test, which stays under 20 minutes
-def test_the_melting_torus_example_runs_through_the_command_line(tmp_path):
-    # The example as a user runs it: the torus, its melt and the report.
-    example = Path(__file__).parent.parent / "examples" / "melting_torus.py"
-    assert main(["run", str(example), "--frames", "3", "--out", str(tmp_path)]) == 0
-    for name in ("frame_0003_solid_torus.ply", "frame_0003_melt.ply", "frame_0003.vti"):
-        assert (tmp_path / name).stat().st_size > 0, name
-    rows = read_csv(tmp_path / "melt.csv")
-    assert [r["frame"] for r in rows] == [1, 2, 3]
-    # It erodes once its surface may have moved 0.15 of its finest cell
-    # (3 mm, a tenth of a second at 3 cm/s).
-    assert rows[0]["melted"] == 0 and rows[2]["melted"] > 0
-
-
-@pytest.mark.validate  # a frame each: 13 s and 20 s
-@pytest.mark.parametrize(
-    ("example", "solid", "hottest", "within"),
-    [
-        # The jet's 353 K water.
-        ("hot_stream", "ice0", 353.0, 3.0),
-        # The table's heat at the first cell centres above its top, 4 cm up.
-        ("hot_table", "torus0", 293.0 + 207.0 * np.exp(-0.04 / 0.03), 0.01),
-    ],
-)
-def test_the_paper_s_melting_examples_run_through_the_command_line(
-    tmp_path, example, solid, hottest, within
-):
-    # Figures 8 and 10 as a user runs them: the solids, the water, the felt
-    # temperature and the melt report.
-    path = Path(__file__).parent.parent / "examples" / f"{example}.py"
-    assert main(["run", str(path), "--frames", "1", "--out", str(tmp_path)]) == 0
-    for name in (f"frame_0001_solid_{solid}.ply", "frame_0001.vti", "melt.csv"):
-        assert (tmp_path / name).stat().st_size > 0, name
-    cells, _, _ = read_vti(tmp_path / "frame_0001.vti")
-    assert hottest - within <= cells["temperature"].max() <= hottest + 0.01

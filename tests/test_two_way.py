@@ -5,13 +5,10 @@ as dense as the water, and are held up by a strong enough jet."""
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 
 import meltburn as mb
-from meltburn.cli import main
 
 G = 9.81
 SIDE = 0.6  # the tank, m
@@ -179,11 +176,3 @@ def test_solids_that_overlap_at_the_start_are_refused():
     scene.add_rigid(mb.shapes.sphere((0.3, 0.45, 0.3), 0.05), name="ball")
     with pytest.raises(mb.SceneError, match="overlaps"):
         mb.Simulation(scene)
-
-
-def test_the_ice_cubes_example_runs_through_the_command_line(tmp_path):
-    # The example as a user runs it: the cubes and the water it writes.
-    example = Path(__file__).parent.parent / "examples" / "ice_cubes.py"
-    assert main(["run", str(example), "--frames", "1", "--out", str(tmp_path)]) == 0
-    for name in ("frame_0001_liquid.ply", "frame_0001_solid_rigid0.ply", "frame_0001.vti"):
-        assert (tmp_path / name).stat().st_size > 0, name

@@ -4,19 +4,27 @@ sheet hung from its top edge. Lit at the ring's foot, the fire runs round
 the ring and nowhere else, however hot the sheet beside it gets; the disc
 inside burns free and falls out.
 
-    meltburn run examples/prescored_sheet.py --frames 48 --out out/prescored_sheet
-    meltburn preview out/prescored_sheet
+At ``scale=1`` this is the paper's size: a grid of 121 x 193 x 85 cells
+and a sheet of about 37K triangles (the paper's 37K), on a lattice of
+8 mm refined twice along the front.
 
-``--set cells=121 --set spacing=0.0073`` is the paper's grid, 121 x 193 x 85,
-with about its 37K triangles (``benches/burning.py``).
+    meltburn run examples/paper/figure12_prescored_sheet.py --set scale=0.2 \
+        --frames 48 --out out/fig12
+    meltburn preview out/fig12
+
+``scale`` shrinks the grid (0.2 is 24 x 38 x 17 cells) and coarsens the
+sheet with it, down to a 3.5 cm lattice.
 """
 
 import meltburn as mb
 
 
-def build(cells: int = 24, spacing: float = 0.035) -> mb.Scene:
-    """The scene on a grid ``cells`` wide, its sheet on a lattice of
-    ``spacing`` (m)."""
+def build(scale: float = 1.0) -> mb.Scene:
+    """The scene at ``scale`` of the paper's grid."""
+    if not scale > 0:
+        raise ValueError(f"scale must be positive, got {scale}")
+    cells = max(round(121 * scale), 8)
+    spacing = min(0.008 / scale, 0.035)
     # 1 m wide, about 1.6 m high and 0.7 m deep (the paper's proportions),
     # open above.
     high, deep = round(cells * 193 / 121), round(cells * 85 / 121)
@@ -48,5 +56,5 @@ def build(cells: int = 24, spacing: float = 0.035) -> mb.Scene:
     return scene
 
 
-params = mb.params(cells=24, spacing=0.035)
-scene = build(params.cells, params.spacing)
+params = mb.params(scale=1.0)
+scene = build(params.scale)

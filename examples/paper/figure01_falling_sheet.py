@@ -4,28 +4,35 @@ material burns through it goes, and the sheet tears. When the top corners
 have burnt away from the rest, what is left of the sheet falls, still
 alight.
 
-The sheet is meshed in material space (``spacing``, ``levels``): a lattice
-of 4 cm squares, refined twice along the burning front, where each vertex
-heats toward the air around it (at 1.5 per second), ignites at 500 K and
-is burnt through 0.5 s later. The preview draws fresh cloth in its colour,
-the burning part orange and what is charred dark; the flame glows.
+At ``scale=1`` this is the paper's size: a grid of 121 x 193 x 121 cells
+and a sheet of about 13K triangles (the paper's 13K). The sheet is meshed
+in material space: a lattice of 1.33 cm squares, refined twice along the
+burning front, where each vertex heats toward the air around it (at 1.5
+per second), ignites at 500 K and is burnt through 0.5 s later. The
+preview draws fresh cloth in its colour, the burning part orange and what
+is charred dark; the flame glows.
 
-    meltburn run examples/falling_sheet.py --frames 48 --out out/falling_sheet
-    meltburn preview out/falling_sheet
+    meltburn run examples/paper/figure01_falling_sheet.py --set scale=0.2 \
+        --frames 48 --out out/fig01
+    meltburn preview out/fig01
 
-``--set cells=121 --set spacing=0.012`` is the paper's grid, 121 x 193 x
-121, with about as many triangles as its 13K (``benches/burning.py``).
+``scale`` shrinks the grid (0.2 is 24 x 38 x 24 cells, minutes on a laptop)
+and coarsens the sheet with it, down to 4 cm squares.
 """
 
 import meltburn as mb
 
 
-def build(cells: int = 24, spacing: float = 0.04, flame_speed: float = 0.5) -> mb.Scene:
-    """The scene on a grid ``cells`` wide, its sheet on a lattice of
-    ``spacing`` (m), the fuel it gives off burning at ``flame_speed`` (m/s)."""
+def build(scale: float = 1.0, flame_speed: float = 0.5) -> mb.Scene:
+    """The scene at ``scale`` of the paper's grid, the fuel the sheet gives
+    off burning at ``flame_speed`` (m/s)."""
+    if not scale > 0:
+        raise ValueError(f"scale must be positive, got {scale}")
     # 1 m wide and deep and about 1.6 m high (the paper's proportions), open
     # above for the hot products to leave.
+    cells = max(round(121 * scale), 8)
     high = round(cells * 193 / 121)
+    spacing = min(0.0133 / scale, 0.04)
     scene = mb.Scene(
         lower=(0, 0, 0),
         upper=(1, high / cells, 1),
@@ -54,5 +61,5 @@ def build(cells: int = 24, spacing: float = 0.04, flame_speed: float = 0.5) -> m
     return scene
 
 
-params = mb.params(cells=24, spacing=0.04, flame_speed=0.5)
-scene = build(params.cells, params.spacing, params.flame_speed)
+params = mb.params(scale=1.0, flame_speed=0.5)
+scene = build(params.scale, params.flame_speed)
