@@ -117,7 +117,6 @@ def _table_heat_above(spacing: float) -> float:
     return 293.0 + 207.0 * np.exp(-(centre - 0.15) / 0.03)
 
 
-@pytest.mark.validate  # a frame each: 13 s and 20 s
 @pytest.mark.parametrize(
     ("figure", "scale", "solid", "hottest", "within"),
     [
@@ -137,7 +136,6 @@ def test_the_melting_scenes_feel_their_heat(tmp_path, figure, scale, solid, hott
     assert expected - within <= cells["temperature"].max() <= expected + 0.01
 
 
-@pytest.mark.validate  # about 40 s
 def test_figure_7_the_torus_melts_into_the_liquid(tmp_path):
     # The torus, its melt and the report, for a quick look.
     folder = _run(tmp_path, "figure07_melting_torus", 0.26, 5)
