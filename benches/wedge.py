@@ -103,7 +103,7 @@ def memory() -> None:
                 PAPER / "figure01_falling_sheet.py",
                 ["scale=0.2"],
             ),
-            ("melting torus, 64 x 32 x 32", PAPER / "figure07_melting_torus.py", ["scale=0.26"]),
+            ("melting torus, 62 x 31 x 31", PAPER / "figure07_melting_torus.py", ["scale=0.26"]),
             ("ice cubes, 40^3", PAPER / "figure13_ice_cubes.py", ["scale=0.4"]),
         ]
         print(f"| scene | peak MiB | estimate MiB | estimate / peak |  ({platform.node()})")

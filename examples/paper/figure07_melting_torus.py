@@ -9,7 +9,7 @@ At ``scale=1`` this is the paper's size: a room 2 m long on a grid of
         --frames 48 --out out/fig07
     meltburn preview out/fig07
 
-``scale`` shrinks the grid (0.26 is 64 x 32 x 32 cells); the torus keeps
+``scale`` shrinks the grid (0.26 is 62 x 31 x 31 cells); the torus keeps
 its lattice below ``scale=1`` and is refined above it. The run writes,
 beside the frames, ``melt.csv``: per frame the torus's volume, what it has
 lost, what its particles carried into the liquid, and the liquid's gain.

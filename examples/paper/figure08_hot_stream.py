@@ -63,7 +63,7 @@ def build(scale: float = 1.0) -> mb.Scene:
         velocity=(0.0, -1.5, 0.0),
         temperature=353.0,
     )
-    # Previews look down at the heap from above the tank's front corner.
+    # Previews look down at the heap from in front of the tank, 0.9 m up.
     scene.set_camera(eye=(0.85, 0.9, 1.5), target=(0.3, 0.3, 0.3), vertical_fov=40, aspect=0.9)
     return scene
 

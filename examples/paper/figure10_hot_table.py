@@ -17,6 +17,8 @@ the frames; each frame's ``.vti`` holds the temperature the tori feel
 (``temperature``, K).
 """
 
+import math
+
 import numpy as np
 
 import meltburn as mb
@@ -38,7 +40,9 @@ def build(scale: float = 1.0) -> mb.Scene:
     if not scale > 0:
         raise ValueError(f"scale must be positive, got {scale}")
     cells = max(round(181 * scale), 8)
-    high = max(round(61 * scale), 3)
+    # The paper's proportions, but never a ceiling under 0.58 m, which the
+    # highest torus's top (0.57 m) would pass on a coarse grid.
+    high = max(round(cells * 61 / 181), math.ceil(0.58 * cells / WIDTH))
     scene = mb.Scene(
         lower=(0.0, 0.0, 0.0),
         upper=(WIDTH, WIDTH * high / cells, WIDTH),
