@@ -161,9 +161,15 @@ impl WindingTree {
             return 0.0;
         }
         let mut total = 0.0;
-        let mut stack = vec![0];
-        while let Some(k) = stack.pop() {
-            let cluster = &self.clusters[k];
+        // Each split halves its triangles, so a path from the root is at
+        // most 61 clusters long for any count that fits in memory, and the
+        // depth-first stack, one entry per level plus one, fits in 64: no
+        // allocation per query (a step's contacts make many).
+        let mut stack = [0usize; 64];
+        let mut pending = 1;
+        while pending > 0 {
+            pending -= 1;
+            let cluster = &self.clusters[stack[pending]];
             let offset = cluster.centre - p;
             let distance = offset.norm();
             if distance > FAR * cluster.radius {
@@ -171,7 +177,11 @@ impl WindingTree {
                 continue;
             }
             match &cluster.contents {
-                Contents::Split(left, right) => stack.extend([*left, *right]),
+                Contents::Split(left, right) => {
+                    stack[pending] = *left;
+                    stack[pending + 1] = *right;
+                    pending += 2;
+                }
                 Contents::Leaf(range) => {
                     total += self.triangles[range.clone()]
                         .iter()
