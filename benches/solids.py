@@ -7,13 +7,14 @@ Each scene runs `FRAMES` frames from rest (the torus lands in its fourth, the
 cloth reaches the ball in its fourth); the figures are wall-clock seconds
 per frame over all of them (impact included), the solver's Newton iterations
 and steps, and the peak resident memory of the process. The cloth runs
-twice: with each step solved to convergence (`cloth`), and in steps of 1/120 s
-cut short after two Newton iterations (`cloth-capped`, the truncated backward
-Euler of production cloth solvers); for both, the largest edge stretch over
-the frames (all edges, and the 99.9th percentile) and the closest approach of
-a vertex to the ball say what the speed costs.
+twice: with a shell's default step (`cloth`: steps of 1/120 s cut short
+after two Newton iterations, the truncated backward Euler of production
+cloth solvers), and with each step of 1/240 s solved to convergence
+(`cloth-converged`); for both, the largest edge stretch over the frames (all
+edges, and the 99.9th percentile) and the closest approach of a vertex to
+the ball say what the speed costs.
 
-    .venv/bin/python benches/solids.py [torus cloth cloth-capped]
+    .venv/bin/python benches/solids.py [torus cloth cloth-converged]
 """
 
 from __future__ import annotations
@@ -27,7 +28,7 @@ import numpy as np
 
 import meltburn as mb
 
-FRAMES = {"torus": 24, "cloth": 12, "cloth-capped": 12}
+FRAMES = {"torus": 24, "cloth": 12, "cloth-converged": 12}
 FPS = 24
 BALL_CENTRE, BALL_RADIUS = np.array([0.0, 0.3, 0.0]), 0.2
 
@@ -44,14 +45,13 @@ def torus() -> mb.Scene:
     return scene
 
 
-def cloth(max_step: float = 1 / 240, newton_iterations: int | None = None) -> mb.Scene:
+def cloth(**shell: object) -> mb.Scene:
     scene = mb.Scene(lower=(-0.6, 0.0, -0.6), upper=(0.6, 1.0, 0.6), resolution=24)
     scene.add_obstacle(mb.shapes.sphere(tuple(BALL_CENTRE), BALL_RADIUS))
     scene.add_shell(
         mb.shapes.sheet((0.0, 0.6, 0.0), (0.8, 0.8), spacing=0.01),
         mb.Cloth(mass_damping=0.2),
-        max_step=max_step,
-        newton_iterations=newton_iterations,
+        **shell,
     )
     return scene
 
@@ -59,7 +59,7 @@ def cloth(max_step: float = 1 / 240, newton_iterations: int | None = None) -> mb
 SCENES = {
     "torus": torus,
     "cloth": cloth,
-    "cloth-capped": lambda: cloth(max_step=1 / 120, newton_iterations=2),
+    "cloth-converged": lambda: cloth(max_step=1 / 240, newton_iterations=None),
 }
 
 

@@ -168,6 +168,76 @@ def test_cloth_drapes_over_a_sphere_without_passing_through_it(newton_iterations
     assert points[:, 1].min() < 0.3
 
 
+def draped_cloth(**shell: object) -> tuple[mb.Simulation, int, int]:
+    """The solids benchmark's cloth (`benches/solids.py`): a 0.8 m sheet of
+    12.8K triangles falling onto a ball of 0.2 m radius, run for 1.5 s (36
+    frames at 24 per second). Returns the simulation, and the Newton
+    iterations and steps its solver took."""
+    scene = mb.Scene(lower=(-0.6, 0.0, -0.6), upper=(0.6, 1.0, 0.6), resolution=24)
+    scene.add_obstacle(mb.shapes.sphere((0.0, 0.3, 0.0), 0.2))
+    sheet = mb.shapes.sheet((0.0, 0.6, 0.0), (0.8, 0.8), spacing=0.01)
+    scene.add_shell(sheet, mb.Cloth(mass_damping=0.2), **shell)
+    sim = mb.Simulation(scene)
+    iterations = steps = 0
+    for _ in range(36):
+        sim.step(1 / 24)
+        iterations += sim.last_step.solid_iterations
+        steps += sim.last_step.solid_substeps
+    return sim, iterations, steps
+
+
+def test_a_shell_step_is_cut_short_after_two_newton_iterations_by_default():
+    """Baraff and Witkin (1998): a cloth step of one implicit solve, not
+    iterated to convergence, is what production cloth solvers take; the
+    default takes at most two Newton iterations a step of 1/120 s."""
+    scene = room()
+    scene.add_obstacle(mb.shapes.sphere((0, 0.3, 0), 0.15))
+    scene.add_shell(mb.shapes.sheet((0, 0.5, 0), (0.5, 0.5), spacing=0.05), mb.Cloth())
+    sim = mb.Simulation(scene)
+    while sim.time < 0.5:
+        sim.step(1 / 24)
+        report = sim.last_step
+        assert report.solid_substeps == 5
+        assert 0 < report.solid_iterations <= 2 * report.solid_substeps
+
+
+@pytest.mark.validate
+def test_the_default_cloth_drapes_within_a_few_centimetres_of_the_converged_one():
+    """Baraff and Witkin (1998) against Newton's method solved to convergence:
+    the solids benchmark's cloth draped over a ball for 1.5 s, by the
+    default step (two Newton iterations, 1/120 s) and by converged steps of
+    1/240 s. Folds are chaotic, so the two drapes are compared as a
+    converged drape is with itself: halving the converged step (1/120 s
+    against 1/240 s) moves the sheet's vertices by 1.4 cm on average and
+    5.4 cm at the 99th percentile (`benches/RESULTS.md`). The default must
+    stay within 2.5 cm on average (3% of the sheet's 0.8 m), 8 cm at the
+    99th percentile, 2 cm of the converged sheet's lowest point and 5 cm of
+    its width, outside the ball and stretched by less than 1%."""
+    capped, iterations, steps = draped_cloth()
+    assert iterations <= 2 * steps
+    converged, iterations, steps = draped_cloth(max_step=1 / 240, newton_iterations=None)
+    assert iterations > 3 * steps
+    x, reference = capped.solids[0].vertices(), converged.solids[0].vertices()
+    moved = np.linalg.norm(x - reference, axis=1)
+    assert moved.mean() < 0.025
+    assert np.percentile(moved, 99) < 0.08
+    assert abs(x[:, 1].min() - reference[:, 1].min()) < 0.02
+    np.testing.assert_allclose(
+        np.ptp(x[:, [0, 2]], axis=0), np.ptp(reference[:, [0, 2]], axis=0), atol=0.05
+    )
+    assert (np.linalg.norm(x - (0.0, 0.3, 0.0), axis=1) - 0.2).min() > -1e-4
+    sheet = mb.shapes.sheet((0.0, 0.6, 0.0), (0.8, 0.8), spacing=0.01)
+    t = sheet.triangles
+    edges = np.unique(
+        np.sort(np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]]), axis=1), axis=0
+    )
+
+    def lengths(points: np.ndarray) -> np.ndarray:
+        return np.linalg.norm(points[edges[:, 0]] - points[edges[:, 1]], axis=1)
+
+    assert np.percentile(lengths(x) / lengths(sheet.vertices), 99.9) < 1.01
+
+
 @pytest.mark.parametrize("newton_iterations", [None, 2])
 def test_pinned_vertices_hold_a_hanging_sheet(newton_iterations):
     scene = room()

@@ -824,7 +824,7 @@ class Scene:
         velocity: Sequence[float] = (0.0, 0.0, 0.0),
         self_collision: bool = True,
         max_step: float = 1.0 / 120.0,
-        newton_iterations: int | None = None,
+        newton_iterations: int | None = 2,
         name: str | None = None,
         coupling: str = "two-way",
         burn: Burn | None = None,
@@ -838,11 +838,13 @@ class Scene:
         itself unless ``self_collision`` is False, and its solver takes steps of at
         most ``max_step`` seconds.
 
-        Each step is solved by Newton's method to a thousandth of an element
-        (``newton_iterations=None``), or stopped after at most
-        ``newton_iterations`` iterations (1 to 100): the truncated backward
-        Euler of production cloth solvers, four to five times faster on a
-        sheet folding over an obstacle, whose folds then fall differently
+        Each step is stopped after at most ``newton_iterations`` Newton
+        iterations (1 to 100; two by default): the truncated backward Euler
+        of production cloth solvers (Baraff and Witkin 1998). With
+        ``newton_iterations=None`` each step is solved to a thousandth of an
+        element instead, four to five times slower on a sheet folding over
+        an obstacle; its folds fall differently, but the drape is the same
+        to within the difference that halving the converged step makes
         (``benches/RESULTS.md`` measures both). A capped step starts from
         where each vertex would fly freely, stopped where its way meets an
         obstacle, and puts a vertex it leaves inside an obstacle back where
