@@ -26,6 +26,15 @@ pub trait Barrier<const D: usize>: Sync + Send {
     /// false, no segment from `point` shorter than a cell meets it (the test
     /// that keeps the far field at the cost of the plain solver).
     fn near(&self, point: [f64; D]) -> bool;
+
+    /// Whether each segment from `from` to `to[i]` meets the barrier, into
+    /// `blocked[i]` (the sample stencil's segments, all from one point: an
+    /// implementation may gather what they may meet once).
+    fn blocked(&self, from: [f64; D], to: &[[f64; D]], blocked: &mut [bool]) {
+        for (end, hidden) in to.iter().zip(blocked) {
+            *hidden = self.crossing(from, *end).is_some();
+        }
+    }
 }
 
 /// Fraction of a cell a clipped characteristic stops short of the barrier.
@@ -96,7 +105,8 @@ pub fn visible_stencil<const D: usize>(
         weights: [0.0; 8],
         count: 0,
     };
-    let mut total = 0.0;
+    // The samples of nonzero weight, then which of them the point sees.
+    let mut ends = [[0.0; D]; 8];
     for corner in 0..1usize << D {
         let mut index = [0; D];
         let mut weight = 1.0;
@@ -109,14 +119,27 @@ pub fn visible_stencil<const D: usize>(
                 weight *= 1.0 - t;
             }
         }
-        if weight == 0.0 || barrier.crossing(point, position(index)).is_some() {
+        if weight == 0.0 {
             continue;
         }
         stencil.samples[stencil.count] = index;
         stencil.weights[stencil.count] = weight;
+        ends[stencil.count] = position(index);
         stencil.count += 1;
-        total += weight;
     }
+    let mut hidden = [false; 8];
+    barrier.blocked(point, &ends[..stencil.count], &mut hidden[..stencil.count]);
+    let mut seen = 0;
+    let mut total = 0.0;
+    for s in 0..stencil.count {
+        if !hidden[s] {
+            stencil.samples[seen] = stencil.samples[s];
+            stencil.weights[seen] = stencil.weights[s];
+            total += stencil.weights[s];
+            seen += 1;
+        }
+    }
+    stencil.count = seen;
     if stencil.count == 0 {
         // On a sample exactly, with that sample hidden: nothing is seen.
         return None;
@@ -136,6 +159,9 @@ pub struct Sheets {
     inverse_dx: f64,
     cells: [usize; 3],
     triangles: Vec<[[f64; 3]; 3]>,
+    /// Per triangle, what rejects a segment before the exact test: its
+    /// bounding box, a hair wider, and its plane.
+    bounds: Vec<Bounds>,
     /// Per cell (C order) the range of `members` holding the triangles whose
     /// bounding box overlaps it.
     start: Vec<u32>,
@@ -156,6 +182,7 @@ impl Sheets {
             dx,
             inverse_dx: 1.0 / dx,
             cells,
+            bounds: triangles.iter().map(|t| Bounds::of(t, dx)).collect(),
             triangles,
             start: vec![0; n + 1],
             members: Vec::new(),
@@ -309,7 +336,11 @@ impl Sheets {
                     let c = self.flat([i, j, k]);
                     let members = &self.members[self.start[c] as usize..self.start[c + 1] as usize];
                     for &t in members {
-                        if let Some(s) = segment_triangle(from, to, &self.triangles[t as usize])
+                        let t = t as usize;
+                        if self.bounds[t].misses(from, to, low, high) {
+                            continue;
+                        }
+                        if let Some(s) = segment_triangle(from, to, &self.triangles[t])
                             && first.is_none_or(|f| s < f)
                         {
                             first = Some(s);
@@ -327,6 +358,61 @@ impl<const D: usize> Barrier<D> for Sheets {
         let from: [f64; 3] = from.as_slice().try_into().ok()?;
         let to: [f64; 3] = to.as_slice().try_into().ok()?;
         self.first_crossing(from, to)
+    }
+
+    fn blocked(&self, from: [f64; D], to: &[[f64; D]], blocked: &mut [bool]) {
+        blocked.fill(false);
+        let Ok(from) = <[f64; 3]>::try_from(from.as_slice()) else {
+            return;
+        };
+        let mut segments = [([0.0; 3], [0.0; 3], [0.0; 3]); 8];
+        let count = to.len().min(8);
+        let mut low = from;
+        let mut high = from;
+        for (segment, end) in segments.iter_mut().zip(to) {
+            let end: [f64; 3] = std::array::from_fn(|a| end[a]);
+            *segment = (
+                end,
+                std::array::from_fn(|a| from[a].min(end[a])),
+                std::array::from_fn(|a| from[a].max(end[a])),
+            );
+            for a in 0..3 {
+                low[a] = low[a].min(end[a]);
+                high[a] = high[a].max(end[a]);
+            }
+        }
+        if to.len() > 8 {
+            for (end, hidden) in to.iter().zip(blocked.iter_mut()).skip(8) {
+                *hidden = self
+                    .first_crossing(from, std::array::from_fn(|a| end[a]))
+                    .is_some();
+            }
+        }
+        let Some(ranges) = self.cell_range(low, high) else {
+            return;
+        };
+        for i in ranges[0].clone() {
+            for j in ranges[1].clone() {
+                for k in ranges[2].clone() {
+                    let c = self.flat([i, j, k]);
+                    for &t in &self.members[self.start[c] as usize..self.start[c + 1] as usize] {
+                        let t = t as usize;
+                        let bounds = &self.bounds[t];
+                        if (0..3).any(|a| high[a] < bounds.low[a] || low[a] > bounds.high[a]) {
+                            continue;
+                        }
+                        for (s, &(end, l, h)) in segments[..count].iter().enumerate() {
+                            if !blocked[s]
+                                && !bounds.misses(from, end, l, h)
+                                && segment_triangle(from, end, &self.triangles[t]).is_some()
+                            {
+                                blocked[s] = true;
+                            }
+                        }
+                    }
+                }
+            }
+        }
     }
 
     fn near(&self, point: [f64; D]) -> bool {
@@ -347,6 +433,69 @@ impl<const D: usize> Barrier<D> for Sheets {
             flat = flat * self.cells[a] + c;
         }
         self.near[flat]
+    }
+}
+
+/// What rejects most segments cheaply before [`segment_triangle`]: a
+/// triangle's bounding box and plane. A segment is rejected only where the
+/// exact test would reject it too: the box is wider than the triangle by a
+/// hair (the exact test's barycentric tolerance, on a triangle no larger
+/// than a cell, is below a millionth of a cell), and the segment's ends lie
+/// on one side of the plane by more than rounding, so it cannot meet it.
+#[derive(Clone, Copy, Debug)]
+struct Bounds {
+    low: [f64; 3],
+    high: [f64; 3],
+    normal: [f64; 3],
+    offset: f64,
+    /// How far from the plane, along the unnormalised normal, rounding may
+    /// put a point on it.
+    slack: f64,
+}
+
+impl Bounds {
+    fn of(t: &[[f64; 3]; 3], dx: f64) -> Self {
+        let mut low = [f64::INFINITY; 3];
+        let mut high = [f64::NEG_INFINITY; 3];
+        let mut extent = dx;
+        for a in 0..3 {
+            for p in t {
+                low[a] = low[a].min(p[a]);
+                high[a] = high[a].max(p[a]);
+            }
+            extent = extent.max(high[a] - low[a]);
+        }
+        let hair = 1e-6 * extent;
+        let sub = |a: [f64; 3], b: [f64; 3]| [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
+        let (e1, e2) = (sub(t[1], t[0]), sub(t[2], t[0]));
+        let normal = [
+            e1[1] * e2[2] - e1[2] * e2[1],
+            e1[2] * e2[0] - e1[0] * e2[2],
+            e1[0] * e2[1] - e1[1] * e2[0],
+        ];
+        let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+        let length = dot(normal, normal).sqrt();
+        Self {
+            low: low.map(|v| v - hair),
+            high: high.map(|v| v + hair),
+            normal,
+            offset: dot(normal, t[0]),
+            slack: 1e-9 * length * extent,
+        }
+    }
+
+    /// Whether the segment `from` to `to`, whose bounding box is `(low,
+    /// high)`, certainly misses the triangle.
+    #[inline]
+    fn misses(&self, from: [f64; 3], to: [f64; 3], low: [f64; 3], high: [f64; 3]) -> bool {
+        if (0..3).any(|a| high[a] < self.low[a] || low[a] > self.high[a]) {
+            return true;
+        }
+        let side = |p: [f64; 3]| {
+            self.normal[0] * p[0] + self.normal[1] * p[1] + self.normal[2] * p[2] - self.offset
+        };
+        let (a, b) = (side(from), side(to));
+        (a > self.slack && b > self.slack) || (a < -self.slack && b < -self.slack)
     }
 }
 
@@ -398,6 +547,83 @@ fn segment_hit(from: [f64; 3], to: [f64; 3], t: &[[f64; 3]; 3]) -> Option<(f64, 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The bounding box and plane reject only segments that the exact test
+    /// (Möller and Trumbore 1997) rejects too, and most of those a cell
+    /// away: random small triangles against random short segments, with
+    /// ends on the plane and segments through edges and corners among them.
+    #[test]
+    fn the_quick_rejection_never_rejects_a_segment_that_meets_the_triangle() {
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut uniform = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let dx = 0.1;
+        let (mut met, mut rejected) = (0, 0);
+        for case in 0..200_000 {
+            let t: [[f64; 3]; 3] =
+                std::array::from_fn(|_| std::array::from_fn(|_| 0.5 + dx * uniform()));
+            let bounds = Bounds::of(&t, dx);
+            let from: [f64; 3] = std::array::from_fn(|_| 0.5 - dx + 3.0 * dx * uniform());
+            let to: [f64; 3] = match case % 4 {
+                // Ending on the triangle: at a corner, an edge's midpoint, inside.
+                0 => t[case / 4 % 3],
+                1 => std::array::from_fn(|a| 0.5 * (t[0][a] + t[1][a])),
+                2 => std::array::from_fn(|a| (t[0][a] + t[1][a] + t[2][a]) / 3.0),
+                _ => std::array::from_fn(|a| from[a] + dx * (uniform() - 0.5)),
+            };
+            let low: [f64; 3] = std::array::from_fn(|a| from[a].min(to[a]));
+            let high: [f64; 3] = std::array::from_fn(|a| from[a].max(to[a]));
+            let exact = segment_triangle(from, to, &t);
+            if bounds.misses(from, to, low, high) {
+                assert_eq!(exact, None, "case {case}: {t:?} from {from:?} to {to:?}");
+                rejected += 1;
+            }
+            met += usize::from(exact.is_some());
+        }
+        assert!(met > 80_000, "{met} segments met their triangle");
+        assert!(rejected > 40_000, "{rejected} rejected quickly");
+    }
+
+    /// The segments of a stencil asked at once are blocked exactly where
+    /// each asked alone meets the sheet, for up to eight ends and beyond.
+    #[test]
+    fn segments_asked_together_are_blocked_as_each_alone() {
+        let grid = Grid::new([0.0; 3], [1.0; 3], [10; 3]).unwrap();
+        let mut triangles = wall(&grid).triangles().to_vec();
+        // A tilted, smaller one beside it, so that some cells hold two.
+        triangles.push([[0.3, 0.2, 0.2], [0.7, 0.35, 0.3], [0.45, 0.3, 0.7]]);
+        let sheets = Sheets::new(&grid, triangles);
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut uniform = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut hidden = 0;
+        for case in 0..2000 {
+            let from: [f64; 3] = std::array::from_fn(|_| 0.2 + 0.6 * uniform());
+            let count = 1 + case % 11;
+            let ends: Vec<[f64; 3]> = (0..count)
+                .map(|_| std::array::from_fn(|a| from[a] + 0.3 * (uniform() - 0.5)))
+                .collect();
+            let mut blocked = vec![true; count];
+            Barrier::<3>::blocked(&sheets, from, &ends, &mut blocked);
+            for (end, b) in ends.iter().zip(&blocked) {
+                assert_eq!(
+                    *b,
+                    sheets.crossing(from, *end).is_some(),
+                    "{from:?} to {end:?}"
+                );
+                hidden += usize::from(*b);
+            }
+        }
+        assert!(hidden > 1000, "{hidden} segments blocked");
+    }
 
     /// A square wall in the plane x = 0.5 of the unit cube, as two triangles.
     fn wall(grid: &Grid<3>) -> Sheets {
