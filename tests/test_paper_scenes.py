@@ -152,10 +152,10 @@ def test_figure_7_the_torus_melts_into_the_liquid(tmp_path):
     assert 0 < rows[4]["liquid_gained"] <= rows[4]["melted"]
 
 
-@pytest.mark.validate  # 24 frames, about 2 minutes
 def test_figure_1_the_sheet_burns_and_falls_once_its_top_corners_burn_away(tmp_path):
     # Held at corners 0.35 and 1.15 m up, lit at its foot and its top
-    # corners: by 1 s the top corners have burnt free and the sheet falls.
+    # corners: by 1 s the top corners have burnt free and the sheet falls
+    # (24 frames at scale 0.2, about 40 s in make test).
     folder = _run(tmp_path, "figure01_falling_sheet", 0.2, 24)
     assert _vertices(folder, 1, "paper")[:, 1].max() == pytest.approx(1.15, abs=0.01)
     assert _vertices(folder, 24, "paper")[:, 1].max() < 0.9
