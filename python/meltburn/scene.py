@@ -843,9 +843,10 @@ class Scene:
         of production cloth solvers (Baraff and Witkin 1998). With
         ``newton_iterations=None`` each step is solved to a thousandth of an
         element instead, four to five times slower on a sheet folding over
-        an obstacle; its folds fall differently, but the drape is the same
-        to within the difference that halving the converged step makes
-        (``benches/RESULTS.md`` measures both). A capped step starts from
+        an obstacle. The capped drape folds differently: over a ball it
+        lies 1.9 cm from the converged one on average, where halving the
+        converged step moves it 1.4 cm (``benches/RESULTS.md`` measures
+        both; ``make validate`` holds it under 2.5 cm). A capped step starts from
         where each vertex would fly freely, stopped where its way meets an
         obstacle, and puts a vertex it leaves inside an obstacle back where
         it came in; a converged step is held out by the contact's penalty.

@@ -139,6 +139,9 @@ pub fn visible_stencil<const D: usize>(
             seen += 1;
         }
     }
+    // What the hidden samples leave behind is cleared.
+    stencil.samples[seen..].fill([0; D]);
+    stencil.weights[seen..].fill(0.0);
     stencil.count = seen;
     if stencil.count == 0 {
         // On a sample exactly, with that sample hidden: nothing is seen.
@@ -361,31 +364,33 @@ impl<const D: usize> Barrier<D> for Sheets {
     }
 
     fn blocked(&self, from: [f64; D], to: &[[f64; D]], blocked: &mut [bool]) {
+        debug_assert_eq!(to.len(), blocked.len());
         blocked.fill(false);
         let Ok(from) = <[f64; 3]>::try_from(from.as_slice()) else {
             return;
         };
-        let mut segments = [([0.0; 3], [0.0; 3], [0.0; 3]); 8];
+        for (end, hidden) in to.iter().zip(blocked.iter_mut()).skip(8) {
+            *hidden = self
+                .first_crossing(from, std::array::from_fn(|a| end[a]))
+                .is_some();
+        }
+        // Each segment, its box, and whether that box meets the grid: one
+        // that does not is never blocked, as in `first_crossing`.
+        let mut segments = [([0.0; 3], [0.0; 3], [0.0; 3], false); 8];
         let count = to.len().min(8);
-        let mut low = from;
-        let mut high = from;
+        let mut low = [f64::INFINITY; 3];
+        let mut high = [f64::NEG_INFINITY; 3];
         for (segment, end) in segments.iter_mut().zip(to) {
             let end: [f64; 3] = std::array::from_fn(|a| end[a]);
-            *segment = (
-                end,
-                std::array::from_fn(|a| from[a].min(end[a])),
-                std::array::from_fn(|a| from[a].max(end[a])),
-            );
-            for a in 0..3 {
-                low[a] = low[a].min(end[a]);
-                high[a] = high[a].max(end[a]);
-            }
-        }
-        if to.len() > 8 {
-            for (end, hidden) in to.iter().zip(blocked.iter_mut()).skip(8) {
-                *hidden = self
-                    .first_crossing(from, std::array::from_fn(|a| end[a]))
-                    .is_some();
+            let l: [f64; 3] = std::array::from_fn(|a| from[a].min(end[a]));
+            let h: [f64; 3] = std::array::from_fn(|a| from[a].max(end[a]));
+            let inside = self.cell_range(l, h).is_some();
+            *segment = (end, l, h, inside);
+            if inside {
+                for a in 0..3 {
+                    low[a] = low[a].min(l[a]);
+                    high[a] = high[a].max(h[a]);
+                }
             }
         }
         let Some(ranges) = self.cell_range(low, high) else {
@@ -401,8 +406,9 @@ impl<const D: usize> Barrier<D> for Sheets {
                         if (0..3).any(|a| high[a] < bounds.low[a] || low[a] > bounds.high[a]) {
                             continue;
                         }
-                        for (s, &(end, l, h)) in segments[..count].iter().enumerate() {
-                            if !blocked[s]
+                        for (s, &(end, l, h, inside)) in segments[..count].iter().enumerate() {
+                            if inside
+                                && !blocked[s]
                                 && !bounds.misses(from, end, l, h)
                                 && segment_triangle(from, end, &self.triangles[t]).is_some()
                             {
@@ -439,21 +445,24 @@ impl<const D: usize> Barrier<D> for Sheets {
 /// What rejects most segments cheaply before [`segment_triangle`]: a
 /// triangle's bounding box and plane. A segment is rejected only where the
 /// exact test would reject it too: the box is wider than the triangle by a
-/// hair (the exact test's barycentric tolerance, on a triangle no larger
-/// than a cell, is below a millionth of a cell), and the segment's ends lie
-/// on one side of the plane by more than rounding, so it cannot meet it.
+/// millionth of its size (the exact test's barycentric tolerance is a
+/// millionth of that), and the segment's ends lie on one side of the plane
+/// by more than rounding, so it cannot meet it. A triangle too thin for its
+/// plane to be trusted is tested by its box alone.
 #[derive(Clone, Copy, Debug)]
 struct Bounds {
     low: [f64; 3],
     high: [f64; 3],
-    normal: [f64; 3],
-    offset: f64,
-    /// How far from the plane, along the unnormalised normal, rounding may
+    /// A corner, the unnormalised normal (zero where the plane is not
+    /// trusted), and how far from the plane along that normal rounding may
     /// put a point on it.
+    corner: [f64; 3],
+    normal: [f64; 3],
     slack: f64,
 }
 
 impl Bounds {
+    /// The bounds of triangle `t` among cells of size `dx`.
     fn of(t: &[[f64; 3]; 3], dx: f64) -> Self {
         let mut low = [f64::INFINITY; 3];
         let mut high = [f64::NEG_INFINITY; 3];
@@ -475,11 +484,14 @@ impl Bounds {
         ];
         let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
         let length = dot(normal, normal).sqrt();
+        // |e1 x e2| against |e|^2: the sine of the triangle's sharpest angle,
+        // roughly; below a millionth the exact test works with its own rounding.
+        let trusted = length > 1e-6 * dot(e1, e1).max(dot(e2, e2));
         Self {
             low: low.map(|v| v - hair),
             high: high.map(|v| v + hair),
-            normal,
-            offset: dot(normal, t[0]),
+            corner: t[0],
+            normal: if trusted { normal } else { [0.0; 3] },
             slack: 1e-9 * length * extent,
         }
     }
@@ -492,7 +504,9 @@ impl Bounds {
             return true;
         }
         let side = |p: [f64; 3]| {
-            self.normal[0] * p[0] + self.normal[1] * p[1] + self.normal[2] * p[2] - self.offset
+            (0..3)
+                .map(|a| self.normal[a] * (p[a] - self.corner[a]))
+                .sum::<f64>()
         };
         let (a, b) = (side(from), side(to));
         (a > self.slack && b > self.slack) || (a < -self.slack && b < -self.slack)
@@ -550,8 +564,9 @@ mod tests {
 
     /// The bounding box and plane reject only segments that the exact test
     /// (Möller and Trumbore 1997) rejects too, and most of those a cell
-    /// away: random small triangles against random short segments, with
-    /// ends on the plane and segments through edges and corners among them.
+    /// away: random triangles (most within a cell, some ten cells across,
+    /// some slivers) against random short segments, with ends on the plane
+    /// and segments through edges and corners among them.
     #[test]
     fn the_quick_rejection_never_rejects_a_segment_that_meets_the_triangle() {
         let mut state = 0x9e37_79b9_7f4a_7c15u64;
@@ -564,8 +579,15 @@ mod tests {
         let dx = 0.1;
         let (mut met, mut rejected) = (0, 0);
         for case in 0..200_000 {
-            let t: [[f64; 3]; 3] =
-                std::array::from_fn(|_| std::array::from_fn(|_| 0.5 + dx * uniform()));
+            let size = if case % 7 == 0 { 10.0 * dx } else { dx };
+            let mut t: [[f64; 3]; 3] =
+                std::array::from_fn(|_| std::array::from_fn(|_| 0.5 + size * uniform()));
+            if case % 5 == 0 {
+                // A sliver: the third corner off the first edge by 1e-8 to 1e-4 of it.
+                let off = 10f64.powf(-8.0 + 4.0 * uniform());
+                t[2] =
+                    std::array::from_fn(|a| 0.5 * (t[0][a] + t[1][a]) + off * (t[2][a] - t[0][a]));
+            }
             let bounds = Bounds::of(&t, dx);
             let from: [f64; 3] = std::array::from_fn(|_| 0.5 - dx + 3.0 * dx * uniform());
             let to: [f64; 3] = match case % 4 {
@@ -606,7 +628,9 @@ mod tests {
         };
         let mut hidden = 0;
         for case in 0..2000 {
-            let from: [f64; 3] = std::array::from_fn(|_| 0.2 + 0.6 * uniform());
+            // Some from outside the grid, whose segments may leave it whole.
+            let spread = if case % 9 == 0 { 1.6 } else { 0.6 };
+            let from: [f64; 3] = std::array::from_fn(|_| 0.5 + spread * (uniform() - 0.5));
             let count = 1 + case % 11;
             let ends: Vec<[f64; 3]> = (0..count)
                 .map(|_| std::array::from_fn(|a| from[a] + 0.3 * (uniform() - 0.5)))

@@ -300,6 +300,8 @@ pub struct ShellSpec {
     /// Longest step of its solver, s.
     pub max_step: f64,
     /// Newton iterations a step takes at most (`None`: to convergence).
+    /// The Python scene always writes it (`add_shell`'s default is two); a
+    /// spec that leaves it out takes converged steps.
     #[serde(default)]
     pub newton_iterations: Option<i64>,
     /// Its name in the output.
