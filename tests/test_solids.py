@@ -194,11 +194,16 @@ def test_a_shell_step_is_cut_short_after_two_newton_iterations_by_default():
     scene.add_obstacle(mb.shapes.sphere((0, 0.3, 0), 0.15))
     scene.add_shell(mb.shapes.sheet((0, 0.5, 0), (0.5, 0.5), spacing=0.05), mb.Cloth())
     sim = mb.Simulation(scene)
+    iterations = 0
     while sim.time < 0.5:
         sim.step(1 / 24)
         report = sim.last_step
         assert report.solid_substeps == 5
-        assert 0 < report.solid_iterations <= 2 * report.solid_substeps
+        # Falling freely, a capped step starts at its exact answer and
+        # takes none; on the ball, at most two.
+        assert report.solid_iterations <= 2 * report.solid_substeps
+        iterations += report.solid_iterations
+    assert iterations > 0
 
 
 @pytest.mark.validate
