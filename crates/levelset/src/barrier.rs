@@ -333,26 +333,30 @@ impl Sheets {
         let high: [f64; 3] = std::array::from_fn(|a| from[a].max(to[a]));
         let ranges = self.cell_range(low, high)?;
         let mut first: Option<f64> = None;
+        self.for_each_member(&ranges, |t| {
+            if !self.bounds[t].misses(from, to, low, high)
+                && let Some(s) = segment_triangle(from, to, &self.triangles[t])
+                && first.is_none_or(|f| s < f)
+            {
+                first = Some(s);
+            }
+        });
+        first
+    }
+
+    /// `visit(t)` for each triangle `t` bucketed in a cell of `ranges`
+    /// (once per cell it overlaps).
+    fn for_each_member(&self, ranges: &[std::ops::Range<usize>; 3], mut visit: impl FnMut(usize)) {
         for i in ranges[0].clone() {
             for j in ranges[1].clone() {
                 for k in ranges[2].clone() {
                     let c = self.flat([i, j, k]);
-                    let members = &self.members[self.start[c] as usize..self.start[c + 1] as usize];
-                    for &t in members {
-                        let t = t as usize;
-                        if self.bounds[t].misses(from, to, low, high) {
-                            continue;
-                        }
-                        if let Some(s) = segment_triangle(from, to, &self.triangles[t])
-                            && first.is_none_or(|f| s < f)
-                        {
-                            first = Some(s);
-                        }
+                    for &t in &self.members[self.start[c] as usize..self.start[c + 1] as usize] {
+                        visit(t as usize);
                     }
                 }
             }
         }
-        first
     }
 }
 
@@ -396,29 +400,21 @@ impl<const D: usize> Barrier<D> for Sheets {
         let Some(ranges) = self.cell_range(low, high) else {
             return;
         };
-        for i in ranges[0].clone() {
-            for j in ranges[1].clone() {
-                for k in ranges[2].clone() {
-                    let c = self.flat([i, j, k]);
-                    for &t in &self.members[self.start[c] as usize..self.start[c + 1] as usize] {
-                        let t = t as usize;
-                        let bounds = &self.bounds[t];
-                        if (0..3).any(|a| high[a] < bounds.low[a] || low[a] > bounds.high[a]) {
-                            continue;
-                        }
-                        for (s, &(end, l, h, inside)) in segments[..count].iter().enumerate() {
-                            if inside
-                                && !blocked[s]
-                                && !bounds.misses(from, end, l, h)
-                                && segment_triangle(from, end, &self.triangles[t]).is_some()
-                            {
-                                blocked[s] = true;
-                            }
-                        }
-                    }
+        self.for_each_member(&ranges, |t| {
+            let bounds = &self.bounds[t];
+            if (0..3).any(|a| high[a] < bounds.low[a] || low[a] > bounds.high[a]) {
+                return;
+            }
+            for (s, &(end, l, h, inside)) in segments[..count].iter().enumerate() {
+                if inside
+                    && !blocked[s]
+                    && !bounds.misses(from, end, l, h)
+                    && segment_triangle(from, end, &self.triangles[t]).is_some()
+                {
+                    blocked[s] = true;
                 }
             }
-        }
+        });
     }
 
     fn near(&self, point: [f64; D]) -> bool {
@@ -569,13 +565,8 @@ mod tests {
     /// and segments through edges and corners among them.
     #[test]
     fn the_quick_rejection_never_rejects_a_segment_that_meets_the_triangle() {
-        let mut state = 0x9e37_79b9_7f4a_7c15u64;
-        let mut uniform = move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut stream = crate::random::Stream::new(7, 1);
+        let mut uniform = move || stream.next_f64();
         let dx = 0.1;
         let (mut met, mut rejected) = (0, 0);
         for case in 0..200_000 {
@@ -619,13 +610,8 @@ mod tests {
         // A tilted, smaller one beside it, so that some cells hold two.
         triangles.push([[0.3, 0.2, 0.2], [0.7, 0.35, 0.3], [0.45, 0.3, 0.7]]);
         let sheets = Sheets::new(&grid, triangles);
-        let mut state = 0x2545_f491_4f6c_dd1du64;
-        let mut uniform = move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut stream = crate::random::Stream::new(7, 2);
+        let mut uniform = move || stream.next_f64();
         let mut hidden = 0;
         for case in 0..2000 {
             // Some from outside the grid, whose segments may leave it whole.
