@@ -86,12 +86,14 @@ def _neutral_box(correction: bool, elastic: bool = False) -> tuple[float, float]
     """The fastest a body as dense as the water, released at rest deep in a
     still tank, moves over 2 s, m/s, and the farthest it drifts, in cells:
     a rigid box, or an elastic cube off the lattice of its mesh (its
-    surface cuts its boundary elements)."""
+    surface cuts its boundary elements), as stiff as ice: a soft one is
+    squeezed denser than the water by its depth, and sinks
+    (`test_the_water_squeezes_an_elastic_cube_by_its_depth_over_its_bulk_modulus`)."""
     scene = _tank(24, level=0.45, coupling_correction=correction)
     if elastic:
         scene.add_deformable(
             mb.shapes.box((0.227, 0.123, 0.229), (0.377, 0.273, 0.379)),
-            mb.Elastic(youngs_modulus=1e6, density=1000),
+            mb.Elastic(youngs_modulus=1e9, density=1000),
             spacing=0.04,
         )
     else:
@@ -119,6 +121,40 @@ def test_a_body_as_dense_as_the_water_stays_at_rest_in_it(elastic):
     # elements' instead, it turned at 0.4 rad/s and reached 1.7e-2 m/s.
     speed, drift = _neutral_box(correction=True, elastic=elastic)
     assert speed < 1e-3 and drift < 0.5, (speed, drift)
+
+
+def test_the_water_squeezes_an_elastic_cube_by_its_depth_over_its_bulk_modulus():
+    # Linear elasticity under hydrostatic pressure (Timoshenko and Goodier,
+    # Theory of Elasticity, section 3): a body under the pressure p all
+    # round loses p / K of its volume, K = E / (3 (1 - 2 nu)); in water p is
+    # rho g d at the depth d of its centre, give or take the pressure's
+    # variation over the body, which squeezes it no more than that on
+    # average. The paper's rule (Losasso et al. 2006, section VIII) presses
+    # each surface triangle's nodes: the squeeze comes from the fluid alone.
+    # Denser for it than the water, the cube then sinks, at most at the
+    # rate its lost buoyancy gives without the water it carries along.
+    e, nu = 1e6, 0.3
+    scene = _tank(24, level=0.45)
+    scene.add_deformable(
+        mb.shapes.box((0.227, 0.123, 0.229), (0.377, 0.273, 0.379)),
+        mb.Elastic(youngs_modulus=e, poisson_ratio=nu, density=1000),
+        spacing=0.04,
+    )
+    sim = mb.Simulation(scene)
+    rest = sim.solids[0].volume()
+    speeds = []
+    while sim.time < 0.45:
+        sim.step()
+        cube = sim.solids[0]
+        speeds.append((sim.time, cube.momentum()[1] / cube.mass()))
+    cube = sim.solids[0]
+    depth = 0.45 - cube.vertices()[:, 1].mean()
+    lost = 1 - cube.volume() / rest
+    exact = 1000 * G * depth * 3 * (1 - 2 * nu) / e
+    assert abs(lost / exact - 1) < 0.05, (lost, exact)
+    (t0, v0), (t1, v1) = speeds[len(speeds) // 2], speeds[-1]
+    sinking = -(v1 - v0) / (t1 - t0)
+    assert 0.5 * G * lost < sinking < 1.05 * G * lost, (sinking, G * lost)
 
 
 @pytest.mark.validate  # 20 s of make test; run by make validate

@@ -222,25 +222,19 @@ impl<'a> Coverage<'a> {
         }
     }
 
-    /// An elastic volume of tetrahedra `elements` over vertices that moved
-    /// over the step `dt` from `before` to `after`, its material where the
-    /// level set `phi` (per vertex; `None`: everywhere) is negative; coupled
-    /// two ways with `(density, coupled velocity)`, the velocity per vertex,
-    /// if given.
+    /// An elastic volume of tetrahedra `elements` over vertices now at
+    /// `after`, moving at `motion` (per vertex, m/s: the effective velocity
+    /// the fluid sees), its material where the level set `phi` (per vertex;
+    /// `None`: everywhere) is negative; coupled two ways with `(density,
+    /// coupled velocity)`, the velocity per vertex, if given.
     pub(crate) fn add_tetrahedra(
         &mut self,
         elements: &[[u32; 4]],
         phi: Option<&[f64]>,
-        before: &[[f64; 3]],
         after: &[[f64; 3]],
-        dt: f64,
+        motion: &[[f64; 3]],
         coupled: Option<(f64, &[[f64; 3]])>,
     ) {
-        let motion: Vec<Vector3<f64>> = before
-            .iter()
-            .zip(after)
-            .map(|(b, a)| (Vector3::from(*a) - Vector3::from(*b)) / dt)
-            .collect();
         for tet in elements {
             let x = tet.map(|v| Vector3::from(after[v as usize]));
             let edges = Matrix3::from_columns(&[x[1] - x[0], x[2] - x[0], x[3] - x[0]]);
@@ -279,7 +273,7 @@ impl<'a> Coverage<'a> {
                     if level >= 0.0 {
                         continue;
                     }
-                    let v = blend(&|i| motion[i]);
+                    let v = blend(&|i| Vector3::from(motion[i]));
                     let two_way = coupled.map(|(density, velocity)| {
                         (density, blend(&|i| Vector3::from(velocity[i])))
                     });
@@ -585,7 +579,8 @@ mod tests {
             .iter()
             .map(|p| std::array::from_fn(|a| p[a] + shift[a]))
             .collect();
-        coverage.add_tetrahedra(&[[0, 1, 2, 3]], None, &before, &after, dt, None);
+        let motion: Vec<[f64; 3]> = vec![shift.map(|c| c / dt); 4];
+        coverage.add_tetrahedra(&[[0, 1, 2, 3]], None, &after, &motion, None);
         let covered: Vec<usize> = (0..1000).filter(|&i| coverage.covered[i]).collect();
         assert!(covered.len() > 50);
         for i in covered {

@@ -9,17 +9,28 @@
 //! their next step with these forces, one step behind the fluid, as the
 //! paper staggers them.
 //!
-//! An elastic volume sums them the same way, over its embedded surface, and
-//! takes them as a rigid body would: each vertex `m (F / M + a x r)`, with
-//! `a = I^-1 tau` ([`MassProperties::spread`]), and the coupled solve sees
-//! the rigid part of its motion ([`MassProperties::rigid_part`]). The paper
-//! gives a third of each triangle's force to each of its nodes instead; one
-//! step behind the fluid, that drives the body's vibration with the water's
-//! own reaction to it, and an elastic cube at rest in water rings and blows
-//! up within a second (measured, with and without the vibration in the
-//! coupled solve). The fluid's pressure then moves, turns, floats and sinks
-//! an elastic body but does not deform it; its contacts and its own inertia
-//! do.
+//! An elastic volume takes the paper's force on its nodes in two parts. Its
+//! resultant and moment, summed over its embedded surface as a rigid body's
+//! are, act on its vertices as they would accelerate a rigid body: each
+//! vertex `m (F / M + a x r)`, with `a = I^-1 tau`
+//! ([`MassProperties::spread`]). What is left of the triangles' forces has
+//! no resultant and no moment: it squeezes and dents the body, and it is
+//! given as each face's pressure (the mean of its samples,
+//! [`surface_load`]) to the body's implicit step, where it presses the
+//! faces as they turn with the body
+//! ([`meltburn_solid::Deformable::set_surface_pressure`]). Held fixed in
+//! direction over the step instead, as the paper's explicit rule holds
+//! them, the squeeze spins a body up: its stress turns with it and a dead
+//! load does not (an elastic cube at rest in water spun up 1.45 times a
+//! step, whatever its stiffness; measured). The fluid and the coupled
+//! solve see the rigid part of the volume's motion
+//! ([`MassProperties::rigid_part`]). The coupled solve holds the fluid to
+//! that motion, and where the fluid moved with the body's deformation as
+//! well, the solve's pressure pulls a surface moving outward further out:
+//! a soft torus resting in a tank vibrated ever harder and blew up within a
+//! second (measured), where with its rigid motion alone it floats up and
+//! rights itself. So the pressure deforms a two-way volume and its
+//! deformation does not push the fluid; coupled one way, it does.
 //!
 //! The paper's surfaces have triangles much smaller than a grid cell; a
 //! coarse mesh (a box of twelve triangles) does not, and one sample per
@@ -102,6 +113,9 @@ pub struct FluidForces {
     pub rigid: Vec<[f64; 6]>,
     /// Per elastic volume, then per sheet: a force per mesh vertex, N.
     pub bodies: Vec<Vec<[f64; 3]>>,
+    /// Per elastic volume: the pressure on each face of its surface, Pa
+    /// (empty: none), which squeezes it over its next step.
+    pub squeeze: Vec<Vec<f64>>,
 }
 
 impl FluidForces {
@@ -114,21 +128,24 @@ impl FluidForces {
                 .flatten()
                 .flatten()
                 .all(|f| f.is_finite())
+            && self.squeeze.iter().flatten().all(|p| p.is_finite())
     }
 }
 
 /// Most pieces a triangle's side is split into.
 const MAX_SPLIT: usize = 64;
 
-/// The pressure force on the triangle `corners` as samples of the module's
-/// rule, each given to `sample(point, barycentric coordinates, force)`, with
-/// triangles split to sides no longer than `spacing` (`A n` is half the
-/// cross product of two edges, outward for an outward mesh).
+/// The pressure on the triangle `corners` as samples of the module's rule,
+/// each given to `sample(point, barycentric coordinates, pressure, A n)`
+/// with the sample's share `A n` of the triangle's area and normal (its
+/// force is `-p A n`), with triangles split to sides no longer than
+/// `spacing` (`A n` is half the cross product of two edges, outward for an
+/// outward mesh).
 fn triangle_samples(
     corners: [Vector3<f64>; 3],
     spacing: f64,
     pressure: &(impl Fn([f64; 3]) -> f64 + ?Sized),
-    mut sample: impl FnMut(Vector3<f64>, [f64; 3], Vector3<f64>),
+    mut sample: impl FnMut(Vector3<f64>, [f64; 3], f64, Vector3<f64>),
 ) {
     let [a, b, c] = corners;
     let area_normal = 0.5 * (b - a).cross(&(c - a));
@@ -148,7 +165,7 @@ fn triangle_samples(
             let (i, j) = (0.5 * (p[s].0 + p[t].0), 0.5 * (p[s].1 + p[t].1));
             let w = lattice(i, j);
             let x = w[0] * a + w[1] * b + w[2] * c;
-            sample(x, w, -pressure(x.into()) * share);
+            sample(x, w, pressure(x.into()), share);
         }
     };
     for i in 0..k {
@@ -171,15 +188,39 @@ pub(crate) fn rigid_force(
     spacing: f64,
     pressure: &(impl Fn([f64; 3]) -> f64 + ?Sized),
 ) -> [f64; 6] {
+    surface_load(points, triangles, centre, spacing, pressure).0
+}
+
+/// [`rigid_force`]'s force and torque, and the mean of the pressure's
+/// samples on each triangle, Pa (an elastic volume's squeeze,
+/// [`meltburn_solid::Deformable::set_surface_pressure`]).
+pub(crate) fn surface_load(
+    points: &[[f64; 3]],
+    triangles: &[[u32; 3]],
+    centre: Vector3<f64>,
+    spacing: f64,
+    pressure: &(impl Fn([f64; 3]) -> f64 + ?Sized),
+) -> ([f64; 6], Vec<f64>) {
     let (mut force, mut torque) = (Vector3::zeros(), Vector3::zeros());
-    for t in triangles {
-        let corners = t.map(|v| Vector3::from(points[v as usize]));
-        triangle_samples(corners, spacing, pressure, |x, _, f| {
-            force += f;
-            torque += (x - centre).cross(&f);
-        });
-    }
-    [force.x, force.y, force.z, torque.x, torque.y, torque.z]
+    let means = triangles
+        .iter()
+        .map(|t| {
+            let corners = t.map(|v| Vector3::from(points[v as usize]));
+            let (mut sum, mut count) = (0.0, 0usize);
+            triangle_samples(corners, spacing, pressure, |x, _, p, share| {
+                let f = -p * share;
+                force += f;
+                torque += (x - centre).cross(&f);
+                sum += p;
+                count += 1;
+            });
+            sum / count.max(1) as f64
+        })
+        .collect();
+    (
+        [force.x, force.y, force.z, torque.x, torque.y, torque.z],
+        means,
+    )
 }
 
 /// How far from a sheet, in cells, its pressure is read on either side.
@@ -224,7 +265,8 @@ pub(crate) fn sheet_forces(
                 _ => 0.0,
             }
         };
-        triangle_samples(corners, spacing, &net, |_, w, f| {
+        triangle_samples(corners, spacing, &net, |_, w, p, area_normal| {
+            let f = -p * area_normal;
             for (c, &v) in t.iter().enumerate() {
                 for a in 0..3 {
                     forces[v as usize][a] += share * w[c] * f[a];

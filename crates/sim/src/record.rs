@@ -180,6 +180,10 @@ impl SolidsState {
         for (k, force) in self.forces.rigid.iter_mut().enumerate() {
             v.numbers(&format!("rigid_fluid_force_{k}"), force)?;
         }
+        // Per elastic volume, the pressure on each face of its surface.
+        for (k, squeeze) in self.forces.squeeze.iter_mut().enumerate() {
+            v.reals(&format!("fluid_squeeze_{k}"), squeeze)?;
+        }
         // The burning sheets' nodes: temperature, reaction coordinate and
         // ignition time per vertex.
         for (k, nodes) in self.burning.iter_mut().enumerate() {

@@ -639,6 +639,7 @@ impl Solids {
                 owners.push(Some(b));
             }
         }
+        let mut squeezes = self.forces.squeeze.iter();
         for (body, forces) in self
             .volumes
             .iter_mut()
@@ -646,9 +647,22 @@ impl Solids {
             .zip(&self.forces.bodies)
         {
             if body.is_gone() {
+                squeezes.next();
                 continue;
             }
             body.body.set_colliders(colliders.clone());
+            // A volume's squeeze, unless its surface changed since.
+            if let Some(squeeze) = squeezes.next() {
+                let faces = body.body.surface().1.len();
+                let squeeze = if squeeze.len() == faces {
+                    squeeze.clone()
+                } else {
+                    Vec::new()
+                };
+                body.body
+                    .set_surface_pressure(squeeze)
+                    .map_err(|e| SceneError::SolidSolver(format!("solid {:?}: {e}", body.name)))?;
+            }
             let n = substeps(dt, body.max_step);
             for _ in 0..n {
                 push(&mut body.body, forces, dt / n as f64);
@@ -1042,10 +1056,17 @@ impl Solids {
             if !volume.coupling.moves_fluid() || volume.is_gone() {
                 continue;
             }
-            // The body's rigid motion now, less what the last forces gave it
-            // (`crate::coupling`).
-            let coupled: Option<Vec<[f64; 3]>> = volume.coupling.feels_fluid().then(|| {
-                let masses = volume.body.masses();
+            let masses = volume.body.masses();
+            let body = coupling::MassProperties::new(&volume.body.positions, masses);
+            let motion: Vec<[f64; 3]> = before
+                .iter()
+                .zip(&volume.body.positions)
+                .map(|(b, a)| std::array::from_fn(|k| (a[k] - b[k]) / dt))
+                .collect();
+            // Coupled two ways, the body moves the fluid and the coupled
+            // solve with its rigid motion (`crate::coupling`), this one less
+            // what the last forces gave it.
+            let (motion, coupled) = if volume.coupling.feels_fluid() {
                 let unpressed: Vec<[f64; 3]> = volume
                     .body
                     .velocities
@@ -1060,18 +1081,20 @@ impl Solids {
                         }
                     })
                     .collect();
-                coupling::MassProperties::new(&volume.body.positions, masses)
+                let coupled: Vec<[f64; 3]> = body
                     .rigid_part(&unpressed)
                     .into_iter()
                     .map(|v| std::array::from_fn(|a| v[a] + kick[a]))
-                    .collect()
-            });
+                    .collect();
+                (body.rigid_part(&motion), Some(coupled))
+            } else {
+                (motion, None)
+            };
             coverage.add_tetrahedra(
                 volume.body.elements(),
                 volume.material.as_ref().map(|m| m.mesh().phi()),
-                before,
                 &volume.body.positions,
-                dt,
+                &motion,
                 coupled.as_deref().map(|c| (volume.density, c)),
             );
         }
@@ -1143,6 +1166,7 @@ impl Solids {
                 .chain(&self.sheets)
                 .map(|b| vec![[0.0; 3]; b.body.positions.len()])
                 .collect(),
+            squeeze: vec![Vec::new(); self.volumes.len()],
         }
     }
 
@@ -1173,14 +1197,20 @@ impl Solids {
                     );
                 }
             }
-            for (volume, target) in self.volumes.iter().zip(&mut forces.bodies) {
+            for ((volume, target), squeeze) in self
+                .volumes
+                .iter()
+                .zip(&mut forces.bodies)
+                .zip(&mut forces.squeeze)
+            {
                 if volume.coupling.feels_fluid() && !volume.is_gone() {
                     let body =
                         coupling::MassProperties::new(&volume.body.positions, volume.body.masses());
                     let (points, triangles) = volume.body.surface();
-                    let load =
-                        coupling::rigid_force(&points, triangles, body.centre, spacing, pressure);
+                    let (load, means) =
+                        coupling::surface_load(&points, triangles, body.centre, spacing, pressure);
                     *target = body.spread(load);
+                    *squeeze = means;
                 }
             }
         }
@@ -1428,6 +1458,7 @@ impl Solids {
         let expected = self.no_forces();
         let shaped = state.forces.rigid.len() == expected.rigid.len()
             && state.forces.bodies.len() == expected.bodies.len()
+            && state.forces.squeeze.len() == expected.squeeze.len()
             && state
                 .forces
                 .bodies

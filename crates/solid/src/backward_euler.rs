@@ -6,8 +6,9 @@
 //! `|x - x_n - h v_n|^2_M / (2 h^2) + alpha |x - x_n|^2_M / (2 h) + E(x) - M g . x`
 //! (`E` the sum of the element energies), with the stiffness-proportional
 //! damping force `-beta K (x - x_n) / h` of the elastic elements added to the
-//! residual. Each Newton step solves the sparse system of the Hessian with
-//! faer's Cholesky factorisation: exactly for an equilibrium, and in a time
+//! residual, and, for a volume in a fluid, the potential of the fluid's
+//! pressure on its surface ([`crate::pressure_load`]). Each Newton step
+//! solves the sparse system of the Hessian with faer's Cholesky factorisation: exactly for an equilibrium, and in a time
 //! step by conjugate gradients preconditioned with a single-precision
 //! factor, of the Hessian itself for a volume and of a sparser matrix for a
 //! sheet ([`crate::hessian::Purpose`]); the sparsity pattern and its
@@ -25,6 +26,7 @@
 use crate::SolidError;
 use crate::elements::{ElementSet, Gradient, NONE};
 use crate::hessian::{Factor, Pattern, Purpose};
+use crate::pressure_load::PressureLoad;
 use rayon::prelude::*;
 
 /// A backward Euler step being solved: its length, the start positions and
@@ -55,6 +57,8 @@ pub(crate) struct Problem<'a> {
     /// Contacts and friction: stencils inside those of the elastic elements.
     pub constraints: &'a [&'a dyn ElementSet],
     pub gravity: [f64; 3],
+    /// A surrounding fluid's pressure on a volume's surface, if any.
+    pub pressure: Option<PressureLoad<'a>>,
     pub dynamic: Option<Increment<'a>>,
     pub alpha: f64,
     pub beta: f64,
@@ -120,6 +124,9 @@ impl Problem<'_> {
                     .sum::<f64>()
             })
             .sum();
+        if let Some(load) = &self.pressure {
+            total += load.energy(x);
+        }
         for (i, p) in x.iter().enumerate() {
             if pattern.compact(i as u32) == NONE {
                 continue;
@@ -259,6 +266,9 @@ impl Problem<'_> {
         for (other_g, other_values) in &others {
             add(&mut g, other_g);
             add(&mut values, other_values);
+        }
+        if let Some(load) = &self.pressure {
+            load.add_gradient(x, pattern, &mut g);
         }
         (g, values)
     }

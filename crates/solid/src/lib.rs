@@ -28,6 +28,7 @@ mod friction;
 mod hessian;
 mod material;
 mod membrane;
+mod pressure_load;
 mod rigid;
 mod rigid_world;
 mod self_collision;

@@ -422,3 +422,133 @@ fn an_elastic_block_on_an_incline_sticks_or_slides_as_coulomb_says() {
         }
     }
 }
+
+/// The volume enclosed by a body's surface, m^3.
+fn enclosed_volume(body: &Deformable) -> f64 {
+    let (points, faces) = body.surface();
+    faces
+        .iter()
+        .map(|f| {
+            let [a, b, c] = f.map(|v| Vector3::from(points[v as usize]));
+            a.dot(&b.cross(&c)) / 6.0
+        })
+        .sum()
+}
+
+/// The angular momentum of a body about its centre of mass, kg m^2/s.
+fn spin(body: &Deformable) -> Vector3<f64> {
+    let m = body.masses();
+    let total: f64 = m.iter().sum();
+    let centre = body
+        .positions
+        .iter()
+        .zip(m)
+        .fold(Vector3::zeros(), |c, (x, &w)| c + w * Vector3::from(*x))
+        / total;
+    body.positions
+        .iter()
+        .zip(&body.velocities)
+        .zip(m)
+        .fold(Vector3::zeros(), |l, ((x, v), &w)| {
+            l + (Vector3::from(*x) - centre).cross(&(w * Vector3::from(*v)))
+        })
+}
+
+/// Linear elasticity under hydrostatic pressure (Timoshenko and Goodier,
+/// Theory of Elasticity, section 3): a free body under a uniform pressure
+/// `p` strains uniformly and loses `p / K` of its volume, `K = E / (3 (1 -
+/// 2 nu))`; linear tetrahedra hold a uniform strain exactly, so only the
+/// corotated model's second order (the strain, 1e-3) is left.
+#[test]
+fn a_body_under_uniform_pressure_loses_p_over_k_of_its_volume() {
+    let (rest, elements) = box_mesh([3, 3, 3], 0.05);
+    let (e, nu, p) = (1e6, 0.3, 1000.0);
+    let mut body = Deformable::new(rest, elements, steel_like(e, nu)).unwrap();
+    let before = enclosed_volume(&body);
+    let faces = body.surface().1.len();
+    body.set_surface_pressure(vec![p; faces]).unwrap();
+    body.solve_static([0.0; 3]).unwrap();
+    let lost = 1.0 - enclosed_volume(&body) / before;
+    let exact = p * 3.0 * (1.0 - 2.0 * nu) / e;
+    println!("volume lost {lost:.4e}, p / K {exact:.4e}");
+    assert!((lost / exact - 1.0).abs() < 5e-3, "{lost} against {exact}");
+}
+
+/// How fast a spinning cube spins after a second of steps of 1/240 s
+/// squeezed by a pressure that varies over its surface, as a fluid's does,
+/// against how fast it started, kg m^2/s: as the body's follower load
+/// ([`Deformable::set_surface_pressure`]), or with each triangle's force
+/// `-p A n / 3` on its corners held fixed over each step (`dead`).
+fn spin_under_pressure(dead: bool) -> (f64, f64) {
+    let (rest, elements) = box_mesh([3, 3, 3], 0.05);
+    let mut body = Deformable::new(rest.clone(), elements, steel_like(1e6, 0.3)).unwrap();
+    let faces = body.surface().1.to_vec();
+    let pressure: Vec<f64> = (0..faces.len())
+        .map(|t| 2000.0 + 400.0 * (t % 7) as f64)
+        .collect();
+    if !dead {
+        body.set_surface_pressure(pressure.clone()).unwrap();
+    }
+    let omega = Vector3::new(0.2, 1.0, -0.3);
+    let centre = Vector3::new(0.075, 0.075, 0.075);
+    for (v, x) in body.velocities.iter_mut().zip(&rest) {
+        *v = omega.cross(&(Vector3::from(*x) - centre)).into();
+    }
+    let start = spin(&body).norm();
+    let h = 1.0 / 240.0;
+    // The surface points of a plain tetrahedral mesh are its vertices.
+    let vertex: Vec<usize> = body
+        .surface_points()
+        .iter()
+        .map(|p| p.vertices[0] as usize)
+        .collect();
+    for _ in 0..240 {
+        if dead {
+            let (points, _) = body.surface();
+            let masses = body.masses().to_vec();
+            for (f, &p) in faces.iter().zip(&pressure) {
+                let [a, b, c] = f.map(|v| Vector3::from(points[v as usize]));
+                let area_normal = 0.5 * (b - a).cross(&(c - a));
+                for &corner in f {
+                    let v = vertex[corner as usize];
+                    for k in 0..3 {
+                        body.velocities[v][k] -= h * p * area_normal[k] / 3.0 / masses[v];
+                    }
+                }
+            }
+        }
+        body.step(h, [0.0; 3]).unwrap();
+    }
+    (start, spin(&body).norm())
+}
+
+/// A spinning body squeezed by a pressure keeps its spin when the pressure
+/// turns with it (a follower load, as a fluid's pressure is): backward
+/// Euler's own damping takes some of it at this step (16%, 0.4% at a
+/// quarter of the step). Held fixed in direction over each step, the same
+/// pressure spins the body up tens of times over in the second: the stress
+/// that carries the squeeze turns with the body and the load does not, a
+/// torque along the turn (the dead load's negative rotational stiffness).
+#[test]
+fn a_spinning_body_squeezed_by_a_pressure_keeps_its_spin() {
+    let (start, follower) = spin_under_pressure(false);
+    let (_, dead) = spin_under_pressure(true);
+    println!("spin {start:.4e}: follower load {follower:.4e}, dead load {dead:.4e}");
+    assert!(
+        follower <= start && follower > 0.75 * start,
+        "{follower} from {start}"
+    );
+    assert!(dead > 3.0 * start, "{dead} from {start}");
+}
+
+/// A pressure on the wrong number of faces, or not finite, is refused.
+#[test]
+fn a_surface_pressure_of_the_wrong_shape_is_refused() {
+    let (rest, elements) = box_mesh([1, 1, 1], 0.1);
+    let mut body = Deformable::new(rest, elements, steel_like(1e5, 0.3)).unwrap();
+    let faces = body.surface().1.len();
+    assert!(body.set_surface_pressure(vec![1.0; faces + 1]).is_err());
+    assert!(body.set_surface_pressure(vec![f64::NAN; faces]).is_err());
+    assert!(body.set_surface_pressure(vec![1.0; faces]).is_ok());
+    assert!(body.set_surface_pressure(Vec::new()).is_ok());
+}

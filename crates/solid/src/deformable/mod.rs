@@ -63,6 +63,9 @@ pub struct Deformable {
     targets: HashMap<u32, [f64; 3]>,
     surface: Vec<SurfacePoint>,
     surface_faces: Vec<[u32; 3]>,
+    /// A surrounding fluid's pressure on each surface face, Pa, held over
+    /// each step (empty: none; `crate::pressure_load`).
+    surface_pressure: Vec<f64>,
     colliders: Vec<Collider>,
     /// The fraction of each element that holds material (empty: all of
     /// every element), for the masses.
@@ -154,6 +157,7 @@ impl Deformable {
             targets: HashMap::new(),
             surface,
             surface_faces,
+            surface_pressure: Vec::new(),
             colliders: Vec::new(),
             fill: Vec::new(),
             density_scale: Vec::new(),
@@ -301,6 +305,7 @@ impl Deformable {
         }
         self.surface = surface;
         self.surface_faces = faces;
+        self.surface_pressure.clear();
         self.fill = fill;
         self.compute_mass(rest);
         self.pattern = None;
@@ -419,6 +424,30 @@ impl Deformable {
                 .collect(),
             &self.surface_faces,
         )
+    }
+
+    /// Sets the pressure of a surrounding fluid on each face of a volume's
+    /// surface ([`Deformable::surface`]), Pa, as the load of its next steps:
+    /// it squeezes and dents the body and turns with it, with no net force
+    /// or torque (the fluid's resultant acts on the vertices' velocities).
+    /// An empty `pressure` takes the load off; a sheet takes none.
+    pub fn set_surface_pressure(&mut self, pressure: Vec<f64>) -> Result<(), SolidError> {
+        if !pressure.is_empty() && pressure.len() != self.surface_faces.len() {
+            return Err(SolidError::Parameter {
+                parameter: "surface pressure",
+                value: pressure.len() as f64,
+                requirement: "one pressure per surface face (value: the count given)",
+            });
+        }
+        if let Some(&p) = pressure.iter().find(|p| !p.is_finite()) {
+            return Err(SolidError::Parameter {
+                parameter: "surface pressure",
+                value: p,
+                requirement: "every pressure must be finite",
+            });
+        }
+        self.surface_pressure = pressure;
+        Ok(())
     }
 
     /// Releases vertex `v` from its pin.

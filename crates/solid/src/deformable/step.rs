@@ -10,6 +10,7 @@ use crate::contact::{ContactPair, Contacts, Reaction, push_out};
 use crate::elements::ElementSet;
 use crate::friction::FrictionPass;
 use crate::hessian::{Factor, Pattern};
+use crate::pressure_load::PressureLoad;
 use nalgebra::Vector3;
 
 /// Rounds of friction impulses after each solve, at most.
@@ -109,6 +110,18 @@ impl Deformable {
     pub fn solve_static(&mut self, gravity: [f64; 3]) -> Result<SolveReport, SolidError> {
         let pairs = self.contacts(0.01);
         self.solve(None, gravity, &pairs).map(|(report, _)| report)
+    }
+
+    /// The fluid's pressure on a volume's surface as its step's load, if a
+    /// pressure is set ([`Deformable::set_surface_pressure`]).
+    fn pressure_load(&self) -> Option<PressureLoad<'_>> {
+        let volume = matches!(self.body, Body::Volume { .. });
+        (volume && !self.surface_pressure.is_empty()).then(|| PressureLoad {
+            points: &self.surface,
+            faces: &self.surface_faces,
+            pressure: &self.surface_pressure,
+            mass: &self.mass,
+        })
     }
 
     /// Answers a sheet's self-collisions at the end `x` of the step
@@ -238,6 +251,7 @@ impl Deformable {
             elastic: &elastic,
             constraints: &constraints,
             gravity,
+            pressure: self.pressure_load(),
             dynamic,
             alpha,
             beta,
