@@ -117,23 +117,43 @@ def _table_heat_above(spacing: float) -> float:
     return 293.0 + 207.0 * np.exp(-(centre - 0.15) / 0.03)
 
 
-@pytest.mark.parametrize(
-    ("figure", "scale", "solid", "hottest", "within"),
-    [
-        # The jet's 353 K water.
-        ("figure08_hot_stream", 0.3, "ice0", lambda _: 353.0, 3.0),
-        ("figure10_hot_table", 0.22, "torus0", _table_heat_above, 0.01),
-    ],
-)
-def test_the_melting_scenes_feel_their_heat(tmp_path, figure, scale, solid, hottest, within):
-    # Figures 8 and 10 as a user runs them for a quick look: the solids, the
-    # water, the felt temperature and the melt report.
-    folder = _run(tmp_path, figure, scale, 1)
-    for name in (f"frame_0001_solid_{solid}.ply", "frame_0001.vti", "melt.csv"):
-        assert (folder / name).stat().st_size > 0, name
+def _felt_heat(folder: Path) -> tuple[float, float]:
+    """The hottest cell of a run's first frame, K, and its cells' spacing."""
     cells, _, spacing = read_vti(folder / "frame_0001.vti")
-    expected = hottest(spacing)
-    assert expected - within <= cells["temperature"].max() <= expected + 0.01
+    return cells["temperature"].max(), spacing
+
+
+def test_figure_8_the_hot_stream_pours_into_the_tank(tmp_path):
+    # Figure 8 as a user runs it for a quick look: the cubes, the water and
+    # the melt report; the jet's 353 K water; and the jet, 8 cm across at
+    # 1.5 m/s, pouring pi r^2 v = 7.5e-3 m^3/s into the tank (the cubes melt
+    # later: `make validate`).
+    folder = _run(tmp_path, "figure08_hot_stream", 0.3, 6)
+    for name in ("frame_0006_solid_ice0.ply", "frame_0006.vti", "melt.csv"):
+        assert (folder / name).stat().st_size > 0, name
+    hottest, _ = _felt_heat(folder)
+    assert 350.0 <= hottest <= 353.01
+    end = read_csv(folder / "melt.csv")[-1]
+    poured = np.pi * 0.04**2 * 1.5 * end["time"]
+    assert end["liquid_gained"] == pytest.approx(poured + end["melted"], rel=0.1)
+
+
+def test_figure_10_the_tori_begin_to_melt_on_the_table_into_liquid(tmp_path):
+    # Figure 10 for a quick look (8 frames): the table's heat, at the first
+    # cell centres above its top; the tori landing on it lose volume as it
+    # melts them from below, and their first melt becomes liquid.
+    folder = _run(tmp_path, "figure10_hot_table", 0.22, 8)
+    for name in ("frame_0008_solid_torus0.ply", "frame_0008.vti", "melt.csv"):
+        assert (folder / name).stat().st_size > 0, name
+    hottest, spacing = _felt_heat(folder)
+    expected = _table_heat_above(spacing)
+    assert expected - 0.01 <= hottest <= expected + 0.01
+    rows = read_csv(folder / "melt.csv")
+    start, end = rows[0], rows[-1]
+    assert end["melted"] > 0.05 * start["solid_volume"]
+    lost = start["solid_volume"] - end["solid_volume"]
+    assert lost == pytest.approx(end["melted"], abs=0.01 * start["solid_volume"])
+    assert 0 < end["liquid_gained"] <= end["melted"]
 
 
 def test_figure_7_the_torus_melts_into_the_liquid(tmp_path):
