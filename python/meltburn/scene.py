@@ -709,7 +709,8 @@ class Scene:
         moving at ``velocity`` (m/s), spinning at ``angular_velocity`` (rad/s)
         about its centre of mass, and its backward Euler solver takes steps of
         at most ``max_step`` seconds. ``coupling`` is ``"two-way"`` (it moves
-        the fluid and the fluid's pressure moves it), ``"one-way"`` (it moves
+        the fluid with its rigid motion, and the fluid's pressure moves,
+        squeezes and dents it), ``"one-way"`` (it moves
         the fluid and feels nothing of it) or ``"none"``. ``pinned`` is a shape
         whose mesh vertices are held where they are (a clamped end). ``melt``
         (a ``meltburn.Melt``) makes it melt into liquid: the scene's fluid is
