@@ -36,14 +36,11 @@ def _level(sim: mb.Simulation) -> float:
     return float(np.mean(heights))
 
 
-@pytest.mark.parametrize("relative_density", [0.25, 0.5, 0.8])
-def test_a_floating_box_keeps_the_draft_archimedes_gives_it(relative_density):
-    # Archimedes: a body floats with the water it displaces as heavy as
-    # itself, so a box of relative density s floats with s of its height
-    # under the surface. A flat box (width 2.5 times its height) floats
-    # upright at every density (its metacentre is above its centre of
-    # mass); a cube would tip over between 0.21 and 0.79.
-    n, height, width = 32, 0.1, 0.25
+def _drafts(n: int, relative_density: float, height: float = 0.1) -> tuple[np.ndarray, float]:
+    """A flat box of `relative_density` released at its Archimedes draft in
+    the tank on `n` cells a side: its draft each step over the second half
+    of 1 s, as a fraction of its height, and the cell in that fraction."""
+    width = 0.25
     scene = _tank(n)
     bottom = LEVEL - relative_density * height
     c = SIDE / 2
@@ -58,8 +55,27 @@ def test_a_floating_box_keeps_the_draft_archimedes_gives_it(relative_density):
     while sim.time < 1.0:
         sim.step()
         drafts.append((_level(sim) - sim.solids[0].vertices()[:, 1].min()) / height)
-    cell = SIDE / n / height
-    late = np.array(drafts[len(drafts) // 2 :])
+    return np.array(drafts[len(drafts) // 2 :]), SIDE / n / height
+
+
+@pytest.mark.parametrize("relative_density", [0.25, 0.5, 0.8])
+def test_a_floating_box_keeps_the_draft_archimedes_gives_it(relative_density):
+    # Archimedes: a body floats with the water it displaces as heavy as
+    # itself, so a box of relative density s floats with s of its height
+    # under the surface. A flat box (width 2.5 times its height) floats
+    # upright at every density (its metacentre is above its centre of
+    # mass); a cube would tip over between 0.21 and 0.79.
+    late, cell = _drafts(32, relative_density)
+    assert abs(late.mean() - relative_density) < cell, (late.mean(), relative_density)
+    assert np.abs(late - relative_density).max() < cell, late
+
+
+@pytest.mark.validate  # about 45 s each
+@pytest.mark.parametrize("relative_density", [0.25, 0.5, 0.8])
+def test_on_cells_half_as_wide_the_box_keeps_its_draft_within_the_smaller_cell(relative_density):
+    # The same Archimedes draft at 64 cells a side: the bound is the cell,
+    # 9.4 mm, a tenth of the box's height, where it was a fifth at 32.
+    late, cell = _drafts(64, relative_density)
     assert abs(late.mean() - relative_density) < cell, (late.mean(), relative_density)
     assert np.abs(late - relative_density).max() < cell, late
 
