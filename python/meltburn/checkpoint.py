@@ -26,7 +26,7 @@ from .errors import SceneError
 from .output import honour_umask
 
 FORMAT = "meltburn-checkpoint"
-VERSION = 3
+VERSION = 4
 KEEP = 2
 
 

@@ -18,7 +18,9 @@
 //! given as each face's pressure (the mean of its samples,
 //! [`surface_load`]) to the body's implicit step, where it presses the
 //! faces as they turn with the body
-//! ([`meltburn_solid::Deformable::set_surface_pressure`]). Held fixed in
+//! ([`meltburn_solid::Deformable::set_surface_pressure`]; under a linear
+//! pressure on a cube of 8 x 8 squares a side, within 1.8% of that
+//! remainder). Held fixed in
 //! direction over the step instead, as the paper's explicit rule holds
 //! them, the squeeze spins a body up: its stress turns with it and a dead
 //! load does not (an elastic cube at rest in water spun up 1.45 times a
@@ -30,7 +32,8 @@
 //! a soft torus resting in a tank vibrated ever harder and blew up within a
 //! second (measured), where with its rigid motion alone it floats up and
 //! rights itself. So the pressure deforms a two-way volume and its
-//! deformation does not push the fluid; coupled one way, it does.
+//! deformation does not push the fluid; coupled one way, or held in part
+//! by pins (whose rigid part would move the clamp), it does.
 //!
 //! The paper's surfaces have triangles much smaller than a grid cell; a
 //! coarse mesh (a box of twelve triangles) does not, and one sample per

@@ -639,7 +639,19 @@ impl Solids {
                 owners.push(Some(b));
             }
         }
-        let mut squeezes = self.forces.squeeze.iter();
+        // Each volume's squeeze, unless its surface changed since.
+        for (volume, squeeze) in self.volumes.iter_mut().zip(&self.forces.squeeze) {
+            let faces = volume.body.surface_face_count();
+            let squeeze = if squeeze.len() == faces && !volume.is_gone() {
+                squeeze.clone()
+            } else {
+                Vec::new()
+            };
+            volume
+                .body
+                .set_surface_pressure(squeeze)
+                .map_err(|e| SceneError::SolidSolver(format!("solid {:?}: {e}", volume.name)))?;
+        }
         for (body, forces) in self
             .volumes
             .iter_mut()
@@ -647,22 +659,9 @@ impl Solids {
             .zip(&self.forces.bodies)
         {
             if body.is_gone() {
-                squeezes.next();
                 continue;
             }
             body.body.set_colliders(colliders.clone());
-            // A volume's squeeze, unless its surface changed since.
-            if let Some(squeeze) = squeezes.next() {
-                let faces = body.body.surface().1.len();
-                let squeeze = if squeeze.len() == faces {
-                    squeeze.clone()
-                } else {
-                    Vec::new()
-                };
-                body.body
-                    .set_surface_pressure(squeeze)
-                    .map_err(|e| SceneError::SolidSolver(format!("solid {:?}: {e}", body.name)))?;
-            }
             let n = substeps(dt, body.max_step);
             for _ in 0..n {
                 push(&mut body.body, forces, dt / n as f64);
@@ -1056,17 +1055,19 @@ impl Solids {
             if !volume.coupling.moves_fluid() || volume.is_gone() {
                 continue;
             }
-            let masses = volume.body.masses();
-            let body = coupling::MassProperties::new(&volume.body.positions, masses);
             let motion: Vec<[f64; 3]> = before
                 .iter()
                 .zip(&volume.body.positions)
                 .map(|(b, a)| std::array::from_fn(|k| (a[k] - b[k]) / dt))
                 .collect();
-            // Coupled two ways, the body moves the fluid and the coupled
-            // solve with its rigid motion (`crate::coupling`), this one less
-            // what the last forces gave it.
+            // Coupled two ways, the body moves the coupled solve with its
+            // rigid motion less what the last forces gave it, and the fluid
+            // with its rigid motion unless part of it is held
+            // (`crate::coupling`): a clamped body's rigid part would move
+            // its clamp.
             let (motion, coupled) = if volume.coupling.feels_fluid() {
+                let masses = volume.body.masses();
+                let body = coupling::MassProperties::new(&volume.body.positions, masses);
                 let unpressed: Vec<[f64; 3]> = volume
                     .body
                     .velocities
@@ -1086,7 +1087,12 @@ impl Solids {
                     .into_iter()
                     .map(|v| std::array::from_fn(|a| v[a] + kick[a]))
                     .collect();
-                (body.rigid_part(&motion), Some(coupled))
+                let motion = if volume.body.pinned().is_empty() {
+                    body.rigid_part(&motion)
+                } else {
+                    motion
+                };
+                (motion, Some(coupled))
             } else {
                 (motion, None)
             };

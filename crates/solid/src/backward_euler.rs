@@ -8,8 +8,9 @@
 //! damping force `-beta K (x - x_n) / h` of the elastic elements added to the
 //! residual, and, for a volume in a fluid, the potential of the fluid's
 //! pressure on its surface ([`crate::pressure_load`]). Each Newton step
-//! solves the sparse system of the Hessian with faer's Cholesky factorisation: exactly for an equilibrium, and in a time
-//! step by conjugate gradients preconditioned with a single-precision
+//! solves the sparse system of the Hessian with faer's Cholesky
+//! factorisation: exactly for an equilibrium, and in a time step by
+//! conjugate gradients preconditioned with a single-precision
 //! factor, of the Hessian itself for a volume and of a sparser matrix for a
 //! sheet ([`crate::hessian::Purpose`]); the sparsity pattern and its
 //! symbolic analysis ([`crate::hessian`]) are built once per mesh and

@@ -10,8 +10,15 @@
 //!
 //! the signed volume of the tetrahedron from the body's centre of mass `c(x)`
 //! to the triangle `(a, b, d)`. For a uniform pressure `U = p V`, the work
-//! the pressure does on the body's volume, and `-dU/da` is exactly a third
-//! of `p A n` on each corner of each triangle. `U` is unchanged by any rigid
+//! the pressure does on the body's volume, and `-dU/da` at each vertex of the
+//! closed surface is exactly a third of `p A n` of each face around it. For a
+//! pressure that varies, `p_t` is the mean over the cone, which for a linear
+//! pressure is its value at the cone's centroid, three quarters of the way
+//! from `c` to the face: `p_c + 3/4 (p_f - p_c)` with `p_f` the face's and
+//! `p_c` the centre's ([`cone_pressures`]); then `U` is the pressure's
+//! integral over the body, `int p dV`, whose variation is the pressure's work
+//! on the surface (taking the faces' own pressures instead overweights the
+//! squeeze by a third). `U` is unchanged by any rigid
 //! motion of the whole body, so its force has no net force and no torque in
 //! any configuration: it squeezes and dents the body, and the squeeze turns
 //! with the body over the step. The pressure's net force and torque (the
@@ -28,18 +35,65 @@
 //! (measured).
 //!
 //! The load's Hessian is left out of the Newton iteration: against the
-//! step's inertia, `p L h^2 / m` for a body of size `L` and mass `m`, it is
-//! of order `1e-3` at a metre of water and the default step, and the
-//! iteration converges on the exact residual all the same.
+//! step's inertia at a vertex, `p h^2 / (rho L^2)` for elements of size `L`,
+//! it is about 0.1 under a metre of water with 4 cm elements at 1/240 s,
+//! and the iteration converges on the exact residual all the same, a little
+//! more slowly.
 
 use crate::contact::SurfacePoint;
 use crate::elements::NONE;
 use crate::hessian::Pattern;
 use nalgebra::Vector3;
 
+/// Each face's cone pressure `p_c + 3/4 (p_f - p_c)` (the module's doc)
+/// from the pressures `faces` at the centroids of the faces of the surface
+/// (`points`, `faces`) at `x`, with `p_c = sum_t p_f V_t / V`, the pressure
+/// at the centre of mass `c` for a linear pressure (there `sum_t V_t (f_t -
+/// c) = 0`, `f_t` the face centroids, as `c` is the volume's centroid).
+pub(crate) fn cone_pressures(
+    points: &[SurfacePoint],
+    faces: &[[u32; 3]],
+    mass: &[f64],
+    x: &[[f64; 3]],
+    face_pressures: Vec<f64>,
+) -> Vec<f64> {
+    if face_pressures.is_empty() {
+        return face_pressures;
+    }
+    let load = PressureLoad {
+        points,
+        faces,
+        pressure: &face_pressures,
+        mass,
+    };
+    let (centre, _) = load.centre(x);
+    let volumes: Vec<f64> = faces
+        .iter()
+        .map(|face| {
+            let [a, b, d] = load.corners(face, x, centre);
+            a.dot(&b.cross(&d)) / 6.0
+        })
+        .collect();
+    let volume: f64 = volumes.iter().sum();
+    let centre_pressure = if volume.abs() > 0.0 {
+        volumes
+            .iter()
+            .zip(&face_pressures)
+            .map(|(v, p)| v * p)
+            .sum::<f64>()
+            / volume
+    } else {
+        0.0
+    };
+    face_pressures
+        .iter()
+        .map(|p| centre_pressure + 0.75 * (p - centre_pressure))
+        .collect()
+}
+
 /// The pressure on a body's closed surface (`points` embedded in the body's
-/// vertices, outward `faces` over them), Pa per face, as the load `U` of the
-/// module's doc.
+/// vertices, outward `faces` over them), Pa per face's cone, as the load `U`
+/// of the module's doc.
 pub(crate) struct PressureLoad<'a> {
     pub points: &'a [SurfacePoint],
     pub faces: &'a [[u32; 3]],
@@ -229,6 +283,108 @@ mod tests {
         assert!(resultant.norm() < 1e-9, "{resultant}");
         assert!(moment.norm() < 1e-9, "{moment}");
         assert!((load.energy(&x) - load.energy(&rest)).abs() < 1e-9);
+    }
+
+    /// A unit cube's surface with each side split into `n x n` squares, two
+    /// outward triangles each, over shared vertices.
+    fn split_cube(n: usize) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
+        let mut index = std::collections::HashMap::new();
+        let mut x = Vec::new();
+        let mut faces = Vec::new();
+        let mut vertex = |p: [usize; 3]| -> u32 {
+            *index.entry(p).or_insert_with(|| {
+                x.push(p.map(|c| c as f64 / n as f64));
+                (x.len() - 1) as u32
+            })
+        };
+        for axis in 0..3 {
+            for side in [0, n] {
+                let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);
+                for i in 0..n {
+                    for j in 0..n {
+                        let at = |di: usize, dj: usize| {
+                            let mut p = [0; 3];
+                            p[axis] = side;
+                            p[u] = i + di;
+                            p[v] = j + dj;
+                            p
+                        };
+                        let q = [at(0, 0), at(1, 0), at(1, 1), at(0, 1)].map(&mut vertex);
+                        // (u, v, axis) is right-handed: counter-clockwise
+                        // in (u, v) faces +axis, outward on the upper side.
+                        let (a, b) = ([q[0], q[1], q[2]], [q[0], q[2], q[3]]);
+                        if side == n {
+                            faces.extend([a, b]);
+                        } else {
+                            faces.extend([[a[0], a[2], a[1]], [b[0], b[2], b[1]]]);
+                        }
+                    }
+                }
+            }
+        }
+        (x, faces)
+    }
+
+    #[test]
+    fn under_a_linear_pressure_the_load_is_the_barycentre_rule_less_its_rigid_part() {
+        // What the coupling gives an elastic volume: the barycentre rule's
+        // forces (a third of -p A n to each corner, p at the face's
+        // centroid) less their resultant and moment spread as over a rigid
+        // body, here under a pressure that varies linearly, as a liquid's
+        // does with depth. With each cone holding the pressure at its own
+        // centroid the load is that remainder to the mesh's resolution;
+        // with the faces' own pressures it is a third too strong.
+        let (x, faces) = split_cube(8);
+        let points: Vec<_> = (0..x.len() as u32).map(SurfacePoint::vertex).collect();
+        let mass = vec![0.1; x.len()];
+        let pressure = |p: Vector3<f64>| 1000.0 * (0.5 - p.z) + 300.0 * p.y;
+        let centroid = |f: &[u32; 3]| {
+            f.iter()
+                .fold(Vector3::zeros(), |c, &v| c + Vector3::from(x[v as usize]))
+                / 3.0
+        };
+        let on_faces: Vec<f64> = faces.iter().map(|f| pressure(centroid(f))).collect();
+        let forces = barycentre_forces(&x, &faces, &on_faces);
+        // The rigid part: m (F / M + (I^-1 tau) x r) about the centre.
+        let total: f64 = mass.iter().sum();
+        let centre = x
+            .iter()
+            .zip(&mass)
+            .fold(Vector3::zeros(), |c, (p, &m)| c + m * Vector3::from(*p))
+            / total;
+        let r: Vec<Vector3<f64>> = x.iter().map(|p| Vector3::from(*p) - centre).collect();
+        let resultant: Vector3<f64> = forces.iter().sum();
+        let moment: Vector3<f64> = r.iter().zip(&forces).map(|(r, f)| r.cross(f)).sum();
+        let inertia = r
+            .iter()
+            .zip(&mass)
+            .fold(nalgebra::Matrix3::zeros(), |i, (r, &m)| {
+                i + m * (nalgebra::Matrix3::identity() * r.norm_squared() - r * r.transpose())
+            });
+        let turn = inertia
+            .try_inverse()
+            .unwrap_or_else(nalgebra::Matrix3::zeros)
+            * moment;
+        let remainder: Vec<Vector3<f64>> = forces
+            .iter()
+            .zip(&r)
+            .zip(&mass)
+            .map(|((f, r), &m)| f - m * (resultant / total + turn.cross(r)))
+            .collect();
+        let error = |cones: Vec<f64>| {
+            let load = load(&points, &faces, &cones, &mass);
+            let (mut gap, mut size) = (0.0, 0.0);
+            for (g, want) in load.gradient(&x).iter().zip(&remainder) {
+                gap += (Vector3::from(*g) + want).norm_squared();
+                size += want.norm_squared();
+            }
+            (gap / size).sqrt()
+        };
+        let with_cones = error(cone_pressures(&points, &faces, &mass, &x, on_faces.clone()));
+        let with_faces = error(on_faces);
+        println!("load against the remainder: {with_cones:.3} with cones, {with_faces:.3} faces");
+        assert!(with_cones < 0.05, "{with_cones}");
+        assert!(with_faces > 0.25, "{with_faces}");
     }
 
     #[test]

@@ -426,11 +426,14 @@ impl Deformable {
         )
     }
 
-    /// Sets the pressure of a surrounding fluid on each face of a volume's
-    /// surface ([`Deformable::surface`]), Pa, as the load of its next steps:
-    /// it squeezes and dents the body and turns with it, with no net force
-    /// or torque (the fluid's resultant acts on the vertices' velocities).
-    /// An empty `pressure` takes the load off; a sheet takes none.
+    /// Sets the pressure of a surrounding fluid at the centroid of each face
+    /// of a volume's surface ([`Deformable::surface`]), Pa, as the load of
+    /// its next steps: it squeezes and dents the body and turns with it,
+    /// with no net force or torque (the fluid's resultant acts on the
+    /// vertices' velocities). Each face's cone from the centre of mass
+    /// holds the pressure at its own centroid, three quarters of the way out
+    /// (`crate::pressure_load`). An empty `pressure` takes the load off; a
+    /// sheet takes none.
     pub fn set_surface_pressure(&mut self, pressure: Vec<f64>) -> Result<(), SolidError> {
         if !pressure.is_empty() && pressure.len() != self.surface_faces.len() {
             return Err(SolidError::Parameter {
@@ -446,8 +449,19 @@ impl Deformable {
                 requirement: "every pressure must be finite",
             });
         }
-        self.surface_pressure = pressure;
+        self.surface_pressure = crate::pressure_load::cone_pressures(
+            &self.surface,
+            &self.surface_faces,
+            &self.mass,
+            &self.positions,
+            pressure,
+        );
         Ok(())
+    }
+
+    /// How many faces the surface has ([`Deformable::surface`]).
+    pub fn surface_face_count(&self) -> usize {
+        self.surface_faces.len()
     }
 
     /// Releases vertex `v` from its pin.
