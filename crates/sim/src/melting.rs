@@ -347,18 +347,6 @@ pub(crate) struct Released {
     pub(crate) volume: f64,
 }
 
-/// The volume the body's embedded surface encloses where it is, m^3.
-pub(crate) fn enclosed_volume(body: &Deformable) -> f64 {
-    let (points, faces) = body.surface();
-    faces
-        .iter()
-        .map(|f| {
-            let [a, b, c] = f.map(|v| Vector3::from(points[v as usize]));
-            a.dot(&b.cross(&c)) / 6.0
-        })
-        .sum()
-}
-
 /// The surface of `material`'s material, in material space: the embedded
 /// boundary's vertices and triangles (outward).
 pub(crate) fn material_surface(material: &MaterialBody<3>) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
@@ -479,7 +467,7 @@ pub(crate) fn melt(
             })
         })
     };
-    let before = enclosed_volume(body);
+    let before = body.enclosed_volume();
     let Some(eroded) = erode(material, melting, felt, dt, &world) else {
         return Ok(Released::default());
     };
@@ -488,7 +476,7 @@ pub(crate) fn melt(
     let after = if melting.gone {
         0.0
     } else {
-        enclosed_volume(body)
+        body.enclosed_volume()
     };
     melting.melted += before - after;
     let released = eroded.released;

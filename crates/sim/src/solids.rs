@@ -950,7 +950,7 @@ impl Solids {
             if let Some(m) = &v.melting {
                 let r = report.get_or_insert_with(MeltReport::default);
                 if !m.gone {
-                    r.solid_volume += melting::enclosed_volume(&v.body);
+                    r.solid_volume += v.body.enclosed_volume();
                 }
                 r.melted += m.melted;
                 r.released += m.released;
@@ -1087,10 +1087,11 @@ impl Solids {
                     .into_iter()
                     .map(|v| std::array::from_fn(|a| v[a] + kick[a]))
                     .collect();
-                let motion = if volume.body.pinned().is_empty() {
-                    body.rigid_part(&motion)
-                } else {
+                let held = (0..volume.body.positions.len()).any(|v| volume.body.is_pinned(v));
+                let motion = if held {
                     motion
+                } else {
+                    body.rigid_part(&motion)
                 };
                 (motion, Some(coupled))
             } else {
@@ -1846,7 +1847,7 @@ fn deformable(
         .as_ref()
         .map(|m| {
             MeltLaw::parse(&format!("{at}.melt"), m)
-                .map(|law| Melting::new(law, melting::enclosed_volume(&body)))
+                .map(|law| Melting::new(law, body.enclosed_volume()))
         })
         .transpose()?;
     if melting.is_some() && d.pinned_region.is_some() {

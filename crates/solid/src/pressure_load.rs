@@ -189,22 +189,7 @@ mod tests {
 
     /// A unit cube's corners and its twelve outward triangles.
     fn cube() -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
-        let x: Vec<[f64; 3]> = (0..8)
-            .map(|i| [(i & 1) as f64, ((i >> 1) & 1) as f64, ((i >> 2) & 1) as f64])
-            .collect();
-        let quads = [
-            [0, 2, 3, 1],
-            [4, 5, 7, 6],
-            [0, 1, 5, 4],
-            [2, 6, 7, 3],
-            [0, 4, 6, 2],
-            [1, 3, 7, 5],
-        ];
-        let faces = quads
-            .iter()
-            .flat_map(|q: &[u32; 4]| [[q[0], q[1], q[2]], [q[0], q[2], q[3]]])
-            .collect();
-        (x, faces)
+        meltburn_mesh::primitives::box_surface([0.0; 3], [1.0; 3])
     }
 
     fn load<'a>(

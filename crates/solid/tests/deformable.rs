@@ -423,18 +423,6 @@ fn an_elastic_block_on_an_incline_sticks_or_slides_as_coulomb_says() {
     }
 }
 
-/// The volume enclosed by a body's surface, m^3.
-fn enclosed_volume(body: &Deformable) -> f64 {
-    let (points, faces) = body.surface();
-    faces
-        .iter()
-        .map(|f| {
-            let [a, b, c] = f.map(|v| Vector3::from(points[v as usize]));
-            a.dot(&b.cross(&c)) / 6.0
-        })
-        .sum()
-}
-
 /// The angular momentum of a body about its centre of mass, kg m^2/s.
 fn spin(body: &Deformable) -> Vector3<f64> {
     let m = body.masses();
@@ -464,11 +452,11 @@ fn a_body_under_uniform_pressure_loses_p_over_k_of_its_volume() {
     let (rest, elements) = box_mesh([3, 3, 3], 0.05);
     let (e, nu, p) = (1e6, 0.3, 1000.0);
     let mut body = Deformable::new(rest, elements, steel_like(e, nu)).unwrap();
-    let before = enclosed_volume(&body);
+    let before = body.enclosed_volume();
     let faces = body.surface().1.len();
     body.set_surface_pressure(vec![p; faces]).unwrap();
     body.solve_static([0.0; 3]).unwrap();
-    let lost = 1.0 - enclosed_volume(&body) / before;
+    let lost = 1.0 - body.enclosed_volume() / before;
     let exact = p * 3.0 * (1.0 - 2.0 * nu) / e;
     println!("volume lost {lost:.4e}, p / K {exact:.4e}");
     assert!((lost / exact - 1.0).abs() < 5e-3, "{lost} against {exact}");

@@ -459,6 +459,20 @@ impl Deformable {
         Ok(())
     }
 
+    /// The volume a volume's closed surface encloses where it is, m^3: the
+    /// sum of the signed volumes of the tetrahedra from the origin to its
+    /// faces (the divergence theorem).
+    pub fn enclosed_volume(&self) -> f64 {
+        let (points, faces) = self.surface();
+        faces
+            .iter()
+            .map(|f| {
+                let [a, b, c] = f.map(|v| Vector3::from(points[v as usize]));
+                a.dot(&b.cross(&c)) / 6.0
+            })
+            .sum()
+    }
+
     /// How many faces the surface has ([`Deformable::surface`]).
     pub fn surface_face_count(&self) -> usize {
         self.surface_faces.len()
