@@ -181,6 +181,9 @@ pub struct AdvectionScratch<const D: usize> {
     forward: Array<f32, D>,
     /// The forward value and the range of the samples it blends.
     packed: Array<[f32; 3], D>,
+    /// Per cell of the velocity's grid: whether every face of the cell is at
+    /// rest ([`resting_cells`]).
+    resting: Array<bool, D>,
 }
 
 impl<const D: usize> AdvectionScratch<D> {
@@ -190,14 +193,62 @@ impl<const D: usize> AdvectionScratch<D> {
             traces: Array::new(shape, [[0.0; D]; 2]),
             forward: Array::new(shape, 0.0),
             packed: Array::new(shape, [0.0; 3]),
+            resting: Array::new([0; D], false),
         }
     }
 
-    fn fit(&mut self, shape: [usize; D]) {
+    fn fit(&mut self, shape: [usize; D], cells: [usize; D]) {
         self.traces.reshape(shape, [[0.0; D]; 2]);
         self.forward.reshape(shape, 0.0);
         self.packed.reshape(shape, [0.0; 3]);
+        self.resting.reshape(cells, false);
     }
+}
+
+/// Marks the cells all of whose faces have velocity exactly zero (the air
+/// of a liquid beyond its extrapolated layers, a fluid at rest). A sample
+/// whose neighbouring cells all rest ([`at_rest`]) traces back to itself and
+/// keeps its value, so the step need not trace or blend there.
+fn resting_cells<const D: usize>(velocity: &MacVelocity<D>, resting: &mut Array<bool, D>) {
+    resting.par_update(|cell, rest| {
+        *rest = (0..D).all(|a| {
+            let faces = velocity.component(a);
+            let mut upper = cell;
+            upper[a] += 1;
+            faces[cell] == 0.0 && faces[upper] == 0.0
+        });
+    });
+}
+
+/// Whether every cell whose faces the velocity at the sample point `index`
+/// of `offset` blends ([`MacVelocity::at_sample_point`], and
+/// [`MacVelocity::sample`] there) rests: per axis the cells `index - 1` and
+/// `index` where the point lies on a cell boundary (offset 0), else the cell
+/// `index`.
+#[inline]
+fn at_rest<const D: usize>(resting: &Array<bool, D>, index: [usize; D], offset: [f64; D]) -> bool {
+    let cells = resting.shape();
+    let mut low = [0usize; D];
+    let mut high = [0usize; D];
+    for a in 0..D {
+        let i = index[a].min(cells[a] - 1);
+        high[a] = i;
+        low[a] = if offset[a] == 0.0 {
+            index[a].saturating_sub(1).min(cells[a] - 1)
+        } else {
+            i
+        };
+    }
+    (0..1usize << D).all(|corner| {
+        let cell: [usize; D] = std::array::from_fn(|a| {
+            if corner >> a & 1 == 1 {
+                high[a]
+            } else {
+                low[a]
+            }
+        });
+        resting[cell]
+    })
 }
 
 /// Advects one field over `dt` with `scheme`.
@@ -243,17 +294,28 @@ pub fn advect_fields<const D: usize>(
     let Some(shape) = fields.first().map(|c| c.field.shape()) else {
         return;
     };
-    scratch.fit(shape);
     let grid = velocity.grid();
+    scratch.fit(shape, grid.cells());
     let back_too = scheme == AdvectionScheme::MacCormack;
-    // Cell centres and faces: the velocity there needs no interpolation.
+    // Cell centres, faces and nodes: the velocity there needs no
+    // interpolation, and where the cells around rest the sample stays.
     let on_sample_points = layout.offset.iter().all(|&o| o == 0.0 || o == 0.5);
+    if on_sample_points {
+        resting_cells(velocity, &mut scratch.resting);
+    }
+    let resting = &scratch.resting;
+    let stays = |index: [usize; D]| on_sample_points && at_rest(resting, index, layout.offset);
     let to_index = |p: [f64; D]| -> [f32; D] {
         let x = grid.index_coordinate(p, layout.offset);
         std::array::from_fn(|a| x[a] as f32)
     };
     scratch.traces.par_update(|index, traces| {
         let point = position(grid, index, layout.offset);
+        if stays(index) {
+            let here = to_index(point);
+            *traces = [here, here];
+            return;
+        }
         let u0 = if on_sample_points {
             velocity.at_sample_point(index, layout.offset)
         } else {
@@ -278,6 +340,7 @@ pub fn advect_fields<const D: usize>(
         traces,
         forward,
         packed,
+        ..
     } = scratch;
     let traces = &*traces;
     let any_open = layout.open.iter().flatten().any(|&o| o);
@@ -342,6 +405,10 @@ pub fn advect_fields<const D: usize>(
             AdvectionScheme::SemiLagrangian => {
                 out.par_update(|index, value| {
                     let x = widen(traces[index][0]);
+                    if stays(index) {
+                        *value = q[index];
+                        return;
+                    }
                     let inside = match blocked(q, index, x) {
                         Some((v, _, _)) => v,
                         None => sample::linear(q, x, layout.boundary),
@@ -351,6 +418,10 @@ pub fn advect_fields<const D: usize>(
             }
             AdvectionScheme::MacCormack => {
                 packed.par_update(|index, entry| {
+                    if stays(index) {
+                        *entry = [q[index]; 3];
+                        return;
+                    }
                     let x = widen(traces[index][0]);
                     let (inside, mut min, mut max) = blocked(q, index, x)
                         .unwrap_or_else(|| sample::linear_with_range(q, x, layout.boundary));
@@ -374,7 +445,7 @@ pub fn advect_fields<const D: usize>(
                 };
                 out.par_update(|index, value| {
                     let [ahead, min, max] = packed[index];
-                    if near(index) {
+                    if stays(index) || near(index) {
                         *value = ahead;
                         return;
                     }
@@ -404,6 +475,80 @@ mod tests {
             v.component_mut(a).fill(u[a]);
         }
         v
+    }
+
+    /// A rotation inside a disc of radius 0.25 about the centre of the unit
+    /// square, at rest outside it (faces set exactly to zero).
+    fn spinning_disc(grid: &Grid<2>) -> MacVelocity<2> {
+        let mut v = MacVelocity::zeros(grid);
+        for a in 0..2 {
+            let g = grid.clone();
+            let faces = Array::from_fn_par(grid.face_shape(a), move |index| {
+                let p = g.face_center(a, index);
+                let (x, y) = (p[0] - 0.5, p[1] - 0.5);
+                if x * x + y * y > 0.25f64.powi(2) {
+                    0.0
+                } else if a == 0 {
+                    -y as f32
+                } else {
+                    x as f32
+                }
+            });
+            *v.component_mut(a) = faces;
+        }
+        v
+    }
+
+    #[test]
+    fn samples_where_the_flow_rests_keep_their_values_and_the_rest_trace_as_before() {
+        // The traced step skips the samples around which every face is at
+        // rest; it must give what tracing every sample gives.
+        let grid = Grid::new([0.0; 2], [1.0; 2], [48, 48]).unwrap();
+        let velocity = spinning_disc(&grid);
+        let dt = 0.05;
+        for layout in [Layout::cells(), Layout::faces(0), Layout::faces(1)] {
+            let shape: [usize; 2] =
+                std::array::from_fn(|a| grid.cells()[a] + usize::from(layout.offset[a] == 0.0));
+            let g = grid.clone();
+            let q = Array::from_fn_par(shape, move |index| {
+                let [x, y]: [f64; 2] =
+                    std::array::from_fn(|a| (index[a] as f64 + layout.offset[a]) * g.dx());
+                (3.0 * x + (7.0 * y).sin()) as f32
+            });
+            let mut traced = q.clone();
+            semi_lagrangian(&q, layout, &velocity, dt, &mut traced);
+            let mut skipped = q.clone();
+            let mut scratch = AdvectionScratch::new(q.shape());
+            advect(
+                AdvectionScheme::SemiLagrangian,
+                Carried::new(&q, &mut skipped, 0.0),
+                layout,
+                &velocity,
+                dt,
+                &mut scratch,
+            );
+            let mut resting = 0;
+            for (index, value) in skipped.as_slice().iter().enumerate() {
+                let sample = q.unravel(index);
+                assert!(
+                    (value - traced[sample]).abs() < 1e-5,
+                    "sample {sample:?}: {value} against {}",
+                    traced[sample]
+                );
+                if at_rest(&scratch.resting, sample, layout.offset) {
+                    resting += 1;
+                    assert_eq!(*value, q[sample], "a resting sample moved");
+                }
+            }
+            assert!(resting > 1000, "only {resting} samples rest");
+            let moved = skipped
+                .as_slice()
+                .iter()
+                .zip(q.as_slice())
+                .filter(|(a, b)| (*a - *b).abs() > 1e-3)
+                .count();
+            assert!(moved > 100, "the disc's samples should move: {moved}");
+        }
     }
 
     /// A smooth bump on the periodic unit square.

@@ -1,7 +1,6 @@
 //! The staggered (MAC) velocity field of Harlow and Welch (1965).
 
 use crate::array::ShapeError;
-use crate::grid::face_offset;
 use crate::sample::{self, Boundary};
 use crate::{Array, Grid};
 
@@ -74,9 +73,19 @@ impl<const D: usize> MacVelocity<D> {
     /// multilinearly from its own faces (values held constant beyond the domain).
     #[inline]
     pub fn sample(&self, point: [f64; D]) -> [f64; D] {
+        // Along each axis a component's samples sit on the faces (its own
+        // axis) or at the cell centres (the others): two brackets per axis
+        // serve all the components.
+        let x = self.grid.index_coordinate(point, [0.0; D]);
+        let cells = self.grid.cells();
+        let on_faces: [_; D] =
+            std::array::from_fn(|b| sample::bracket(x[b], cells[b] + 1, Boundary::Clamp));
+        let on_centres: [_; D] =
+            std::array::from_fn(|b| sample::bracket(x[b] - 0.5, cells[b], Boundary::Clamp));
         std::array::from_fn(|a| {
-            let x = self.grid.index_coordinate(point, face_offset(a));
-            f64::from(sample::linear(&self.faces[a], x, [Boundary::Clamp; D]))
+            let brackets =
+                std::array::from_fn(|b| if b == a { on_faces[b] } else { on_centres[b] });
+            f64::from(sample::linear_bracketed(&self.faces[a], brackets))
         })
     }
 
@@ -151,6 +160,7 @@ impl<const D: usize> MacVelocity<D> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::grid::face_offset;
 
     #[test]
     fn samples_a_linear_field_exactly_and_measures_its_divergence() {

@@ -75,6 +75,39 @@ fn corners<const D: usize>(
     (values, t)
 }
 
+/// [`corners`] with each axis's bracket ([`bracket`]) already found: the
+/// lower and upper sample indices and the upper one's weight.
+#[inline(always)]
+fn corners_bracketed<const D: usize>(
+    array: &Array<f32, D>,
+    brackets: [(usize, usize, f64); D],
+) -> ([f32; 8], [f64; D]) {
+    let strides = array.strides();
+    let data = array.as_slice();
+    let mut values = [0f32; 8];
+    for (corner, value) in values.iter_mut().enumerate().take(1 << D) {
+        let mut offset = 0;
+        for a in 0..D {
+            let (lower, upper, _) = brackets[a];
+            offset += strides[a] * if corner >> a & 1 == 1 { upper } else { lower };
+        }
+        *value = data[offset];
+    }
+    (values, std::array::from_fn(|a| brackets[a].2))
+}
+
+/// [`linear`] with each axis's bracket already found, for callers that
+/// sample several arrays on shared brackets (the components of a MAC
+/// velocity share half of theirs).
+#[inline(always)]
+pub(crate) fn linear_bracketed<const D: usize>(
+    array: &Array<f32, D>,
+    brackets: [(usize, usize, f64); D],
+) -> f32 {
+    let (values, t) = corners_bracketed(array, brackets);
+    blend(&values, &t) as f32
+}
+
 /// Blends the corners of [`corners`] axis by axis.
 #[inline(always)]
 fn blend<const D: usize>(values: &[f32; 8], t: &[f64; D]) -> f64 {
