@@ -437,16 +437,27 @@ impl<const D: usize> ParticleLevelSet<D> {
             self.parameters.radius_min * self.grid.dx(),
             self.parameters.radius_max * self.grid.dx(),
         );
+        // The level set at each particle, once, for both what is taken out
+        // and the radii of what stays.
+        let phis: Vec<f64> = self
+            .particles
+            .position
+            .par_iter()
+            .map(|x| self.phi_at(*x))
+            .collect();
         let far: Vec<bool> = (0..self.particles.len())
             .into_par_iter()
             .map(|p| {
                 remove_beyond.is_some_and(|d| {
                     let s = f64::from(self.particles.sign[p]);
+                    let phi = phis[p];
+                    let escaped =
+                        s * phi < 0.0 && phi.abs() > 1.5 * f64::from(self.particles.radius[p]);
                     // Outside particles escaped into the liquid go wherever they
                     // are: kept, each would carve a bubble of its radius at every
                     // correction, and the reinitialisation close it again.
                     let d = if s > 0.0 { 0.0 } else { d };
-                    self.escaped(p, 1.5) && -s * self.phi_at(self.particles.position[p]) > d
+                    escaped && -s * phi > d
                 })
             })
             .collect();
@@ -458,11 +469,16 @@ impl<const D: usize> ParticleLevelSet<D> {
         }
         let keep: Vec<bool> = far.iter().map(|f| !f).collect();
         self.particles.retain(&keep);
+        let kept_phis: Vec<f64> = phis
+            .iter()
+            .zip(&keep)
+            .filter_map(|(phi, k)| k.then_some(*phi))
+            .collect();
         let radii: Vec<f32> = (0..self.particles.len())
             .into_par_iter()
             .map(|p| {
                 let s = f64::from(self.particles.sign[p]);
-                let phi = self.phi_at(self.particles.position[p]);
+                let phi = kept_phis[p];
                 if s * phi >= 0.0 {
                     (s * phi).clamp(r_min, r_max) as f32
                 } else {
@@ -491,17 +507,16 @@ impl<const D: usize> ParticleLevelSet<D> {
         // Count per cell, deleting beyond twice the share (particles crowd where
         // the flow converges).
         let mut count = vec![0u32; self.grid.cell_count()];
-        let shape = self.phi.shape();
-        let keep: Vec<bool> = self
+        let cells: Vec<usize> = self
             .particles
             .position
+            .par_iter()
+            .map(|x| self.cell_of(*x))
+            .collect();
+        let keep: Vec<bool> = cells
             .iter()
-            .map(|x| {
-                let c = self.grid.index_coordinate(*x, [0.0; D]);
-                let index: [usize; D] = std::array::from_fn(|a| {
-                    c[a].floor().clamp(0.0, (shape[a] - 1) as f64) as usize
-                });
-                let slot = &mut count[self.phi.linear(index)];
+            .map(|&c| {
+                let slot = &mut count[c];
                 *slot += 1;
                 (*slot as usize) <= 2 * target
             })
@@ -552,6 +567,17 @@ impl<const D: usize> ParticleLevelSet<D> {
         }
         self.reseeds += 1;
         added
+    }
+
+    /// The linear index of the cell holding `x` (the nearest cell for a
+    /// point outside the grid).
+    #[inline]
+    fn cell_of(&self, x: [f64; D]) -> usize {
+        let shape = self.phi.shape();
+        let c = self.grid.index_coordinate(x, [0.0; D]);
+        // Truncation of a number clamped at zero is its floor.
+        let index: [usize; D] = std::array::from_fn(|a| (c[a].max(0.0) as usize).min(shape[a] - 1));
+        self.phi.linear(index)
     }
 
     /// Moves `x` along the normal until `phi(x)` reaches `goal` (section 3.3, at

@@ -42,6 +42,7 @@ fn rate<const D: usize>(
     let shape = phi.shape();
     let strides = phi.strides();
     let data = phi.as_slice();
+    let inverse_dx = 1.0 / dx;
     out.par_update(|index, value| {
         let c: usize = (0..D).map(|a| index[a] * strides[a]).sum();
         let mut total = 0.0;
@@ -58,13 +59,16 @@ fn rate<const D: usize>(
                 let i = (index[a] as isize + k).clamp(0, shape[a] as isize - 1) as usize;
                 f64::from(data[c - index[a] * strides[a] + i * strides[a]])
             };
-            let d = |k: isize| (at(k + 1) - at(k)) / dx;
-            let derivative = if u > 0.0 {
+            // WENO5's weights do not change when its five differences are
+            // scaled alike (its epsilon scales with their squares), so the
+            // differences are divided by dx once, after the combination.
+            let d = |k: isize| at(k + 1) - at(k);
+            let difference = if u > 0.0 {
                 weno5([d(-3), d(-2), d(-1), d(0), d(1)])
             } else {
                 weno5([d(2), d(1), d(0), d(-1), d(-2)])
             };
-            total -= u * derivative;
+            total -= u * difference * inverse_dx;
         }
         *value = total;
     });
@@ -162,6 +166,23 @@ mod tests {
         let d = |x: f64| (x + 1.0).powi(2) - x.powi(2);
         let v = [d(-3.0), d(-2.0), d(-1.0), d(0.0), d(1.0)];
         assert!((weno5(v) - 0.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn weno5_scales_with_its_differences() {
+        // The rate divides the combined differences by dx once: the same as
+        // combining the divided differences, since the weights (with their
+        // epsilon relative to the largest difference) are scale-free.
+        let v = [0.31, -0.12, 0.05, 0.44, -0.27];
+        for scale in [1e-3, 0.5, 64.0, 512.0] {
+            let scaled = v.map(|x| x * scale);
+            let expected = weno5(v) * scale;
+            assert!(
+                (weno5(scaled) - expected).abs() <= 1e-12 * expected.abs(),
+                "scale {scale}: {} against {expected}",
+                weno5(scaled)
+            );
+        }
     }
 
     #[test]
