@@ -84,30 +84,96 @@ def test_at_scale_1_the_solids_have_the_paper_s_element_counts(figure, elements,
     assert count == pytest.approx(paper, rel=0.15)
 
 
-@pytest.mark.parametrize(
-    ("figure", "scale", "frames", "name"),
-    [
-        ("figure01_falling_sheet", 0.2, 2, "paper"),
-        ("figure12_prescored_sheet", 0.2, 2, "paper"),
-        ("figure14_draped_cloth", 0.27, 8, "cloth"),  # lit 0.3 s in
-    ],
-)
-def test_the_burning_scenes_run_and_catch_fire(tmp_path, figure, scale, frames, name):
-    # Figures 1, 12 and 14 as a user runs them for a quick look: the sheet,
-    # the fire, the burn report.
-    folder = _run(tmp_path, figure, scale, frames)
-    ply = folder / f"frame_{frames:04d}_solid_{name}.ply"
-    for written in (ply, folder / f"frame_{frames:04d}.vti", folder / "burn.csv"):
-        assert written.stat().st_size > 0, written
-    raw = trimesh.load(ply, process=False).metadata["_ply_raw"]["vertex"]["data"]
-    assert np.any(raw["ignition_time"] >= 0)
-
-
-def test_the_ice_cubes_scene_runs(tmp_path):
-    # Figure 13 for a quick look: the cubes and the water it writes.
-    folder = _run(tmp_path, "figure13_ice_cubes", 0.4, 1)
-    for name in ("frame_0001_liquid.ply", "frame_0001_solid_rigid0.ply", "frame_0001.vti"):
+def _wrote(folder: Path, frame: int, names: list[str]) -> None:
+    for name in [f"frame_{frame:04d}.vti", *(f"frame_{frame:04d}_{n}.ply" for n in names)]:
         assert (folder / name).stat().st_size > 0, name
+
+
+def _burning(folder: Path, frame: int, name: str) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    """A burning sheet's vertices at ``frame`` and their burning state."""
+    mesh = _surface(folder, frame, name)
+    raw = mesh.metadata["_ply_raw"]["vertex"]["data"]
+    return mesh.vertices, {k: np.asarray(raw[k]) for k in ("temperature", "ignition_time")}
+
+
+def test_figure_12_in_its_first_frames_only_the_prescore_burns(tmp_path):
+    # What the figure shows first: lit at the ring's foot, the fire runs
+    # round the prescored ring (radii 0.17 to 0.22 m about the sheet's
+    # centre, 0.8 m up) and nowhere else, although the sheet beside the
+    # ring grows hotter than the ignition temperature (500 K).
+    folder = _run(tmp_path, "figure12_prescored_sheet", 0.2, 10)
+    _wrote(folder, 10, ["solid_paper"])
+    x, burning = _burning(folder, 10, "paper")
+    lit = burning["ignition_time"] >= 0
+    radius = np.hypot(x[:, 0] - 0.5, x[:, 1] - 0.8)
+    # Within the ring, to a hundredth of its width.
+    assert lit.sum() > 50
+    assert radius[lit].min() > 0.17 - 5e-4 and radius[lit].max() < 0.22 + 5e-4
+    outside = (radius < 0.165) | (radius > 0.225)
+    assert np.any(burning["temperature"][outside] > 500.0)
+    # From the lighter (x within 5 cm of the middle, up to 14 degrees at
+    # the ring) round the ring both ways.
+    angle = np.degrees(np.arctan2(x[lit, 0] - 0.5, 0.8 - x[lit, 1]))
+    assert angle.min() < -25.0 and angle.max() > 25.0
+    assert read_csv(folder / "burn.csv")[-1]["burnt_area"] > 0
+
+
+def _dot(u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    return np.einsum("...k,...k->...", u, v)
+
+
+def _winding_numbers(mesh: trimesh.Trimesh, points: np.ndarray) -> np.ndarray:
+    """The winding number of a closed mesh about each point: 1 inside, 0
+    outside (the solid angles of its triangles, van Oosterom and Strackee
+    1983)."""
+    corners = mesh.vertices[mesh.faces]
+    total = np.zeros(len(points))
+    for start in range(0, len(points), 256):
+        p = points[start : start + 256, None, None, :]
+        a, b, c = np.moveaxis(corners[None] - p, 2, 0)
+        la, lb, lc = (np.linalg.norm(v, axis=-1) for v in (a, b, c))
+        numerator = _dot(a, np.cross(b, c))
+        denominator = la * lb * lc + _dot(a, b) * lc + _dot(b, c) * la + _dot(c, a) * lb
+        total[start : start + 256] = np.arctan2(numerator, denominator).sum(axis=1)
+    return total / (2 * np.pi)
+
+
+def test_figure_14_the_cloth_falls_over_the_figure_and_is_lit(tmp_path):
+    # Half a second (12 frames at scale 0.27): the cloth, dropped just
+    # above the figure, rests on its top, hangs down its sides to the floor
+    # without passing into it, and is lit at its corner 0.3 s in.
+    folder = _run(tmp_path, "figure14_draped_cloth", 0.27, 12)
+    _wrote(folder, 12, ["solid_cloth"])
+    figure = trimesh.load(folder / "obstacles.ply", process=False)
+    top = figure.bounds[1, 1]
+    cloth = _vertices(folder, 12, "cloth")
+    assert top - 0.05 < cloth[:, 1].max() < top + 0.05
+    assert cloth[:, 1].min() < 0.1 * top
+    assert np.all(_winding_numbers(figure, cloth) < 0.5)
+    _, burning = _burning(folder, 12, "cloth")
+    lit = burning["ignition_time"][burning["ignition_time"] >= 0]
+    assert len(lit) > 0 and lit.min() >= 0.3 - 1e-9
+
+
+def test_figure_13_the_ice_cubes_plunge_rise_and_melt(tmp_path):
+    # 1.5 s at scale 0.25: dropped in, the cubes of ice (900 kg/m^3) plunge
+    # to the floor of the tank of water 0.3 m deep, and the water, a tenth
+    # denser, lifts them back to its surface (Archimedes) while it melts
+    # them.
+    folder = _run(tmp_path, "figure13_ice_cubes", 0.25, 36)
+    _wrote(folder, 36, ["liquid", "solid_rigid0"])
+    lowest = [
+        min(_surface(folder, f, f"rigid{k}").vertices[:, 1].min() for f in range(8, 16))
+        for k in range(4)
+    ]
+    end = [_surface(folder, 36, f"rigid{k}").vertices[:, 1] for k in range(4)]
+    for k in range(4):
+        assert lowest[k] < 0.05, k
+        assert end[k].min() > lowest[k] + 0.08, k
+    assert sum(cube.max() > 0.3 for cube in end) >= 3
+    rows = read_csv(folder / "melt.csv")
+    assert rows[-1]["melted"] > 0
+    assert 0 < rows[-1]["liquid_gained"] <= rows[-1]["melted"]
 
 
 def _table_heat_above(spacing: float) -> float:
@@ -174,9 +240,13 @@ def test_figure_7_the_torus_melts_into_the_liquid(tmp_path):
 
 def test_figure_1_the_sheet_burns_and_falls_once_its_top_corners_burn_away(tmp_path):
     # Held at corners 0.35 and 1.15 m up, lit at its foot and its top
-    # corners: by 1 s the top corners have burnt free and the sheet falls
-    # (24 frames at scale 0.2, about 40 s in make test).
+    # corners (alight in its second frame): by 1 s the top corners have
+    # burnt free and the sheet falls (24 frames at scale 0.2, about 40 s in
+    # make test).
     folder = _run(tmp_path, "figure01_falling_sheet", 0.2, 24)
+    _wrote(folder, 24, ["solid_paper"])
+    _, burning = _burning(folder, 2, "paper")
+    assert np.any(burning["ignition_time"] >= 0)
     assert _vertices(folder, 1, "paper")[:, 1].max() == pytest.approx(1.15, abs=0.01)
     assert _vertices(folder, 24, "paper")[:, 1].max() < 0.9
     # What has gone is the corners and the foot: 0.01 m^2 of the 0.48.
