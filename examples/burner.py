@@ -7,12 +7,15 @@ blue core; the hot products rise, glow and cool into smoke.
 
 import meltburn as mb
 
-# 0.6 m x 1.2 m x 0.6 m of air, open above: 80 cells up, 1.5 cm cells.
+# 0.6 m x 1.2 m x 0.6 m of air, 80 cells up, 1.5 cm cells, open all round but
+# the floor: the room's air comes in from the sides, as around a burner in the
+# open. Closed sides made the rising products draw their air down through the
+# top and back down the walls, and in a second the floor's gas was at 1050 K.
 scene = mb.Scene(
     lower=(0.0, 0.0, 0.0),
     upper=(0.6, 1.2, 0.6),
     resolution=80,
-    walls={"y+": "open"},
+    walls={"y+": "open", "x-": "open", "x+": "open", "z-": "open", "z+": "open"},
     # Buoyancy per kelvin: the products at 2000 K rise at about 0.85 g, what
     # gas of a fifth of the air's density weighs against the air it displaces.
     gas=mb.Gas(vorticity=0.3, thermal_expansion=5e-4),

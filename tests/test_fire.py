@@ -89,6 +89,48 @@ def test_a_fire_preview_glows_in_blackbody_colours(tmp_path):
     assert ((image[..., 0] > 180) & (image[..., 0] - image[..., 2] > 80)).any()
 
 
+def test_a_flame_lights_its_smoke_and_the_floor_and_the_smoke_darkens_above_it():
+    # The flame as a light (inverse-square law, dimmed by the smoke between
+    # by Beer-Lambert): soot just above it is lit orange, soot far above it
+    # is nearly as dark as the dusk, and the floor beside it is lit.
+    n = 32
+    temperature = np.full((n, n, n), 293.0, dtype=np.float32)
+    temperature[12:20, 1:5, 12:20] = 2000.0
+    smoke = np.zeros((n, n, n), dtype=np.float32)
+    smoke[12:20, 5:31, 12:20] = 0.05
+
+    def image(flame: np.ndarray) -> np.ndarray:
+        return mb._core.render_volume(
+            smoke,
+            [0.0, 0.0, 0.0],
+            1.0 / n,
+            [0.5, 0.9, 3.0],
+            [0.5, 0.45, 0.5],
+            96,
+            96,
+            flame=(flame, None),
+            extinction=60.0,
+            smoke_albedo=0.25,
+            key_light=0.25,
+        ).astype(int)
+
+    lit = image(temperature)
+    unlit = image(np.full_like(temperature, 293.0))
+    brightness, dark = lit.sum(axis=2), unlit.sum(axis=2)
+    flame_row = int(np.argmax(brightness[:, 48]))
+    smoke_rows = np.nonzero(dark[:, 48] > dark[0:4, 48].mean() + 40)[0]
+    top = slice(smoke_rows.min(), smoke_rows.min() + 6)
+    # Just above the flame the soot is lit orange; at the top of the column
+    # its light is within a few levels of what the dusk gives it.
+    just_above = lit[flame_row - 14 : flame_row - 8, 46:51]
+    assert just_above[..., 0].mean() > just_above[..., 2].mean() + 60
+    assert brightness[top, 46:51].mean() < dark[top, 46:51].mean() + 40
+    assert brightness[top, 46:51].mean() < just_above.sum(axis=2).mean() - 100
+    # The floor beside the flame and in front of it.
+    floor = (slice(flame_row + 4, flame_row + 10), slice(26, 36))
+    assert brightness[floor].mean() > dark[floor].mean() + 60
+
+
 def test_fire_glows_only_where_it_is_hot():
     # Planck's law (as Nguyen, Fedkiw and Jensen 2002 light their fire): gas at
     # 1200 K glows 3e-4 as bright as at the fire's 2000 K, so a column of it

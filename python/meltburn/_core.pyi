@@ -134,6 +134,7 @@ def render_volume(
     flame_temperature: float = 2000.0,
     exposure: float = 0.0,
     smoke_albedo: float = 0.85,
+    key_light: float = 1.0,
 ) -> npt.NDArray[np.uint8]: ...
 def project(
     velocity: list[npt.NDArray[np.float32]],

@@ -25,6 +25,10 @@ VIEW_DIRECTION = np.array([0.45, 0.3, 1.0])
 # (Bond and Bergstrom 2006, "Light absorption by carbonaceous particles").
 SMOKE_ALBEDO = 0.85
 SOOT_ALBEDO = 0.25
+# A fire is shown as at dusk: the key light at this share of its strength, so
+# that the flame lights what is near it and its smoke darkens as it rises
+# away from it.
+FIRE_KEY_LIGHT = 0.25
 FIELD_OF_VIEW = 35.0
 
 
@@ -220,6 +224,7 @@ def render_frame(root: Path, frame: int, width: int = 640, exposure: float = 0.0
         vertical_fov=camera["vertical_fov"],
         flame_temperature=_recorded_flame_temperature(recorded),
         smoke_albedo=SMOKE_ALBEDO if flame is None else SOOT_ALBEDO,
+        key_light=1.0 if flame is None else FIRE_KEY_LIGHT,
         exposure=exposure,
     )
 

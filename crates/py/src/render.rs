@@ -23,9 +23,11 @@ fn triple(name: &str, v: Vec<f64>) -> PyResult<[f64; 3]> {
 /// the grid with lower corner `lower` and cell size `dx`, seen from `eye`
 /// looking at `target`, as an sRGB image of shape (height, width, 3), uint8,
 /// its radiance scaled by `2^exposure` before the tone map; smoke scatters
-/// `smoke_albedo` of the light it stops.
+/// `smoke_albedo` of the light it stops. The key light shines at `key_light`
+/// times its full strength; a fire's own glow lights the smoke, the floor
+/// and the solids around it.
 #[pyfunction]
-#[pyo3(signature = (density, lower, dx, eye, target, width, height, obstacle_distance = None, liquid_distance = None, droplets = None, flame = None, surfaces = Vec::new(), vertical_fov = 35.0, extinction = 15.0, to_light = vec![-0.5, 1.0, 0.6], flame_temperature = 2000.0, exposure = 0.0, smoke_albedo = 0.85))]
+#[pyo3(signature = (density, lower, dx, eye, target, width, height, obstacle_distance = None, liquid_distance = None, droplets = None, flame = None, surfaces = Vec::new(), vertical_fov = 35.0, extinction = 15.0, to_light = vec![-0.5, 1.0, 0.6], flame_temperature = 2000.0, exposure = 0.0, smoke_albedo = 0.85, key_light = 1.0))]
 #[allow(clippy::too_many_arguments)]
 pub fn render_volume<'py>(
     py: Python<'py>,
@@ -51,6 +53,7 @@ pub fn render_volume<'py>(
     flame_temperature: f64,
     exposure: f64,
     smoke_albedo: f64,
+    key_light: f64,
 ) -> PyResult<Bound<'py, numpy::PyArrayDyn<u8>>> {
     let view: PyReadonlyArrayDyn<'_, f32> = density
         .extract()
@@ -124,6 +127,11 @@ pub fn render_volume<'py>(
             "exposure must be a number of stops from -10 to 10, got {exposure}"
         )));
     }
+    if !(0.0..=1.0).contains(&key_light) {
+        return Err(PyValueError::new_err(format!(
+            "key_light must be from 0 to 1 (the share of the key light's full strength), got {key_light}"
+        )));
+    }
     let camera = Camera {
         eye: triple("eye", eye)?.into(),
         target: triple("target", target)?.into(),
@@ -136,6 +144,7 @@ pub fn render_volume<'py>(
         to_light: triple("to_light", to_light)?.into(),
         extinction,
         albedo: [smoke_albedo; 3],
+        light: Lighting::default().light.map(|l| key_light * l),
         ..Lighting::default()
     };
     let bytes = py.detach(|| {

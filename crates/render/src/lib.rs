@@ -16,7 +16,10 @@
 //! the same shadows. A fire adds emission, `sum_k T_k E_k ds`, with `E` the
 //! glow of a blackbody at the gas's temperature ([`blackbody`]), its colour
 //! and its luminance relative to one at the fire's brightest temperature,
-//! and a blue glow at the fuel's surface. Solids' surfaces are
+//! and a blue glow at the fuel's surface. The fire is a light too
+//! ([`firelight`]): its glow, gathered into point lights, adds
+//! `albedo E_fire / pi` to the smoke's source (`E_fire` its fluence, dimmed by
+//! the smoke between) and `reflectance E_fire / pi` to surfaces. Solids' surfaces are
 //! triangle meshes, ray traced exactly ([`Surfaces`]) and shaded the same way,
 //! with hard shadows on each other and the floor. These are previews for a person to look at, not a
 //! production renderer: a proper render goes through Blender or Houdini with the
@@ -24,6 +27,7 @@
 
 pub mod blackbody;
 mod camera;
+pub mod firelight;
 mod march;
 pub mod shadow;
 mod triangles;

@@ -2,6 +2,7 @@
 
 use crate::blackbody::BlackbodyRamp;
 use crate::camera::Camera;
+use crate::firelight::FireLights;
 use crate::shadow::light_transmittance;
 use crate::triangles::Surfaces;
 use meltburn_levelset::sample::{self, Boundary};
@@ -72,6 +73,9 @@ pub struct Lighting {
     pub flame_radiance: f64,
     /// Radiance a metre of the blue core adds along a ray, linear RGB.
     pub core_radiance: [f64; 3],
+    /// How much of the fire's own light ([`FireLights`]) falls on the smoke,
+    /// the floor and the solids: 1 as its glow radiates it, 0 for none.
+    pub fire_light: f64,
 }
 
 impl Default for Lighting {
@@ -88,6 +92,7 @@ impl Default for Lighting {
             floor: [[0.16, 0.16, 0.17], [0.11, 0.11, 0.12]],
             flame_radiance: 60.0,
             core_radiance: [1.5, 3.0, 12.0],
+            fire_light: 1.0,
         }
     }
 }
@@ -154,6 +159,10 @@ struct Sampler<'a> {
     volume: Volume<'a>,
     shadow: Array<f32, 3>,
     ramp: BlackbodyRamp,
+    /// The fire as point lights, and their fluence per cell where there is
+    /// smoke (linear RGB, one array a colour), already times `fire_light / pi`.
+    fire: Option<(FireLights, [Array<f32, 3>; 3])>,
+    fire_scale: f64,
 }
 
 impl Sampler<'_> {
@@ -187,6 +196,22 @@ impl Sampler<'_> {
             }
         }
         glow
+    }
+
+    /// The fire's light scattered by smoke at `p`, as radiance before the
+    /// albedo (irradiance over pi, as the key light's `light` is), linear RGB.
+    fn fire_in_medium(&self, p: &Vector3<f64>) -> [f64; 3] {
+        self.fire.as_ref().map_or([0.0; 3], |(_, fluence)| {
+            std::array::from_fn(|c| self.at(&fluence[c], p))
+        })
+    }
+
+    /// The fire's light on a surface at `p` of unit normal `n`, over pi (what
+    /// a Lambertian surface of reflectance 1 sends back), linear RGB.
+    fn fire_on_surface(&self, p: &Vector3<f64>, n: &Vector3<f64>) -> [f64; 3] {
+        self.fire.as_ref().map_or([0.0; 3], |(lights, _)| {
+            lights.irradiance(p, Some(n)).map(|e| self.fire_scale * e)
+        })
     }
 
     /// 0 where a surface lies between `p` and the light, else 1.
@@ -269,8 +294,9 @@ fn floor(
             &Vector3::new(hit.x, lower[1] + 0.5 * grid.dx(), hit.z),
         )
         * sampler.unblocked(&hit, to_light);
+    let fire = sampler.fire_on_surface(&hit, &Vector3::y());
     Some(std::array::from_fn(|c| {
-        albedo[c] * (lighting.ambient[c] + lighting.light[c] * lit)
+        albedo[c] * (lighting.ambient[c] + lighting.light[c] * lit + fire[c])
     }))
 }
 
@@ -281,8 +307,11 @@ pub fn render(volume: Volume<'_>, camera: &Camera, lighting: &Lighting) -> Image
         .to_light
         .try_normalize(0.0)
         .unwrap_or(lighting.to_light);
-    let sampler = Sampler {
+    let fire_scale = lighting.fire_light / std::f64::consts::PI;
+    let mut sampler = Sampler {
         volume,
+        fire: None,
+        fire_scale,
         shadow: light_transmittance(
             grid,
             volume.density,
@@ -300,6 +329,35 @@ pub fn render(volume: Volume<'_>, camera: &Camera, lighting: &Lighting) -> Image
             )
         }),
     };
+    if volume.flame.is_some() && fire_scale > 0.0 {
+        let emission = Array::from_fn_par(grid.cells(), |index| {
+            let p = Vector3::from(grid.cell_center(index));
+            sampler.glow(&p, lighting).map(|e| e as f32)
+        });
+        let lights = FireLights::gather(grid, &emission);
+        // Only cells beside smoke are ever sampled for the smoke's light.
+        let density = volume.density;
+        let cells = grid.cells();
+        let smoky = |index: [usize; 3]| {
+            (0..27).any(|n| {
+                let mut at = index;
+                for (a, step) in [n % 3, (n / 3) % 3, n / 9].into_iter().enumerate() {
+                    let moved = (at[a] + step).checked_sub(1);
+                    match moved {
+                        Some(m) if m < cells[a] => at[a] = m,
+                        _ => return false,
+                    }
+                }
+                density[at] > 0.0
+            })
+        };
+        let mut fluence = lights.fluence(grid, density, lighting.extinction, smoky);
+        for array in &mut fluence {
+            array.par_update(|_, v| *v *= fire_scale as f32);
+        }
+        sampler.fire = Some((lights, fluence));
+    }
+    let sampler = sampler;
     let lower = grid.lower();
     let upper = grid.upper();
     let ds = 0.5 * grid.dx();
@@ -350,9 +408,10 @@ pub fn render(volume: Volume<'_>, camera: &Camera, lighting: &Lighting) -> Image
                         } else {
                             (0.0, 0.0)
                         };
+                        let fire = sampler.fire_on_surface(&hit, &n);
                         for c in 0..3 {
-                            let diffuse =
-                                material[c] * (lighting.ambient[c] + lighting.light[c] * lit);
+                            let diffuse = material[c]
+                                * (lighting.ambient[c] + lighting.light[c] * lit + fire[c]);
                             let sky = lighting.background[0][c] + 0.6 * lighting.ambient[c];
                             let radiance = (1.0 - fresnel) * diffuse
                                 + fresnel * sky
@@ -373,9 +432,10 @@ pub fn render(volume: Volume<'_>, camera: &Camera, lighting: &Lighting) -> Image
                     if density > 0.0 {
                         let alpha = 1.0 - (-lighting.extinction * density * ds).exp();
                         let lit = sampler.at(&sampler.shadow, &point);
+                        let fire = sampler.fire_in_medium(&point);
                         for c in 0..3 {
                             let source = lighting.albedo[c]
-                                * (lighting.light[c] * lit + lighting.ambient[c]);
+                                * (lighting.light[c] * lit + lighting.ambient[c] + fire[c]);
                             color[c] += transmittance * alpha * source;
                         }
                         transmittance *= 1.0 - alpha;
@@ -391,10 +451,11 @@ pub fn render(volume: Volume<'_>, camera: &Camera, lighting: &Lighting) -> Image
                 let lit = n.dot(&to_light).max(0.0)
                     * sampler.at(&sampler.shadow, &(p + grid.dx() * n))
                     * sampler.unblocked(&p, &to_light);
+                let fire = sampler.fire_on_surface(&p, &n);
                 for c in 0..3 {
                     color[c] += transmittance
                         * hit.color[c]
-                        * (lighting.ambient[c] + lighting.light[c] * lit);
+                        * (lighting.ambient[c] + lighting.light[c] * lit + fire[c]);
                 }
                 transmittance = 0.0;
             }
