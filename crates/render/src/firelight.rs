@@ -47,7 +47,7 @@ pub struct PointLight {
 }
 
 /// The fire's point lights.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct FireLights {
     lights: Vec<PointLight>,
     /// Cells a side of the blocks the lights were gathered from.
@@ -63,7 +63,7 @@ impl FireLights {
     /// Gathers the emission of every cell of `grid` (`emission`, radiance per
     /// metre, linear RGB) into one point light per block of cells, the blocks
     /// `BLOCK_CELLS` cells a side or, where more than `MAX_LIGHTS` of those
-    /// glow, twice or four times as large until at most that many do.
+    /// glow, doubled until at most that many do.
     pub fn gather(grid: &Grid<3>, emission: &Array<[f32; 3], 3>) -> Self {
         let mut size = BLOCK_CELLS;
         loop {

@@ -338,26 +338,26 @@ pub fn render(volume: Volume<'_>, camera: &Camera, lighting: &Lighting) -> Image
         // Only cells beside smoke are ever sampled for the smoke's light.
         let density = volume.density;
         let cells = grid.cells();
-        let smoky = |index: [usize; 3]| {
+        let near_smoke = Array::from_fn_par(cells, |index: [usize; 3]| {
             (0..27).any(|n| {
                 let mut at = index;
                 for (a, step) in [n % 3, (n / 3) % 3, n / 9].into_iter().enumerate() {
-                    let moved = (at[a] + step).checked_sub(1);
-                    match moved {
+                    match (index[a] + step).checked_sub(1) {
                         Some(m) if m < cells[a] => at[a] = m,
                         _ => return false,
                     }
                 }
                 density[at] > 0.0
             })
-        };
+        });
+        let smoky = |index: [usize; 3]| near_smoke[index];
         let mut fluence = lights.fluence(grid, density, lighting.extinction, smoky);
         for array in &mut fluence {
             array.par_update(|_, v| *v *= fire_scale as f32);
         }
         sampler.fire = Some((lights, fluence));
     }
-    let sampler = sampler;
+    let sampler = sampler; // read-only from here, shared by the pixels' threads
     let lower = grid.lower();
     let upper = grid.upper();
     let ds = 0.5 * grid.dx();
