@@ -22,9 +22,8 @@ scene = mb.Scene(
     fire=mb.Fire(flame_speed=0.5, max_temperature=2000.0, cooling=5000.0, smoke_yield=0.05),
 )
 
-# The nozzle: a flat disc 10 cm across and 2 cm high on the floor, fuel leaving
-# its surface at 1 m/s. Flat, most of the fuel leaves through its top and the
-# flame is a tongue; a taller cylinder (8 cm across, 6 cm high) sent three
-# quarters of it out sideways, along the floor, and the flame spread over it.
+# The nozzle: a flat disc 10 cm across and 2 cm high on the floor, fuel
+# leaving its top straight up at 1 m/s. Along its surface's normals, fuel
+# also left its rim sideways, along the floor, and the flame spread over it.
 nozzle = mb.shapes.cylinder(center=(0.3, 0.01, 0.3), radius=0.05, height=0.02)
-scene.add_fuel_source(nozzle, rate=1.0)
+scene.add_fuel_source(nozzle, rate=1.0, direction=(0.0, 1.0, 0.0))

@@ -177,6 +177,42 @@ def test_resume_of_a_fire_run_repeats_it(tmp_path):
             np.testing.assert_array_equal(a[name], b[name], err_msg=name)
 
 
+@pytest.mark.parametrize("direction", [None, (0.0, 1.0)])
+def test_a_fuel_source_injects_its_rate_through_the_surface_it_leaves_by(direction):
+    # Unburnt fuel (no flame speed) leaving a block 10 cm wide and 5 cm high on
+    # the floor at 0.5 m/s: along its normals through its top and both sides,
+    # the fuel grows by 0.5 (0.1 + 2 x 0.05) m^2/s; as a nozzle pointing up,
+    # through its top only, by 0.5 x 0.1 (mass balance across the surface;
+    # measured: 0.91 and 0.99 of those, the block's corner faces leaving at
+    # slants).
+    scene = mb.Scene(
+        lower=(0, 0),
+        upper=(0.4, 0.4),
+        resolution=80,
+        walls="open",
+        gravity=(0, 0),
+        max_time_step=0.005,
+        fire=mb.Fire(flame_speed=0.0),
+    )
+    scene.add_fuel_source(mb.shapes.box((0.15, 0.0), (0.25, 0.05)), rate=0.5, direction=direction)
+    sim = mb.Simulation(scene)
+    sim.step()
+    start, before = sim.time, sim.fuel_volume()
+    while sim.time < 0.1:
+        sim.step()
+    leaving = 0.1 if direction else 0.2
+    grown = sim.fuel_volume() - before
+    assert grown == pytest.approx(0.5 * leaving * (sim.time - start), rel=0.1)
+
+
+@pytest.mark.parametrize("direction", [(0.0, 0.0, 0.0), (0.0, float("nan"), 1.0), (0.0, 1.0)])
+def test_a_fuel_source_direction_must_be_a_direction(direction):
+    with pytest.raises(ValueError, match="fuel source direction"):
+        burner().add_fuel_source(
+            mb.shapes.cylinder((0.15, 0.04, 0.15), 0.04, 0.05), rate=1.0, direction=direction
+        )
+
+
 def test_a_divergence_band_makes_fuel_at_its_rate():
     # A band of radius 0.1 m making gas at 2 volumes per volume and second in a
     # 2D box open on all sides, with no flame speed: the fuel it makes pushes outward,

@@ -111,10 +111,13 @@ class Fire:
 @dataclass(frozen=True)
 class FuelSource:
     """An object that injects gaseous fuel through its surface at ``rate`` (m/s,
-    the speed of the fuel leaving it)."""
+    the speed of the fuel leaving it), along its outward normal or, given a
+    ``direction``, in that direction through the part of its surface facing
+    it (a nozzle)."""
 
     shape: Shape
     rate: float
+    direction: tuple[float, ...] | None = None
 
 
 @dataclass(frozen=True)
@@ -619,15 +622,24 @@ class Scene:
         self.shell_ignitions.append((index, place, time))
         return place
 
-    def add_fuel_source(self, shape: Shape, rate: float) -> FuelSource:
+    def add_fuel_source(
+        self, shape: Shape, rate: float, direction: Sequence[float] | None = None
+    ) -> FuelSource:
         """Adds an object that injects gaseous fuel through its surface at ``rate``
-        (m/s, the speed of the fuel leaving it, along its outward normal); the fuel
-        burns as it leaves, at the fire's flame speed. Returns the source."""
+        (m/s, the speed of the fuel leaving it); the fuel burns as it leaves, at
+        the fire's flame speed. It leaves along the surface's outward normal, or,
+        given a ``direction`` (a nozzle's, such as ``(0, 1, 0)``), in that
+        direction through the part of the surface that faces it, the rest of
+        the surface a wall. Returns the source."""
         self._check_shape("fuel source", shape)
         self._no_fire_with_liquid()
         rate = finite("fuel source rate", rate)
         _core.check_parameters("", "fuel_source", json.dumps({"rate": rate}))
-        source = FuelSource(shape, rate)
+        if direction is not None:
+            direction = vector("fuel source direction", direction, self.dimension)
+            if not any(direction):
+                raise ValueError(f"fuel source direction must point somewhere, got {direction!r}")
+        source = FuelSource(shape, rate, direction)
         self.fuel_sources.append(source)
         return source
 
@@ -1091,7 +1103,12 @@ class Scene:
             spec["fuels"] = [shape.spec(meshes) for shape in self.fuels]
             spec["ignitions"] = [shape.spec(meshes) for shape in self.ignitions]
             spec["fuel_sources"] = [
-                {"shape": s.shape.spec(meshes), "rate": s.rate} for s in self.fuel_sources
+                {
+                    "shape": s.shape.spec(meshes),
+                    "rate": s.rate,
+                    **({} if s.direction is None else {"direction": list(s.direction)}),
+                }
+                for s in self.fuel_sources
             ]
         if self.has_liquid:
             spec["liquid"] = part_spec(self.liquid)

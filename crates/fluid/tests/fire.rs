@@ -127,6 +127,7 @@ fn a_flame_fed_at_the_flame_speed_holds_still() {
     let inflow = FuelSource {
         shape: Arc::new(Cuboid::new([-1.0, -1.0], [1.0, 0.05]).unwrap()),
         rate: p.flame_speed,
+        direction: None,
     };
     let fuel = Cuboid::new([-1.0, -1.0], [1.0, 0.4]).unwrap();
     let (mut fire, _) = Fire::new(&grid, p, &[&fuel], &[], &[], &[inflow], &[]).unwrap();

@@ -174,9 +174,18 @@ pub(crate) fn fire<const D: usize>(
         let at = format!("fuel_sources[{i}]");
         let shape = source_shape(&s.shape, &at, meshes, grid)?;
         FuelSource::<D>::check(s.rate).map_err(|e| of_source(&at, e))?;
+        let direction = s
+            .direction
+            .as_deref()
+            .map(|d| {
+                let d = array::<D>(&format!("{at}.direction"), d)?;
+                FuelSource::<D>::unit_direction(d).map_err(|e| of_source(&at, e))
+            })
+            .transpose()?;
         sources.push(FuelSource {
             shape,
             rate: s.rate,
+            direction,
         });
     }
     let built = Fire::new(

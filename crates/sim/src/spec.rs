@@ -374,6 +374,10 @@ pub struct FuelSourceSpec {
     pub shape: ShapeSpec,
     /// Speed of the fuel leaving its surface, m/s.
     pub rate: f64,
+    /// The direction the fuel leaves in (a nozzle's); absent: along the
+    /// surface's outward normal.
+    #[serde(default)]
+    pub direction: Option<Vec<f64>>,
 }
 
 /// The liquid's physics and numerics.

@@ -630,6 +630,7 @@ mod tests {
         FuelSource {
             shape: Arc::new(Cuboid::new([0.4, -1.0], [0.6, 0.1]).unwrap()),
             rate,
+            direction: None,
         }
     }
 
@@ -661,6 +662,7 @@ mod tests {
         let outside = FuelSource {
             shape: Arc::new(Sphere::new([5.0, 5.0], 0.2).unwrap()),
             rate: 1.0,
+            direction: None,
         };
         let error = build(p.clone(), &[burner(1.0), outside]).unwrap_err();
         assert_eq!(

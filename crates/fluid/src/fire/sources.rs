@@ -13,8 +13,14 @@ use std::sync::Arc;
 pub struct FuelSource<const D: usize> {
     /// The object.
     pub shape: Arc<dyn SignedDistance<D>>,
-    /// Speed of the fuel leaving its surface, along the outward normal, m/s.
+    /// Speed of the fuel leaving its surface, m/s.
     pub rate: f64,
+    /// The unit direction the fuel leaves in, like a nozzle's; `None`: along
+    /// the surface's outward normal. With a direction `d`, a face of the
+    /// surface normal to axis `a` carries `rate d_a` where the fuel leaves
+    /// through it (`d . n > 0`, `n` the outward normal) and is a wall
+    /// elsewhere.
+    pub direction: Option<[f64; D]>,
 }
 
 impl<const D: usize> FuelSource<D> {
@@ -26,6 +32,19 @@ impl<const D: usize> FuelSource<D> {
             |v| v >= 0.0,
             "must be zero or positive (m/s)",
         )
+    }
+
+    /// The one definition of what a fuel source's direction may be: finite
+    /// and not zero. Returns it scaled to unit length.
+    pub fn unit_direction(direction: [f64; D]) -> Result<[f64; D], FluidError> {
+        let length = direction.iter().map(|v| v * v).sum::<f64>().sqrt();
+        check(
+            "fuel source direction's length",
+            length,
+            |v| v > 0.0,
+            "must be a direction: finite and not zero",
+        )?;
+        Ok(direction.map(|v| v / length))
     }
 }
 
@@ -88,8 +107,72 @@ pub(crate) fn prepare_fuel_source<const D: usize>(
             let normal = ((source.shape.signed_distance(hi) - source.shape.signed_distance(lo))
                 / (2.0 * h))
                 .clamp(-1.0, 1.0);
-            faces.push((a, f, (source.rate * normal) as f32));
+            let velocity = match source.direction {
+                None => source.rate * normal,
+                Some(d) if d[a] * normal > 0.0 => source.rate * d[a],
+                Some(_) => 0.0,
+            };
+            faces.push((a, f, velocity as f32));
         }
     }
     PreparedFuelSource { phi, faces }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use meltburn_levelset::shapes::Cuboid;
+
+    fn nozzle(direction: Option<[f64; 2]>) -> PreparedFuelSource<2> {
+        // A block 0.2 m wide and 0.1 m high standing on the floor of a 1 m box.
+        let grid = Grid::new([0.0; 2], [1.0, 1.0], [20, 20]).unwrap();
+        let shape = Arc::new(Cuboid::new([0.4, -1.0], [0.6, 0.1]).unwrap());
+        let solid = Array::from_fn_par(grid.cells(), |i| {
+            shape.signed_distance(grid.cell_center(i)) < 0.0
+        });
+        let source = FuelSource {
+            shape,
+            rate: 2.0,
+            direction,
+        };
+        prepare_fuel_source(&grid, &solid, &source)
+    }
+
+    #[test]
+    fn a_source_injects_along_its_normals_or_only_where_its_direction_leaves() {
+        // Along the normals: out of the top (+y) and both sides (-x, +x).
+        let everywhere = nozzle(None);
+        let flux = |faces: &[(usize, usize, f32)], axis: usize| -> f64 {
+            faces
+                .iter()
+                .filter(|f| f.0 == axis)
+                .map(|f| f64::from(f.2.abs()))
+                .sum()
+        };
+        assert!(flux(&everywhere.faces, 0) > 0.0 && flux(&everywhere.faces, 1) > 0.0);
+        // Upward like a nozzle: the sides are walls, the top carries the rate.
+        let up = nozzle(Some([0.0, 1.0]));
+        assert_eq!(flux(&up.faces, 0), 0.0);
+        // (The floor's faces under the block's edge have no normal to speak of
+        // and carry nothing in either mode.)
+        let top: Vec<f32> = up.faces.iter().filter(|f| f.0 == 1).map(|f| f.2).collect();
+        assert!(top.iter().all(|&v| v == 0.0 || v == 2.0), "{top:?}");
+        assert_eq!(top.iter().filter(|&&v| v == 2.0).count(), 4, "{top:?}");
+        // Slanted at 45 degrees toward +x: the +x side and the top leave,
+        // each with its component of the velocity; the -x side is a wall.
+        let slant = FuelSource::<2>::unit_direction([1.0, 1.0]).unwrap();
+        let slanted = nozzle(Some(slant));
+        let component = (2.0 * std::f64::consts::FRAC_1_SQRT_2) as f32;
+        assert!(
+            slanted
+                .faces
+                .iter()
+                .all(|f| f.2 == 0.0 || (f.2 - component).abs() < 1e-6),
+            "{:?}",
+            slanted.faces
+        );
+        assert!(flux(&slanted.faces, 0) > 0.0);
+        assert!(FuelSource::<2>::unit_direction([0.0, 0.0]).is_err());
+        assert!(FuelSource::<2>::unit_direction([f64::NAN, 1.0]).is_err());
+    }
 }
