@@ -156,9 +156,10 @@ def render_frame(root: Path, frame: int, width: int = 640, exposure: float = 0.0
     ``root``: smoke (and a fire's glow, with its blue core: gas glows in the
     colour of a blackbody at its temperature and as brightly, against the
     fire's ``max_temperature``, as Planck's law says, so that products glow
-    where they are hot and go dark as they cool), or a liquid's surface with
-    its droplets (from ``frame_NNNN_droplets.ply``), and the solids' surfaces
-    (``frame_NNNN_solid_*.ply``). ``exposure`` brightens (in stops: 1 doubles
+    where they are hot and go dark as they cool, and lighting their smoke, the
+    floor and the solids, under a key light dimmed to ``FIRE_KEY_LIGHT``), or
+    a liquid's surface with its droplets (from ``frame_NNNN_droplets.ply``),
+    and the solids' surfaces (``frame_NNNN_solid_*.ply``). ``exposure`` brightens (in stops: 1 doubles
     the light) or darkens the image."""
     volume = root / f"frame_{frame:04d}.vti"
     surfaces = _surfaces(root, frame)
