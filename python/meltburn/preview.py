@@ -159,8 +159,8 @@ def render_frame(root: Path, frame: int, width: int = 640, exposure: float = 0.0
     where they are hot and go dark as they cool, and lighting their smoke, the
     floor and the solids, under a key light dimmed to ``FIRE_KEY_LIGHT``), or
     a liquid's surface with its droplets (from ``frame_NNNN_droplets.ply``),
-    and the solids' surfaces (``frame_NNNN_solid_*.ply``). ``exposure`` brightens (in stops: 1 doubles
-    the light) or darkens the image."""
+    and the solids' surfaces (``frame_NNNN_solid_*.ply``). ``exposure``
+    brightens (in stops: 1 doubles the light) or darkens the image."""
     volume = root / f"frame_{frame:04d}.vti"
     surfaces = _surfaces(root, frame)
     recorded = recorded_run(root)
