@@ -19,6 +19,7 @@
 //! not shadowed: a preview's approximation (a renderer that takes the written
 //! temperature volume as an emitter does it exactly).
 
+use meltburn_levelset::sample::{self, Boundary};
 use meltburn_levelset::{Array, Grid};
 use nalgebra::Vector3;
 use rayon::prelude::*;
@@ -52,6 +53,36 @@ pub struct FireLights {
     lights: Vec<PointLight>,
     /// Cells a side of the blocks the lights were gathered from.
     block: usize,
+}
+
+/// The cells of block `block`, `size` cells a side, of a grid of `cells`
+/// (the last blocks along an axis cut at the grid's edge).
+fn block_cells(
+    block: [usize; 3],
+    size: usize,
+    cells: [usize; 3],
+) -> impl Iterator<Item = [usize; 3]> {
+    let range = move |a: usize| block[a] * size..((block[a] + 1) * size).min(cells[a]);
+    range(2).flat_map(move |k| range(1).flat_map(move |j| range(0).map(move |i| [i, j, k])))
+}
+
+/// Whether `test` holds at any of the up to 27 cells of a grid of `cells`
+/// around and at `index`.
+pub(crate) fn any_neighbour(
+    index: [usize; 3],
+    cells: [usize; 3],
+    test: impl Fn([usize; 3]) -> bool,
+) -> bool {
+    (0..27).any(|n| {
+        let mut at = index;
+        for (a, step) in [n % 3, (n / 3) % 3, n / 9].into_iter().enumerate() {
+            match (index[a] + step).checked_sub(1) {
+                Some(m) if m < cells[a] => at[a] = m,
+                _ => return false,
+            }
+        }
+        test(at)
+    })
 }
 
 /// The luminance weight of linear sRGB (ITU-R BT.709).
@@ -92,23 +123,19 @@ impl FireLights {
                 ];
                 let mut intensity = [0.0f64; 3];
                 let (mut weight, mut first, mut second) = (0.0, Vector3::zeros(), 0.0);
-                for k in block[2] * size..((block[2] + 1) * size).min(cells[2]) {
-                    for j in block[1] * size..((block[1] + 1) * size).min(cells[1]) {
-                        for i in block[0] * size..((block[0] + 1) * size).min(cells[0]) {
-                            let e = emission[[i, j, k]].map(f64::from);
-                            let w = luminance(&e);
-                            if w <= 0.0 {
-                                continue;
-                            }
-                            let p = Vector3::from(grid.cell_center([i, j, k]));
-                            for c in 0..3 {
-                                intensity[c] += e[c] * volume;
-                            }
-                            weight += w;
-                            first += w * p;
-                            second += w * p.norm_squared();
-                        }
+                for cell in block_cells(block, size, cells) {
+                    let e = emission[cell].map(f64::from);
+                    let w = luminance(&e);
+                    if w <= 0.0 {
+                        continue;
                     }
+                    let p = Vector3::from(grid.cell_center(cell));
+                    for c in 0..3 {
+                        intensity[c] += e[c] * volume;
+                    }
+                    weight += w;
+                    first += w * p;
+                    second += w * p.norm_squared();
                 }
                 (weight > 0.0).then(|| {
                     let position = first / weight;
@@ -137,11 +164,6 @@ impl FireLights {
     /// The point lights.
     pub fn lights(&self) -> &[PointLight] {
         &self.lights
-    }
-
-    /// Whether the fire gives no light.
-    pub fn is_empty(&self) -> bool {
-        self.lights.is_empty()
     }
 
     /// Irradiance at `p`, linear RGB: on a surface of unit normal `normal`
@@ -189,16 +211,9 @@ impl FireLights {
         let size = self.block;
         let blocks = cells.map(|n| n.div_ceil(size));
         let coarse = Array::from_fn_par(blocks, |b| {
-            let mut sum = 0.0f64;
-            let mut count = 0usize;
-            for k in b[2] * size..((b[2] + 1) * size).min(cells[2]) {
-                for j in b[1] * size..((b[1] + 1) * size).min(cells[1]) {
-                    for i in b[0] * size..((b[0] + 1) * size).min(cells[0]) {
-                        sum += f64::from(density[[i, j, k]]);
-                        count += 1;
-                    }
-                }
-            }
+            let (sum, count) = block_cells(b, size, cells).fold((0.0f64, 0usize), |(s, n), c| {
+                (s + f64::from(density[c]), n + 1)
+            });
             (sum / count.max(1) as f64) as f32
         });
         let lower = grid.lower();
@@ -233,70 +248,27 @@ impl FireLights {
             }
             sum
         };
-        // Every other cell centre: node n at cell 2 n.
+        // Every other cell centre: node n at cell 2 n, so cell c lies at node
+        // coordinate c / 2 for multilinear interpolation.
         let nodes = cells.map(|n| n.div_ceil(2));
         let at_nodes = Array::from_fn_par(nodes, |node| {
             let centre = node.map(|n| 2 * n);
-            // The cells this node is interpolated into.
-            let needed = (0..27).any(|m| {
-                let mut cell = centre;
-                for (a, offset) in [m % 3, (m / 3) % 3, m / 9].into_iter().enumerate() {
-                    match (centre[a] + offset).checked_sub(1) {
-                        Some(c) if c < cells[a] => cell[a] = c,
-                        _ => return false,
-                    }
-                }
-                wanted(cell)
-            });
-            if !needed {
+            // Only nodes interpolated into a wanted cell are needed.
+            if !any_neighbour(centre, cells, &wanted) {
                 return [0.0f32; 3];
             }
-            let p = Vector3::from(grid.cell_center(centre));
-            attenuated(&p).map(|v| v as f32)
+            attenuated(&Vector3::from(grid.cell_center(centre))).map(|v| v as f32)
         });
-        let interpolated = Array::from_fn_par(cells, |cell| {
-            if !wanted(cell) {
-                return [0.0f32; 3];
-            }
-            let mut value = [0.0f32; 3];
-            let (base, weight): ([usize; 3], [f32; 3]) = {
-                let mut base = [0; 3];
-                let mut weight = [0.0; 3];
-                for a in 0..3 {
-                    base[a] = (cell[a] / 2).min(nodes[a] - 1);
-                    weight[a] = if cell[a] % 2 == 1 && base[a] + 1 < nodes[a] {
-                        0.5
-                    } else {
-                        0.0
-                    };
+        std::array::from_fn(|c| {
+            let colour = Array::from_fn_par(nodes, |node| at_nodes[node][c]);
+            Array::from_fn_par(cells, |cell| {
+                if !wanted(cell) {
+                    return 0.0;
                 }
-                (base, weight)
-            };
-            for corner in 0..8 {
-                let mut node = base;
-                let mut w = 1.0f32;
-                for a in 0..3 {
-                    let upper = (corner >> a) & 1 == 1;
-                    if upper {
-                        if weight[a] == 0.0 {
-                            w = 0.0;
-                            break;
-                        }
-                        node[a] += 1;
-                        w *= weight[a];
-                    } else {
-                        w *= 1.0 - weight[a];
-                    }
-                }
-                if w > 0.0 {
-                    for c in 0..3 {
-                        value[c] += w * at_nodes[node][c];
-                    }
-                }
-            }
-            value
-        });
-        std::array::from_fn(|c| Array::from_fn_par(cells, |index| interpolated[index][c]))
+                let x = cell.map(|v| v as f64 / 2.0);
+                sample::linear(&colour, x, [Boundary::Clamp; 3])
+            })
+        })
     }
 }
 

@@ -2,7 +2,7 @@
 
 use crate::blackbody::BlackbodyRamp;
 use crate::camera::Camera;
-use crate::firelight::FireLights;
+use crate::firelight::{FireLights, any_neighbour};
 use crate::shadow::light_transmittance;
 use crate::triangles::Surfaces;
 use meltburn_levelset::sample::{self, Boundary};
@@ -338,17 +338,8 @@ pub fn render(volume: Volume<'_>, camera: &Camera, lighting: &Lighting) -> Image
         // Only cells beside smoke are ever sampled for the smoke's light.
         let density = volume.density;
         let cells = grid.cells();
-        let near_smoke = Array::from_fn_par(cells, |index: [usize; 3]| {
-            (0..27).any(|n| {
-                let mut at = index;
-                for (a, step) in [n % 3, (n / 3) % 3, n / 9].into_iter().enumerate() {
-                    match (index[a] + step).checked_sub(1) {
-                        Some(m) if m < cells[a] => at[a] = m,
-                        _ => return false,
-                    }
-                }
-                density[at] > 0.0
-            })
+        let near_smoke = Array::from_fn_par(cells, |index| {
+            any_neighbour(index, cells, |at| density[at] > 0.0)
         });
         let smoky = |index: [usize; 3]| near_smoke[index];
         let mut fluence = lights.fluence(grid, density, lighting.extinction, smoky);
