@@ -13,7 +13,7 @@ STAMP  := $(VENV)/.meltburn-installed
 RUST_SOURCES := $(shell find crates -name '*.rs' -o -name Cargo.toml) Cargo.toml Cargo.lock
 PY_SOURCES   := $(shell find python -name '*.py' -o -name '*.pyi') pyproject.toml
 
-.PHONY: all install demo test test-rust test-python validate bench lint fmt clean
+.PHONY: all install demo test test-rust test-python validate blender bench lint fmt clean
 
 all: test
 
@@ -40,10 +40,22 @@ test-rust: $(STAMP)
 test-python: $(STAMP)
 	$(PY) -m pytest -q
 
-# The slow validation suite, at published resolutions.
+# The slow validation suite, at published resolutions (and the USD stage as
+# Blender imports it, where Blender's bpy can be installed).
 validate: $(STAMP)
+	$(MAKE) blender || echo "validate: Blender's bpy not installed; its USD import test will skip"
 	cargo test --release --workspace --exclude meltburn-bench --tests -- --ignored --nocapture
 	$(PY) -m pytest -q -m validate
+
+# Blender 4.2 LTS as a Python module (its USD importer; Debian's Blender has no
+# USD), in a virtual environment of its own: `tests/test_usd_blender.py`.
+BLENDER_VENV := .venv-blender
+blender: $(BLENDER_VENV)/.bpy-installed
+
+$(BLENDER_VENV)/.bpy-installed:
+	$(PYTHON) -m venv $(BLENDER_VENV)
+	$(BLENDER_VENV)/bin/python -m pip install --quiet "bpy>=4.2,<4.3"
+	touch $@
 
 bench: $(STAMP)
 	$(PY) benches/plume.py
@@ -63,4 +75,4 @@ fmt: $(STAMP)
 	$(VENV)/bin/ruff format python tests benches examples
 
 clean:
-	rm -rf $(VENV) target out
+	rm -rf $(VENV) $(BLENDER_VENV) target out
