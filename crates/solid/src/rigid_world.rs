@@ -96,6 +96,16 @@ const ALLOWED_PENETRATION: f64 = 1e-3;
 /// of its size.
 const SAMPLE_SPACING: f64 = 0.25;
 
+/// Distance from `p` to the box `(lower, upper)`, zero inside it.
+fn beyond_box((lower, upper): &([f64; 3], [f64; 3]), p: &Vector3<f64>) -> f64 {
+    let mut squared = 0.0;
+    for a in 0..3 {
+        let out = (lower[a] - p[a]).max(p[a] - upper[a]).max(0.0);
+        squared += out * out;
+    }
+    squared.sqrt()
+}
+
 /// Points on the surface (`points`, `triangles`) tested for contact: the
 /// vertices, and on each edge and triangle a lattice no coarser than
 /// `spacing`, so that a large flat face resting on another meets it at points
@@ -171,6 +181,9 @@ pub struct RigidWorld {
     /// Points of each body's surface tested for contact (body frame): see
     /// [`surface_samples`].
     samples: Vec<Vec<Vector3<f64>>>,
+    /// The box holding each body's collider, `(lower, upper)` in its body
+    /// frame.
+    boxes: Vec<Option<([f64; 3], [f64; 3])>>,
     /// Bodies taken out of play (melted away): they neither move nor touch.
     retired: Vec<bool>,
     ground: Option<Ground>,
@@ -198,6 +211,7 @@ impl RigidWorld {
     /// Adds a body; returns its index.
     pub fn add(&mut self, body: RigidBody) -> usize {
         let (shape, convex, size, samples) = Self::geometry(&body, CONVEXITY);
+        self.boxes.push(shape.as_ref().map(Collider::bounds));
         self.shapes.push(shape);
         self.convex.push(convex);
         self.sizes.push(size);
@@ -251,6 +265,7 @@ impl RigidWorld {
     ) -> Result<Vector3<f64>, crate::SolidError> {
         let centre = self.bodies[b].reshape(vertices, triangles, density, centre)?;
         let (shape, convex, size, samples) = Self::geometry(&self.bodies[b], RESHAPED_CONVEXITY);
+        self.boxes[b] = shape.as_ref().map(Collider::bounds);
         self.shapes[b] = shape;
         self.convex[b] = convex;
         self.sizes[b] = size;
@@ -396,14 +411,23 @@ impl RigidWorld {
                     if j == i || self.retired[j] || !near[j] {
                         continue;
                     }
-                    let (gap, normal) = shape.signed_distance(
-                        &now[j].inverse_transform_vector(&(point - other.position)),
-                    );
-                    let (ahead, ahead_normal) = shape.signed_distance(
-                        &predicted[j]
-                            .inverse_transform_point(&nalgebra::Point3::from(p))
-                            .coords,
-                    );
+                    let here = now[j].inverse_transform_vector(&(point - other.position));
+                    let there = predicted[j]
+                        .inverse_transform_point(&nalgebra::Point3::from(p))
+                        .coords;
+                    // Beyond j's box by the touching distance now and outside
+                    // it at the step's end, the sample is at least that far
+                    // from j's surface and outside j then: no contact, and no
+                    // need of the two nearest-point queries on a surface of
+                    // up to tens of thousands of triangles that would say so.
+                    if let Some(bounds) = &self.boxes[j]
+                        && beyond_box(bounds, &here) >= touching
+                        && beyond_box(bounds, &there) > 0.0
+                    {
+                        continue;
+                    }
+                    let (gap, normal) = shape.signed_distance(&here);
+                    let (ahead, ahead_normal) = shape.signed_distance(&there);
                     if !(ahead < 0.0 || gap < touching) {
                         continue;
                     }
@@ -673,5 +697,19 @@ impl RigidWorld {
             }
             done[b] = true;
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_distance_beyond_a_box_is_zero_inside_the_gap_off_a_face_and_euclidean_off_a_corner() {
+        let bounds = ([0.0, 0.0, 0.0], [1.0, 2.0, 3.0]);
+        assert_eq!(beyond_box(&bounds, &Vector3::new(0.5, 1.0, 3.0)), 0.0);
+        assert_eq!(beyond_box(&bounds, &Vector3::new(0.5, -0.25, 1.0)), 0.25);
+        let corner = beyond_box(&bounds, &Vector3::new(4.0, 6.0, 3.0));
+        assert!((corner - 5.0).abs() < 1e-12);
     }
 }
