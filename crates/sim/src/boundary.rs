@@ -34,7 +34,42 @@ use meltburn_fluid::{CoupledSolids, MovingSheets, MovingSolids};
 use meltburn_levelset::barrier::Sheets;
 use meltburn_levelset::{Array, Grid, MacVelocity};
 use nalgebra::{Isometry3, Matrix3, Point3, Vector3};
+use rayon::prelude::*;
+use std::ops::Range;
 use std::sync::Arc;
+
+/// The signed distances at the centres of the cells `[i, j, k]`, `k` in
+/// `ks`, or where a centre is more than half a cell from the surface, a
+/// distance of the same sign and at least half a cell, which is all a cell's
+/// cover needs ([`Coverage::fill`] is 0 or 1 beyond half a cell, and a cell
+/// is marked by its sign). A distance function is 1-Lipschitz, so a centre
+/// within `|d| - dx / 2` of one where it was `d` has the sign of `d` and a
+/// distance of at least `|d| - |x - p|`: the exact distance (a nearest-point
+/// query and a winding number on a surface of up to tens of thousands of
+/// triangles) is needed only where the last one along the row does not
+/// decide it.
+fn row_distances(
+    grid: &Grid<3>,
+    [i, j]: [usize; 2],
+    ks: Range<usize>,
+    distance: &impl Fn(&Vector3<f64>) -> f64,
+) -> Vec<f64> {
+    let half = 0.5 * grid.dx();
+    let mut anchor: Option<(Vector3<f64>, f64)> = None;
+    ks.map(|k| {
+        let x = Vector3::from(grid.cell_center([i, j, k]));
+        if let Some((p, d)) = anchor {
+            let bound = d.abs() - (x - p).norm();
+            if bound >= half {
+                return bound.copysign(d);
+            }
+        }
+        let d = distance(&x);
+        anchor = Some((x, d));
+        d
+    })
+    .collect()
+}
 
 /// The cells the solids cover and the velocity of the solid in each, on a
 /// three-dimensional grid, filled one solid at a time.
@@ -136,12 +171,13 @@ impl<'a> Coverage<'a> {
         }
     }
 
-    /// The cells whose centres lie in the box `(lower, upper)`.
-    fn cells_in(&self, lower: [f64; 3], upper: [f64; 3]) -> impl Iterator<Item = [usize; 3]> {
+    /// The ranges of cell indices along each axis whose centres lie in the
+    /// box `(lower, upper)`.
+    fn ranges_in(&self, lower: [f64; 3], upper: [f64; 3]) -> [Range<usize>; 3] {
         let cells = self.grid.cells();
         let first = self.grid.index_coordinate(lower, [0.5; 3]);
         let last = self.grid.index_coordinate(upper, [0.5; 3]);
-        let range = |a: usize| {
+        std::array::from_fn(|a| {
             let start = first[a].ceil().max(0.0) as usize;
             let end = if last[a] < 0.0 {
                 0
@@ -149,8 +185,12 @@ impl<'a> Coverage<'a> {
                 (last[a].floor() as usize + 1).min(cells[a])
             };
             start..end.max(start)
-        };
-        let (ri, rj, rk) = (range(0), range(1), range(2));
+        })
+    }
+
+    /// The cells whose centres lie in the box `(lower, upper)`.
+    fn cells_in(&self, lower: [f64; 3], upper: [f64; 3]) -> impl Iterator<Item = [usize; 3]> {
+        let [ri, rj, rk] = self.ranges_in(lower, upper);
         ri.flat_map(move |i| {
             let rk = rk.clone();
             rj.clone()
@@ -195,7 +235,7 @@ impl<'a> Coverage<'a> {
     pub(crate) fn add_rigid(
         &mut self,
         bounds: ([f64; 3], [f64; 3]),
-        distance: impl Fn(&Vector3<f64>) -> f64,
+        distance: impl Fn(&Vector3<f64>) -> f64 + Sync,
         before: &Isometry3<f64>,
         after: &Isometry3<f64>,
         dt: f64,
@@ -207,10 +247,19 @@ impl<'a> Coverage<'a> {
         let dx = self.grid.dx();
         let lower = bounds.0.map(|c| c - dx);
         let upper = bounds.1.map(|c| c + dx);
-        let cells: Vec<[usize; 3]> = self.cells_in(lower, upper).collect();
-        for cell in cells {
+        let [ri, rj, rk] = self.ranges_in(lower, upper);
+        let rows: Vec<[usize; 2]> = ri.flat_map(|i| rj.clone().map(move |j| [i, j])).collect();
+        let grid = &self.grid;
+        let distances: Vec<Vec<f64>> = rows
+            .par_iter()
+            .map(|&[i, j]| row_distances(grid, [i, j], rk.clone(), &distance))
+            .collect();
+        let cells = rows
+            .iter()
+            .zip(&distances)
+            .flat_map(|(&[i, j], row)| rk.clone().zip(row).map(move |(k, d)| ([i, j, k], *d)));
+        for (cell, d) in cells {
             let x = Vector3::from(self.grid.cell_center(cell));
-            let d = distance(&x);
             self.fill(cell, d);
             if d < 0.0 {
                 let was = back * Point3::from(x);
@@ -536,6 +585,38 @@ pub(crate) struct SheetInertia<'a> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Along every row through a ball, the distances skipped are of the
+    /// exact one's sign and at least half a cell, and the rest are exact, so
+    /// that the cells' cover and marks are those of the exact distances.
+    #[test]
+    fn the_distances_along_a_row_decide_each_cell_as_the_exact_ones_do() {
+        let grid = Grid::new([0.0; 3], [1.0; 3], [24; 3]).unwrap();
+        let centre = Vector3::new(0.47, 0.52, 0.5);
+        let exact = |p: &Vector3<f64>| (p - centre).norm() - 0.3;
+        let half = 0.5 * grid.dx();
+        let calls = std::sync::atomic::AtomicUsize::new(0);
+        let counted = |p: &Vector3<f64>| {
+            calls.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            exact(p)
+        };
+        for i in 0..24 {
+            for j in 0..24 {
+                let row = row_distances(&grid, [i, j], 0..24, &counted);
+                for (k, d) in row.into_iter().enumerate() {
+                    let e = exact(&Vector3::from(grid.cell_center([i, j, k])));
+                    assert_eq!(d < 0.0, e < 0.0, "cell {:?}", [i, j, k]);
+                    if e.abs() < half {
+                        assert_eq!(d, e);
+                    } else {
+                        assert!(d.abs() >= half && d.abs() <= e.abs() + 1e-12);
+                    }
+                }
+            }
+        }
+        // Most of the 24^3 centres are decided without a query.
+        assert!(calls.into_inner() < 24 * 24 * 24 / 2);
+    }
 
     /// A rigid cube spinning about its centre and a tetrahedron translating:
     /// the covered cells move with the solid's material.
