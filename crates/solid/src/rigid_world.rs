@@ -427,6 +427,13 @@ impl RigidWorld {
                         continue;
                     }
                     let (gap, normal) = shape.signed_distance(&here);
+                    // Outside by the touching distance and by more than the
+                    // sample moves through j's frame over the step, it is
+                    // outside at the step's end too (a distance is
+                    // 1-Lipschitz).
+                    if gap >= touching && gap > (there - here).norm() {
+                        continue;
+                    }
                     let (ahead, ahead_normal) = shape.signed_distance(&there);
                     if !(ahead < 0.0 || gap < touching) {
                         continue;
