@@ -11,9 +11,10 @@ included), melting, burning, the state kept for a failed step, and the rest
 (advection, forces, the level set and its particles, the solids'
 rasterising and the fluid's forces on them). The coupling (the coupled
 solve and the forces on the solids) is given beside them: its solve is
-also in the projection. Building the scene (meshing its solids, seeding its
-liquid) is timed apart. Peak memory is the
-process's largest resident set.
+also in the projection. A scene with burning sheets also reports what
+they burnt by the end (`Simulation.burnt`: mass, area, fuel made).
+Building the scene (meshing its solids, seeding its liquid) is timed
+apart. Peak memory is the process's largest resident set.
 
     .venv/bin/python benches/paper.py [--scale S] [--frames N] [FIGURE ...]
 
@@ -101,6 +102,7 @@ def measure(path: Path, scale: float, frames: int) -> dict[str, object]:
                 totals[stage] += getattr(report, STAGES[stage])
             steps += 1
     wall = time.perf_counter() - started
+    burnt = sim.burnt()
     share = {stage: totals[stage] / totals["step"] for stage in STAGES}
     share["rest"] = 1.0 - sum(share.values())
     share["coupling"] = totals["coupling"] / totals["step"]
@@ -117,6 +119,8 @@ def measure(path: Path, scale: float, frames: int) -> dict[str, object]:
         "share": {stage: round(value, 3) for stage, value in share.items()},
         "peak_memory_mib": round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024),
         "machine": machine(),
+        # What the burning sheets burnt and made by the end (none: nothing burns).
+        "burnt": burnt and {key: float(f"{value:.6g}") for key, value in burnt.items()},
     }
 
 
