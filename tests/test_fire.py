@@ -177,6 +177,20 @@ def test_resume_of_a_fire_run_repeats_it(tmp_path):
             np.testing.assert_array_equal(a[name], b[name], err_msg=name)
 
 
+def _unburning_open_box(side: float, cells: int) -> mb.Scene:
+    """A weightless 2D square of ``side`` m, open on every side, whose fuel
+    does not burn (no flame speed): what is made stays fuel."""
+    return mb.Scene(
+        lower=(0, 0),
+        upper=(side, side),
+        resolution=cells,
+        walls="open",
+        gravity=(0, 0),
+        max_time_step=0.005,
+        fire=mb.Fire(flame_speed=0.0),
+    )
+
+
 @pytest.mark.parametrize("direction", [None, (0.0, 1.0)])
 def test_a_fuel_source_injects_its_rate_through_the_surface_it_leaves_by(direction):
     # Unburnt fuel (no flame speed) leaving a block 10 cm wide and 5 cm high on
@@ -185,15 +199,7 @@ def test_a_fuel_source_injects_its_rate_through_the_surface_it_leaves_by(directi
     # through its top only, by 0.5 x 0.1 (mass balance across the surface;
     # measured: 0.91 and 0.99 of those, the block's corner faces leaving at
     # slants).
-    scene = mb.Scene(
-        lower=(0, 0),
-        upper=(0.4, 0.4),
-        resolution=80,
-        walls="open",
-        gravity=(0, 0),
-        max_time_step=0.005,
-        fire=mb.Fire(flame_speed=0.0),
-    )
+    scene = _unburning_open_box(0.4, 80)
     scene.add_fuel_source(mb.shapes.box((0.15, 0.0), (0.25, 0.05)), rate=0.5, direction=direction)
     sim = mb.Simulation(scene)
     sim.step()
@@ -217,15 +223,7 @@ def test_a_divergence_band_makes_fuel_at_its_rate():
     # A band of radius 0.1 m making gas at 2 volumes per volume and second in a
     # 2D box open on all sides, with no flame speed: the fuel it makes pushes outward,
     # and the fuel area grows by the integrated rate, pi r^2 * 2 per second.
-    scene = mb.Scene(
-        lower=(0, 0),
-        upper=(1, 1),
-        resolution=64,
-        walls="open",
-        gravity=(0, 0),
-        max_time_step=0.005,
-        fire=mb.Fire(flame_speed=0.0),
-    )
+    scene = _unburning_open_box(1.0, 64)
     scene.add_fuel(mb.shapes.sphere((0.5, 0.5), 0.1))
     sim = mb.Simulation(scene)
     n = 64

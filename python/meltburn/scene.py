@@ -634,11 +634,10 @@ class Scene:
         self._check_shape("fuel source", shape)
         self._no_fire_with_liquid()
         rate = finite("fuel source rate", rate)
-        _core.check_parameters("", "fuel_source", json.dumps({"rate": rate}))
         if direction is not None:
             direction = vector("fuel source direction", direction, self.dimension)
-            if not any(direction):
-                raise ValueError(f"fuel source direction must point somewhere, got {direction!r}")
+        values = {"rate": rate, **({} if direction is None else {"direction": direction})}
+        _core.check_parameters("", "fuel_source", json.dumps(values))
         source = FuelSource(shape, rate, direction)
         self.fuel_sources.append(source)
         return source

@@ -222,6 +222,9 @@ struct SourceValues {
     temperature: f64,
     #[serde(default)]
     rate: f64,
+    /// A fuel source's direction (a nozzle's), if it has one.
+    #[serde(default)]
+    direction: Option<Vec<f64>>,
 }
 
 /// A domain's box and resolution, as a user sets them.
@@ -341,7 +344,13 @@ pub fn check_parameters(part: &str, json: &str) -> Result<(), SceneError> {
             let values: SourceValues = serde_json::from_str(json).map_err(format)?;
             match part {
                 "smoke_source" => SmokeSource::<3>::check(values.density, values.temperature, None),
-                _ => FuelSource::<3>::check(values.rate),
+                _ => FuelSource::<3>::check(values.rate).and_then(|()| {
+                    match values.direction.as_deref() {
+                        Some(&[x, y]) => FuelSource::<2>::unit_direction([x, y]).map(|_| ()),
+                        Some(&[x, y, z]) => FuelSource::<3>::unit_direction([x, y, z]).map(|_| ()),
+                        _ => Ok(()),
+                    }
+                }),
             }
             .map_err(named)
         }
