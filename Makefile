@@ -37,8 +37,15 @@ test: test-rust test-python
 test-rust: $(STAMP)
 	cargo test --release --workspace --exclude meltburn-bench --tests
 
+# The Python tests in TEST_WORKERS processes (pytest-xdist): a test's
+# simulation keeps both cores busy only part of the time, and two at once
+# take about two thirds of the time one after the other does (537 s against
+# 777 s on 2 cores, the same hour). The Ray tests start a cluster of their
+# own, once, after the rest.
+TEST_WORKERS ?= 2
 test-python: $(STAMP)
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q -n $(TEST_WORKERS) -m 'not validate and not ray_cluster'
+	$(PY) -m pytest -q -m ray_cluster
 
 # The slow validation suite, at published resolutions (and the USD stage as
 # Blender imports it, where Blender's bpy can be installed).

@@ -503,6 +503,7 @@ def ray_cluster(tmp_path_factory: pytest.TempPathFactory):
                 os.environ[key] = value
 
 
+@pytest.mark.ray_cluster
 def test_ray_wedge_gives_the_same_outputs(ray_cluster, whole, sheet, tmp_path):
     out = tmp_path / "on_ray"
     on_ray = ["--ray", ray_cluster]
@@ -514,6 +515,7 @@ def test_ray_wedge_gives_the_same_outputs(ray_cluster, whole, sheet, tmp_path):
     assert [r["status"] for r in _summary(out)] == ["done"] * 6
 
 
+@pytest.mark.ray_cluster
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
 def test_ray_recovers_a_variant_whose_worker_is_killed(ray_cluster, tmp_path):
     """The Ray worker running a variant is killed mid-way: Ray runs the task
