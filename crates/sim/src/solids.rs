@@ -737,8 +737,13 @@ impl Solids {
     /// ([`SheetBurning::burning_over`]) times its sheet's yield, as gas of
     /// `fuel_density`, spread over the cells within `width` of it with
     /// weights `width - distance`; the band is negative within `depth` of an
-    /// alight vertex (the cells that become fuel). The gas made is exactly
-    /// the yield of the mass burnt.
+    /// alight vertex (the cells that become fuel). The gas made is the
+    /// yield of the mass burnt: exactly, on a sheet meshed on its own
+    /// vertices; on a sheet in material space, whose erosion takes the mass
+    /// on a mesh refined as the front moves, each step's gas is scaled (at
+    /// most [`MAX_FUEL_CATCH_UP`] times) to make up what the steps before
+    /// made too much or too little of, so the gas made so far is the yield
+    /// of the mass taken to within one step's foretelling.
     pub(crate) fn fuel_band(
         &mut self,
         grid: &Grid<3>,
@@ -762,8 +767,21 @@ impl Solids {
             };
             let burnt = match &mut sheet.sheet {
                 Some(material) => {
-                    let burnt = material.burning_over(burning, sheet.density, dt);
-                    material.fuel_made += burning.law.fuel_yield * burnt.iter().sum::<f64>();
+                    let mut burnt = material.burning_over(burning, sheet.density, dt);
+                    // What the erosion took from the mechanics so far is not
+                    // quite what the steps before foretold (the front moved
+                    // on a refined mesh): this step's gas makes up the
+                    // difference, so that the gas made stays the yield of
+                    // the mass burnt to within one step's foretelling.
+                    let yield_ = burning.law.fuel_yield;
+                    let taken = material.initial[0] - sheet.body.masses().iter().sum::<f64>();
+                    let owed = taken - material.fuel_made / yield_;
+                    let foretold: f64 = burnt.iter().sum();
+                    if foretold > 0.0 {
+                        let scale = ((foretold + owed) / foretold).clamp(0.0, MAX_FUEL_CATCH_UP);
+                        burnt.iter_mut().for_each(|mass| *mass *= scale);
+                    }
+                    material.fuel_made += yield_ * burnt.iter().sum::<f64>();
                     burnt
                 }
                 None => burning.burning_over(sheet.body.masses(), dt),
@@ -1769,6 +1787,11 @@ fn ignition_vertices(
     }
     Ok((vertices, ignition.time))
 }
+
+/// The most a burning sheet's step may scale the gas its front foretells,
+/// to make up for what earlier steps made too little of (the rest is made
+/// up later, so that no step's source spikes).
+const MAX_FUEL_CATCH_UP: f64 = 2.0;
 
 /// The most substeps a solid may take in one step of the world.
 pub const MAX_SUBSTEPS: usize = 100_000;
