@@ -11,8 +11,10 @@ included), melting, burning, the state kept for a failed step, and the rest
 (advection, forces, the level set and its particles, the solids'
 rasterising and the fluid's forces on them). The coupling (the coupled
 solve and the forces on the solids) is given beside them: its solve is
-also in the projection. A scene with burning sheets also reports what
-they burnt by the end (`Simulation.burnt`: mass, area, fuel made).
+also in the projection. The mean iterations a step of the fluid's solve
+and of the coupled solve are given too. A scene with burning sheets also
+reports what they burnt by the end (`Simulation.burnt`: mass, area, fuel
+made).
 Building the scene (meshing its solids, seeding its liquid) is timed
 apart. Peak memory is the process's largest resident set.
 
@@ -90,6 +92,7 @@ def measure(path: Path, scale: float, frames: int) -> dict[str, object]:
         elements += len(solid.elements())
         triangles += len(solid.surface().faces)
     totals = dict.fromkeys(("step", "coupling", *STAGES), 0.0)
+    iterations = {"projection": 0, "coupled": 0}
     steps = 0
     started = time.perf_counter()
     for frame in range(1, frames + 1):
@@ -100,6 +103,8 @@ def measure(path: Path, scale: float, frames: int) -> dict[str, object]:
             totals["coupling"] += report.coupling_seconds
             for stage in STAGES:
                 totals[stage] += getattr(report, STAGES[stage])
+            iterations["projection"] += report.iterations
+            iterations["coupled"] += report.coupling_iterations
             steps += 1
     wall = time.perf_counter() - started
     burnt = sim.burnt()
@@ -117,6 +122,8 @@ def measure(path: Path, scale: float, frames: int) -> dict[str, object]:
         "build_seconds": round(built, 2),
         "seconds_per_frame": round(wall / frames, 2),
         "share": {stage: round(value, 3) for stage, value in share.items()},
+        # Mean iterations a step of the fluid's solve and of the coupled one.
+        "iterations": {solve: round(n / max(steps, 1), 1) for solve, n in iterations.items()},
         "peak_memory_mib": round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024),
         "machine": machine(),
         # What the burning sheets burnt and made by the end (none: nothing burns).

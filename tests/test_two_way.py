@@ -220,6 +220,22 @@ def test_a_one_way_ball_falls_through_water_as_through_air():
         sim.step(0.005)
     ball = sim.solids[0]
     assert abs(ball.momentum()[1] / ball.mass() + G * sim.time) < 1e-6
+    # Nothing is coupled two ways, so no coupled solve ran.
+    assert sim.last_step.coupling_iterations == 0
+
+
+def test_a_step_reports_the_coupled_solve_beside_the_fluids():
+    scene = _tank(16)
+    scene.add_rigid(mb.shapes.sphere((0.3, 0.2, 0.3), 0.06), mb.Rigid(density=500))
+    sim = mb.Simulation(scene)
+    # (The first step's coupled solve starts from the pressure it was primed
+    # with, and may have nothing left to do.)
+    for _ in range(3):
+        sim.step(0.005)
+    report = sim.last_step
+    assert report.iterations > 0
+    assert report.coupling_iterations > 0
+    assert 0.0 < report.coupling_seconds < report.projection_seconds
 
 
 def test_solids_that_overlap_at_the_start_are_refused():

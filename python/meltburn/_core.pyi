@@ -39,6 +39,7 @@ class StepReport:
     time: float
     solver: str
     iterations: int
+    coupling_iterations: int
     residual: float
     relative_residual: float
     divergence_before: float

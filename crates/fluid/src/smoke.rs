@@ -26,6 +26,8 @@ pub struct StepReport {
     /// Wall-clock time of the coupled solid-fluid solve within it (zero
     /// without solids coupled two ways), s.
     pub coupling_seconds: f64,
+    /// The coupled solve's report (`None`: no solid is coupled two ways).
+    pub coupling: Option<ProjectionReport>,
 }
 
 /// Everything a smoke simulation evolves: enough to continue it exactly.
@@ -241,6 +243,7 @@ impl<const D: usize> Smoke<D> {
             seconds: projected.seconds,
             projection_seconds: projected.seconds,
             coupling_seconds: projected.coupling_seconds,
+            coupling: projected.coupling,
         })
     }
 

@@ -44,6 +44,8 @@ pub struct StepReport {
     solver: &'static str,
     /// Pressure solver iterations.
     iterations: usize,
+    /// Iterations of the coupled solve (0: no solid is coupled two ways).
+    coupling_iterations: usize,
     /// Max-norm residual of the pressure solve.
     residual: f64,
     /// Residual relative to the right-hand side.
@@ -90,6 +92,7 @@ impl From<WorldStep> for StepReport {
             time: step.time,
             solver: p.map_or("none", |p| p.solve.solver),
             iterations: p.map_or(0, |p| p.solve.iterations),
+            coupling_iterations: step.coupling.as_ref().map_or(0, |c| c.solve.iterations),
             residual: p.map_or(0.0, |p| p.solve.residual),
             relative_residual: p.map_or(0.0, |p| p.solve.relative_residual),
             divergence_before: p.map_or(0.0, |p| p.divergence_before),

@@ -119,12 +119,13 @@ impl<const D: usize> Fluid<D> {
     /// Neumann faces, a fire's front and divergence bands, a liquid's free
     /// surface; and the largest speed after it, m/s.
     pub fn project(&mut self, dt: f64) -> Result<(Projected, f64), SceneError> {
-        let (report, seconds, coupling_seconds, max_speed) = match self {
+        let (report, seconds, coupling, coupling_seconds, max_speed) = match self {
             Self::Gas(gas) => {
                 let r = gas.project(dt)?;
                 (
                     r.projection,
                     r.projection_seconds,
+                    r.coupling,
                     r.coupling_seconds,
                     r.max_speed,
                 )
@@ -134,6 +135,7 @@ impl<const D: usize> Fluid<D> {
                 (
                     r.projection,
                     r.projection_seconds,
+                    r.coupling,
                     r.coupling_seconds,
                     r.max_speed,
                 )
@@ -143,6 +145,7 @@ impl<const D: usize> Fluid<D> {
                 (
                     r.projection,
                     r.projection_seconds,
+                    r.coupling,
                     r.coupling_seconds,
                     r.max_speed,
                 )
@@ -152,7 +155,7 @@ impl<const D: usize> Fluid<D> {
             Projected {
                 report,
                 seconds,
-                coupling: None,
+                coupling,
                 coupling_seconds,
             },
             max_speed,

@@ -26,6 +26,9 @@ pub struct WorldStep {
     /// The fluid's pressure projection (`None`: the fluid was at rest with
     /// nothing to move it, and was not stepped).
     pub projection: Option<ProjectionReport>,
+    /// The coupled solve's (`None`: no solid is coupled two ways, or the
+    /// fluid was not stepped).
+    pub coupling: Option<ProjectionReport>,
     /// What the solids did (`None`: the scene has none).
     pub solids: Option<SolidsStep>,
     /// Largest fluid speed after the step, m/s.
@@ -818,6 +821,7 @@ impl<const D: usize> World<D> {
             projection_seconds: projection.as_ref().map_or(0.0, |(p, _)| p.seconds),
             coupling_seconds: projection.as_ref().map_or(0.0, |(p, _)| p.coupling_seconds),
             max_speed: projection.as_ref().map_or(0.0, |(_, speed)| *speed),
+            coupling: projection.as_ref().and_then(|(p, _)| p.coupling.clone()),
             projection: projection.map(|(p, _)| p.report),
             solids,
             particles: liquid.map_or(0, |l| l.particles().len()),

@@ -87,6 +87,8 @@ pub struct FireStep {
     /// Wall-clock time of the coupled solid-fluid solve within it (zero
     /// without solids coupled two ways), s.
     pub coupling_seconds: f64,
+    /// The coupled solve's report (`None`: no solid is coupled two ways).
+    pub coupling: Option<ProjectionReport>,
 }
 
 /// A fire: the gas ([`Gas`]) with a flame front in it.
@@ -475,6 +477,7 @@ impl<const D: usize> Fire<D> {
             seconds: projected.seconds,
             projection_seconds: projected.seconds,
             coupling_seconds: projected.coupling_seconds,
+            coupling: projected.coupling,
         })
     }
 

@@ -222,6 +222,8 @@ pub struct LiquidStep {
     /// Wall-clock time of the coupled solid-fluid solve within it (zero
     /// without solids coupled two ways), s.
     pub coupling_seconds: f64,
+    /// The coupled solve's report (`None`: no solid is coupled two ways).
+    pub coupling: Option<ProjectionReport>,
 }
 
 /// A liquid simulation.
@@ -790,6 +792,7 @@ impl<const D: usize> Liquid<D> {
             seconds: projected.seconds,
             projection_seconds: projected.seconds,
             coupling_seconds: projected.coupling_seconds,
+            coupling: projected.coupling,
         })
     }
 
