@@ -31,27 +31,23 @@ fn burnt_area(fire: &Fire<2>) -> f64 {
     (upper[0] - lower[0]) * (upper[1] - lower[1]) - fire.fuel_volume()
 }
 
-/// Burns a disc of products of radius 0.1 m in still fuel, in steps of half
-/// the stable one as the flow stands (as a run takes them); returns the
-/// radius after the flow has settled (at 0.02 s), 0.1 s later, and the exact
-/// time between.
+/// Burns a disc of products of radius 0.1 m in still fuel; returns the radius
+/// after the flow has settled (at 0.02 s), 0.1 s later, and the exact time between.
 fn grow_disc(p: FireParameters<2>) -> (f64, f64, f64) {
     let grid = Grid::new([0.0; 2], [1.0, 1.0], [128, 128]).unwrap();
     let spark = Sphere::new([0.5, 0.5], 0.1).unwrap();
     let (mut fire, _) = Fire::new(&grid, p, &[&everywhere()], &[&spark], &[], &[], &[]).unwrap();
     let radius = |fire: &Fire<2>| (burnt_area(fire) / std::f64::consts::PI).sqrt();
     let mut t = 0.0;
-    let step = |fire: &mut Fire<2>, t: &mut f64| {
-        let dt = 0.5 * fire.max_stable_dt(1.0);
-        fire.step(dt).unwrap();
-        *t += dt;
-    };
+    let dt = 0.5 * fire.max_stable_dt(1.0);
     while t < 0.02 {
-        step(&mut fire, &mut t);
+        fire.step(dt).unwrap();
+        t += dt;
     }
     let (r0, t0) = (radius(&fire), t);
     while t < 0.12 {
-        step(&mut fire, &mut t);
+        fire.step(dt).unwrap();
+        t += dt;
     }
     (r0, radius(&fire), t - t0)
 }

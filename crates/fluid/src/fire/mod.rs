@@ -315,16 +315,8 @@ impl<const D: usize> Fire<D> {
     }
 
     /// The largest stable step ([`Flow::stable_dt`](crate::Flow::stable_dt)):
-    /// the fastest speed is `|u|_max + S` or a source's, and the acceleration
-    /// that of the hottest gas's buoyancy.
-    ///
-    /// The front moves at `w = u_f + S n` (Nguyen, Fedkiw and Jensen 2002,
-    /// section 3), `u_f` the fuel's velocity, which the step's advection
-    /// reads from `u^n`, so `|u|_max + S` bounds it. The expansion across the
-    /// front, `(rho_f / rho_h - 1) S`, is already in `|u|_max` once the front
-    /// burns: a burnt disc in still fuel pushes its fuel out at that speed
-    /// and grows at `(rho_f / rho_h) S`, `|u|_max + S`. Adding it to
-    /// `|u|_max` again, as `(rho_f / rho_h) S`, would count it twice.
+    /// the fastest speed is `|u|_max + (rho_f/rho_h) S` or a source's, and the
+    /// acceleration that of the hottest gas's buoyancy.
     pub fn max_stable_dt(&self, cfl: f64) -> f64 {
         let p = &self.parameters;
         let b = &p.gas.buoyancy;
@@ -332,7 +324,8 @@ impl<const D: usize> Fire<D> {
         let acceleration = g
             * (b.smoke_weight * p.smoke_yield.max(f64::from(self.gas.smoke.max_abs()))
                 + b.thermal_expansion * (p.max_temperature - b.ambient_temperature));
-        let mut speed = self.velocity().max_speed() + p.flame_speed;
+        let mut speed =
+            self.velocity().max_speed() + p.fuel_density / p.burnt_density * p.flame_speed;
         for s in &self.fuel_sources {
             speed = speed.max(
                 s.faces
