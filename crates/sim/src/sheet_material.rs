@@ -205,6 +205,12 @@ impl SheetMaterial {
             .collect()
     }
 
+    /// The mass the erosion has taken from the sheet, kg: its mass at the
+    /// start less what its mechanics' vertices (`masses`) hold now.
+    pub(crate) fn mass_taken(&self, masses: &[f64]) -> f64 {
+        self.initial[0] - masses.iter().sum::<f64>()
+    }
+
     /// The area of material, m^2: each triangle's times the fraction of it
     /// where the level set is negative.
     pub(crate) fn area(&self) -> f64 {

@@ -773,15 +773,15 @@ impl Solids {
                     // on a refined mesh): this step's gas makes up the
                     // difference, so that the gas made stays the yield of
                     // the mass burnt to within one step's foretelling.
-                    let yield_ = burning.law.fuel_yield;
-                    let taken = material.initial[0] - sheet.body.masses().iter().sum::<f64>();
-                    let owed = taken - material.fuel_made / yield_;
+                    let fuel_yield = burning.law.fuel_yield;
+                    let owed =
+                        material.mass_taken(sheet.body.masses()) - material.fuel_made / fuel_yield;
                     let foretold: f64 = burnt.iter().sum();
                     if foretold > 0.0 {
                         let scale = ((foretold + owed) / foretold).clamp(0.0, MAX_FUEL_CATCH_UP);
                         burnt.iter_mut().for_each(|mass| *mass *= scale);
                     }
-                    material.fuel_made += yield_ * burnt.iter().sum::<f64>();
+                    material.fuel_made += fuel_yield * burnt.iter().sum::<f64>();
                     burnt
                 }
                 None => burning.burning_over(sheet.body.masses(), dt),
@@ -849,9 +849,8 @@ impl Solids {
                 match (&s.burning, &s.sheet) {
                     (Some(_), Some(material)) => {
                         // What the erosion took from the sheet's mechanics.
-                        let mass: f64 = s.body.masses().iter().sum();
                         report.mass += material.initial[0];
-                        report.burnt_mass += material.initial[0] - mass;
+                        report.burnt_mass += material.mass_taken(s.body.masses());
                         report.burnt_area += material.initial[1] - material.area();
                         report.fuel_made += material.fuel_made;
                     }
